@@ -1,0 +1,122 @@
+# axxb -- the one build.
+#   make             library (build/libaxxb.a, build/libaxxb.so), tools, and the check
+#                    that the library uses no heap, stdio, clock or rand
+#   make test        installs what is missing, then runs every test
+#   make demo        the main job on generated data
+#   make install     PREFIX=/usr/local
+#   make clean
+
+CC      ?= cc
+PREFIX  ?= /usr/local
+BUILD   := build
+WARN    := -std=c99 -pedantic -Wall -Wextra -Wconversion -Wshadow -Wdouble-promotion \
+           -Werror
+CFLAGS  ?= -O2 -g
+ALLCFLAGS = $(WARN) -ffp-contract=off $(CFLAGS) -Iinclude
+LAPACK_LIBS := -llapacke -llapack -lblas
+CHECK_CFLAGS = $(shell pkg-config --cflags check 2>/dev/null)
+CHECK_LIBS   = $(shell pkg-config --libs check 2>/dev/null)
+
+LIB_SRC  := $(wildcard src/*.c)
+TEST_SRC := $(wildcard tests/check_*.c) tests/testutil.c
+APT_PKGS := liblapacke-dev check pkg-config
+
+.PHONY: all lib deps test test-c test-sanitize check-symbols example footprint install clean
+all: lib check-symbols example tools
+
+# tools/tools.mk: the programs of tools/ (axxb, axxb-sim), their tests (test-cli),
+# the demo, fuzzing and the CLI benchmark.
+include tools/tools.mk
+# python/python.mk: the cffi package, its virtual environment (.venv) and pytest
+# (test-python).
+include python/python.mk
+
+# ---- library ------------------------------------------------------------------------
+lib: $(BUILD)/libaxxb.a $(BUILD)/libaxxb.so
+
+$(BUILD)/obj/%.o: src/%.c src/internal.h include/axxb.h | $(BUILD)/obj
+	$(CC) $(ALLCFLAGS) -fPIC -Isrc -c $< -o $@
+
+$(BUILD)/libaxxb.a: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/libaxxb.so: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
+	$(CC) -shared -o $@ $^ $(LAPACK_LIBS) -lm
+
+$(BUILD)/obj $(BUILD)/cap3:
+	mkdir -p $@
+
+# The core must not allocate, print, read a clock or draw random numbers.
+FORBIDDEN := malloc calloc realloc free printf fprintf sprintf snprintf puts putchar fputs \
+             fwrite fopen stdout stderr rand srand random time clock clock_gettime gettimeofday
+check-symbols: $(BUILD)/libaxxb.a
+	@bad=$$(nm -u $< | awk '{print $$NF}' | grep -xE '$(subst $() ,|,$(strip $(FORBIDDEN)))' | sort -u); \
+	if [ -n "$$bad" ]; then echo "libaxxb.a references forbidden symbols: $$bad"; exit 1; fi; \
+	echo "check-symbols: libaxxb.a uses no heap, stdio, clock or rand"
+
+# ---- dependencies (a fresh Debian machine, as root) ---------------------------------
+deps:
+	@dpkg -s $(APT_PKGS) >/dev/null 2>&1 || { \
+	  echo "installing $(APT_PKGS)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(APT_PKGS); }
+
+# ---- example --------------------------------------------------------------------------
+example: $(BUILD)/example
+$(BUILD)/example: examples/synthetic.c $(BUILD)/libaxxb.a
+	$(CC) $(ALLCFLAGS) $< -o $@ $(BUILD)/libaxxb.a $(LAPACK_LIBS) -lm
+
+# ---- tests ----------------------------------------------------------------------------
+# The Check suites run twice: at the default ring capacity and at capacity 3, so that
+# every wrap-around path is exercised.
+$(BUILD)/check_default: $(LIB_SRC) $(TEST_SRC) tests/testutil.h src/internal.h include/axxb.h | $(BUILD)/obj
+	$(CC) $(ALLCFLAGS) $(CHECK_CFLAGS) -Isrc -Itests $(LIB_SRC) $(TEST_SRC) -o $@ \
+	  $(CHECK_LIBS) $(LAPACK_LIBS) -lm
+
+$(BUILD)/check_cap3: $(LIB_SRC) $(TEST_SRC) tests/testutil.h src/internal.h include/axxb.h | $(BUILD)/obj
+	$(CC) $(ALLCFLAGS) -DAXXB_RING_CAP=3 $(CHECK_CFLAGS) -Isrc -Itests $(LIB_SRC) $(TEST_SRC) \
+	  -o $@ $(CHECK_LIBS) $(LAPACK_LIBS) -lm
+
+test-c: $(BUILD)/check_default $(BUILD)/check_cap3
+	$(BUILD)/check_default
+	$(BUILD)/check_cap3
+
+# The same suites under AddressSanitizer and UndefinedBehaviorSanitizer, with any
+# UB report fatal.
+SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+$(BUILD)/check_sanitize: $(LIB_SRC) $(TEST_SRC) tests/testutil.h src/internal.h include/axxb.h | $(BUILD)/obj
+	$(CC) $(ALLCFLAGS) -O1 $(SAN) $(CHECK_CFLAGS) -Isrc -Itests $(LIB_SRC) $(TEST_SRC) -o $@ \
+	  $(CHECK_LIBS) $(LAPACK_LIBS) -lm
+
+test-sanitize: $(BUILD)/check_sanitize
+	ASAN_OPTIONS=detect_leaks=1 $(BUILD)/check_sanitize
+
+test: deps
+	$(MAKE) all
+	$(MAKE) test-c
+	$(MAKE) test-sanitize
+	$(BUILD)/example >/dev/null
+	$(MAKE) test-cli
+	$(MAKE) test-python
+
+# ---- footprint: struct sizes and the largest stack frames of the library ------------
+footprint: $(BUILD)/footprint | $(BUILD)/su
+	$(BUILD)/footprint
+	@for f in $(LIB_SRC); do \
+	  $(CC) $(ALLCFLAGS) -Isrc -fstack-usage -c $$f -o $(BUILD)/su/$$(basename $$f .c).o; done
+	@echo "largest stack frames (bytes, -fstack-usage at $(CFLAGS)):"
+	@cat $(BUILD)/su/*.su | sort -t'	' -k2 -n -r | head -5 | sed 's/^/  /'
+
+$(BUILD)/footprint: examples/footprint.c include/axxb.h | $(BUILD)/obj
+	$(CC) $(ALLCFLAGS) $< -o $@
+
+$(BUILD)/su:
+	mkdir -p $@
+
+# ---- install ----------------------------------------------------------------------------
+install: lib
+	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include
+	install -m 644 $(BUILD)/libaxxb.a $(BUILD)/libaxxb.so $(DESTDIR)$(PREFIX)/lib
+	install -m 644 include/axxb.h $(DESTDIR)$(PREFIX)/include
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,343 @@
+/*
+ * axxb.h -- online hand-eye calibration (AX = XB), the public API and its manual.
+ *
+ * axxb reads a stream of robot poses and camera poses, selects the motion pairs that
+ * carry information (Shi, Wang and Liu, "An Approach to Improve Online Hand-Eye
+ * Calibration", Algorithm I) and keeps an up-to-date estimate of the hand-eye
+ * transform X. It is C99 with no heap, no stdio, no globals, no clock and no rand:
+ * every byte of state lives in structs the caller owns.
+ *
+ * ---------------------------------------------------------------------------------
+ * CONVENTIONS
+ * ---------------------------------------------------------------------------------
+ * - T_a_b is the pose of frame b expressed in frame a: it maps b coordinates to a.
+ *   Transforms are 4x4, row-major (m[row][col]), translations in metres (or in any
+ *   one length unit used throughout), rotations in radians.
+ * - Per sample: T_base_gripper (flange in robot base, as the controller reports it)
+ *   and T_camera_target (target in the camera frame, as solvePnP returns it). These
+ *   are OpenCV calibrateHandEye's R_gripper2base and R_target2cam.
+ * - Result X: eye-in-hand (camera on the gripper)  X = T_gripper_camera;
+ *             eye-to-hand (camera fixed in the cell) X = T_base_camera.
+ * - Motions: Q_i = T_base_gripper(i) (eye-in-hand) or its inverse (eye-to-hand),
+ *   P_i = T_camera_target(i)^-1, A = Q_i^-1 Q_j, B = P_i^-1 P_j; then A X = X B.
+ * - Quaternions are (qx, qy, qz, qw), unit norm. Rotation vectors are axis * angle,
+ *   as OpenCV's rvec.
+ * - vec() stacks a matrix row after row: vec(Ra Rx Rb^T) = (Ra (x) Rb) vec(Rx).
+ *
+ * Errors and outcomes. Every fallible function returns an axxb_status: AXXB_OK (0)
+ * or a negative error. Bad data (NaN, Inf, a matrix that is not a rigid transform)
+ * is an error status and leaves all state exactly as it was. Outcomes that are not
+ * errors ("sample kept, no motion yet", "motion rejected: rotation too small") come
+ * back in the axxb_result out-parameter. API misuse (NULL pointers, a calibrator
+ * that was never initialised) is a contract violation and trips AXXB_ASSERT.
+ *
+ * Aliasing: in every function below, any output may alias any input.
+ *
+ * ---------------------------------------------------------------------------------
+ * FUNCTION INDEX
+ * ---------------------------------------------------------------------------------
+ * Calibrator                        Rigid transforms
+ *   axxb_config_default               axxb_tf_identity
+ *   axxb_init                         axxb_tf_mul
+ *   axxb_push                         axxb_tf_inv
+ *   axxb_estimate_get                 axxb_tf_apply
+ *   axxb_reset                        axxb_tf_check
+ *                                     axxb_tf_from_quat / axxb_tf_to_quat
+ * Status                              axxb_tf_from_rvec / axxb_tf_to_rvec
+ *   axxb_strerror                     axxb_tf_rotation_angle
+ *   axxb_status_name                  axxb_tf_distance
+ *   axxb_outcome_name
+ *
+ * ---------------------------------------------------------------------------------
+ * EXAMPLE
+ * ---------------------------------------------------------------------------------
+ *   axxb_config cfg;
+ *   axxb_calib c;                       (static, on the stack, or in your own arena)
+ *   axxb_result r;
+ *   axxb_config_default(&cfg);
+ *   cfg.mount = AXXB_EYE_IN_HAND;
+ *   if (axxb_init(&c, &cfg) != AXXB_OK) ...;
+ *   for each sample:
+ *       axxb_status s = axxb_push(&c, &T_base_gripper, &T_camera_target, &r);
+ *       if (s != AXXB_OK) report(axxb_strerror(s));   (sample skipped, state unchanged)
+ *       else if (r.calibrated) use(r.estimate.X);
+ */
+#ifndef AXXB_H
+#define AXXB_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define AXXB_VERSION_MAJOR 0
+#define AXXB_VERSION_MINOR 1
+#define AXXB_VERSION_PATCH 0
+#define AXXB_VERSION_STRING "0.1.0"
+
+/* Capacity of the calibrator's ring of recent samples, fixed at compile time
+ * (-DAXXB_RING_CAP=N, N >= 2). The ring holds the newest N valid samples. The library
+ * and every translation unit that includes this header must agree on N. */
+#ifndef AXXB_RING_CAP
+#define AXXB_RING_CAP 32
+#endif
+
+/* Contract violations (NULL, uninitialised calibrator) go through AXXB_ASSERT.
+ * Define it before including axxb.h, and when building the library, to route them
+ * to your firmware's fault handler. The default is the C library's assert(). */
+#ifndef AXXB_ASSERT
+#include <assert.h>
+#define AXXB_ASSERT(cond) assert(cond)
+#endif
+
+/* ---------------------------------------------------------------------------------
+ * Status codes. 0 is success, every error is negative.
+ * ------------------------------------------------------------------------------- */
+typedef enum {
+    AXXB_OK = 0,
+    /* bad input data: the sample is skipped and no state changes */
+    AXXB_ERR_NONFINITE = -1,        /* a NaN or an infinity in the input */
+    AXXB_ERR_NOT_RIGID = -2,        /* bottom row is not (0 0 0 1) */
+    AXXB_ERR_ZERO_ROTATION = -3,    /* rotation block is (close to) the zero matrix */
+    AXXB_ERR_NOT_ORTHONORMAL = -4,  /* |R^T R - I| exceeds the orthonormality tolerance */
+    AXXB_ERR_REFLECTION = -5,       /* orthonormal, but det R = -1 */
+    AXXB_ERR_NOT_UNIT_QUATERNION = -6, /* | |q| - 1 | exceeds the quaternion tolerance */
+    AXXB_ERR_BAD_CONFIG = -7,       /* a config field is out of range (see axxb_config) */
+    /* outcomes of a solve that cannot produce X */
+    AXXB_ERR_DEGENERATE_PAIR = -8,  /* rotation axes parallel or rotations ~0: X not unique */
+    AXXB_ERR_NO_TRANSLATION = -9,   /* joint system singular: no camera translation fixes
+                                       the scale of vec(Rx) */
+    AXXB_ERR_SOLVER = -10,          /* the least-squares back end failed (SVD diverged) */
+    AXXB_ERR_TOO_FEW_MOTIONS = -11  /* no calibration has been made yet */
+} axxb_status;
+
+/* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
+ * unknown values give "unknown status". Never NULL. */
+const char *axxb_strerror(axxb_status s);
+
+/* A lower-case token for every status, as the CLI prints it: "ok", "nonfinite",
+ * "degenerate_pair", "too_few_motions", ... Static storage, never NULL. */
+const char *axxb_status_name(axxb_status s);
+
+/* ---------------------------------------------------------------------------------
+ * Rigid transforms
+ * ------------------------------------------------------------------------------- */
+typedef struct {
+    double m[4][4]; /* row-major; m[0..2][0..2] rotation, m[0..2][3] translation */
+} axxb_tf;
+
+/* Default tolerances of axxb_tf_check and axxb_tf_from_quat (see there). */
+#define AXXB_DEFAULT_ORTHONORMAL_TOL 1e-6
+#define AXXB_DEFAULT_QUATERNION_TOL 1e-6
+
+/* T <- identity. Cannot fail. */
+void axxb_tf_identity(axxb_tf *T);
+
+/* T_a_c <- T_a_b * T_b_c. T_a_c may alias either input. Inputs must be rigid. */
+void axxb_tf_mul(axxb_tf *T_a_c, const axxb_tf *T_a_b, const axxb_tf *T_b_c);
+
+/* T_b_a <- T_a_b^-1 = [R^T, -R^T t]. Exact for rigid inputs (no general inversion). */
+void axxb_tf_inv(axxb_tf *T_b_a, const axxb_tf *T_a_b);
+
+/* p_a[3] <- T_a_b * p_b[3] (a point, so the translation applies). */
+void axxb_tf_apply(double p_a[3], const axxb_tf *T_a_b, const double p_b[3]);
+
+/* Is T a rigid transform? Checks, in this order: every entry finite
+ * (AXXB_ERR_NONFINITE); bottom row exactly 0 0 0 1 (AXXB_ERR_NOT_RIGID); rotation
+ * block not ~0, Frobenius norm below 1e-3 (AXXB_ERR_ZERO_ROTATION); every entry of
+ * R^T R - I within orthonormal_tol (AXXB_ERR_NOT_ORTHONORMAL); det R > 0
+ * (AXXB_ERR_REFLECTION). orthonormal_tol must be in [0, 0.1]. */
+axxb_status axxb_tf_check(const axxb_tf *T, double orthonormal_tol);
+
+/* T <- (t[3], q[4] = qx qy qz qw). A quaternion whose norm is within quaternion_tol
+ * (>= 0) of 1 is normalised first; farther off, or zero, gives
+ * AXXB_ERR_NOT_UNIT_QUATERNION; a NaN or infinity in t or q gives AXXB_ERR_NONFINITE.
+ * T is untouched on error. q and -q give the same T. */
+axxb_status axxb_tf_from_quat(axxb_tf *T, const double t[3], const double q[4],
+                              double quaternion_tol);
+
+/* t[3], q[4] <- T, with qw >= 0; for half turns (qw = 0) the first nonzero of qx, qy,
+ * qz is positive, so the sign is always unique. T must be rigid. */
+void axxb_tf_to_quat(double t[3], double q[4], const axxb_tf *T);
+
+/* T <- (t[3], rvec[3]): rotation by |rvec| radians about rvec/|rvec| (Rodrigues),
+ * exact near 0. A NaN or infinity in t or rvec gives AXXB_ERR_NONFINITE, T untouched. */
+axxb_status axxb_tf_from_rvec(axxb_tf *T, const double t[3], const double rvec[3]);
+
+/* t[3], rvec[3] <- T, with |rvec| in [0, pi]; accurate to ~1e-15 rad over the whole
+ * range, including 0 and pi (where the axis sign is arbitrary). T must be rigid. */
+void axxb_tf_to_rvec(double t[3], double rvec[3], const axxb_tf *T);
+
+/* The rotation angle of T in [0, pi], accurate near 0 and near pi. */
+double axxb_tf_rotation_angle(const axxb_tf *T);
+
+/* The difference between two rigid transforms: *rot_rad <- angle of Ra^T Rb,
+ * *trans <- |ta - tb|. */
+void axxb_tf_distance(double *rot_rad, double *trans, const axxb_tf *Ta,
+                      const axxb_tf *Tb);
+
+/* ---------------------------------------------------------------------------------
+ * The calibrator
+ * ------------------------------------------------------------------------------- */
+typedef enum {
+    AXXB_EYE_IN_HAND = 0, /* camera on the gripper; X = T_gripper_camera */
+    AXXB_EYE_TO_HAND = 1  /* camera fixed, target on the gripper; X = T_base_camera */
+} axxb_mount;
+
+typedef enum {
+    /* The seed's Algorithm I: motions selected by the alpha/beta/d rules, each
+     * accepted motion A'' solved with the previous one A' by Eq. (7). */
+    AXXB_MODE_PAPER = 0,
+    /* The seed's "traditional method": Eq. (7) on consecutive motions, no selection.
+     * The thresholds and the search cap are ignored. */
+    AXXB_MODE_TRADITIONAL = 1
+} axxb_mode;
+
+typedef struct {
+    axxb_mount mount;          /* default AXXB_EYE_IN_HAND */
+    axxb_mode mode;            /* default AXXB_MODE_PAPER */
+    /* Rule 1 (alpha): angle between the candidate's rotation axis and the previous
+     * selected motion's axis, radians in [0, pi/2]. Axes are lines: an angle phi and
+     * pi - phi count the same. Default 30 deg. */
+    double min_axis_angle_rad;
+    /* Rule 2 (beta): the candidate's rotation angle, radians in [0, pi]. Default 30 deg. */
+    double min_rotation_rad;
+    /* Rule 3 (d): the norm of the robot motion's translation |t_a|, > 0, in the stream's
+     * length unit. Default 2.0 (m): eye-to-hand motions carry the lever arm of the
+     * gripper about the base, which passes 1 m on ordinary cells. */
+    double max_translation_m;
+    /* Samples searched for one motion, >= 1. When a search from the reference sample
+     * has looked at this many samples without a motion that passes the rules, the
+     * reference moves to the current sample and the search starts again from there;
+     * the previous selected motion (for rule 1) is kept. Default 300: at 30 Hz,
+     * ten seconds of slow motion before giving up on a reference. */
+    uint32_t search_cap;
+    /* Inputs whose rotation blocks are farther than this from orthonormal are rejected
+     * (axxb_tf_check); those within it are re-orthonormalised. [0, 0.1]. Default 1e-6. */
+    double orthonormal_tol;
+    /* A pair is degenerate when the rotation block of Eq. (7) (18 x 9) has
+     * sigma_8 / sigma_1 below this (sigma_9 ~ 0 always: vec(Rx) spans the null space).
+     * In (0, 1). Default 1e-6. */
+    double min_pair_conditioning;
+} axxb_config;
+
+/* What one valid sample did. */
+typedef enum {
+    AXXB_OUTCOME_REFERENCE = 0,          /* first sample: the reference of the first search */
+    AXXB_OUTCOME_FIRST_MOTION = 1,       /* motion accepted; it is A', nothing to pair yet */
+    AXXB_OUTCOME_CALIBRATED = 2,         /* motion accepted and a new calibration made */
+    AXXB_OUTCOME_DEGENERATE = 3,         /* motion accepted but the pair was degenerate:
+                                            no calibration (result.solve_status says why) */
+    AXXB_OUTCOME_REJECT_ROTATION = 4,    /* rule 2: rotation angle below beta */
+    AXXB_OUTCOME_REJECT_TRANSLATION = 5, /* rule 3: |t_a| above d */
+    AXXB_OUTCOME_REJECT_AXIS = 6         /* rule 1: axis too close to the previous axis */
+} axxb_outcome;
+#define AXXB_OUTCOME_COUNT 7
+
+/* "reference", "first_motion", "calibrated", "degenerate", "reject_rotation",
+ * "reject_translation", "reject_axis". Static, never NULL. */
+const char *axxb_outcome_name(axxb_outcome o);
+
+typedef struct {
+    axxb_status status;       /* AXXB_OK when X is fully determined by the data;
+                                 otherwise why not (AXXB_ERR_TOO_FEW_MOTIONS) and X is
+                                 the identity placeholder, not an estimate */
+    axxb_tf X;                /* T_gripper_camera or T_base_camera, by mount */
+    uint64_t sample;          /* 1-based index of the valid sample that made it */
+    uint64_t calibrations;    /* calibrations made since init/reset */
+    /* How well the pair's two motions agree with X: the larger, over both motions,
+     * of the angle of (A X)^-1 (X B) and the norm of its translation. */
+    double residual_rot_rad;
+    double residual_trans_m;
+    double pair_conditioning; /* sigma_8 / sigma_1 of the pair's rotation block */
+} axxb_estimate;
+
+typedef struct {
+    uint64_t sample;            /* 1-based index of this sample among valid samples */
+    axxb_outcome outcome;       /* what it did */
+    int search_restarted;       /* nonzero when this sample was rejected and the search
+                                   cap was reached: it is the new reference */
+    int calibrated;             /* nonzero exactly when outcome == AXXB_OUTCOME_CALIBRATED */
+    axxb_status solve_status;   /* AXXB_OK, or the reason of AXXB_OUTCOME_DEGENERATE */
+    /* The candidate motion A from the reference to this sample (0 for REFERENCE). */
+    double rotation_rad;        /* its angle */
+    double translation_m;       /* |t_a| */
+    double axis_angle_rad;      /* angle to the previous selected motion's axis, or 0 */
+    axxb_estimate estimate;     /* the current estimate after this sample */
+} axxb_result;
+
+/* The types below are public only so that the caller can allocate axxb_calib and
+ * sizeof() is known at compile time. Their fields are private and may change between
+ * versions; touch them only through the functions of this header. */
+
+/* A rigid motion in compact form: rotation R and translation t (12 doubles). */
+typedef struct {
+    double R[3][3];
+    double t[3];
+} axxb_rt;
+
+/* Ring of the newest AXXB_RING_CAP valid samples (Q_i, P_i). */
+typedef struct {
+    axxb_rt Q[AXXB_RING_CAP];
+    axxb_rt P[AXXB_RING_CAP];
+    uint64_t count; /* samples ever pushed; the newest is in slot (count - 1) % CAP */
+} axxb_ring;
+
+/* Motion-selection state (Algorithm I). */
+typedef struct {
+    int state;              /* no reference / searching A' / searching A'' */
+    axxb_rt Q_ref, P_ref;   /* the reference sample the candidate motion starts at */
+    axxb_rt A_prev, B_prev; /* the previous selected motion A', B' */
+    double axis_prev[3];    /* unit axis of A_prev, or 0 when it has no rotation */
+    uint32_t searched;      /* samples looked at since the reference */
+} axxb_selector;
+
+/* Least-squares workspace: column-major system, right-hand side, singular values and
+ * LAPACK scratch, sized for the largest system solved (24 x 12). */
+typedef struct {
+    double a[24 * 12];
+    double b[24];
+    double s[12];
+    double work[256];
+} axxb_lsq_ws;
+
+/* The calibrator. Allocate it anywhere (static, stack, arena); initialise it with
+ * axxb_init. */
+typedef struct {
+    uint32_t magic; /* set by axxb_init; checked by every call */
+    axxb_config cfg;
+    axxb_ring ring;
+    axxb_selector sel;
+    axxb_lsq_ws ws;
+    axxb_estimate est;
+} axxb_calib;
+
+/* cfg <- defaults (see axxb_config). Cannot fail. */
+void axxb_config_default(axxb_config *cfg);
+
+/* Initialise c with a copy of cfg. Returns AXXB_ERR_BAD_CONFIG, and leaves c
+ * uninitialised, when a field is out of its documented range or not finite. Any
+ * previous content of c (garbage included) is irrelevant. */
+axxb_status axxb_init(axxb_calib *c, const axxb_config *cfg);
+
+/* Forget every sample and estimate; keep the config. Afterwards c behaves exactly
+ * like a calibrator just initialised with the same config. */
+void axxb_reset(axxb_calib *c);
+
+/* Push one sample. On AXXB_OK, *result says what the sample did and carries the
+ * current estimate. On an error (bad data: see axxb_tf_check with cfg.orthonormal_tol)
+ * nothing in c changes and *result is untouched: the stream goes on as if the sample
+ * had never been pushed. result may be NULL. */
+axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
+                      const axxb_tf *T_camera_target, axxb_result *result);
+
+/* *est <- the current estimate. Returns est->status: AXXB_OK once a calibration has
+ * been made, AXXB_ERR_TOO_FEW_MOTIONS before. */
+axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AXXB_H */

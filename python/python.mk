@@ -1,0 +1,3 @@
+# The Python package (cffi). Targets: venv, test-python.
+.PHONY: venv test-python
+test-python:

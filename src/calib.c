@@ -1,0 +1,160 @@
+/*
+ * calib.c -- the calibrator: init / push / estimate / reset. It ties the modules
+ * together in the order data flows: validation, ring, selection, pair solve.
+ */
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+
+/* "axxb" in ASCII: a calibrator that axxb_init never saw (zeroed or garbage memory)
+ * is very unlikely to hold it. */
+#define CALIB_MAGIC 0x61787862u
+
+#define DEG (AXXB_PI / 180.0)
+
+void axxb_config_default(axxb_config *cfg) {
+    AXXB_ASSERT(cfg != NULL);
+    cfg->mount = AXXB_EYE_IN_HAND;
+    cfg->mode = AXXB_MODE_PAPER;
+    cfg->min_axis_angle_rad = 30.0 * DEG;
+    cfg->min_rotation_rad = 30.0 * DEG;
+    cfg->max_translation_m = 2.0;
+    cfg->search_cap = 300;
+    cfg->orthonormal_tol = AXXB_DEFAULT_ORTHONORMAL_TOL;
+    cfg->min_pair_conditioning = 1e-6;
+}
+
+/* Every comparison is written so that NaN fails it. */
+static int config_ok(const axxb_config *cfg) {
+    return (cfg->mount == AXXB_EYE_IN_HAND || cfg->mount == AXXB_EYE_TO_HAND) &&
+           (cfg->mode == AXXB_MODE_PAPER || cfg->mode == AXXB_MODE_TRADITIONAL) &&
+           cfg->min_axis_angle_rad >= 0.0 && cfg->min_axis_angle_rad <= AXXB_PI / 2.0 &&
+           cfg->min_rotation_rad >= 0.0 && cfg->min_rotation_rad <= AXXB_PI &&
+           cfg->max_translation_m > 0.0 && cfg->max_translation_m <= DBL_MAX &&
+           cfg->search_cap >= 1 && cfg->orthonormal_tol >= 0.0 &&
+           cfg->orthonormal_tol <= 0.1 && cfg->min_pair_conditioning > 0.0 &&
+           cfg->min_pair_conditioning < 1.0;
+}
+
+static void placeholder_estimate(axxb_estimate *est) {
+    memset(est, 0, sizeof *est);
+    est->status = AXXB_ERR_TOO_FEW_MOTIONS;
+    axxb_tf_identity(&est->X);
+}
+
+axxb_status axxb_init(axxb_calib *c, const axxb_config *cfg) {
+    axxb_config copy; /* cfg may point into c itself */
+    AXXB_ASSERT(c != NULL && cfg != NULL);
+    copy = *cfg;
+    if (!config_ok(&copy)) {
+        c->magic = 0;
+        return AXXB_ERR_BAD_CONFIG;
+    }
+    /* Zero everything first, so that a calibrator made over garbage memory is
+     * bit-identical to one made over zeroed memory. */
+    memset(c, 0, sizeof *c);
+    c->cfg = copy;
+    c->magic = CALIB_MAGIC;
+    axxb_reset(c);
+    return AXXB_OK;
+}
+
+void axxb_reset(axxb_calib *c) {
+    AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
+    axxb__ring_clear(&c->ring);
+    axxb__select_reset(&c->sel);
+    placeholder_estimate(&c->est);
+}
+
+/* Validation and conversion to the motion frames of DESIGN.md section 1:
+ * Q = T_base_gripper (eye-in-hand) or its inverse (eye-to-hand), P = T_camera_target^-1.
+ * Rotations within tolerance of orthonormal are polished, so that everything
+ * downstream works on rotations exact to rounding. */
+static axxb_status to_motion_frames(const axxb_calib *c, const axxb_tf *T_base_gripper,
+                                    const axxb_tf *T_camera_target, axxb_rt *Q, axxb_rt *P) {
+    axxb_status st = axxb_tf_check(T_base_gripper, c->cfg.orthonormal_tol);
+    if (st != AXXB_OK) return st;
+    st = axxb_tf_check(T_camera_target, c->cfg.orthonormal_tol);
+    if (st != AXXB_OK) return st;
+    axxb__rt_from_tf(Q, T_base_gripper);
+    axxb__rt_from_tf(P, T_camera_target);
+    axxb__so3_polish(Q->R);
+    axxb__so3_polish(P->R);
+    if (c->cfg.mount == AXXB_EYE_TO_HAND) axxb__rt_inv(Q, Q);
+    axxb__rt_inv(P, P);
+    return AXXB_OK;
+}
+
+/* The traditional method is Algorithm I with every rule switched off: then every
+ * sample is a motion, so each pair is two consecutive motions. */
+static void rules_of(const axxb_config *cfg, axxb__rules *rules) {
+    if (cfg->mode == AXXB_MODE_TRADITIONAL) {
+        rules->min_axis_angle_rad = 0.0;
+        rules->min_rotation_rad = 0.0;
+        rules->max_translation_m = DBL_MAX;
+        rules->search_cap = UINT32_MAX;
+    } else {
+        rules->min_axis_angle_rad = cfg->min_axis_angle_rad;
+        rules->min_rotation_rad = cfg->min_rotation_rad;
+        rules->max_translation_m = cfg->max_translation_m;
+        rules->search_cap = cfg->search_cap;
+    }
+}
+
+static void record_calibration(axxb_calib *c, const axxb__pair_solution *sol) {
+    axxb__rt_to_tf(&c->est.X, &sol->X);
+    c->est.status = AXXB_OK;
+    c->est.sample = c->ring.count;
+    c->est.calibrations++;
+    c->est.residual_rot_rad = sol->residual_rot_rad;
+    c->est.residual_trans_m = sol->residual_trans_m;
+    c->est.pair_conditioning = sol->conditioning;
+}
+
+axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
+                      const axxb_tf *T_camera_target, axxb_result *result) {
+    axxb_rt Q, P;
+    axxb__rules rules;
+    axxb__selection sel;
+    axxb__pair_solution sol;
+    axxb_status st, solve_st = AXXB_OK;
+
+    AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
+    AXXB_ASSERT(T_base_gripper != NULL && T_camera_target != NULL);
+    st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P);
+    if (st != AXXB_OK) return st;
+
+    axxb__ring_push(&c->ring, &Q, &P);
+    rules_of(&c->cfg, &rules);
+    axxb__select_step(&c->sel, &rules, axxb__ring_Q(&c->ring, 0), axxb__ring_P(&c->ring, 0),
+                      &sel);
+    if (sel.outcome == AXXB_OUTCOME_CALIBRATED) {
+        solve_st = axxb__pair_solve(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
+                                    c->cfg.min_pair_conditioning, &sol);
+        if (solve_st == AXXB_OK)
+            record_calibration(c, &sol);
+        else
+            sel.outcome = AXXB_OUTCOME_DEGENERATE;
+    }
+
+    if (result != NULL) {
+        result->sample = c->ring.count;
+        result->outcome = sel.outcome;
+        result->search_restarted = sel.search_restarted;
+        result->calibrated = sel.outcome == AXXB_OUTCOME_CALIBRATED;
+        result->solve_status = solve_st;
+        result->rotation_rad = sel.rotation_rad;
+        result->translation_m = sel.translation_m;
+        result->axis_angle_rad = sel.axis_angle_rad;
+        result->estimate = c->est;
+    }
+    return AXXB_OK;
+}
+
+axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est) {
+    AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC && est != NULL);
+    *est = c->est;
+    return est->status;
+}

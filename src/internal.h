@@ -1,0 +1,134 @@
+/*
+ * internal.h -- what the files of src/ share and the outside never sees.
+ *
+ * Data flows one way: sample -> validation (se3.c) -> ring (ring.c) -> selection
+ * (select.c) -> pair solve (pair.c, over the least-squares back end solve.c) ->
+ * estimate (calib.c). A module uses only the modules before it.
+ *
+ * Internal names carry a double underscore: axxb__name. Aliasing: as in the public
+ * header, any output may alias any input unless a comment says otherwise.
+ */
+#ifndef AXXB_INTERNAL_H
+#define AXXB_INTERNAL_H
+
+#include "axxb.h"
+
+#define AXXB_PI 3.14159265358979323846
+
+/* C99 will not pass a double[3][3] where a const double[3][3] parameter is expected
+ * (pointers to arrays with different qualifiers); this makes the conversion explicit
+ * at call sites that pass a matrix they own as a read-only input. */
+#define AXXB__C3(M) ((const double(*)[3])(M))
+
+/* ---- se3.c: 3x3 and rigid-motion arithmetic ------------------------------------ */
+
+void axxb__mat3_mul(double C[3][3], const double A[3][3], const double B[3][3]);
+/* C <- A^T B */
+void axxb__mat3_mul_tn(double C[3][3], const double A[3][3], const double B[3][3]);
+void axxb__mat3_vec(double y[3], const double A[3][3], const double x[3]);
+double axxb__mat3_det(const double A[3][3]);
+/* max |(R^T R - I)_ij| */
+double axxb__orthonormality_error(const double R[3][3]);
+/* R <- the rotation nearest to M in the Frobenius norm (det +1); R may alias M.
+ * Returns -1, R untouched, when the answer is not unique to working precision (the
+ * top two eigenvalues of Horn's 4x4 matrix within 1e-8 |M|_F: rank <= 1, zero, some
+ * reflections) or M holds a NaN or infinity. */
+int axxb__so3_project(double R[3][3], const double M[3][3]);
+/* R <- R re-orthonormalised (Bjorck's iteration), for an R with det > 0 within the
+ * orthonormal_tol range (<= 0.1) of orthonormal. */
+void axxb__so3_polish(double R[3][3]);
+
+/* R <- the rotation of the quaternion q = (x, y, z, w) of any nonzero length (the
+ * formula divides by |q|^2, which is the normalisation). */
+void axxb__rot_from_quat(double R[3][3], const double q[4]);
+/* Are all n entries of a finite? */
+int axxb__all_finite(const double *a, int n);
+
+void axxb__rt_from_tf(axxb_rt *out, const axxb_tf *T);
+void axxb__rt_to_tf(axxb_tf *T, const axxb_rt *in);
+/* out <- a * b */
+void axxb__rt_mul(axxb_rt *out, const axxb_rt *a, const axxb_rt *b);
+/* out <- a^-1 */
+void axxb__rt_inv(axxb_rt *out, const axxb_rt *a);
+/* out <- a^-1 * b: the motion from pose a to pose b */
+void axxb__rt_between(axxb_rt *out, const axxb_rt *a, const axxb_rt *b);
+
+static inline double axxb__dot3(const double a[3], const double b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double axxb__norm3(const double a[3]);
+
+/* ---- rodrigues.c: rotation matrix <-> axis-angle -------------------------------- */
+
+/* R <- exp([r]x): rotation by |r| about r/|r|. r must be finite. */
+void axxb__rot_from_rvec(double R[3][3], const double r[3]);
+/* r <- log(R), |r| in [0, pi]. R must be a rotation. */
+void axxb__rvec_from_rot(double r[3], const double R[3][3]);
+/* The rotation angle of R in [0, pi]. */
+double axxb__rot_angle(const double R[3][3]);
+/* axis[3] <- unit rotation axis of R and *angle <- its angle; axis is 0 when the angle
+ * is exactly 0. */
+void axxb__rot_axis_angle(double axis[3], double *angle, const double R[3][3]);
+
+/* ---- ring.c: fixed-capacity ring of samples ------------------------------------- */
+
+void axxb__ring_clear(axxb_ring *ring);
+void axxb__ring_push(axxb_ring *ring, const axxb_rt *Q, const axxb_rt *P);
+/* Samples held now: min(count, AXXB_RING_CAP). */
+uint32_t axxb__ring_size(const axxb_ring *ring);
+/* Sample by age: 0 is the newest, size - 1 the oldest held. age < size. */
+const axxb_rt *axxb__ring_Q(const axxb_ring *ring, uint32_t age);
+const axxb_rt *axxb__ring_P(const axxb_ring *ring, uint32_t age);
+
+/* ---- select.c: the motion-selection state machine ------------------------------- */
+
+typedef struct {
+    double min_axis_angle_rad; /* alpha */
+    double min_rotation_rad;   /* beta */
+    double max_translation_m;  /* d */
+    uint32_t search_cap;
+} axxb__rules;
+
+/* The decision on one sample. outcome is one of REFERENCE, FIRST_MOTION, CALIBRATED
+ * (meaning: a pair (A', B'), (A'', B'') is ready to solve), REJECT_ROTATION,
+ * REJECT_TRANSLATION, REJECT_AXIS; search_restarted as in axxb_result. */
+typedef struct {
+    axxb_outcome outcome;
+    int search_restarted;
+    double rotation_rad, translation_m, axis_angle_rad; /* of the candidate motion */
+    axxb_rt A1, B1; /* A', B' (for CALIBRATED) */
+    axxb_rt A2, B2; /* A'', B'' (for CALIBRATED), or the new A' (for FIRST_MOTION) */
+} axxb__selection;
+
+void axxb__select_reset(axxb_selector *sel);
+void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_rt *Q,
+                       const axxb_rt *P, axxb__selection *out);
+
+/* ---- solve.c: the least-squares back end (one interface, one file per back end) - */
+
+#define AXXB_LSQ_MAX_ROWS 24
+#define AXXB_LSQ_MAX_COLS 12
+
+/* Minimum-norm least-squares solution of A x = b, m x n with n <= m <= 24, n <= 12.
+ * A is column-major with leading dimension m, in ws->a; b in ws->b. Both are
+ * destroyed. x[n] <- the solution, ws->s[0..n-1] <- the singular values of A in
+ * descending order. Returns AXXB_OK or AXXB_ERR_SOLVER. */
+axxb_status axxb__lsq_solve(axxb_lsq_ws *ws, int m, int n, double x[]);
+
+/* ---- pair.c: Eq. (7) for one motion pair ---------------------------------------- */
+
+typedef struct {
+    axxb_rt X;
+    double conditioning;     /* sigma_8 / sigma_1 of the 18 x 9 rotation block */
+    double residual_rot_rad; /* max over both motions of the angle of (AX)^-1 XB */
+    double residual_trans_m; /* max over both motions of its translation norm */
+} axxb__pair_solution;
+
+/* Solve A1 X = X B1, A2 X = X B2 by the seed's Eq. (7). AXXB_OK, AXXB_ERR_DEGENERATE_PAIR,
+ * AXXB_ERR_NO_TRANSLATION or AXXB_ERR_SOLVER; sol is written only on AXXB_OK, except
+ * sol->conditioning, which is always written. */
+axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                             const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
+                             axxb__pair_solution *sol);
+
+#endif /* AXXB_INTERNAL_H */

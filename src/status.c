@@ -1,0 +1,57 @@
+/*
+ * status.c -- the names and sentences of statuses and outcomes.
+ *
+ * Switches with no default: -Wswitch names any enum value that has no text here.
+ */
+#include "internal.h"
+
+const char *axxb_strerror(axxb_status s) {
+    switch (s) {
+    case AXXB_OK: return "success";
+    case AXXB_ERR_NONFINITE: return "input contains NaN or infinity";
+    case AXXB_ERR_NOT_RIGID: return "bottom row of the transform is not 0 0 0 1";
+    case AXXB_ERR_ZERO_ROTATION: return "rotation block is zero";
+    case AXXB_ERR_NOT_ORTHONORMAL: return "rotation block is not orthonormal within tolerance";
+    case AXXB_ERR_REFLECTION: return "rotation block is a reflection (determinant -1)";
+    case AXXB_ERR_NOT_UNIT_QUATERNION: return "quaternion is not of unit norm within tolerance";
+    case AXXB_ERR_BAD_CONFIG: return "configuration field out of range";
+    case AXXB_ERR_DEGENERATE_PAIR:
+        return "degenerate motion pair: rotation axes parallel or rotations too small";
+    case AXXB_ERR_NO_TRANSLATION:
+        return "camera translations do not fix the scale of the rotation in Eq. (7)";
+    case AXXB_ERR_SOLVER: return "least-squares back end failed";
+    case AXXB_ERR_TOO_FEW_MOTIONS: return "too few motions for an estimate";
+    }
+    return "unknown status";
+}
+
+const char *axxb_status_name(axxb_status s) {
+    switch (s) {
+    case AXXB_OK: return "ok";
+    case AXXB_ERR_NONFINITE: return "nonfinite";
+    case AXXB_ERR_NOT_RIGID: return "not_rigid";
+    case AXXB_ERR_ZERO_ROTATION: return "zero_rotation";
+    case AXXB_ERR_NOT_ORTHONORMAL: return "not_orthonormal";
+    case AXXB_ERR_REFLECTION: return "reflection";
+    case AXXB_ERR_NOT_UNIT_QUATERNION: return "not_unit_quaternion";
+    case AXXB_ERR_BAD_CONFIG: return "bad_config";
+    case AXXB_ERR_DEGENERATE_PAIR: return "degenerate_pair";
+    case AXXB_ERR_NO_TRANSLATION: return "no_translation";
+    case AXXB_ERR_SOLVER: return "solver_failed";
+    case AXXB_ERR_TOO_FEW_MOTIONS: return "too_few_motions";
+    }
+    return "unknown";
+}
+
+const char *axxb_outcome_name(axxb_outcome o) {
+    switch (o) {
+    case AXXB_OUTCOME_REFERENCE: return "reference";
+    case AXXB_OUTCOME_FIRST_MOTION: return "first_motion";
+    case AXXB_OUTCOME_CALIBRATED: return "calibrated";
+    case AXXB_OUTCOME_DEGENERATE: return "degenerate";
+    case AXXB_OUTCOME_REJECT_ROTATION: return "reject_rotation";
+    case AXXB_OUTCOME_REJECT_TRANSLATION: return "reject_translation";
+    case AXXB_OUTCOME_REJECT_AXIS: return "reject_axis";
+    }
+    return "unknown";
+}

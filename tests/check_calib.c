@@ -1,0 +1,378 @@
+/* The calibrator end to end: recovery, mounts, modes, bad data, determinism, misuse. */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "testutil.h"
+
+#define DEG (AXXB_PI / 180.0)
+#define N_SAMPLES 60
+
+typedef struct {
+    axxb_tf X, W;
+    axxb_tf T_bg[N_SAMPLES], T_ct[N_SAMPLES];
+} stream;
+
+/* Robot poses scattered with large rotations: every consecutive motion is informative. */
+static void make_stream(stream *s, axxb_mount mount, uint64_t seed) {
+    tu_rng g;
+    int i;
+    tu_rng_init(&g, seed);
+    tu_random_tf(&g, &s->X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &s->W, 0.0, AXXB_PI, 1.0);
+    for (i = 0; i < N_SAMPLES; i++) {
+        tu_random_tf(&g, &s->T_bg[i], 0.0, AXXB_PI, 0.4);
+        tu_camera_pose(&s->T_ct[i], mount, &s->X, &s->W, &s->T_bg[i]);
+    }
+}
+
+static void init_with(axxb_calib *c, axxb_mount mount, axxb_mode mode) {
+    axxb_config cfg;
+    axxb_config_default(&cfg);
+    cfg.mount = mount;
+    cfg.mode = mode;
+    ck_assert_int_eq(axxb_init(c, &cfg), AXXB_OK);
+}
+
+/* Every calibration the stream produces is X, to 1e-9 rad and 1e-9 m. */
+static void expect_recovery(axxb_mount mount, axxb_mode mode, uint64_t seed) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    int i, made = 0;
+    make_stream(&s, mount, seed);
+    init_with(&c, mount, mode);
+    for (i = 0; i < N_SAMPLES; i++) {
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        ck_assert_uint_eq(r.sample, (uint64_t)i + 1);
+        if (r.calibrated) {
+            double rot, trans;
+            tu_tf_error(&r.estimate.X, &s.X, &rot, &trans);
+            ck_assert_double_le(rot, 1e-9);
+            ck_assert_double_le(trans, 1e-9);
+            ck_assert_int_eq(r.estimate.status, AXXB_OK);
+            ck_assert_uint_eq(r.estimate.sample, (uint64_t)i + 1);
+            made++;
+        }
+    }
+    ck_assert_int_ge(made, mode == AXXB_MODE_TRADITIONAL ? N_SAMPLES - 5 : 5);
+    ck_assert_uint_eq(r.estimate.calibrations, (uint64_t)made);
+}
+
+START_TEST(test_recovers_x_eye_in_hand_paper) { expect_recovery(AXXB_EYE_IN_HAND, AXXB_MODE_PAPER, 101); }
+END_TEST
+START_TEST(test_recovers_x_eye_to_hand_paper) { expect_recovery(AXXB_EYE_TO_HAND, AXXB_MODE_PAPER, 102); }
+END_TEST
+START_TEST(test_recovers_x_eye_in_hand_traditional) {
+    expect_recovery(AXXB_EYE_IN_HAND, AXXB_MODE_TRADITIONAL, 103);
+}
+END_TEST
+START_TEST(test_recovers_x_eye_to_hand_traditional) {
+    expect_recovery(AXXB_EYE_TO_HAND, AXXB_MODE_TRADITIONAL, 104);
+}
+END_TEST
+
+/* Traditional mode pairs consecutive motions: the third sample already calibrates. */
+START_TEST(test_traditional_pairs_consecutive_motions) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    make_stream(&s, AXXB_EYE_IN_HAND, 105);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_TRADITIONAL);
+    axxb_push(&c, &s.T_bg[0], &s.T_ct[0], &r);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_REFERENCE);
+    axxb_push(&c, &s.T_bg[1], &s.T_ct[1], &r);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_FIRST_MOTION);
+    axxb_push(&c, &s.T_bg[2], &s.T_ct[2], &r);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
+}
+END_TEST
+
+/* One rotation axis only: X's rotation about it and translation along it are not
+ * determined. Paper mode rejects by rule 1; with rule 1 off, and in traditional
+ * mode, each pair is reported degenerate; no estimate is ever claimed. */
+START_TEST(test_single_axis_is_degenerate) {
+    static axxb_calib c;
+    axxb_mode modes[2] = {AXXB_MODE_PAPER, AXXB_MODE_TRADITIONAL};
+    double alphas[2] = {30 * DEG, 0.0};
+    int m, a, i, degenerate;
+    for (m = 0; m < 2; m++)
+        for (a = 0; a < 2; a++) {
+            axxb_config cfg;
+            axxb_tf X, W, T_bg, T_ct;
+            axxb_result r;
+            axxb_estimate e;
+            tu_rng g;
+            const double z[3] = {0, 0, 1};
+            tu_rng_init(&g, 106);
+            tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
+            tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+            axxb_config_default(&cfg);
+            cfg.mode = modes[m];
+            cfg.min_axis_angle_rad = alphas[a];
+            ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+            degenerate = 0;
+            for (i = 0; i < 40; i++) {
+                double t[3];
+                t[0] = tu_uniform(&g, -0.3, 0.3);
+                t[1] = tu_uniform(&g, -0.3, 0.3);
+                t[2] = tu_uniform(&g, -0.3, 0.3);
+                tu_tf_axis_angle(&T_bg, z, tu_uniform(&g, -3.0, 3.0), t);
+                tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+                ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+                ck_assert_int_eq(r.calibrated, 0);
+                if (r.outcome == AXXB_OUTCOME_DEGENERATE) {
+                    ck_assert_int_eq(r.solve_status, AXXB_ERR_DEGENERATE_PAIR);
+                    degenerate++;
+                }
+            }
+            if (modes[m] == AXXB_MODE_TRADITIONAL || alphas[a] == 0.0)
+                ck_assert_int_gt(degenerate, 5);
+            ck_assert_int_eq(axxb_estimate_get(&c, &e), AXXB_ERR_TOO_FEW_MOTIONS);
+            ck_assert_int_eq(e.status, AXXB_ERR_TOO_FEW_MOTIONS);
+        }
+}
+END_TEST
+
+START_TEST(test_no_estimate_before_calibration) {
+    static axxb_calib c;
+    axxb_estimate e;
+    axxb_tf I;
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_PAPER);
+    ck_assert_int_eq(axxb_estimate_get(&c, &e), AXXB_ERR_TOO_FEW_MOTIONS);
+    ck_assert_uint_eq(e.calibrations, 0);
+    axxb_tf_identity(&I);
+    ck_assert_double_eq(tu_tf_maxdiff(&e.X, &I), 0.0);
+}
+END_TEST
+
+/* Bad data: its own status, and the calibrator is left byte for byte as it was. */
+START_TEST(test_bad_samples_leave_state_unchanged) {
+    static stream s;
+    static axxb_calib c, before;
+    axxb_result r, r_before;
+    struct {
+        int row, col;
+        double value;
+        axxb_status expect;
+    } cases[] = {
+        {0, 0, NAN, AXXB_ERR_NONFINITE},        {1, 3, INFINITY, AXXB_ERR_NONFINITE},
+        {2, 1, -INFINITY, AXXB_ERR_NONFINITE},  {3, 0, 0.5, AXXB_ERR_NOT_RIGID},
+        {3, 3, 2.0, AXXB_ERR_NOT_RIGID},        {0, 1, 1e-3, AXXB_ERR_NOT_ORTHONORMAL},
+        {1, 1, 1e300, AXXB_ERR_NOT_ORTHONORMAL},
+    };
+    int i, k, which;
+    make_stream(&s, AXXB_EYE_IN_HAND, 107);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_PAPER);
+    for (i = 0; i < 10; i++) axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r);
+    for (which = 0; which < 2; which++)
+        for (k = 0; k < (int)(sizeof cases / sizeof cases[0]); k++) {
+            axxb_tf bad[2];
+            bad[0] = s.T_bg[10];
+            bad[1] = s.T_ct[10];
+            bad[which].m[cases[k].row][cases[k].col] += cases[k].value;
+            if (cases[k].value != cases[k].value) bad[which].m[cases[k].row][cases[k].col] = NAN;
+            before = c;
+            memset(&r_before, 0x5a, sizeof r_before);
+            r = r_before;
+            ck_assert_int_eq(axxb_push(&c, &bad[0], &bad[1], &r), cases[k].expect);
+            ck_assert(memcmp(&c, &before, sizeof c) == 0);
+            ck_assert(memcmp(&r, &r_before, sizeof r) == 0);
+        }
+    {
+        /* a zero matrix, and a reflection */
+        axxb_tf zero, refl = s.T_ct[10];
+        memset(&zero, 0, sizeof zero);
+        zero.m[3][3] = 1.0;
+        before = c;
+        ck_assert_int_eq(axxb_push(&c, &zero, &s.T_ct[10], &r), AXXB_ERR_ZERO_ROTATION);
+        for (k = 0; k < 4; k++) refl.m[0][k] = -refl.m[0][k];
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[10], &refl, &r), AXXB_ERR_REFLECTION);
+        ck_assert(memcmp(&c, &before, sizeof c) == 0);
+    }
+}
+END_TEST
+
+/* Bad samples in the stream change nothing: the results are those of the stream
+ * without them, bit for bit. */
+START_TEST(test_bad_samples_are_as_if_absent) {
+    static stream s;
+    static axxb_calib clean, dirty;
+    axxb_result rc, rd;
+    axxb_tf nan_tf;
+    int i;
+    make_stream(&s, AXXB_EYE_TO_HAND, 108);
+    init_with(&clean, AXXB_EYE_TO_HAND, AXXB_MODE_PAPER);
+    init_with(&dirty, AXXB_EYE_TO_HAND, AXXB_MODE_PAPER);
+    nan_tf = s.T_bg[0];
+    nan_tf.m[1][2] = NAN;
+    for (i = 0; i < N_SAMPLES; i++) {
+        if (i % 3 == 0) ck_assert_int_ne(axxb_push(&dirty, &nan_tf, &s.T_ct[i], &rd), AXXB_OK);
+        ck_assert_int_eq(axxb_push(&clean, &s.T_bg[i], &s.T_ct[i], &rc), AXXB_OK);
+        ck_assert_int_eq(axxb_push(&dirty, &s.T_bg[i], &s.T_ct[i], &rd), AXXB_OK);
+        ck_assert_int_eq(rc.outcome, rd.outcome);
+        ck_assert(memcmp(&rc.estimate.X, &rd.estimate.X, sizeof rc.estimate.X) == 0);
+    }
+}
+END_TEST
+
+/* The same stream gives bit-identical results; reset then replay equals a fresh run;
+ * init over garbage equals init over zeros. */
+START_TEST(test_deterministic_reset_and_poisoned_init) {
+    static stream s;
+    static axxb_calib a, b;
+    axxb_config cfg;
+    axxb_result ra, rb;
+    int i, pass;
+    make_stream(&s, AXXB_EYE_IN_HAND, 109);
+    axxb_config_default(&cfg);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0xA5, sizeof b);
+    ck_assert_int_eq(axxb_init(&a, &cfg), AXXB_OK);
+    ck_assert_int_eq(axxb_init(&b, &cfg), AXXB_OK);
+    ck_assert(memcmp(&a, &b, sizeof a) == 0);
+    for (pass = 0; pass < 2; pass++) {
+        for (i = 0; i < N_SAMPLES; i++) {
+            axxb_push(&a, &s.T_bg[i], &s.T_ct[i], &ra);
+            axxb_push(&b, &s.T_bg[i], &s.T_ct[i], &rb);
+            ck_assert_int_eq(ra.outcome, rb.outcome);
+            ck_assert_int_eq(ra.calibrated, rb.calibrated);
+            ck_assert(memcmp(&ra.estimate, &rb.estimate, sizeof ra.estimate) == 0);
+        }
+        /* b replays after a reset; a goes on from a fresh init */
+        axxb_reset(&b);
+        ck_assert_int_eq(axxb_init(&a, &cfg), AXXB_OK);
+    }
+}
+END_TEST
+
+/* Inputs may alias each other, and cfg may live inside the calibrator. */
+START_TEST(test_aliasing) {
+    static axxb_calib c;
+    axxb_result r;
+    axxb_tf T;
+    axxb_config_default(&c.cfg);
+    ck_assert_int_eq(axxb_init(&c, &c.cfg), AXXB_OK);
+    ck_assert_double_eq(c.cfg.min_rotation_rad, 30 * DEG);
+    axxb_tf_identity(&T);
+    ck_assert_int_eq(axxb_push(&c, &T, &T, &r), AXXB_OK);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_REFERENCE);
+}
+END_TEST
+
+START_TEST(test_bad_config_is_refused) {
+    static axxb_calib c;
+    axxb_config cfg;
+    int k;
+    for (k = 0; k < 14; k++) {
+        axxb_config_default(&cfg);
+        switch (k) {
+        case 0: cfg.mount = (axxb_mount)7; break;
+        case 1: cfg.mode = (axxb_mode)-1; break;
+        case 2: cfg.min_axis_angle_rad = -0.1; break;
+        case 3: cfg.min_axis_angle_rad = 2.0; break;
+        case 4: cfg.min_rotation_rad = NAN; break;
+        case 5: cfg.min_rotation_rad = 4.0; break;
+        case 6: cfg.max_translation_m = 0.0; break;
+        case 7: cfg.max_translation_m = INFINITY; break;
+        case 8: cfg.search_cap = 0; break;
+        case 9: cfg.orthonormal_tol = -1e-9; break;
+        case 10: cfg.orthonormal_tol = 0.5; break;
+        case 11: cfg.min_pair_conditioning = 0.0; break;
+        case 12: cfg.min_pair_conditioning = 1.0; break;
+        case 13: cfg.max_translation_m = NAN; break;
+        }
+        ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_ERR_BAD_CONFIG);
+    }
+}
+END_TEST
+
+/* A re-orthonormalised input: within tolerance it is accepted and gives the same X. */
+START_TEST(test_slightly_off_rotation_is_polished) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    int i, made = 0;
+    make_stream(&s, AXXB_EYE_IN_HAND, 110);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_TRADITIONAL);
+    for (i = 0; i < N_SAMPLES; i++) {
+        axxb_tf T = s.T_bg[i];
+        T.m[0][0] *= 1.0 + 4e-7; /* within the default 1e-6 */
+        ck_assert_int_eq(axxb_push(&c, &T, &s.T_ct[i], &r), AXXB_OK);
+        if (r.calibrated) {
+            double rot, trans;
+            tu_tf_error(&r.estimate.X, &s.X, &rot, &trans);
+            ck_assert_double_le(rot, 1e-5);
+            made++;
+        }
+    }
+    ck_assert_int_gt(made, 10);
+}
+END_TEST
+
+/* Contract violations trip AXXB_ASSERT (abort by default). */
+START_TEST(test_push_uninitialised_asserts) {
+    tu_quiet_stderr();
+    static axxb_calib c; /* zeroed, never initialised */
+    axxb_tf T;
+    axxb_result r;
+    axxb_tf_identity(&T);
+    axxb_push(&c, &T, &T, &r);
+}
+END_TEST
+
+START_TEST(test_push_null_asserts) {
+    tu_quiet_stderr();
+    static axxb_calib c;
+    axxb_tf T;
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_PAPER);
+    axxb_tf_identity(&T);
+    axxb_push(&c, NULL, &T, NULL);
+}
+END_TEST
+
+START_TEST(test_init_null_asserts) {
+    tu_quiet_stderr();
+    axxb_init(NULL, NULL);
+}
+END_TEST
+
+START_TEST(test_failed_init_leaves_calibrator_unusable) {
+    tu_quiet_stderr();
+    static axxb_calib c;
+    axxb_config cfg;
+    axxb_tf T;
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_PAPER);
+    axxb_config_default(&cfg);
+    cfg.search_cap = 0;
+    ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_ERR_BAD_CONFIG);
+    axxb_tf_identity(&T);
+    axxb_push(&c, &T, &T, NULL);
+}
+END_TEST
+
+Suite *calib_suite(void) {
+    Suite *s = suite_create("calib");
+    TCase *tc = tcase_create("calibrator");
+    TCase *misuse = tcase_create("misuse");
+    tcase_add_test(tc, test_recovers_x_eye_in_hand_paper);
+    tcase_add_test(tc, test_recovers_x_eye_to_hand_paper);
+    tcase_add_test(tc, test_recovers_x_eye_in_hand_traditional);
+    tcase_add_test(tc, test_recovers_x_eye_to_hand_traditional);
+    tcase_add_test(tc, test_traditional_pairs_consecutive_motions);
+    tcase_add_test(tc, test_single_axis_is_degenerate);
+    tcase_add_test(tc, test_no_estimate_before_calibration);
+    tcase_add_test(tc, test_bad_samples_leave_state_unchanged);
+    tcase_add_test(tc, test_bad_samples_are_as_if_absent);
+    tcase_add_test(tc, test_deterministic_reset_and_poisoned_init);
+    tcase_add_test(tc, test_aliasing);
+    tcase_add_test(tc, test_bad_config_is_refused);
+    tcase_add_test(tc, test_slightly_off_rotation_is_polished);
+    tcase_add_test_raise_signal(misuse, test_push_uninitialised_asserts, SIGABRT);
+    tcase_add_test_raise_signal(misuse, test_push_null_asserts, SIGABRT);
+    tcase_add_test_raise_signal(misuse, test_init_null_asserts, SIGABRT);
+    tcase_add_test_raise_signal(misuse, test_failed_init_leaves_calibrator_unusable, SIGABRT);
+    suite_add_tcase(s, tc);
+    suite_add_tcase(s, misuse);
+    return s;
+}
