@@ -13,11 +13,19 @@ WARN    := -std=c99 -pedantic -Wall -Wextra -Wconversion -Wshadow -Wdouble-promo
            -Werror
 CFLAGS  ?= -O2 -g
 ALLCFLAGS = $(WARN) -ffp-contract=off $(CFLAGS) -Iinclude
-LAPACK_LIBS := -llapacke -llapack -lblas
 CHECK_CFLAGS = $(shell pkg-config --cflags check 2>/dev/null)
 CHECK_LIBS   = $(shell pkg-config --libs check 2>/dev/null)
 
-LIB_SRC  := $(wildcard src/*.c)
+# The least-squares back end: lapack (default on hosts; src/solve.c) or builtin (no
+# dependency, for microcontrollers; src/solve_builtin.c). One interface, internal.h.
+AXXB_BACKEND ?= lapack
+ifeq ($(AXXB_BACKEND),builtin)
+LIB_SRC     := $(filter-out src/solve.c,$(wildcard src/*.c))
+LAPACK_LIBS :=
+else
+LIB_SRC     := $(filter-out src/solve_builtin.c,$(wildcard src/*.c))
+LAPACK_LIBS := -llapacke -llapack -lblas
+endif
 TEST_SRC := $(wildcard tests/check_*.c) tests/testutil.c
 APT_PKGS := liblapacke-dev check pkg-config
 
@@ -30,6 +38,9 @@ include tools/tools.mk
 # python/python.mk: the cffi package, its virtual environment (.venv) and pytest
 # (test-python).
 include python/python.mk
+# embedded/embedded.mk: the LAPACK-free back end's tests (test-backends), the Cortex-M
+# builds and footprint budget (embedded), the ARM emulation run (test-arm).
+include embedded/embedded.mk
 
 # ---- library ------------------------------------------------------------------------
 lib: $(BUILD)/libaxxb.a $(BUILD)/libaxxb.so
@@ -95,6 +106,7 @@ test: deps
 	$(MAKE) test-c
 	$(MAKE) test-sanitize
 	$(BUILD)/example >/dev/null
+	$(MAKE) test-backends
 	$(MAKE) test-cli
 	$(MAKE) test-python
 
