@@ -216,9 +216,11 @@ typedef struct {
     /* Inputs whose rotation blocks are farther than this from orthonormal are rejected
      * (axxb_tf_check); those within it are re-orthonormalised. [0, 0.1]. Default 1e-6. */
     double orthonormal_tol;
-    /* A pair is degenerate when the rotation block of Eq. (7) (18 x 9) has
-     * sigma_8 / sigma_1 below this (sigma_9 ~ 0 always: vec(Rx) spans the null space).
-     * In (0, 1). Default 1e-6. */
+    /* A pair is degenerate when the rotation block of Eq. (7) (18 x 9) has sigma_8
+     * below this times its largest possible value, 2 sqrt 2 (sigma_9 ~ 0 always:
+     * vec(Rx) spans the null space). Small for parallel axes and for small rotations.
+     * In [1e-7, 1): the measure is computed to ~1e-8, so smaller thresholds would pass
+     * pairs that are degenerate to rounding. Default 1e-6. */
     double min_pair_conditioning;
 } axxb_config;
 
@@ -250,7 +252,7 @@ typedef struct {
      * of the angle of (A X)^-1 (X B) and the norm of its translation. */
     double residual_rot_rad;
     double residual_trans_m;
-    double pair_conditioning; /* sigma_8 / sigma_1 of the pair's rotation block */
+    double pair_conditioning; /* sigma_8 / (2 sqrt 2) of the pair's rotation block */
 } axxb_estimate;
 
 typedef struct {
@@ -293,13 +295,14 @@ typedef struct {
     uint32_t searched;      /* samples looked at since the reference */
 } axxb_selector;
 
-/* Least-squares workspace: column-major system, right-hand side, singular values and
- * LAPACK scratch, sized for the largest system solved (24 x 12). */
+/* Least-squares workspace: column-major system, right-hand side, eigenvalues and
+ * back-end scratch, sized for the largest system solved (24 x 12). */
 typedef struct {
     double a[24 * 12];
     double b[24];
     double s[12];
     double work[256];
+    int32_t iwork[12];
 } axxb_lsq_ws;
 
 /* The calibrator. Allocate it anywhere (static, stack, arena); initialise it with

@@ -34,7 +34,7 @@ static int config_ok(const axxb_config *cfg) {
            cfg->min_rotation_rad >= 0.0 && cfg->min_rotation_rad <= AXXB_PI &&
            cfg->max_translation_m > 0.0 && cfg->max_translation_m <= DBL_MAX &&
            cfg->search_cap >= 1 && cfg->orthonormal_tol >= 0.0 &&
-           cfg->orthonormal_tol <= 0.1 && cfg->min_pair_conditioning > 0.0 &&
+           cfg->orthonormal_tol <= 0.1 && cfg->min_pair_conditioning >= 1e-7 &&
            cfg->min_pair_conditioning < 1.0;
 }
 

@@ -109,17 +109,27 @@ void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_
 #define AXXB_LSQ_MAX_ROWS 24
 #define AXXB_LSQ_MAX_COLS 12
 
-/* Minimum-norm least-squares solution of A x = b, m x n with n <= m <= 24, n <= 12.
- * A is column-major with leading dimension m, in ws->a; b in ws->b. Both are
- * destroyed. x[n] <- the solution, ws->s[0..n-1] <- the singular values of A in
- * descending order. Returns AXXB_OK or AXXB_ERR_SOLVER. */
-axxb_status axxb__lsq_solve(axxb_lsq_ws *ws, int m, int n, double x[]);
+/* Least-squares solution of A x = b, m x n with n <= m <= 24, n <= 12. A is
+ * column-major with leading dimension m, in ws->a; b in ws->b; both are destroyed.
+ * *rcond <- an estimate of the reciprocal condition number of A in [0, 1], 0 when A is
+ * singular to working precision; x[n] <- the solution, meaningful only when *rcond is
+ * well above DBL_EPSILON (the caller judges). The estimate is the back end's own (LAPACK:
+ * dtrcon's 1-norm estimate on the QR factor; builtin: sigma_n / sigma_1), so callers
+ * use it only against thresholds far from either's error. Returns AXXB_OK, or
+ * AXXB_ERR_SOLVER on non-finite data or a back-end failure (x untouched). */
+axxb_status axxb__lsq_solve(axxb_lsq_ws *ws, int m, int n, double x[], double *rcond);
+
+/* ws->s[0..n-1] <- the eigenvalues, in descending order, of the symmetric positive
+ * semidefinite n x n matrix (n <= 12) in ws->a, column-major with leading dimension n
+ * (destroyed). Accurate to about DBL_EPSILON times the largest. Returns AXXB_OK or
+ * AXXB_ERR_SOLVER. */
+axxb_status axxb__psd_eigenvalues(axxb_lsq_ws *ws, int n);
 
 /* ---- pair.c: Eq. (7) for one motion pair ---------------------------------------- */
 
 typedef struct {
     axxb_rt X;
-    double conditioning;     /* sigma_8 / sigma_1 of the 18 x 9 rotation block */
+    double conditioning;     /* sigma_8 / (2 sqrt 2) of the 18 x 9 rotation block */
     double residual_rot_rad; /* max over both motions of the angle of (AX)^-1 XB */
     double residual_trans_m; /* max over both motions of its translation norm */
 } axxb__pair_solution;

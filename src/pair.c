@@ -11,8 +11,8 @@
 
 #include "internal.h"
 
-/* Below this, sigma_12 / sigma_1 of the joint system is rounding noise: the system is
- * singular and its solution carries no information about the scale of vec(Rx). */
+/* Below this reciprocal condition number the joint system is singular to rounding:
+ * its solution carries no information about the scale of vec(Rx). */
 #define JOINT_RANK_TOL 1e-10
 
 /* a is column-major with leading dimension ld. */
@@ -42,28 +42,52 @@ static void put_translation_rows(double *a, double *b, int ld, int r0, const axx
     }
 }
 
-/* sigma_8 / sigma_1 of the 18 x 9 rotation block. vec(Rx) always spans its null space
+/* N += (I - K)^T (I - K) with K = Ra (x) Rb. K is orthogonal (a Kronecker product of
+ * rotations, and the inputs are rotations to rounding), so this is 2I - K - K^T: 81
+ * terms instead of a 9 x 9 x 9 product. */
+static void add_rotation_normal(double *N, const axxb_rt *A, const axxb_rt *B) {
+    int i, j, k, l;
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < 3; k++)
+            for (j = 0; j < 3; j++)
+                for (l = 0; l < 3; l++) {
+                    int row = 3 * i + k, col = 3 * j + l;
+                    double kron = A->R[i][j] * B->R[k][l];
+                    AT(N, 9, row, col) += (row == col ? 2.0 : 0.0) - kron;
+                    AT(N, 9, col, row) -= kron;
+                }
+}
+
+/* Each block I - K has 2-norm at most 2 (K is orthogonal), so the stacked 18 x 9
+ * rotation block has sigma_1 <= 2 sqrt 2 whatever the motions. */
+#define ROTATION_BLOCK_MAX_SIGMA 2.8284271247461903
+
+/* sigma_8 of the 18 x 9 rotation block over its largest possible value, from the
+ * eigenvalues of its normal matrix (sigma^2). vec(Rx) always spans the null space
  * (sigma_9 ~ 0); a second near-null direction means the rotation is not determined:
- * parallel axes, or rotations too small to see. The ratio has no unit, so it means
- * the same whatever the stream's length unit. */
+ * parallel axes, or rotations too small to see. The block has no unit, so neither
+ * has the measure. It is taken against the fixed bound, not against sigma_1: a ratio
+ * sigma_8 / sigma_1 stays large when both rotations are tiny, which is exactly when
+ * noise swamps them. Squaring costs half the digits: eigenvalues are exact to ~1e-16
+ * of the largest, so the measure is good to ~1e-8, below any useful threshold
+ * (axxb_config allows 1e-7 and up). */
 static axxb_status rotation_conditioning(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
                                          const axxb_rt *A2, const axxb_rt *B2, double *cond) {
-    double x[9];
     int r;
     axxb_status st;
-    put_rotation_rows(ws->a, 18, 0, A1, B1);
-    put_rotation_rows(ws->a, 18, 9, A2, B2);
-    for (r = 0; r < 18; r++) ws->b[r] = 0.0;
-    st = axxb__lsq_solve(ws, 18, 9, x);
+    for (r = 0; r < 81; r++) ws->a[r] = 0.0;
+    add_rotation_normal(ws->a, A1, B1);
+    add_rotation_normal(ws->a, A2, B2);
+    st = axxb__psd_eigenvalues(ws, 9);
     if (st != AXXB_OK) return st;
-    *cond = ws->s[0] > 0.0 ? ws->s[7] / ws->s[0] : 0.0;
+    *cond = ws->s[7] > 0.0 ? sqrt(ws->s[7]) / ROTATION_BLOCK_MAX_SIGMA : 0.0;
     return AXXB_OK;
 }
 
 /* The joint 24 x 12 solve of Eq. (7); M <- vec(Rx) reshaped (not yet a rotation). */
 static axxb_status joint_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
                                const axxb_rt *A2, const axxb_rt *B2, double M[3][3]) {
-    double x[12];
+    double x[12], rcond;
     int c, r;
     axxb_status st;
     for (c = 9; c < 12; c++)
@@ -73,12 +97,12 @@ static axxb_status joint_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt
     put_rotation_rows(ws->a, 24, 12, A2, B2);
     put_translation_rows(ws->a, ws->b, 24, 21, A2, B2);
     for (r = 0; r < 9; r++) ws->b[r] = ws->b[12 + r] = 0.0;
-    st = axxb__lsq_solve(ws, 24, 12, x);
+    st = axxb__lsq_solve(ws, 24, 12, x, &rcond);
     if (st != AXXB_OK) return st;
     /* The rotation rows fix vec(Rx) only up to scale; the translation rows
      * (I3 (x) tb^T) are what fix it. With no usable camera translation the scale is
      * free and the system singular. */
-    if (!(ws->s[11] > JOINT_RANK_TOL * ws->s[0])) return AXXB_ERR_NO_TRANSLATION;
+    if (!(rcond > JOINT_RANK_TOL)) return AXXB_ERR_NO_TRANSLATION;
     for (r = 0; r < 9; r++) M[r / 3][r % 3] = x[r];
     return AXXB_OK;
 }
@@ -91,6 +115,7 @@ static axxb_status translation_step(axxb_lsq_ws *ws, const axxb_rt *A1, const ax
                                     const axxb_rt *A2, const axxb_rt *B2,
                                     const double Rx[3][3], double min_cond, double tx[3]) {
     const axxb_rt *As[2], *Bs[2];
+    double rcond;
     int k, i, c;
     axxb_status st;
     As[0] = A1, As[1] = A2, Bs[0] = B1, Bs[1] = B2;
@@ -103,11 +128,11 @@ static axxb_status translation_step(axxb_lsq_ws *ws, const axxb_rt *A1, const ax
             ws->b[3 * k + i] = As[k]->t[i] - Rtb[i];
         }
     }
-    st = axxb__lsq_solve(ws, 6, 3, tx);
+    st = axxb__lsq_solve(ws, 6, 3, tx, &rcond);
     if (st != AXXB_OK) return st;
     /* (I - Ra1; I - Ra2) loses rank exactly when the axes are parallel: the
      * translation along the common axis is then unobservable. */
-    if (!(ws->s[2] >= min_cond * ws->s[0])) return AXXB_ERR_DEGENERATE_PAIR;
+    if (!(rcond >= min_cond)) return AXXB_ERR_DEGENERATE_PAIR;
     return AXXB_OK;
 }
 

@@ -65,7 +65,7 @@ START_TEST(test_pair_parallel_axes_is_degenerate) {
     motion_pair(&A2, &X, &a2, &b2);
     ck_assert_int_eq(axxb__pair_solve(&ws, &a1, &b1, &a2, &b2, 1e-6, &sol),
                      AXXB_ERR_DEGENERATE_PAIR);
-    ck_assert_double_lt(sol.conditioning, 1e-12);
+    ck_assert_double_lt(sol.conditioning, 1e-7); /* zero, to the ~1e-8 it is computed to */
 }
 END_TEST
 
