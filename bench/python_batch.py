@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""Batch calibration through Python: axxb against cv2.calibrateHandEye, side by side.
+
+For N = 25, 100, 400, 1600 poses of one noisy synthetic recording per N, prints the median
+wall time of each solver over repeated runs and its error against the true X:
+
+    axxb.calibrate(T_base_gripper[N,4,4], T_camera_target[N,4,4], mode=...)   (4x4 arrays)
+    axxb.calibrate_hand_eye(R_g2b, t_g2b, R_t2c, t_t2c)   (cv2's lists, conversion included)
+    cv2.calibrateHandEye(..., method=M) for each of OpenCV's five methods
+
+and, at N = 400, whether axxb is at least 100x faster than every OpenCV method with an
+error no worse than theirs (the "Must show" of issue 6). It is a benchmark, not a test:
+nothing is tuned to pass, and a "no" is printed as a no.
+
+Data: a robot at random poses in a 0.6 m box, orientations within 60 deg of a nominal
+one (about random axes), eye-in-hand (or --mount eye-to-hand) with a random X; noise per
+axis, Gaussian: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm (issue 3's protocol).
+OpenCV's methods use all N(N-1)/2 motion pairs, so they take O(N^2) time: at N = 1600
+each runs for minutes here (use --sizes 25 100 400 to leave it out).
+
+Run with the project's environment: .venv/bin/python bench/python_batch.py
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+import numpy as np
+
+try:
+    import cv2
+except ImportError:  # pragma: no cover
+    sys.exit("python_batch.py needs opencv-python-headless (make venv installs it)")
+
+import axxb
+
+METHODS = ["TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"]
+
+
+def rot(rvec):
+    return cv2.Rodrigues(np.asarray(rvec, dtype=np.float64))[0]
+
+
+def random_rotation(rng, max_angle):
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    return rot(axis * rng.uniform(0, max_angle))
+
+
+def tf(R, t):
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = t
+    return T
+
+
+def inv(T):
+    return tf(T[:3, :3].T, -T[:3, :3].T @ T[:3, 3])
+
+
+def noisy(rng, T, sr, st):
+    out = T.copy()
+    out[:3, :3] = rot(rng.normal(size=3) * sr) @ T[:3, :3]
+    out[:3, 3] += rng.normal(size=3) * st
+    return out
+
+
+def recording(n, seed, mount):
+    rng = np.random.default_rng(seed)
+    X = tf(random_rotation(rng, np.pi), rng.uniform(-0.1, 0.1, 3))
+    nominal = random_rotation(rng, np.pi)
+    if mount == "eye-in-hand":
+        other = tf(random_rotation(rng, np.pi), [0.9, 0.0, 0.0])  # T_base_target
+    else:
+        X = tf(X[:3, :3], rng.uniform(-1.0, 1.0, 3))  # T_base_camera
+        other = tf(random_rotation(rng, np.pi), rng.uniform(-0.1, 0.1, 3))  # T_gripper_target
+    A, B = [], []
+    for _ in range(n):
+        T = tf(random_rotation(rng, np.radians(60)) @ nominal,
+               rng.uniform(-0.3, 0.3, 3) + [0.5, 0.0, 0.4])
+        C = inv(X) @ inv(T) @ other if mount == "eye-in-hand" else inv(X) @ T @ other
+        A.append(noisy(rng, T, 1e-3, 1e-3))
+        B.append(noisy(rng, C, 2e-3, 2e-3))
+    return X, np.array(A), np.array(B)
+
+
+def cv2_inputs(A, B, mount):
+    G = A if mount == "eye-in-hand" else np.array([inv(a) for a in A])  # OpenCV's recipe
+    return ([g[:3, :3].copy() for g in G], [g[:3, 3:4].copy() for g in G],
+            [b[:3, :3].copy() for b in B], [b[:3, 3:4].copy() for b in B])
+
+
+def error(R, t, X):
+    c = (np.trace(R.T @ X[:3, :3]) - 1) / 2
+    return np.degrees(np.arccos(np.clip(c, -1, 1))), 1e3 * np.linalg.norm(np.ravel(t) - X[:3, 3])
+
+
+def timed(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[25, 100, 400, 1600])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--mount", choices=axxb.MOUNTS, default="eye-in-hand")
+    ap.add_argument("--repeats", type=int, default=21, help="runs of each axxb solver")
+    ap.add_argument("--cv2-seconds", type=float, default=10.0,
+                    help="repeat an OpenCV method while its runs total under this (min 1 run)")
+    args = ap.parse_args(argv)
+
+    print(f"axxb {axxb.__version__}, OpenCV {cv2.__version__}, numpy {np.__version__}; "
+          f"mount {args.mount}, seed {args.seed}, cv2 threads {cv2.getNumThreads()}")
+    print("noise: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm; error against the true X")
+    header = f"{'N':>5}  {'solver':<28} {'time (ms)':>12} {'rot err (deg)':>14} " \
+             f"{'trans err (mm)':>15} {'x faster':>9}"
+    verdicts = []
+    for n in args.sizes:
+        X, A, B = recording(n, args.seed + n, args.mount)
+        inputs = cv2_inputs(A, B, args.mount)
+        rows = []
+        for mode in axxb.MODES:
+            dt, est = timed(lambda: axxb.calibrate(A, B, mount=args.mount, mode=mode),
+                            args.repeats)
+            err = error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.nan, np.nan)
+            rows.append((f"axxb.calibrate {mode}", dt, err, est.status))
+        dt, (R, t) = timed(lambda: axxb.calibrate_hand_eye(*inputs, mount=args.mount),
+                           args.repeats)
+        rows.append(("axxb.calibrate_hand_eye", dt, error(R, t, X), "ok"))
+        theirs = []
+        for m in METHODS:
+            flag = getattr(cv2, "CALIB_HAND_EYE_" + m)
+            t0 = time.perf_counter()
+            R, t = cv2.calibrateHandEye(*inputs, method=flag)
+            first = time.perf_counter() - t0
+            reps = max(1, min(args.repeats, int(args.cv2_seconds / max(first, 1e-9))))
+            dt = first if reps == 1 else timed(
+                lambda: cv2.calibrateHandEye(*inputs, method=flag), reps)[0]
+            theirs.append((f"cv2 {m}", dt, error(R, t, X), "ok"))
+        fastest_cv2 = min(r[1] for r in theirs)
+        print()
+        print(header)
+        for name, dt, (er, et), status in rows + theirs:
+            speed = f"{fastest_cv2 / dt:9.0f}" if name.startswith("axxb") else ""
+            note = "" if status == "ok" else f"  ({status})"
+            print(f"{n:5d}  {name:<28} {dt * 1e3:12.3f} {er:14.4f} {et:15.3f} {speed}{note}",
+                  flush=True)
+        if n == 400:
+            name, dt, (er, et), _ = rows[0]
+            best_r = min(r[2][0] for r in theirs)
+            best_t = min(r[2][1] for r in theirs)
+            faster = fastest_cv2 / dt
+            verdicts.append(
+                f"N=400: {name} is {faster:.0f}x faster than the fastest OpenCV method "
+                f"({'>= 100x: yes' if faster >= 100 else '>= 100x: NO'}); its error "
+                f"{er:.4f} deg / {et:.3f} mm against OpenCV's best {best_r:.4f} deg / "
+                f"{best_t:.3f} mm: no worse: "
+                f"{'yes' if er <= best_r and et <= best_t else 'NO'}")
+    print()
+    for v in verdicts:
+        print(v)
+
+
+if __name__ == "__main__":
+    main()

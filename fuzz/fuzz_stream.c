@@ -1,0 +1,101 @@
+/*
+ * fuzz_stream.c -- libFuzzer target for the line reader, the number parser and the
+ * push path: bytes -> stream_next -> stream_parse -> pose_from_numbers -> axxb_push.
+ *
+ * Input: byte 0 picks the layout, mount and mode; byte 1 the size of the reads the
+ * reader gets (1..256 bytes), so that lines split across reads at every offset; the
+ * rest is the stream. Built with a tiny STREAM_MAX_LINE (tools.mk) so that long
+ * lines are reachable.
+ *
+ * Beyond "no crash, no sanitizer report" it checks:
+ *   - every line returned is NUL-terminated at its length, within the limit;
+ *   - the reader returns the same lines whatever the read sizes (the stream read in
+ *     one piece gives the same sequence: incremental equals one-shot);
+ *   - a calibration is always a finite rigid transform.
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "axxb.h"
+#include "pose.h"
+#include "stream.h"
+
+typedef struct {
+    const uint8_t *p;
+    size_t n, chunk;
+} memory_input;
+
+static long memory_read(void *ctx, char *buf, size_t n) {
+    memory_input *m = ctx;
+    size_t k = m->n < n ? m->n : n;
+    if (k > m->chunk) k = m->chunk;
+    memcpy(buf, m->p, k);
+    m->p += k;
+    m->n -= k;
+    return (long)k;
+}
+
+static uint64_t fnv(uint64_t h, const void *p, size_t n) {
+    const unsigned char *b = p;
+    size_t i;
+    for (i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3ULL;
+    return h;
+}
+
+/* Reads the whole stream with reads of `chunk` bytes, pushing samples when c is not
+ * NULL. Returns a hash of the sequence of events and lines. */
+static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout layout,
+                    axxb_calib *c) {
+    static stream_reader rd;
+    memory_input m;
+    const char *line, *tok;
+    size_t len, n, where, tok_len;
+    stream_event ev;
+    uint64_t h = 0xcbf29ce484222325ULL;
+    m.p = data;
+    m.n = size;
+    m.chunk = chunk;
+    stream_init(&rd, memory_read, &m);
+    while ((ev = stream_next(&rd, &line, &len)) != STREAM_END) {
+        double v[STREAM_MAX_FIELDS], t;
+        axxb_tf bg, ct;
+        axxb_result res;
+        pose_which which;
+        if (ev == STREAM_READ_ERROR) abort(); /* memory never fails */
+        if (len > STREAM_MAX_LINE || line[len] != '\0') abort();
+        h = fnv(h, &ev, sizeof ev);
+        h = fnv(h, line, len);
+        if (ev != STREAM_LINE || c == NULL) continue;
+        if (stream_parse(line, len, v, &n, &where, &tok, &tok_len) != STREAM_NUMBERS) continue;
+        if (n != pose_layout_fields(layout)) continue;
+        if (pose_from_numbers(layout, v, AXXB_DEFAULT_QUATERNION_TOL, &t, &bg, &ct, &which) !=
+            AXXB_OK)
+            continue;
+        if (axxb_push(c, &bg, &ct, &res) != AXXB_OK) continue;
+        if (res.calibrated &&
+            (res.estimate.status != AXXB_OK || axxb_tf_check(&res.estimate.X, 1e-6) != AXXB_OK))
+            abort();
+    }
+    return h;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+    static axxb_calib c;
+    axxb_config cfg;
+    pose_layout layout;
+    size_t chunk;
+    if (size < 2) return 0;
+    layout = (pose_layout)(data[0] % 3);
+    chunk = (size_t)data[1] + 1;
+    axxb_config_default(&cfg);
+    cfg.mount = (data[0] & 4) ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND;
+    cfg.mode = (data[0] & 8) ? AXXB_MODE_TRADITIONAL : AXXB_MODE_PAPER;
+    if (axxb_init(&c, &cfg) != AXXB_OK) abort();
+    if (run(data + 2, size - 2, chunk, layout, &c) !=
+        run(data + 2, size - 2, (size_t)1 << 20, layout, NULL))
+        abort();
+    return 0;
+}

@@ -1,0 +1,515 @@
+#!/bin/sh
+# tests/cli/run.sh -- the CLI tests of build/axxb, build/axxb-sim and build/axxb-score:
+# golden cases, every class of bad input (also under AddressSanitizer and
+# UndefinedBehaviorSanitizer), exit codes, bit-identical estimates with bad lines mixed
+# in, streaming, and every real pose stream of ../shared/data/real. Run by `make
+# test-cli` from the repository root; deterministic, and a few seconds long.
+#
+#   BUILD=build REAL_DATA=../shared/data/real sh tests/cli/run.sh
+#   REGEN=1 ...   rewrites the golden outputs (review the diff before committing it)
+set -u
+cd "$(dirname "$0")/../.." || exit 2
+
+BUILD=${BUILD:-build}
+REAL_DATA=${REAL_DATA:-../shared/data/real}
+AXXB=$BUILD/axxb
+ASAN=$BUILD/asan/axxb
+SIM=$BUILD/axxb-sim
+SCORE=$BUILD/axxb-score
+GOLDEN=tests/cli/golden
+T=$BUILD/cli-tests
+rm -rf "$T" && mkdir -p "$T" || exit 2
+
+# A sanitizer report must not pass for one of axxb's own exit codes (ASan's default
+# is 1, UBSan aborts): give them codes of their own.
+ASAN_OPTIONS=exitcode=99:abort_on_error=0:detect_leaks=1
+UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export ASAN_OPTIONS UBSAN_OPTIONS
+
+passed=0
+failed=0
+pass() { passed=$((passed + 1)); }
+fail() {
+    failed=$((failed + 1))
+    echo "FAIL: $*"
+}
+# check NAME COMMAND...: the command must succeed
+check() {
+    name=$1
+    shift
+    if "$@"; then pass; else fail "$name"; fi
+}
+
+# run BIN ARGS... : stdout to $T/out, stderr to $T/err, exit code to $rc
+run() {
+    "$@" >"$T/out" 2>"$T/err"
+    rc=$?
+}
+
+# The summary's "X" (a 4x4 list, or null) of the JSON Lines in file $1.
+summary_X() {
+    grep '"event":"summary"' "$1" |
+        sed -n -e 's/.*"X":\(null\).*/\1/p' \
+            -e 's/.*"X":\(\[\[[^]]*\],\[[^]]*\],\[[^]]*\],\[[^]]*\]\]\).*/\1/p'
+}
+
+# The summary's field $2 (a number or a string) in file $1.
+summary_field() {
+    grep '"event":"summary"' "$1" | sed -n "s/.*\"$2\":\"\{0,1\}\([^,}\"]*\).*/\1/p"
+}
+
+# The estimate events of file $1 without the fields that say where the sample was read.
+estimates_sans_place() {
+    grep '"event":"estimate"' "$1" | sed 's/"file":"[^"]*","line":[0-9]*,//'
+}
+
+# Golden files: numbers rounded to 6 significant digits (and below 1e-9 to 0), so that
+# they pin the behaviour without pinning the last bits of LAPACK's arithmetic.
+normalize() { awk -f tests/cli/normalize.awk "$@"; }
+
+# golden NAME EXPECTED-FILE ACTUAL-FILE
+golden() {
+    if [ "${REGEN:-0}" = 1 ]; then
+        cp "$3" "$2"
+        pass
+    elif cmp -s "$2" "$3"; then
+        pass
+    else
+        fail "$1: differs from $2"
+        diff "$2" "$3" | head -n 10
+    fi
+}
+
+sanitizer_clean() { ! grep -q -e 'AddressSanitizer' -e 'runtime error' -e 'LeakSanitizer' "$1"; }
+
+# ---- version, help, usage errors -------------------------------------------------------
+version=$(sed -n 's/^#define AXXB_VERSION_STRING "\(.*\)"/\1/p' include/axxb.h)
+run "$AXXB" --version
+check "--version" test "$rc" = 0 -a "$(cat "$T/out")" = "axxb $version"
+run "$SIM" --version
+check "axxb-sim --version" test "$rc" = 0 -a "$(cat "$T/out")" = "axxb-sim $version"
+
+run "$AXXB" --help
+check "--help exit 0" test "$rc" = 0
+for flag in --mount --mode --alpha-deg --beta-deg --max-translation --search-cap \
+    --orthonormal-tol --min-conditioning --layout --quat-tol --format --progress --help \
+    --version; do
+    check "--help lists $flag" grep -q -e "$flag" "$T/out"
+done
+check "--help gives units and defaults" grep -q 'degrees in \[0, 90\] (default 30)' "$T/out"
+run "$SIM" --help
+check "axxb-sim --help" test "$rc" = 0
+for flag in --stations --substeps --seed --mount --rot-noise --trans-noise --outliers \
+    --scale --camera-input --layout --digits; do
+    check "axxb-sim --help lists $flag" grep -q -e "$flag" "$T/out"
+done
+
+usage_error() { # ARGS...: axxb must exit 2, say why on stderr, print nothing on stdout
+    run "$AXXB" "$@" </dev/null
+    if [ "$rc" = 2 ] && [ ! -s "$T/out" ] && grep -q "^axxb: " "$T/err"; then
+        pass
+    else
+        fail "usage error expected (exit 2) for: axxb $* (got $rc)"
+    fi
+}
+usage_error --bogus
+usage_error --mode fused-not-yet
+usage_error --mode
+usage_error --mount sideways
+usage_error --alpha-deg 91
+usage_error --alpha-deg abc
+usage_error --beta-deg -1
+usage_error --max-translation 0
+usage_error --max-translation 1e999
+usage_error --search-cap 0
+usage_error --search-cap 4294967296
+usage_error --search-cap -1
+usage_error --orthonormal-tol 0.2
+usage_error --min-conditioning 1
+usage_error --quat-tol -1
+usage_error --quat-tol nan
+usage_error --layout euler
+usage_error --format xml
+usage_error "$T/does-not-exist.txt"
+usage_error "$T"
+usage_error "$T/does-not-exist.txt" tests/cli/golden/sim-eye-in-hand.txt
+usage_error --alpha-deg=
+for args in "--stations 0" "--seed -3" "--mount x" "--outliers 1.5" "--scale 0" \
+    "--camera-input maybe" "--digits 18" "--rot-noise -1" "--rot-noise 0.31" "--frobnicate"; do
+    # shellcheck disable=SC2086
+    run "$SIM" $args
+    check "axxb-sim $args: exit 2" test "$rc" = 2 -a ! -s "$T/out"
+done
+
+# ---- exit codes 0 and 1 ------------------------------------------------------------------
+run "$AXXB" </dev/null
+check "empty input: exit 1" test "$rc" = 1
+check "empty input: status too_few_motions" test "$(summary_field "$T/out" status)" = too_few_motions
+check "empty input: X null" test "$(summary_X "$T/out")" = null
+printf '# only a comment\n\n   \n' >"$T/comments.txt"
+run "$AXXB" "$T/comments.txt"
+check "comments only: exit 1" test "$rc" = 1
+sed -n 1,8p $GOLDEN/sim-eye-in-hand.txt >"$T/three.txt"
+run "$AXXB" "$T/three.txt"
+check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 3
+run "$AXXB" $GOLDEN/sim-eye-in-hand.txt
+check "simulated stream: exit 0" test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
+check "simulated stream: no stderr" test ! -s "$T/err"
+
+# ---- golden cases ------------------------------------------------------------------------
+run "$AXXB" $GOLDEN/sim-eye-in-hand.txt
+normalize "$T/out" >"$T/g1"
+golden "golden json" $GOLDEN/sim-eye-in-hand.jsonl "$T/g1"
+run "$AXXB" --format text $GOLDEN/sim-eye-in-hand.txt
+normalize "$T/out" >"$T/g2"
+golden "golden text" $GOLDEN/sim-eye-in-hand.text "$T/g2"
+run "$AXXB" --layout rvec --mode traditional $GOLDEN/sim-eye-to-hand-rvec.txt
+normalize "$T/out" >"$T/g3"
+golden "golden rvec eye-to-hand traditional" $GOLDEN/sim-eye-to-hand-rvec.jsonl "$T/g3"
+check "golden rvec: header gave the mount" test "$(summary_field "$T/out" mount)" = eye-to-hand
+run "$AXXB" $GOLDEN/bad-lines.txt
+check "golden bad lines: exit 0" test "$rc" = 0
+normalize "$T/out" >"$T/g4"
+golden "golden bad lines stdout" $GOLDEN/bad-lines.jsonl "$T/g4"
+golden "golden bad lines stderr" $GOLDEN/bad-lines.err "$T/err"
+sed -n 1,35p $GOLDEN/sim-eye-in-hand.txt >"$T/clean30.txt"
+cp "$T/out" "$T/bad-lines.out"
+run "$AXXB" "$T/clean30.txt"
+check "bad lines mixed in: X bit-identical to the clean stream" \
+    test "$(summary_X "$T/bad-lines.out")" = "$(summary_X "$T/out")"
+estimates_sans_place "$T/bad-lines.out" >"$T/e1"
+estimates_sans_place "$T/out" >"$T/e2"
+check "bad lines mixed in: every estimate event identical" cmp -s "$T/e1" "$T/e2"
+
+# ---- every class of bad input, one line at a time, by both builds ----------------------------
+# The base stream; each case inserts one bad line after line 20 and expects that line
+# reported as FILE:21 with the reason, skipped, and the estimate unchanged to the bit.
+BASE=$GOLDEN/sim-eye-in-hand.txt
+run "$AXXB" $BASE
+base_X=$(summary_X "$T/out")
+base_used=$(summary_field "$T/out" samples_used)
+
+# bad_case BIN NAME REASON (a grep -E pattern) : the bad line is in $T/line
+bad_case() {
+    f="$T/bad-q-$2.txt"
+    { sed -n 1,20p $BASE; cat "$T/line"; sed -n '21,$p' $BASE; } >"$f"
+    run "$1" "$f"
+    ok=1
+    [ "$rc" = 0 ] || { ok=0; echo "  exit $rc"; }
+    [ "$(wc -l <"$T/err")" -eq 1 ] || { ok=0; echo "  stderr:"; head -n 5 "$T/err"; }
+    grep -q -E "^axxb: $f:21: $3\$" "$T/err" || { ok=0; echo "  stderr: $(head -c 300 "$T/err")"; }
+    [ "$(summary_field "$T/out" lines_skipped)" = 1 ] || { ok=0; echo "  lines_skipped"; }
+    [ "$(summary_field "$T/out" samples_used)" = "$base_used" ] || { ok=0; echo "  used"; }
+    [ "$(summary_X "$T/out")" = "$base_X" ] || { ok=0; echo "  X differs"; }
+    sanitizer_clean "$T/err" || ok=0
+    if [ $ok = 1 ]; then pass; else fail "bad input '$2' ($1)"; fi
+}
+
+good_q='0.1 0.2 0.3 0 0 0 1'
+bad_cases() { # BIN
+    printf '1 2 3 4 5 6 7 8 9 10 11 12 13 14\n' >"$T/line"
+    bad_case "$1" fields-14 'expected 15 numbers \(--layout quat\), found 14'
+    printf '1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16\n' >"$T/line"
+    bad_case "$1" fields-16 'expected 15 numbers \(--layout quat\), found 16'
+    awk 'BEGIN { for (i = 0; i < 5000; i++) printf "%d ", i; print "" }' >"$T/line"
+    bad_case "$1" fields-5000 'expected 15 numbers \(--layout quat\), found more than 25'
+    printf '5 %s 0.1 abc 0 0 0 1\n' "$good_q" >"$T/line"
+    bad_case "$1" not-a-number 'field 10 is not a number: "abc"'
+    printf '5 %s %s garbage\n' "$good_q" "$good_q" >"$T/line"
+    bad_case "$1" extra-word 'field 16 is not a number: "garbage"'
+    printf '5 0.1 0.2 0.3 nan 0 0 1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" nan 'T_base_gripper: input contains NaN or infinity'
+    printf '5 %s 0.1 0.2 -inf 0 0 0 1\n' "$good_q" >"$T/line"
+    bad_case "$1" inf 'T_camera_target: input contains NaN or infinity'
+    printf 'NaN %s %s\n' "$good_q" "$good_q" >"$T/line"
+    bad_case "$1" nan-time 'time t is not finite'
+    printf '5 1e309 0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" overflow 'field 2 is out of the range of a double: "1e309"'
+    printf '5 %s 0.1 0.2 1%0400d 0 0 0 1\n' "$good_q" 0 >"$T/line"
+    bad_case "$1" overflow-digits 'field 11 is out of the range of a double: "1[0]{23}\.\.\."'
+    printf '5 0.1 0.2 0.3 0 0 0 1.1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" quat-norm 'T_base_gripper: quaternion is not of unit norm within tolerance'
+    printf '5 %s 0.1 0.2 0.3 0 0 0 1.000002\n' "$good_q" >"$T/line"
+    bad_case "$1" quat-just-over 'T_camera_target: quaternion is not of unit norm within tolerance'
+    printf '5 0 0 0 0 0 0 0 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" quat-zero 'T_base_gripper: quaternion is not of unit norm within tolerance'
+    printf '5 0.1\0000.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" nul-byte 'NUL byte at byte 6 \(binary data\?\)'
+    head -c 3000 "$SIM" >"$T/line" # an ELF binary: NUL bytes, no line structure
+    printf '\n' >>"$T/line"
+    tr -d '\n' <"$T/line" >"$T/line2" && printf '\n' >>"$T/line2" && mv "$T/line2" "$T/line"
+    bad_case "$1" binary-garbage 'NUL byte at byte [0-9]+ \(binary data\?\)'
+    printf '\377\376\001garbage 1 2\n' >"$T/line"
+    bad_case "$1" high-bytes 'field 1 is not a number: "\\xff\\xfe\\x01garbage"'
+    printf '5 0.1\r0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" lone-cr 'field 2 is not a number: "0\.1\\x0d0\.2"'
+    awk 'BEGIN { for (i = 0; i < 20000; i++) printf "0.123 "; print "" }' >"$T/line"
+    bad_case "$1" long-line 'line longer than 65536 bytes'
+}
+bad_cases "$AXXB"
+bad_cases "$ASAN"
+
+# Classes that only a layout can have.
+layout_case() { # BIN LAYOUT NAME REASON
+    f="$T/bad-$2-$3.txt"
+    { sed -n 1,20p "$T/base-$2.txt"; cat "$T/line"; sed -n '21,$p' "$T/base-$2.txt"; } >"$f"
+    run "$1" --layout "$2" "$T/base-$2.txt"
+    want=$(summary_X "$T/out")
+    run "$1" --layout "$2" "$f"
+    if [ "$rc" = 0 ] && grep -q -E "^axxb: $f:21: $4\$" "$T/err" &&
+        [ "$(summary_X "$T/out")" = "$want" ] && sanitizer_clean "$T/err"; then
+        pass
+    else
+        fail "bad input '$2 $3' ($1): $(head -c 300 "$T/err")"
+    fi
+}
+"$SIM" --stations 60 --seed 7 --layout matrix >"$T/base-matrix.txt"
+"$SIM" --stations 60 --seed 7 --layout rvec >"$T/base-rvec.txt"
+I='1 0 0 0.1 0 1 0 0.2 0 0 1 0.3'
+for bin in "$AXXB" "$ASAN"; do
+    printf '5 %s 1.1 0 0 0.1 0 1 0 0.2 0 0 1 0.3\n' "$I" >"$T/line"
+    layout_case "$bin" matrix not-orthonormal \
+        'T_camera_target: rotation block is not orthonormal within tolerance'
+    printf '5 -1 0 0 0.1 0 1 0 0.2 0 0 1 0.3 %s\n' "$I" >"$T/line"
+    layout_case "$bin" matrix reflection \
+        'T_base_gripper: rotation block is a reflection \(determinant -1\)'
+    printf '5 0 0 0 0.1 0 0 0 0.2 0 0 0 0.3 %s\n' "$I" >"$T/line"
+    layout_case "$bin" matrix zero-rotation 'T_base_gripper: rotation block is zero'
+    printf '5 %s\n' "$I" >"$T/line"
+    layout_case "$bin" matrix fields 'expected 25 numbers \(--layout matrix\), found 13'
+    printf '5 0.1 0.2 0.3 0 nan 0 0.1 0.2 0.3 0 0 0\n' >"$T/line"
+    layout_case "$bin" rvec nan 'T_base_gripper: input contains NaN or infinity'
+    printf '5 0.1 0.2 0.3 0 0 0 1 0.1 0.2 0.3 0 0 0 1\n' >"$T/line"
+    layout_case "$bin" rvec quat-line 'expected 13 numbers \(--layout rvec\), found 15'
+done
+
+# Every bad line at once, in one file: the estimate is the clean one, bit for bit.
+{
+    sed -n 1,10p $BASE
+    for f in "$T"/bad-q-*.txt; do sed -n 21p "$f"; done
+    sed -n '11,$p' $BASE
+} >"$T/all-bad.txt"
+nbad=$(ls "$T"/bad-q-*.txt | wc -l)
+for bin in "$AXXB" "$ASAN"; do
+    run "$bin" --layout quat "$T/all-bad.txt"
+    check "all bad lines at once ($bin): X bit-identical" test "$(summary_X "$T/out")" = "$base_X"
+    check "all bad lines at once ($bin): every one reported" \
+        test "$(summary_field "$T/out" lines_skipped)" = "$nbad"
+    check "all bad lines at once ($bin): sanitizers quiet" sanitizer_clean "$T/err"
+done
+
+# Finite but huge numbers are numbers: the library decides; nothing may crash or print
+# a non-JSON number.
+for bin in "$AXXB" "$ASAN"; do
+    { sed -n 1,20p $BASE; printf '5 1e300 -1e300 1e308 0 0 0 1 %s\n' "$good_q"
+      printf '6 %s 1e-320 1e-400 0.3 0 0 0 1\n' "$good_q"; sed -n '21,$p' $BASE; } >"$T/huge.txt"
+    run "$bin" "$T/huge.txt"
+    check "huge finite numbers ($bin): exit 0 or 1" test "$rc" -le 1
+    check "huge finite numbers ($bin): valid numbers out" \
+        test -z "$(grep -i -e nan -e inf "$T/out")"
+    check "huge finite numbers ($bin): sanitizers quiet" sanitizer_clean "$T/err"
+done
+
+# ---- line ends, separators, comments, several inputs ------------------------------------------
+same_X() { # NAME FILE [ARGS...]: the file's estimate is the base's, bit for bit, no line skipped
+    name=$1
+    file=$2
+    shift 2
+    run "$AXXB" "$@" "$file"
+    if [ "$(summary_X "$T/out")" = "$base_X" ] && [ "$(summary_field "$T/out" lines_skipped)" = 0 ] &&
+        [ "$(summary_field "$T/out" samples_used)" = "$base_used" ] && [ ! -s "$T/err" ]; then
+        pass
+    else
+        fail "$name: $(head -c 200 "$T/err")"
+    fi
+}
+sed 's/$/\r/' $BASE >"$T/crlf.txt"
+same_X "CRLF line ends" "$T/crlf.txt"
+printf '%s' "$(cat $BASE)" >"$T/no-final-newline.txt"
+same_X "no final newline" "$T/no-final-newline.txt"
+printf '%s' "$(cat "$T/crlf.txt")" >"$T/crlf-no-final-newline.txt"
+same_X "CRLF, no final newline" "$T/crlf-no-final-newline.txt"
+sed -e '/^#/!s/  */,/g' $BASE >"$T/commas.txt"
+same_X "comma separators" "$T/commas.txt"
+sed -e '/^#/!s/  */\t/g' $BASE >"$T/tabs.txt"
+same_X "tab separators" "$T/tabs.txt"
+sed -e '/^#/!s/  */ ,\t /g' -e 's/^/  /' $BASE >"$T/mixed.txt"
+same_X "mixed separators and indentation" "$T/mixed.txt"
+awk '{ print } NR % 7 == 0 { print ""; print "# a comment"; print "\t  " }' $BASE >"$T/blank.txt"
+same_X "blank lines and comments between samples" "$T/blank.txt"
+awk '!/^#/ { print $0 " # trailing comment"; next } { print }' $BASE >"$T/trail.txt"
+same_X "trailing comments" "$T/trail.txt"
+{ sed -n 1,5p $BASE; awk 'BEGIN { printf "#"; for (i = 0; i < 100000; i++) printf "x"; print "" }'
+  sed -n '6,$p' $BASE; } >"$T/long-comment.txt"
+same_X "a comment longer than the line limit is still a comment" "$T/long-comment.txt"
+# Long comments between the samples, read through a pipe in 7-byte writes: lines cross
+# the reader's read boundaries everywhere (the fuzz target checks this exhaustively).
+awk '{ print } !/^#/ { for (i = 1; i <= 5; i++) { printf "#"; n = (NR * i * 97) % 3000
+     for (j = 0; j < n; j++) printf "-"; print "" } }' $BASE >"$T/boundaries.txt"
+run "$AXXB" "$T/boundaries.txt"
+check "long comments between samples" test "$(summary_X "$T/out")" = "$base_X"
+dd if="$T/boundaries.txt" bs=7 2>/dev/null | "$AXXB" >"$T/out" 2>"$T/err"
+check "input in 7-byte pieces" test "$(summary_X "$T/out")" = "$base_X"
+# A binary blob in the middle of a stream: many bad lines, the estimate unchanged.
+{ sed -n 1,20p $BASE; head -c 20000 "$SIM"; printf '\n'; sed -n '21,$p' $BASE; } >"$T/blob.txt"
+for bin in "$AXXB" "$ASAN"; do
+    run "$bin" "$T/blob.txt"
+    check "binary blob ($bin): X bit-identical" test "$(summary_X "$T/out")" = "$base_X"
+    check "binary blob ($bin): reported" test "$(summary_field "$T/out" lines_skipped)" -ge 1
+    check "binary blob ($bin): sanitizers quiet" sanitizer_clean "$T/err"
+done
+
+sed -n 1,30p $BASE >"$T/part1.txt"
+sed -n '31,$p' $BASE >"$T/part2.txt"
+run "$AXXB" "$T/part1.txt" "$T/part2.txt"
+check "two files are one stream" test "$(summary_X "$T/out")" = "$base_X"
+run "$AXXB" "$T/part1.txt" - <"$T/part2.txt"
+check "a file then '-' (stdin)" test "$(summary_X "$T/out")" = "$base_X"
+run "$AXXB" <$BASE
+check "stdin" test "$(summary_X "$T/out")" = "$base_X"
+check "stdin is named <stdin>" grep -q '"file":"<stdin>"' "$T/out"
+run "$AXXB" -- $BASE
+check "-- ends the options" test "$(summary_X "$T/out")" = "$base_X"
+
+# Quaternion tolerance: 1e-6 by default, as documented; all real files pass it.
+scale_q() { # FACTOR ALL: quaternion fields scaled at full precision, the camera's too if ALL=1
+    awk -v f="$1" -v all="$2" '!/^#/ { for (i = 5; i <= 15; i++) if (i <= 8 || (all && i >= 12))
+        $i = sprintf("%.17g", $i * f) } { print }' $BASE
+}
+scale_q 1.0000005 1 >"$T/q-within.txt"
+run "$AXXB" "$T/q-within.txt"
+check "quaternions 5e-7 off unit: normalised, accepted" \
+    test "$rc" = 0 -a "$(summary_field "$T/out" lines_skipped)" = 0
+scale_q 1.000002 0 >"$T/q-over.txt"
+run "$AXXB" "$T/q-over.txt"
+check "quaternions 2e-6 off unit: rejected" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 0
+run "$AXXB" --quat-tol 1e-5 "$T/q-over.txt"
+check "--quat-tol 1e-5 accepts them" test "$rc" = 0 -a "$(summary_field "$T/out" lines_skipped)" = 0
+
+# ---- layouts, mounts, modes, accuracy -----------------------------------------------------
+exact() { # MOUNT LAYOUT: noise-free, full precision: X recovered to rounding
+    "$SIM" --stations 100 --seed 21 --mount "$1" --layout "$2" --rot-noise 0 --trans-noise 0 \
+        --digits 17 >"$T/exact.txt"
+    "$AXXB" --mount "$1" --layout "$2" "$T/exact.txt" >"$T/exact.jsonl"
+    "$SCORE" --max-rot-deg 1e-9 --max-trans-m 1e-12 "$T/exact.txt" "$T/exact.jsonl" >"$T/score"
+}
+for m in eye-in-hand eye-to-hand; do
+    for l in quat rvec matrix; do
+        check "noise-free $m $l: X to rounding" exact $m $l
+    done
+done
+"$SIM" --stations 400 --seed 5 --mount eye-to-hand >"$T/e2h.txt"
+"$AXXB" "$T/e2h.txt" >"$T/e2h.jsonl" 2>"$T/err"
+check "eye-to-hand from the header (auto)" test "$(summary_field "$T/e2h.jsonl" mount)" = eye-to-hand
+check "eye-to-hand with the protocol's noise: within 2 deg, 2 cm" \
+    "$SCORE" --max-rot-deg 2 --max-trans-m 0.02 "$T/e2h.txt" "$T/e2h.jsonl" >/dev/null
+run "$AXXB" --mount eye-in-hand "$T/e2h.txt"
+check "an explicit --mount against the header: warned" \
+    grep -q "e2h.txt:4: warning: the stream says eye-to-hand, the calibration runs eye-in-hand" "$T/err"
+check "an explicit --mount wins" test "$(summary_field "$T/out" mount)" = eye-in-hand
+run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
+check "a matching --mount: silent" test ! -s "$T/err"
+run "$AXXB" --mode traditional $BASE
+used=$(summary_field "$T/out" samples_used)
+cal=$(summary_field "$T/out" calibrations)
+deg=$(summary_field "$T/out" degenerate_pairs)
+check "traditional: a calibration per sample from the third on" test $((cal + deg)) = $((used - 2))
+check "traditional: named in the summary" test "$(summary_field "$T/out" mode)" = traditional
+run "$AXXB" --alpha-deg 0 --beta-deg 0 --max-translation 1e9 --search-cap 1 \
+    --orthonormal-tol 0 --min-conditioning 1e-3 $BASE
+check "every flag at an edge of its range" test "$rc" -le 1
+run "$AXXB" --beta-deg=180 $BASE
+check "--flag=value; beta 180 rejects every rotation" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" motions_accepted)" = 0
+
+# ---- axxb-sim -----------------------------------------------------------------------------
+"$SIM" --stations 50 --seed 9 >"$T/s1" && "$SIM" --stations 50 --seed 9 >"$T/s2"
+check "axxb-sim: deterministic from the seed" cmp -s "$T/s1" "$T/s2"
+"$SIM" --stations 50 --seed 10 >"$T/s3"
+check "axxb-sim: another seed, another stream" test -n "$(cmp "$T/s1" "$T/s3")"
+check "axxb-sim: mount header" grep -q '^# mount: eye-in-hand' "$T/s1"
+check "axxb-sim: reference header" \
+    grep -q -E '^# reference T_gripper_camera:( -?[0-9.e-]+){7}$' "$T/s1"
+check "axxb-sim: N samples" test "$(grep -c -v '^#' "$T/s1")" = 50
+"$SIM" --stations 50 --seed 9 --mount eye-to-hand >"$T/s4"
+check "axxb-sim: eye-to-hand reference" grep -q '^# reference T_base_camera:' "$T/s4"
+"$SIM" --stations 300 --seed 9 --outliers 0.1 >"$T/s5"
+run "$AXXB" "$T/s5"
+check "axxb-sim --outliers: valid lines, axxb copes" \
+    test "$rc" -le 1 -a "$(summary_field "$T/out" lines_skipped)" = 0
+"$SIM" --stations 50 --seed 9 --scale 2 >"$T/s6"
+check "axxb-sim --scale: camera translations doubled" awk '
+    FNR == 1 { f++ } /^#/ { next }
+    f == 1 { a[$1] = $9 } f == 2 && (a[$1] - $9 / 2 > 1e-9 || $9 / 2 - a[$1] > 1e-9) { bad = 1 }
+    f == 2 { n++ } END { exit bad || n != 50 }' "$T/s1" "$T/s6"
+"$SIM" --stations 50 --seed 9 --camera-input motions >"$T/s7"
+check "axxb-sim --camera-input motions: identity first" \
+    test "$(grep -v '^#' "$T/s7" | head -n 1 | awk '{ print $9, $10, $11, $12, $13, $14, $15 }')" = "0 0 0 0 0 0 1"
+check "axxb-sim --camera-input motions: said in the header" grep -q 'camera motion' "$T/s7"
+"$SIM" --stations 3000 --substeps 30 --seed 9 >"$T/s8"
+run "$AXXB" "$T/s8"
+check "axxb-sim --substeps: a camera-rate stream calibrates" test "$rc" = 0
+
+# ---- streaming, progress, text ----------------------------------------------------------------
+# An estimate must reach stdout while the input is still open (tail -f log | axxb).
+mkfifo "$T/fifo"
+"$AXXB" <"$T/fifo" >"$T/live.out" 2>&1 &
+pid=$!
+exec 3>"$T/fifo"
+cat $BASE >&3 || true
+i=0
+while [ $i -lt 100 ] && ! grep -q '"event":"estimate"' "$T/live.out"; do
+    sleep 0.05
+    i=$((i + 1))
+done
+check "events flushed while the input is open" grep -q '"event":"estimate"' "$T/live.out"
+check "no summary before the input ends" test -z "$(grep summary "$T/live.out")"
+exec 3>&-
+wait $pid
+check "summary once the input ends" grep -q '"event":"summary"' "$T/live.out"
+
+# A named pipe as a FILE argument: read once, as it is written.
+mkfifo "$T/fifo2"
+cat $BASE >"$T/fifo2" &
+run timeout 20 "$AXXB" "$T/fifo2"
+wait
+check "a named pipe as FILE" test "$(summary_X "$T/out")" = "$base_X"
+
+run "$AXXB" --progress $BASE
+check "--progress: a status line on stderr" grep -q 'samples/s, motions accepted' "$T/err"
+check "--progress: stdout unchanged" test "$(summary_X "$T/out")" = "$base_X"
+run "$AXXB" --format text $BASE
+check "--format text: a summary" grep -q '^summary: status ok' "$T/out"
+
+# ---- the real pose streams ----------------------------------------------------------------------
+if [ ! -d "$REAL_DATA" ]; then
+    fail "no real data at $REAL_DATA (expected ../shared/data/real beside the clone)"
+else
+    for f in "$REAL_DATA"/*.txt; do
+        mount=$(sed -n 's/^# mount: \(eye-[a-z-]*\).*/\1/p' "$f" | head -n 1)
+        for bin in "$AXXB" "$ASAN"; do
+            run "$bin" --mount "${mount:-eye-in-hand}" "$f"
+            if [ "$rc" -le 1 ] && grep -q '"event":"summary"' "$T/out" && sanitizer_clean "$T/err" &&
+                [ "$(summary_field "$T/out" lines_skipped)" = 0 ]; then
+                pass
+            else
+                fail "real data $f ($bin): exit $rc, $(head -c 200 "$T/err")"
+            fi
+        done
+        r1=$(summary_field "$T/out" residual_rot_rad)
+        r2=$(summary_field "$T/out" residual_trans_m)
+        ref=""
+        if grep -q '^# reference' "$f"; then
+            ref=$("$SCORE" "$f" "$T/out" | sed -n 's/^  error *//p')
+            ref=" vs reference: $ref"
+        fi
+        printf 'real: %-36s %-11s exit %s, %s, %s calibrations, residuals %.3g rad %.3g m%s\n' \
+            "$(basename "$f")" "$mount" "$rc" "$(summary_field "$T/out" status)" \
+            "$(summary_field "$T/out" calibrations)" \
+            "${r1:-nan}" "${r2:-nan}" "$ref"
+    done
+fi
+
+echo "cli: $passed passed, $failed failed"
+[ "$failed" = 0 ]

@@ -1,0 +1,61 @@
+/*
+ * args.c -- see args.h.
+ */
+#include "args.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int args_match(int argc, char **argv, int *i, const char *name, const char **value) {
+    const char *a = argv[*i];
+    size_t n = strlen(name);
+    if (strncmp(a, name, n) != 0) return 0;
+    if (a[n] == '=') {
+        *value = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0') return 0;
+    if (*i + 1 < argc) {
+        *i += 1;
+        *value = argv[*i];
+    } else {
+        *value = NULL;
+    }
+    return 1;
+}
+
+int args_double(const char *s, double *out) {
+    char *end;
+    double v;
+    if (*s == '\0') return 0;
+    errno = 0;
+    v = strtod(s, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return 0;
+    *out = v;
+    return 1;
+}
+
+int args_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out) {
+    char *end;
+    unsigned long long v;
+    if (*s < '0' || *s > '9') return 0; /* strtoull would take "-1" as a huge value */
+    errno = 0;
+    v = strtoull(s, &end, 10);
+    if (*end != '\0' || errno == ERANGE || v < lo || v > hi) return 0;
+    *out = (uint64_t)v;
+    return 1;
+}
+
+void args_die_usage(const char *prog, const char *fmt, ...) {
+    va_list ap;
+    fprintf(stderr, "%s: ", prog);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\nTry '%s --help'.\n", prog);
+    exit(2);
+}

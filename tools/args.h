@@ -1,0 +1,29 @@
+/*
+ * args.h -- strict command-line value parsing shared by the tools: a flag's value is
+ * taken whole or refused, never half-read (strtod's "3abc" is an error, not 3).
+ */
+#ifndef AXXB_TOOLS_ARGS_H
+#define AXXB_TOOLS_ARGS_H
+
+#include <stdint.h>
+
+/* Does argv[*i] name the flag `name` ("--name" or "--name=value")? Then *value is
+ * the value (after '=', or argv[*i + 1], and *i advances past it), or NULL when the
+ * flag has none. For flags that take a value. */
+int args_match(int argc, char **argv, int *i, const char *name, const char **value);
+
+/* s, whole, as a finite double. Returns 0 when it is not one. */
+int args_double(const char *s, double *out);
+
+/* s, whole, as a decimal integer in [lo, hi]. Returns 0 when it is not one. */
+int args_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
+
+/* "PROG: <message>" and "Try 'PROG --help'." on stderr, then exit status 2 (usage
+ * error), the same for every tool. */
+void args_die_usage(const char *prog, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 2, 3), noreturn))
+#endif
+    ;
+
+#endif

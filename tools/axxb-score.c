@@ -1,0 +1,173 @@
+/*
+ * axxb-score.c -- compares axxb's final estimate with the reference a stream names.
+ *
+ *   axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]
+ *
+ * STREAM is a pose stream with a "# reference T_...: x y z qx qy qz qw" header (as
+ * axxb-sim writes and some files of ../shared/data/real carry); OUTPUT is axxb's JSON
+ * Lines (standard input when absent or '-'). It prints the final estimate, the
+ * reference and the difference. Exit status: 0 the estimate is within the bounds given
+ * (or none were given), 1 it is not, or there is no estimate; 2 usage error or no
+ * reference. It exists for `make demo` and the CLI tests.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "args.h"
+#include "axxb.h"
+#include "stream.h"
+
+#define PI 3.14159265358979323846
+
+static void die(int code, const char *fmt, ...) {
+    va_list ap;
+    fputs("axxb-score: ", stderr);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(code);
+}
+
+static int open_input(const char *path) {
+    int fd;
+    if (strcmp(path, "-") == 0) return STDIN_FILENO;
+    fd = open(path, O_RDONLY);
+    if (fd < 0) die(2, "cannot open '%s': %s", path, strerror(errno));
+    return fd;
+}
+
+/* The reference of the stream's header: *name <- "T_gripper_camera" or similar. */
+static int read_reference(const char *path, axxb_tf *X, char name[64]) {
+    static stream_reader rd;
+    const char *line, *v;
+    size_t len;
+    int fd = open_input(path), found = 0;
+    stream_event ev;
+    stream_init(&rd, stream_read_fd, &fd);
+    while (!found && (ev = stream_next(&rd, &line, &len)) != STREAM_END) {
+        double p[7];
+        char *end;
+        int i, n;
+        if (ev != STREAM_LINE || !stream_comment_value(line, len, "reference ", &v)) continue;
+        for (n = 0; n < 63 && v[n] != ':' && v[n] != '\0'; n++) name[n] = v[n];
+        name[n] = '\0';
+        if (v[n] != ':') continue;
+        end = (char *)(v + n + 1);
+        for (i = 0; i < 7; i++) p[i] = strtod(end, &end);
+        found = axxb_tf_from_quat(X, p, p + 3, 1e-6) == AXXB_OK;
+    }
+    if (fd != STDIN_FILENO) close(fd);
+    return found;
+}
+
+/* Copies the last summary line of axxb's output into buf. */
+static int read_summary(const char *path, char *buf, size_t cap) {
+    static stream_reader rd;
+    const char *line;
+    size_t len;
+    int fd = open_input(path), found = 0;
+    stream_event ev;
+    stream_init(&rd, stream_read_fd, &fd);
+    while ((ev = stream_next(&rd, &line, &len)) != STREAM_END) {
+        if (ev != STREAM_LINE || strstr(line, "\"event\":\"summary\"") == NULL) continue;
+        if (len >= cap) len = cap - 1;
+        memcpy(buf, line, len);
+        buf[len] = '\0';
+        found = 1;
+    }
+    if (fd != STDIN_FILENO) close(fd);
+    return found;
+}
+
+/* The 16 numbers of "X":[[..],[..],[..],[..]], or 0 when X is null or absent. */
+static int summary_X(const char *s, axxb_tf *X) {
+    const char *p = strstr(s, "\"X\":");
+    int i;
+    if (p == NULL) return 0;
+    p += 4;
+    if (strncmp(p, "null", 4) == 0) return 0;
+    for (i = 0; i < 16; i++) {
+        char *end;
+        while (*p == '[' || *p == ',' || *p == ']' || *p == ' ') p++;
+        X->m[i / 4][i % 4] = strtod(p, &end);
+        if (end == p) return 0;
+        p = end;
+    }
+    return 1;
+}
+
+/* The text of "key":"value" or "key":number, for display. */
+static void field(const char *s, const char *key, char *out, size_t cap) {
+    const char *p = strstr(s, key);
+    size_t n = 0;
+    out[0] = '\0';
+    if (p == NULL) return;
+    p += strlen(key);
+    if (*p == '"') p++;
+    while (p[n] != '\0' && p[n] != '"' && p[n] != ',' && p[n] != '}' && n + 1 < cap) n++;
+    memcpy(out, p, n);
+    out[n] = '\0';
+}
+
+static void print_pose(const char *label, const axxb_tf *T) {
+    double t[3], q[4];
+    axxb_tf_to_quat(t, q, T);
+    printf("  %-10s x y z %11.6f %11.6f %11.6f m   qx qy qz qw %9.6f %9.6f %9.6f %9.6f\n", label,
+           t[0], t[1], t[2], q[0], q[1], q[2], q[3]);
+}
+
+int main(int argc, char **argv) {
+    static char summary[1 << 16];
+    const char *stream = NULL, *output = "-", *v;
+    double max_rot_deg = -1.0, max_trans = -1.0, rot, trans;
+    axxb_tf X_ref, X;
+    char name[64], status[32], calibs[32];
+    int i, files = 0;
+
+    for (i = 1; i < argc; i++) {
+        if (args_match(argc, argv, &i, "--max-rot-deg", &v)) {
+            if (v == NULL || !args_double(v, &max_rot_deg)) die(2, "--max-rot-deg: a number");
+        } else if (args_match(argc, argv, &i, "--max-trans-m", &v)) {
+            if (v == NULL || !args_double(v, &max_trans)) die(2, "--max-trans-m: a number");
+        } else if (files == 0) {
+            stream = argv[i];
+            files++;
+        } else if (files == 1) {
+            output = argv[i];
+            files++;
+        } else {
+            die(2, "usage: axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]");
+        }
+    }
+    if (stream == NULL)
+        die(2, "usage: axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]");
+    if (!read_reference(stream, &X_ref, name)) die(2, "%s: no '# reference' header", stream);
+    if (!read_summary(output, summary, sizeof summary)) die(1, "no summary in axxb's output");
+    field(summary, "\"status\":", status, sizeof status);
+    field(summary, "\"calibrations\":", calibs, sizeof calibs);
+    if (!summary_X(summary, &X)) {
+        printf("no estimate (status %s)\n", status);
+        return 1;
+    }
+    axxb_tf_distance(&rot, &trans, &X, &X_ref);
+    printf("%s after %s calibrations (status %s):\n", name, calibs, status);
+    print_pose("estimate", &X);
+    print_pose("reference", &X_ref);
+    printf("  error      rotation %.4g deg, translation %.4g mm\n", rot * 180.0 / PI,
+           trans * 1000.0);
+    if ((max_rot_deg >= 0.0 && !(rot * 180.0 / PI <= max_rot_deg)) ||
+        (max_trans >= 0.0 && !(trans <= max_trans))) {
+        printf("  over the bounds (%g deg, %g m)\n", max_rot_deg, max_trans);
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,673 @@
+/*
+ * axxb.c -- the pose-stream filter: samples in (DESIGN.md section 5), calibrations out
+ * (JSON Lines, section 6, or a human table). Public API only.
+ *
+ * Every sample line goes: stream_next -> stream_parse -> pose_from_numbers ->
+ * axxb_push. A line that fails any step is reported on stderr and skipped; the
+ * library guarantees a refused sample leaves no trace, so the estimate equals the one
+ * of the same stream without that line, bit for bit.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "args.h"
+#include "axxb.h"
+#include "pose.h"
+#include "stream.h"
+
+#define EXIT_ESTIMATE 0
+#define EXIT_NO_ESTIMATE 1
+#define EXIT_USAGE 2
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+
+/* Modes by name. The fused estimator adds one row here. */
+static const struct {
+    const char *name;
+    axxb_mode mode;
+} modes[] = {
+    {"paper", AXXB_MODE_PAPER},
+    {"traditional", AXXB_MODE_TRADITIONAL},
+};
+#define MODES (sizeof modes / sizeof modes[0])
+
+/* Progress updates at most this often (seconds). */
+#define PROGRESS_PERIOD 0.25
+
+typedef struct {
+    axxb_config cfg;
+    int mount_auto; /* take the mount from the stream's "# mount:" header */
+    pose_layout layout;
+    double quat_tol;
+    int text;
+    int progress;
+    char **files;
+    int nfiles;
+} options;
+
+typedef struct {
+    const options *opt;
+    axxb_calib calib;
+    axxb_config cfg;         /* what calib was made with (its fields are private) */
+    axxb_status status;      /* of the current estimate */
+    int started;             /* axxb_init done with the final mount */
+    int header_seen;         /* a "# mount:" header was read before the first sample */
+    axxb_mount header_mount; /* what it said */
+    const char *file;        /* display name of the input being read */
+    uint64_t samples_read;   /* sample lines: used + skipped */
+    uint64_t samples_used;   /* pushed into the calibrator */
+    uint64_t lines_skipped;  /* reported on stderr */
+    uint64_t outcomes[AXXB_OUTCOME_COUNT];
+    uint64_t restarts;
+    double est_t; /* time of the sample that made the current estimate */
+    /* progress */
+    double t_start, t_last;
+    int progress_dirty; /* a progress line is on stderr without its newline */
+} run;
+
+/* ---- messages -------------------------------------------------------------------- */
+
+static void progress_break(run *R) {
+    if (R->progress_dirty) {
+        fputc('\n', stderr);
+        R->progress_dirty = 0;
+    }
+}
+
+#define die_usage(...) args_die_usage("axxb", __VA_ARGS__)
+
+/* `axxb: <file>:<line>: <reason>`; the line is skipped. */
+static void bad_line(run *R, uint64_t line_no, const char *fmt, ...) {
+    va_list ap;
+    R->samples_read++;
+    R->lines_skipped++;
+    progress_break(R);
+    fprintf(stderr, "axxb: %s:%" PRIu64 ": ", R->file, line_no);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+/* ---- help ------------------------------------------------------------------------ */
+
+static void print_help(void) {
+    axxb_config d;
+    axxb_config_default(&d);
+    printf(
+        "Usage: axxb [OPTION]... [FILE]...\n"
+        "Online hand-eye calibration (AX = XB) of a pose stream. Reads FILEs in turn as\n"
+        "one stream (none, or '-', is standard input) and writes calibrations as they\n"
+        "are made, one JSON object a line, flushed at once (tail -f log | axxb works).\n"
+        "\n"
+        "Input: one sample a line; fields separated by spaces, tabs or commas; '#'\n"
+        "starts a comment; blank lines, CRLF and a missing final newline are fine.\n"
+        "  quat   t  x y z qx qy qz qw  x y z qx qy qz qw       (default, 15 numbers)\n"
+        "  rvec   t  x y z rx ry rz  x y z rx ry rz              (OpenCV tvec/rvec, 13)\n"
+        "  matrix t  [R|t] row-major (12)  [R|t] row-major (12)  (25 numbers)\n"
+        "The first pose is T_base_gripper, the second T_camera_target (as solvePnP\n"
+        "gives it); metres and radians. A bad line (wrong field count, not a number,\n"
+        "overflow, NaN or Inf, non-unit quaternion, non-rigid matrix, NUL bytes, longer\n"
+        "than %d bytes) is reported as 'axxb: FILE:LINE: reason' on stderr and skipped.\n"
+        "\n"
+        "Output (--format json): {\"event\":\"estimate\", ...} each time a calibration is\n"
+        "made, with \"sample\" (1-based index among the samples used, i.e. not counting\n"
+        "skipped bad lines, so a stream with bad lines mixed in gives the same events),\n"
+        "\"file\" and \"line\" (where that sample is in the input), \"t\", \"status\" (\"ok\"),\n"
+        "\"calibrations\", \"X\" (4x4 row-major), \"residual_rot_rad\", \"residual_trans_m\"\n"
+        "and \"pair_conditioning\"; then one {\"event\":\"summary\", ...} with the final\n"
+        "\"X\" (null if none), \"status\" and the counts. Numbers are %%.17g.\n"
+        "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
+        "\n"
+        "Options:\n"
+        "  --mount auto|eye-in-hand|eye-to-hand\n"
+        "                        camera on the gripper or fixed in the cell; auto (the\n"
+        "                        default) takes it from a '# mount: ...' header before\n"
+        "                        the first sample, else eye-in-hand\n"
+        "  --mode paper|traditional\n"
+        "                        paper: the seed's motion selection (Algorithm I);\n"
+        "                        traditional: Eq. (7) on consecutive motions, no\n"
+        "                        selection (default paper)\n"
+        "  --alpha-deg DEG       rule 1: least angle between the axes of consecutive\n"
+        "                        selected motions, degrees in [0, 90] (default %g)\n"
+        "  --beta-deg DEG        rule 2: least rotation of a motion, degrees in\n"
+        "                        [0, 180] (default %g)\n"
+        "  --max-translation M   rule 3: largest robot translation of a motion, metres,\n"
+        "                        > 0 (default %g)\n"
+        "  --search-cap N        samples searched for one motion before the search\n"
+        "                        restarts from the current sample, >= 1 (default %" PRIu32
+        ")\n"
+        "  --orthonormal-tol TOL largest |R^T R - I| entry accepted (then re-\n"
+        "                        orthonormalised), in [0, 0.1] (default %g)\n"
+        "  --min-conditioning C  a motion pair whose rotation system has sigma_8 below\n"
+        "                        C times its largest possible value (2 sqrt 2) is\n"
+        "                        degenerate, in [1e-7, 1) (default %g)\n"
+        "  --layout quat|rvec|matrix\n"
+        "                        input layout (default quat)\n"
+        "  --quat-tol TOL        largest | |q| - 1 | accepted, then q is normalised;\n"
+        "                        beyond it the line is rejected, >= 0 (default %g:\n"
+        "                        quaternions printed with 6 or more decimals pass)\n"
+        "  --format json|text    JSON Lines (default) or a human table\n"
+        "  --progress            a live status line on stderr (samples/s, motions\n"
+        "                        accepted and rejected, status), a few updates a second\n"
+        "  --help                this help\n"
+        "  --version             the version\n"
+        "\n"
+        "Exit status: 0 an estimate was produced, 1 the input ended without one (or\n"
+        "the output could not be written), 2 usage error (bad flag, unreadable FILE).\n",
+        STREAM_MAX_LINE, d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
+        d.max_translation_m, d.search_cap, d.orthonormal_tol, d.min_pair_conditioning,
+        AXXB_DEFAULT_QUATERNION_TOL);
+}
+
+/* ---- options --------------------------------------------------------------------- */
+
+static const char *need(const char *flag, const char *value) {
+    if (value == NULL) die_usage("%s needs a value", flag);
+    return value;
+}
+
+static double number_in(const char *flag, const char *value, double lo, double hi,
+                        int open_lo, int open_hi) {
+    double v;
+    need(flag, value);
+    if (!args_double(value, &v) || v < lo || v > hi || (open_lo && v == lo) ||
+        (open_hi && v == hi))
+        die_usage("%s: expected a number in %c%g, %g%c, got '%s'", flag, open_lo ? '(' : '[',
+                  lo, hi, open_hi ? ')' : ']', value);
+    return v;
+}
+
+static void parse_mode(options *o, const char *value) {
+    size_t i;
+    need("--mode", value);
+    for (i = 0; i < MODES; i++)
+        if (strcmp(value, modes[i].name) == 0) {
+            o->cfg.mode = modes[i].mode;
+            return;
+        }
+    die_usage("--mode: unknown mode '%s'", value);
+}
+
+static const char *mode_name(axxb_mode mode) {
+    size_t i;
+    for (i = 0; i < MODES; i++)
+        if (modes[i].mode == mode) return modes[i].name;
+    return "unknown";
+}
+
+static void parse_mount(options *o, const char *value) {
+    need("--mount", value);
+    o->mount_auto = strcmp(value, "auto") == 0;
+    if (!o->mount_auto && !pose_mount_parse(value, &o->cfg.mount))
+        die_usage("--mount: expected auto, eye-in-hand or eye-to-hand, got '%s'", value);
+}
+
+/* One flag with a value at argv[*i]. Returns 0 when argv[*i] is none of them. */
+static int parse_valued(options *o, int argc, char **argv, int *i) {
+    const char *v;
+    uint64_t u;
+    if (args_match(argc, argv, i, "--mount", &v)) {
+        parse_mount(o, v);
+    } else if (args_match(argc, argv, i, "--mode", &v)) {
+        parse_mode(o, v);
+    } else if (args_match(argc, argv, i, "--alpha-deg", &v)) {
+        o->cfg.min_axis_angle_rad = number_in("--alpha-deg", v, 0, 90, 0, 0) * DEG;
+    } else if (args_match(argc, argv, i, "--beta-deg", &v)) {
+        o->cfg.min_rotation_rad = number_in("--beta-deg", v, 0, 180, 0, 0) * DEG;
+    } else if (args_match(argc, argv, i, "--max-translation", &v)) {
+        o->cfg.max_translation_m = number_in("--max-translation", v, 0, HUGE_VAL, 1, 0);
+    } else if (args_match(argc, argv, i, "--search-cap", &v)) {
+        if (!args_u64(need("--search-cap", v), 1, UINT32_MAX, &u))
+            die_usage("--search-cap: expected an integer in [1, %" PRIu32 "], got '%s'",
+                      UINT32_MAX, v);
+        o->cfg.search_cap = (uint32_t)u;
+    } else if (args_match(argc, argv, i, "--orthonormal-tol", &v)) {
+        o->cfg.orthonormal_tol = number_in("--orthonormal-tol", v, 0, 0.1, 0, 0);
+    } else if (args_match(argc, argv, i, "--min-conditioning", &v)) {
+        o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 0, 1, 1, 1);
+    } else if (args_match(argc, argv, i, "--quat-tol", &v)) {
+        o->quat_tol = number_in("--quat-tol", v, 0, HUGE_VAL, 0, 0);
+    } else if (args_match(argc, argv, i, "--layout", &v)) {
+        if (!pose_layout_parse(need("--layout", v), &o->layout))
+            die_usage("--layout: expected quat, rvec or matrix, got '%s'", v);
+    } else if (args_match(argc, argv, i, "--format", &v)) {
+        need("--format", v);
+        if (strcmp(v, "json") != 0 && strcmp(v, "text") != 0)
+            die_usage("--format: expected json or text, got '%s'", v);
+        o->text = strcmp(v, "text") == 0;
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+static void parse_options(options *o, int argc, char **argv) {
+    int i, only_files = 0;
+    axxb_config_default(&o->cfg);
+    o->mount_auto = 1;
+    o->layout = POSE_LAYOUT_QUAT;
+    o->quat_tol = AXXB_DEFAULT_QUATERNION_TOL;
+    o->text = o->progress = 0;
+    o->files = argv + argc; /* filled in place below */
+    o->nfiles = 0;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (only_files || a[0] != '-' || strcmp(a, "-") == 0) {
+            argv[o->nfiles++] = argv[i]; /* files collect at the front of argv */
+        } else if (strcmp(a, "--") == 0) {
+            only_files = 1;
+        } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            print_help();
+            exit(EXIT_ESTIMATE);
+        } else if (strcmp(a, "--version") == 0) {
+            printf("axxb %s\n", AXXB_VERSION_STRING);
+            exit(EXIT_ESTIMATE);
+        } else if (strcmp(a, "--progress") == 0) {
+            o->progress = 1;
+        } else if (!parse_valued(o, argc, argv, &i)) {
+            die_usage("unknown option '%s'", a);
+        }
+    }
+    o->files = argv;
+}
+
+/* Checks every input before reading any, so a misspelt name is a usage error (exit 2)
+ * rather than a late surprise after the other files streamed. stat and access, not
+ * open: opening a named pipe would wait for its writer. */
+static void check_files(const options *o) {
+    int i;
+    for (i = 0; i < o->nfiles; i++) {
+        struct stat st;
+        const char *f = o->files[i];
+        if (strcmp(f, "-") == 0) continue;
+        if (stat(f, &st) != 0 || access(f, R_OK) != 0)
+            die_usage("cannot open '%s': %s", f, strerror(errno));
+        if (S_ISDIR(st.st_mode)) die_usage("'%s' is a directory", f);
+    }
+}
+
+/* ---- output ---------------------------------------------------------------------- */
+
+/* %.17g, or null for what JSON cannot hold (no such value is expected: insurance). */
+static void json_num(double v) {
+    /* the bottom row of X is exactly 0 0 0 1: spare printf those */
+    if (v == 0.0 && !signbit(v))
+        putchar('0');
+    else if (v == 1.0)
+        putchar('1');
+    else if (isfinite(v))
+        printf("%.17g", v);
+    else
+        fputs("null", stdout);
+}
+
+static void json_str(const char *s) {
+    putchar('"');
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            printf("\\%c", c);
+        else if (c < 0x20)
+            printf("\\u%04x", c);
+        else
+            putchar(c);
+    }
+    putchar('"');
+}
+
+static void json_X(const axxb_tf *X) {
+    int r, c;
+    putchar('[');
+    for (r = 0; r < 4; r++) {
+        if (r) putchar(',');
+        putchar('[');
+        for (c = 0; c < 4; c++) {
+            if (c) putchar(',');
+            json_num(X->m[r][c]);
+        }
+        putchar(']');
+    }
+    putchar(']');
+}
+
+static void json_quality(const axxb_estimate *e) {
+    fputs(",\"residual_rot_rad\":", stdout);
+    json_num(e->residual_rot_rad);
+    fputs(",\"residual_trans_m\":", stdout);
+    json_num(e->residual_trans_m);
+    fputs(",\"pair_conditioning\":", stdout);
+    json_num(e->pair_conditioning);
+}
+
+static void text_header(void) {
+    printf("%8s %16s %5s %11s %11s  %10s %10s %10s  %10s %10s %10s %10s\n", "sample", "t",
+           "calib", "res_rot_deg", "res_trans_m", "x", "y", "z", "qx", "qy", "qz", "qw");
+}
+
+static void text_estimate(const axxb_estimate *e, double t) {
+    double p[3], q[4];
+    axxb_tf_to_quat(p, q, &e->X);
+    printf("%8" PRIu64 " %16.6f %5" PRIu64 " %11.4g %11.4g  %10.6f %10.6f %10.6f  %10.6f "
+           "%10.6f %10.6f %10.6f\n",
+           e->sample, t, e->calibrations, e->residual_rot_rad / DEG, e->residual_trans_m, p[0],
+           p[1], p[2], q[0], q[1], q[2], q[3]);
+}
+
+static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
+    R->est_t = t;
+    if (R->opt->text) {
+        text_estimate(e, t);
+    } else {
+        printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", e->sample);
+        json_str(R->file);
+        printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
+        json_num(t);
+        printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
+               axxb_status_name(e->status), e->calibrations);
+        json_X(&e->X);
+        json_quality(e);
+        fputs("}\n", stdout);
+    }
+    fflush(stdout);
+}
+
+static uint64_t motions_accepted(const run *R) {
+    return R->outcomes[AXXB_OUTCOME_FIRST_MOTION] + R->outcomes[AXXB_OUTCOME_CALIBRATED] +
+           R->outcomes[AXXB_OUTCOME_DEGENERATE];
+}
+
+static uint64_t motions_rejected(const run *R) {
+    return R->outcomes[AXXB_OUTCOME_REJECT_ROTATION] +
+           R->outcomes[AXXB_OUTCOME_REJECT_TRANSLATION] + R->outcomes[AXXB_OUTCOME_REJECT_AXIS];
+}
+
+static const axxb_outcome rejections[] = {AXXB_OUTCOME_REJECT_ROTATION,
+                                          AXXB_OUTCOME_REJECT_TRANSLATION,
+                                          AXXB_OUTCOME_REJECT_AXIS};
+
+static void json_summary(const run *R, const axxb_estimate *e) {
+    size_t i;
+    int ok = e->status == AXXB_OK;
+    printf("{\"event\":\"summary\",\"status\":\"%s\",\"X\":", axxb_status_name(e->status));
+    if (ok)
+        json_X(&e->X);
+    else
+        fputs("null", stdout);
+    if (ok) {
+        printf(",\"sample\":%" PRIu64 ",\"t\":", e->sample);
+        json_num(R->est_t);
+    } else {
+        fputs(",\"sample\":null,\"t\":null", stdout);
+    }
+    printf(",\"calibrations\":%" PRIu64, e->calibrations);
+    if (ok) json_quality(e);
+    printf(",\"mount\":\"%s\",\"mode\":\"%s\",\"samples_read\":%" PRIu64
+           ",\"samples_used\":%" PRIu64 ",\"lines_skipped\":%" PRIu64
+           ",\"motions_accepted\":%" PRIu64 ",\"motions_rejected\":{",
+           pose_mount_name(R->cfg.mount), mode_name(R->cfg.mode), R->samples_read,
+           R->samples_used, R->lines_skipped, motions_accepted(R));
+    for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
+        printf("%s\"%s\":%" PRIu64, i ? "," : "", axxb_outcome_name(rejections[i]),
+               R->outcomes[rejections[i]]);
+    printf("},\"degenerate_pairs\":%" PRIu64 ",\"search_restarts\":%" PRIu64 "}\n",
+           R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
+}
+
+static void text_summary(const run *R, const axxb_estimate *e) {
+    size_t i;
+    int r;
+    printf("summary: status %s, %" PRIu64 " calibrations (%s, %s)\n",
+           axxb_status_name(e->status), e->calibrations, pose_mount_name(R->cfg.mount),
+           mode_name(R->cfg.mode));
+    printf("  samples read %" PRIu64 ", used %" PRIu64 ", lines skipped %" PRIu64 "\n",
+           R->samples_read, R->samples_used, R->lines_skipped);
+    printf("  motions accepted %" PRIu64 ", rejected", motions_accepted(R));
+    for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
+        printf("%s %s %" PRIu64, i ? "," : "",
+               axxb_outcome_name(rejections[i]) + strlen("reject_"), R->outcomes[rejections[i]]);
+    printf("; degenerate pairs %" PRIu64 ", search restarts %" PRIu64 "\n",
+           R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
+    if (e->status != AXXB_OK) {
+        printf("  no estimate: %s\n", axxb_strerror(e->status));
+        return;
+    }
+    printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
+           e->sample, R->est_t);
+    for (r = 0; r < 4; r++)
+        printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
+               e->X.m[r][2], e->X.m[r][3]);
+    printf("  residuals %.4g deg, %.4g m; pair conditioning %.3g\n", e->residual_rot_rad / DEG,
+           e->residual_trans_m, e->pair_conditioning);
+}
+
+/* ---- progress -------------------------------------------------------------------- */
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void progress_draw(run *R, double now) {
+    double dt = now - R->t_start;
+    double rate = dt > 0 ? (double)R->samples_read / dt : 0.0;
+    fprintf(stderr,
+            "\raxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
+            " rejected %" PRIu64 ", status %s   ",
+            R->samples_read, rate, motions_accepted(R), motions_rejected(R),
+            axxb_status_name(R->status));
+    R->t_last = now;
+    R->progress_dirty = 1;
+}
+
+static void progress_tick(run *R) {
+    double now;
+    if (!R->opt->progress) return;
+    now = now_s();
+    if (now - R->t_last >= PROGRESS_PERIOD) progress_draw(R, now);
+}
+
+/* ---- samples --------------------------------------------------------------------- */
+
+/* The calibrator is made at the first sample: only then is the mount final (a
+ * "# mount:" header may come first). */
+static void start(run *R) {
+    axxb_config cfg = R->opt->cfg;
+    if (R->opt->mount_auto) cfg.mount = R->header_seen ? R->header_mount : AXXB_EYE_IN_HAND;
+    if (axxb_init(&R->calib, &cfg) != AXXB_OK) { /* checked in main: cannot happen */
+        fputs("axxb: configuration refused by the library\n", stderr);
+        exit(EXIT_USAGE);
+    }
+    R->cfg = cfg;
+    R->status = AXXB_ERR_TOO_FEW_MOTIONS;
+    R->started = 1;
+}
+
+/* A "# mount: eye-to-hand ..." header: remembered before the first sample, checked
+ * against the mount in use after it. */
+static void header_line(run *R, const char *line, size_t len, uint64_t line_no) {
+    const char *v;
+    axxb_mount m;
+    axxb_mount in_use;
+    if (!stream_comment_value(line, len, "mount:", &v)) return;
+    if (strncmp(v, "eye-in-hand", 11) == 0)
+        m = AXXB_EYE_IN_HAND;
+    else if (strncmp(v, "eye-to-hand", 11) == 0)
+        m = AXXB_EYE_TO_HAND;
+    else
+        return;
+    if (!R->started && R->opt->mount_auto) {
+        R->header_seen = 1;
+        R->header_mount = m;
+        return;
+    }
+    in_use = R->started ? R->cfg.mount : R->opt->cfg.mount;
+    if (m != in_use) {
+        progress_break(R);
+        fprintf(stderr,
+                "axxb: %s:%" PRIu64 ": warning: the stream says %s, the calibration runs %s\n",
+                R->file, line_no, pose_mount_name(m), pose_mount_name(in_use));
+    }
+}
+
+static void push_sample(run *R, const double *v, uint64_t line_no) {
+    axxb_tf T_bg, T_ct;
+    axxb_result res;
+    pose_which which;
+    double t;
+    axxb_status st;
+    if (!R->started) start(R);
+    if (!isfinite(v[0])) {
+        bad_line(R, line_no, "time t is not finite");
+        return;
+    }
+    st = pose_from_numbers(R->opt->layout, v, R->opt->quat_tol, &t, &T_bg, &T_ct, &which);
+    if (st == AXXB_OK) {
+        st = axxb_push(&R->calib, &T_bg, &T_ct, &res);
+        /* push does not say which pose it refused: ask the same check again */
+        if (st != AXXB_OK)
+            which = axxb_tf_check(&T_bg, R->cfg.orthonormal_tol) != AXXB_OK ? POSE_ROBOT
+                                                                             : POSE_CAMERA;
+    }
+    if (st != AXXB_OK) {
+        bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
+        return;
+    }
+    R->samples_read++;
+    R->samples_used++;
+    R->outcomes[res.outcome]++;
+    if (res.search_restarted) R->restarts++;
+    R->status = res.estimate.status;
+    if (res.calibrated) emit_estimate(R, &res.estimate, t, line_no);
+}
+
+static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) {
+    double v[STREAM_MAX_FIELDS];
+    size_t n = 0, where = 0, tok_len = 0, want = pose_layout_fields(R->opt->layout);
+    const char *tok = NULL;
+    char q[4 * 24 + 8];
+    switch (stream_parse(line, len, v, &n, &where, &tok, &tok_len)) {
+    case STREAM_EMPTY: header_line(R, line, len, line_no); return;
+    case STREAM_NUMBERS: break;
+    case STREAM_ERR_NUL:
+        bad_line(R, line_no, "NUL byte at byte %zu (binary data?)", where);
+        return;
+    case STREAM_ERR_TOKEN:
+        bad_line(R, line_no, "field %zu is not a number: \"%s\"", where,
+                 stream_quote(q, tok, tok_len, 24));
+        return;
+    case STREAM_ERR_OVERFLOW:
+        bad_line(R, line_no, "field %zu is out of the range of a double: \"%s\"", where,
+                 stream_quote(q, tok, tok_len, 24));
+        return;
+    case STREAM_ERR_FIELDS:
+        bad_line(R, line_no, "expected %zu numbers (--layout %s), found more than %d", want,
+                 pose_layout_name(R->opt->layout), STREAM_MAX_FIELDS);
+        return;
+    }
+    if (n != want) {
+        bad_line(R, line_no, "expected %zu numbers (--layout %s), found %zu", want,
+                 pose_layout_name(R->opt->layout), n);
+        return;
+    }
+    push_sample(R, v, line_no);
+}
+
+/* A long line that is a comment is as harmless as a short one. */
+static int is_comment(const char *line, size_t len) {
+    size_t i = 0;
+    while (i < len && (line[i] == ' ' || line[i] == '\t')) i++;
+    return i < len && line[i] == '#';
+}
+
+static void read_input(run *R, int fd) {
+    static stream_reader rd; /* ~128 KiB: not for the stack */
+    const char *line;
+    size_t len;
+    stream_init(&rd, stream_read_fd, &fd);
+    for (;;) {
+        switch (stream_next(&rd, &line, &len)) {
+        case STREAM_LINE:
+            handle_line(R, line, len, rd.line_no);
+            progress_tick(R);
+            break;
+        case STREAM_LONG_LINE:
+            if (!is_comment(line, len))
+                bad_line(R, rd.line_no, "line longer than %d bytes", STREAM_MAX_LINE);
+            break;
+        case STREAM_READ_ERROR:
+            progress_break(R);
+            fprintf(stderr, "axxb: %s: read error: %s\n", R->file, strerror(rd.read_errno));
+            break;
+        case STREAM_END: return;
+        }
+    }
+}
+
+static void read_file(run *R, const char *path) {
+    int fd;
+    if (strcmp(path, "-") == 0) {
+        R->file = "<stdin>";
+        read_input(R, STDIN_FILENO);
+        return;
+    }
+    R->file = path;
+    fd = open(path, O_RDONLY);
+    if (fd < 0) { /* it opened in check_files: it went away since */
+        progress_break(R);
+        fprintf(stderr, "axxb: cannot open '%s': %s\n", path, strerror(errno));
+        return;
+    }
+    read_input(R, fd);
+    close(fd);
+}
+
+int main(int argc, char **argv) {
+    static options opt;
+    static run R; /* the calibrator is large and lives as long as the program */
+    axxb_estimate est;
+    int i;
+
+    parse_options(&opt, argc, argv);
+    if (axxb_init(&R.calib, &opt.cfg) != AXXB_OK) die_usage("the library refused the options");
+    check_files(&opt);
+    R.opt = &opt;
+    R.status = AXXB_ERR_TOO_FEW_MOTIONS;
+    R.t_start = R.t_last = opt.progress ? now_s() : 0.0;
+    if (opt.text) text_header();
+
+    if (opt.nfiles == 0) {
+        read_file(&R, "-");
+    } else {
+        for (i = 0; i < opt.nfiles; i++) read_file(&R, opt.files[i]);
+    }
+    if (!R.started) start(&R);
+
+    if (opt.progress) {
+        progress_draw(&R, now_s());
+        progress_break(&R);
+    }
+    axxb_estimate_get(&R.calib, &est);
+    if (opt.text)
+        text_summary(&R, &est);
+    else
+        json_summary(&R, &est);
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "axxb: write error: %s\n", strerror(errno));
+        return EXIT_NO_ESTIMATE;
+    }
+    return est.status == AXXB_OK ? EXIT_ESTIMATE : EXIT_NO_ESTIMATE;
+}

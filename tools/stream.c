@@ -1,0 +1,206 @@
+/*
+ * stream.c -- bytes to lines, lines to numbers. See stream.h.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "stream.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+void stream_init(stream_reader *r, stream_read_fn read, void *ctx) {
+    r->read = read;
+    r->ctx = ctx;
+    r->line_no = 0;
+    r->start = r->end = 0;
+    r->eof = 0;
+    r->read_errno = 0;
+}
+
+long stream_read_fd(void *ctx, char *buf, size_t n) {
+    int fd = *(const int *)ctx;
+    for (;;) {
+        ssize_t got = read(fd, buf, n);
+        if (got >= 0) return (long)got;
+        if (errno != EINTR) return -1;
+    }
+}
+
+/* The room kept free at the end of buf for the NUL after a last line that has no
+ * line end. */
+#define CAP (sizeof(((stream_reader *)0)->buf) - 1)
+
+/* One read into the free tail of the buffer. Called only when the unread bytes hold
+ * no line end and at most STREAM_MAX_LINE + 1 bytes, so after moving them to the
+ * front at least a chunk is free. */
+static void fill(stream_reader *r) {
+    long got;
+    if (CAP - r->end < STREAM_CHUNK && r->start > 0) {
+        memmove(r->buf, r->buf + r->start, r->end - r->start);
+        r->end -= r->start;
+        r->start = 0;
+    }
+    got = r->read(r->ctx, r->buf + r->end, CAP - r->end);
+    if (got > 0)
+        r->end += (size_t)got;
+    else if (got == 0)
+        r->eof = 1;
+    else
+        r->read_errno = errno ? errno : EIO;
+}
+
+/* Returns buf[s, e) as the next line, dropping a '\r' before the line end, and makes
+ * `next` the first unread byte. */
+static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, const char **line,
+                         size_t *len) {
+    stream_event ev = STREAM_LINE;
+    if (e > s && r->buf[e - 1] == '\r') e--;
+    if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
+        e = s + STREAM_MAX_LINE;
+        ev = STREAM_LONG_LINE;
+    }
+    r->buf[e] = '\0';
+    r->start = next;
+    r->line_no++;
+    *line = r->buf + s;
+    *len = e - s;
+    return ev;
+}
+
+/* The unread bytes are a line longer than STREAM_MAX_LINE with no end in sight. Keep
+ * its first STREAM_MAX_LINE bytes at the front for the caller and read the rest into
+ * the space behind them, discarding it, until its line end (or the end of input). */
+static stream_event skip_long(stream_reader *r, const char **line, size_t *len) {
+    const size_t scratch = STREAM_MAX_LINE + 1;
+    memmove(r->buf, r->buf + r->start, STREAM_MAX_LINE);
+    r->buf[STREAM_MAX_LINE] = '\0';
+    r->start = r->end = scratch;
+    while (!r->eof && !r->read_errno) {
+        const char *nl;
+        r->start = r->end = scratch;
+        fill(r); /* start > 0 and the tail holds a chunk: no move, prefix intact */
+        nl = memchr(r->buf + r->start, '\n', r->end - r->start);
+        if (nl != NULL) {
+            r->start = (size_t)(nl - r->buf) + 1;
+            break;
+        }
+    }
+    if (r->eof || r->read_errno) r->start = r->end;
+    r->line_no++;
+    *line = r->buf;
+    *len = STREAM_MAX_LINE;
+    return STREAM_LONG_LINE;
+}
+
+stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
+    size_t scanned = 0; /* bytes after start known to hold no '\n' */
+    for (;;) {
+        const char *from = r->buf + r->start + scanned;
+        const char *nl = memchr(from, '\n', r->end - r->start - scanned);
+        if (nl != NULL) {
+            size_t e = (size_t)(nl - r->buf);
+            return emit(r, r->start, e, e + 1, line, len);
+        }
+        scanned = r->end - r->start;
+        /* + 1: room for the '\r' of a CRLF line of exactly the limit */
+        if (scanned > STREAM_MAX_LINE + 1) return skip_long(r, line, len);
+        if (r->read_errno) {
+            /* A line cut by a failed read is not a sample: drop it. Report once. */
+            r->start = r->end;
+            r->read_errno = 0;
+            r->eof = 1;
+            return STREAM_READ_ERROR;
+        }
+        if (r->eof) {
+            if (scanned == 0) return STREAM_END;
+            return emit(r, r->start, r->end, r->end, line, len);
+        }
+        fill(r);
+    }
+}
+
+static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+/* strtod skips leading white space of every kind (\v, \f, \r...): only a field that
+ * starts like a number is handed to it, so such bytes inside a line stay errors. */
+static int starts_number(char c) {
+    return (c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.' || c == 'i' ||
+           c == 'I' || c == 'n' || c == 'N';
+}
+
+stream_parse_status stream_parse(const char *line, size_t len, double out[STREAM_MAX_FIELDS],
+                                 size_t *count, size_t *where, const char **tok,
+                                 size_t *tok_len) {
+    const char *p = line, *end = line + len;
+    const char *nul = memchr(line, '\0', len);
+    size_t n = 0;
+    if (nul != NULL) {
+        *where = (size_t)(nul - line) + 1;
+        return STREAM_ERR_NUL;
+    }
+    for (;;) {
+        const char *q;
+        char *stop;
+        double v;
+        while (p < end && is_sep(*p)) p++;
+        if (p == end || *p == '#') break;
+        for (q = p; q < end && !is_sep(*q) && *q != '#'; q++) {
+        }
+        if (n == STREAM_MAX_FIELDS) {
+            *count = n + 1;
+            return STREAM_ERR_FIELDS;
+        }
+        *where = n + 1;
+        *tok = p;
+        *tok_len = (size_t)(q - p);
+        if (!starts_number(*p)) return STREAM_ERR_TOKEN;
+        errno = 0;
+        v = strtod(p, &stop);
+        if (stop != q) return STREAM_ERR_TOKEN;
+        if (errno == ERANGE && isinf(v)) return STREAM_ERR_OVERFLOW;
+        out[n++] = v;
+        p = q;
+    }
+    *count = n;
+    return n == 0 ? STREAM_EMPTY : STREAM_NUMBERS;
+}
+
+char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
+    static const char hex[] = "0123456789abcdef";
+    size_t i, o = 0;
+    for (i = 0; i < n && i < max; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (c >= 0x20 && c < 0x7f && c != '\\') {
+            buf[o++] = (char)c;
+        } else {
+            buf[o++] = '\\';
+            buf[o++] = 'x';
+            buf[o++] = hex[c >> 4];
+            buf[o++] = hex[c & 15];
+        }
+    }
+    if (i < n) {
+        memcpy(buf + o, "...", 3);
+        o += 3;
+    }
+    buf[o] = '\0';
+    return buf;
+}
+
+int stream_comment_value(const char *line, size_t len, const char *key, const char **value) {
+    const char *p = line, *end = line + len;
+    size_t k = strlen(key);
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if (p == end || *p != '#') return 0;
+    p++;
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if ((size_t)(end - p) < k || memcmp(p, key, k) != 0) return 0;
+    p += k;
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    *value = p;
+    return 1;
+}
