@@ -3,6 +3,8 @@
 #                    that the library uses no heap, stdio, clock or rand
 #   make test        installs what is missing, then runs every test
 #   make demo        the main job on generated data
+#   make bench       every benchmark; regenerates docs/RESULTS.md and its figures
+#   make embedded    Cortex-M4F and M7 builds with the footprint budget
 #   make install     PREFIX=/usr/local
 #   make clean
 
@@ -41,6 +43,9 @@ include python/python.mk
 # embedded/embedded.mk: the LAPACK-free back end's tests (test-backends), the Cortex-M
 # builds and footprint budget (embedded), the ARM emulation run (test-arm).
 include embedded/embedded.mk
+# bench/bench.mk: every benchmark and the paper's experiments (bench, bench-quick),
+# writing docs/RESULTS.md and docs/figures/.
+include bench/bench.mk
 
 # ---- library ------------------------------------------------------------------------
 lib: $(BUILD)/libaxxb.a $(BUILD)/libaxxb.so
