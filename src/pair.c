@@ -18,16 +18,23 @@
 /* a is column-major with leading dimension ld. */
 #define AT(a, ld, r, c) ((a)[(size_t)(c) * (size_t)(ld) + (size_t)(r)])
 
-/* The nine rotation rows of one motion, starting at row r0, columns 0..8. */
-static void put_rotation_rows(double *a, int ld, int r0, const axxb_rt *A, const axxb_rt *B) {
+/* K <- Ra (x) Rb, indexed as vec() stacks rows: K[3i+k][3j+l] = Ra[i][j] Rb[k][l]. */
+static void kron_rotations(double K[9][9], const axxb_rt *A, const axxb_rt *B) {
     int i, j, k, l;
     for (i = 0; i < 3; i++)
         for (k = 0; k < 3; k++)
             for (j = 0; j < 3; j++)
-                for (l = 0; l < 3; l++) {
-                    int row = 3 * i + k, col = 3 * j + l;
-                    AT(a, ld, r0 + row, col) = (row == col ? 1.0 : 0.0) - A->R[i][j] * B->R[k][l];
-                }
+                for (l = 0; l < 3; l++) K[3 * i + k][3 * j + l] = A->R[i][j] * B->R[k][l];
+}
+
+/* The nine rotation rows I9 - Ra (x) Rb of one motion, from row r0, columns 0..8. */
+static void put_rotation_rows(double *a, int ld, int r0, const axxb_rt *A, const axxb_rt *B) {
+    double K[9][9];
+    int row, col;
+    kron_rotations(K, A, B);
+    for (row = 0; row < 9; row++)
+        for (col = 0; col < 9; col++)
+            AT(a, ld, r0 + row, col) = (row == col ? 1.0 : 0.0) - K[row][col];
 }
 
 /* The three translation rows of one motion, starting at row r0, all 12 columns, and
@@ -46,16 +53,12 @@ static void put_translation_rows(double *a, double *b, int ld, int r0, const axx
  * rotations, and the inputs are rotations to rounding), so this is 2I - K - K^T: 81
  * terms instead of a 9 x 9 x 9 product. */
 static void add_rotation_normal(double *N, const axxb_rt *A, const axxb_rt *B) {
-    int i, j, k, l;
-    for (i = 0; i < 3; i++)
-        for (k = 0; k < 3; k++)
-            for (j = 0; j < 3; j++)
-                for (l = 0; l < 3; l++) {
-                    int row = 3 * i + k, col = 3 * j + l;
-                    double kron = A->R[i][j] * B->R[k][l];
-                    AT(N, 9, row, col) += (row == col ? 2.0 : 0.0) - kron;
-                    AT(N, 9, col, row) -= kron;
-                }
+    double K[9][9];
+    int row, col;
+    kron_rotations(K, A, B);
+    for (row = 0; row < 9; row++)
+        for (col = 0; col < 9; col++)
+            AT(N, 9, row, col) += (row == col ? 2.0 : 0.0) - K[row][col] - K[col][row];
 }
 
 /* Each block I - K has 2-norm at most 2 (K is orthogonal), so the stacked 18 x 9
