@@ -114,6 +114,8 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=21, help="runs of each axxb solver")
     ap.add_argument("--cv2-seconds", type=float, default=10.0,
                     help="repeat an OpenCV method while its runs total under this (min 1 run)")
+    ap.add_argument("--opencv-max-n", type=int, default=None,
+                    help="leave OpenCV out above this N (it is O(N^2): minutes at 1600)")
     args = ap.parse_args(argv)
 
     print(f"axxb {axxb.__version__}, OpenCV {cv2.__version__}, numpy {np.__version__}; "
@@ -135,7 +137,8 @@ def main(argv=None):
                            args.repeats)
         rows.append(("axxb.calibrate_hand_eye", dt, error(R, t, X), "ok"))
         theirs = []
-        for m in METHODS:
+        skip_cv2 = args.opencv_max_n is not None and n > args.opencv_max_n
+        for m in ([] if skip_cv2 else METHODS):
             flag = getattr(cv2, "CALIB_HAND_EYE_" + m)
             t0 = time.perf_counter()
             R, t = cv2.calibrateHandEye(*inputs, method=flag)
@@ -144,7 +147,7 @@ def main(argv=None):
             dt = first if reps == 1 else timed(
                 lambda: cv2.calibrateHandEye(*inputs, method=flag), reps)[0]
             theirs.append((f"cv2 {m}", dt, error(R, t, X), "ok"))
-        fastest_cv2 = min(r[1] for r in theirs)
+        fastest_cv2 = min((r[1] for r in theirs), default=float("nan"))
         print()
         print(header)
         for name, dt, (er, et), status in rows + theirs:
@@ -152,7 +155,9 @@ def main(argv=None):
             note = "" if status == "ok" else f"  ({status})"
             print(f"{n:5d}  {name:<28} {dt * 1e3:12.3f} {er:14.4f} {et:15.3f} {speed}{note}",
                   flush=True)
-        if n == 400:
+        if skip_cv2:
+            print(f"{n:5d}  (OpenCV left out: --opencv-max-n {args.opencv_max_n})")
+        if n == 400 and theirs:
             name, dt, (er, et), _ = rows[0]
             best_r = min(r[2][0] for r in theirs)
             best_t = min(r[2][1] for r in theirs)

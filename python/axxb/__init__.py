@@ -1,0 +1,72 @@
+"""axxb: online hand-eye calibration (AX = XB), over the axxb C99 library.
+
+Conventions (those of include/axxb.h and of OpenCV's calibrateHandEye):
+
+- T_a_b is the pose of frame b in frame a, a 4x4 rigid transform (row-major ndarray,
+  metres). Angles are radians, except in keyword arguments whose names end in _deg.
+- Per sample: T_base_gripper (flange in robot base, as the controller reports it) and
+  T_camera_target (target in the camera, as solvePnP returns it).
+- X: eye-in-hand (camera on the gripper) X = T_gripper_camera; eye-to-hand (camera
+  fixed, target on the gripper) X = T_base_camera.
+
+Entry points:
+
+    Calibrator(**config)          online: push(T_base_gripper, T_camera_target, t=None)
+    calibrate(T_bg, T_ct, **config)            batch: (N, 4, 4) arrays -> Estimate
+    calibrate_hand_eye(R_g2b, t_g2b, R_t2c, t_t2c, **config)   cv2.calibrateHandEye's form
+    read_stream(path_or_file, layout="quat")   samples of a text pose stream
+    calibrate_file(path_or_file, **config)     a stream through the calibrator -> Estimate
+    from_quat, to_quat, from_rvec, to_rvec     conversions by the C library's functions
+
+config keywords: mount ("eye-in-hand" | "eye-to-hand"), mode ("paper" | "traditional"),
+alpha_deg, beta_deg, max_translation (m), search_cap, orthonormal_tol, min_conditioning;
+defaults in axxb.DEFAULTS. Errors derive from axxb.Error (see axxb.InvalidInputError,
+ConfigError, DegenerateError, SolverError, StreamError).
+
+The raw cffi layer is axxb._axxb (ffi, lib): the C API one to one.
+"""
+from ._axxb import ffi as _ffi
+from ._axxb import lib as _lib
+from ._core import DEFAULTS, MODES, MOUNTS, Calibrator, Estimate, PushResult, calibrate
+from ._errors import (ConfigError, DegenerateError, Error, InvalidInputError, SolverError,
+                      StreamError, StreamWarning, status_name, strerror)
+from ._opencv import calibrate_hand_eye
+from ._stream import LAYOUTS, Sample, calibrate_file, read_stream
+from ._tf import DEFAULT_QUAT_TOL, check_pose, from_quat, from_rvec, to_quat, to_rvec
+
+__version__ = f"{_lib.AXXB_VERSION_MAJOR}.{_lib.AXXB_VERSION_MINOR}.{_lib.AXXB_VERSION_PATCH}"
+#: The least-squares back end compiled into this build: "lapack" (default) or "builtin"
+#: (AXXB_BACKEND=builtin at build time, as for the Makefile).
+BACKEND: str = _ffi.string(_lib.axxbpy_backend()).decode("ascii")
+
+__all__ = [
+    "Calibrator",
+    "Estimate",
+    "PushResult",
+    "calibrate",
+    "calibrate_hand_eye",
+    "read_stream",
+    "calibrate_file",
+    "Sample",
+    "LAYOUTS",
+    "MOUNTS",
+    "MODES",
+    "DEFAULTS",
+    "DEFAULT_QUAT_TOL",
+    "from_quat",
+    "to_quat",
+    "from_rvec",
+    "to_rvec",
+    "check_pose",
+    "Error",
+    "InvalidInputError",
+    "ConfigError",
+    "DegenerateError",
+    "SolverError",
+    "StreamError",
+    "StreamWarning",
+    "strerror",
+    "status_name",
+    "BACKEND",
+    "__version__",
+]

@@ -1,0 +1,75 @@
+"""Array checks made before anything reaches C: shape, dtype, finiteness.
+
+Every failure is an InvalidInputError whose message names the argument and, for a batch,
+the index of the sample at fault.
+"""
+from __future__ import annotations
+
+from typing import Any, Optional, Tuple
+
+import numpy as np
+
+from ._axxb import lib
+from ._errors import InvalidInputError, from_status
+
+__all__ = ["as_real_array", "as_pose", "as_poses", "check_finite"]
+
+
+def as_real_array(name: str, a: Any) -> np.ndarray:
+    """a as a float64 ndarray; InvalidInputError unless it holds real numbers (int or
+    float; not bool, complex, str or object)."""
+    try:
+        arr = np.asarray(a)
+    except (ValueError, TypeError) as e:  # ragged nested sequences
+        raise InvalidInputError(f"{name}: not an array of numbers ({e})", argument=name) from None
+    if arr.dtype.kind not in "iuf":
+        raise InvalidInputError(
+            f"{name}: expected real numbers, got an array of dtype {arr.dtype}", argument=name
+        )
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _index_str(idx: Tuple[int, ...]) -> str:
+    return "".join(f"[{int(i)}]" for i in idx)
+
+
+def check_finite(name: str, arr: np.ndarray, batch: bool) -> None:
+    """InvalidInputError (status nonfinite) at the first NaN or infinity of arr. With
+    batch, the first axis is the sample index and the message names it."""
+    if np.isfinite(arr).all():
+        return
+    where = tuple(np.argwhere(~np.isfinite(arr))[0])
+    if batch:
+        raise from_status(
+            lib.AXXB_ERR_NONFINITE,
+            argument=name,
+            index=int(where[0]),
+            detail=f"entry {_index_str(where[1:])} is {arr[where]}",
+        )
+    raise from_status(
+        lib.AXXB_ERR_NONFINITE, argument=name, detail=f"entry {_index_str(where)} is {arr[where]}"
+    )
+
+
+def as_pose(name: str, a: Any) -> np.ndarray:
+    """One 4x4 rigid transform as a C-contiguous float64 array (finite; rigidity is checked
+    by the C library)."""
+    arr = as_real_array(name, a)
+    if arr.shape != (4, 4):
+        raise InvalidInputError(f"{name}: expected a 4x4 matrix, got shape {arr.shape}",
+                                argument=name)
+    check_finite(name, arr, batch=False)
+    return arr
+
+
+def as_poses(name: str, a: Any, n: Optional[int] = None) -> np.ndarray:
+    """A batch of 4x4 transforms, shape (N, 4, 4), C-contiguous float64, finite. A single
+    4x4 is not accepted here (say [T] for a batch of one)."""
+    arr = as_real_array(name, a)
+    if arr.ndim != 3 or arr.shape[1:] != (4, 4):
+        raise InvalidInputError(f"{name}: expected shape (N, 4, 4), got {arr.shape}",
+                                argument=name)
+    if n is not None and arr.shape[0] != n:
+        raise InvalidInputError(f"{name}: expected {n} poses, got {arr.shape[0]}", argument=name)
+    check_finite(name, arr, batch=True)
+    return arr

@@ -1,0 +1,505 @@
+"""The calibrator, its estimate, and the batch entry point calibrate()."""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+from typing import Any, Dict, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ._arrays import as_pose, as_poses, as_real_array
+from ._axxb import ffi, lib
+from ._errors import ConfigError, InvalidInputError, from_status, status_name
+
+__all__ = [
+    "MOUNTS",
+    "MODES",
+    "DEFAULTS",
+    "Estimate",
+    "PushResult",
+    "Calibrator",
+    "calibrate",
+]
+
+#: Python names of the mounts -> C enum values.
+_MOUNT_VALUES: Dict[str, int] = {
+    "eye-in-hand": lib.AXXB_EYE_IN_HAND,  # camera on the gripper: X = T_gripper_camera
+    "eye-to-hand": lib.AXXB_EYE_TO_HAND,  # camera fixed: X = T_base_camera
+}
+#: Python names of the modes -> C enum values. A new C mode is one line here (and its
+#: enum name in the cdef of axxb_build.py).
+_MODE_VALUES: Dict[str, int] = {
+    "paper": lib.AXXB_MODE_PAPER,  # the seed's Algorithm I: selected motion pairs
+    "traditional": lib.AXXB_MODE_TRADITIONAL,  # Eq. (7) on consecutive motions
+}
+MOUNTS = tuple(_MOUNT_VALUES)
+MODES = tuple(_MODE_VALUES)
+
+
+def _c_default_config() -> Any:
+    cfg = ffi.new("axxb_config *")
+    lib.axxb_config_default(cfg)
+    return cfg
+
+
+_C_DEFAULT = _c_default_config()
+
+
+def _nice_deg(rad: float) -> float:
+    """rad in degrees, rounded to 12 places when that converts back to the same bits."""
+    deg = math.degrees(rad)
+    short = round(deg, 12)
+    return short if math.radians(short) == rad else deg
+
+
+def _name_of(table: Mapping[str, int], value: int) -> str:
+    for k, v in table.items():
+        if v == value:
+            return k
+    raise AssertionError(f"C default {value} has no Python name")  # pragma: no cover
+
+
+#: The library's defaults (axxb_config_default) in Python's keyword names and units:
+#: degrees in the *_deg keywords, metres for max_translation.
+DEFAULTS: Dict[str, Any] = {
+    "mount": _name_of(_MOUNT_VALUES, _C_DEFAULT.mount),
+    "mode": _name_of(_MODE_VALUES, _C_DEFAULT.mode),
+    "alpha_deg": _nice_deg(_C_DEFAULT.min_axis_angle_rad),
+    "beta_deg": _nice_deg(_C_DEFAULT.min_rotation_rad),
+    "max_translation": float(_C_DEFAULT.max_translation_m),
+    "search_cap": int(_C_DEFAULT.search_cap),
+    "orthonormal_tol": float(_C_DEFAULT.orthonormal_tol),
+    "min_conditioning": float(_C_DEFAULT.min_pair_conditioning),
+}
+
+# keyword -> (C field, conversion to C units)
+_FLOAT_FIELDS = {
+    "alpha_deg": ("min_axis_angle_rad", math.radians),
+    "beta_deg": ("min_rotation_rad", math.radians),
+    "max_translation": ("max_translation_m", float),
+    "orthonormal_tol": ("orthonormal_tol", float),
+    "min_conditioning": ("min_pair_conditioning", float),
+}
+
+
+def _set_field(cfg: Any, key: str, value: Any) -> None:
+    """Store one keyword into an axxb_config, with type checks (ranges are C's)."""
+    if key == "mount":
+        if value not in _MOUNT_VALUES:
+            raise ConfigError(f"mount={value!r}: expected one of {', '.join(map(repr, MOUNTS))}",
+                              argument=key)
+        cfg.mount = _MOUNT_VALUES[value]
+    elif key == "mode":
+        if value not in _MODE_VALUES:
+            raise ConfigError(f"mode={value!r}: expected one of {', '.join(map(repr, MODES))}",
+                              argument=key)
+        cfg.mode = _MODE_VALUES[value]
+    elif key == "search_cap":
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ConfigError(f"search_cap={value!r}: expected an integer", argument=key)
+        if not 0 <= int(value) <= 0xFFFFFFFF:
+            raise ConfigError(f"search_cap={value!r}: out of range (1 to 2**32 - 1)",
+                              argument=key)
+        cfg.search_cap = int(value)
+    elif key in _FLOAT_FIELDS:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ConfigError(f"{key}={value!r}: expected a real number", argument=key)
+        c_field, conv = _FLOAT_FIELDS[key]
+        # The default goes in as C's own bits (degrees -> radians need not round-trip).
+        c_value = getattr(_C_DEFAULT, c_field) if value == DEFAULTS[key] else conv(value)
+        setattr(cfg, c_field, c_value)
+    else:  # pragma: no cover - keyword-only signatures catch this first
+        raise ConfigError(f"unknown configuration keyword {key!r}", argument=key)
+
+
+def _make_config(settings: Mapping[str, Any]) -> Any:
+    """A checked axxb_config from Python keywords; ConfigError names the first bad one."""
+    cfg = _c_default_config()
+    for key, value in settings.items():
+        _set_field(cfg, key, value)
+    probe = ffi.new("axxb_calib *")
+    if lib.axxb_init(probe, cfg) == lib.AXXB_OK:
+        return cfg
+    # Name the culprit without restating C's ranges here: try each keyword alone.
+    for key, value in settings.items():
+        one = _c_default_config()
+        _set_field(one, key, value)
+        if lib.axxb_init(probe, one) != lib.AXXB_OK:
+            raise from_status(lib.AXXB_ERR_BAD_CONFIG, argument=key, detail=f"{key}={value!r}")
+    raise from_status(lib.AXXB_ERR_BAD_CONFIG, detail=repr(dict(settings)))  # pragma: no cover
+
+
+def _tf_to_array(tf: Any) -> np.ndarray:
+    """A copy of an axxb_tf as a 4x4 float64 ndarray."""
+    return np.frombuffer(ffi.buffer(ffi.addressof(tf)), dtype=np.float64).reshape(4, 4).copy()
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Estimate:
+    """One estimate of the hand-eye transform X, as the C library reports it.
+
+    X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand), a 4x4 float64
+    ndarray (row-major, metres), a copy owned by this object. It is an estimate only when
+    status == "ok" (the property ok); otherwise status names why not (e.g.
+    "too_few_motions") and X is the identity placeholder.
+    """
+
+    X: np.ndarray
+    #: "ok" exactly when X is determined by the data; else axxb_status_name of why not.
+    status: str
+    #: 1-based index, among valid samples since init/reset, of the sample that made X
+    #: (0 when there is no estimate).
+    sample: int
+    #: Calibrations made since init/reset (each accepted motion pair solved is one).
+    calibrations: int
+    #: How well the pair's two motions agree with X: the larger, over both motions, of
+    #: the angle (radians) and the translation norm (metres) of (A X)^-1 (X B).
+    residual_rot_rad: float
+    residual_trans_m: float
+    #: sigma_8 of the pair's 18x9 rotation block over its largest possible value
+    #: 2 sqrt 2 (unit-free, in [0, 1]).
+    pair_conditioning: float
+    #: Mount and mode of the calibrator that made it.
+    mount: str
+    mode: str
+    #: The time stamp passed with the sample that made X (None when none was given).
+    t: Optional[float] = None
+    # Reserved for the estimators to come; the C library does not report them yet, and
+    # they are None rather than made up:
+    #   covariance (6x6, tangent space of X), sigma_rot_deg, sigma_trans_m: issue 3
+    #   (fused estimator); scale and scale_sigma (camera translations up to a scale):
+    #   issue 4.
+    covariance: Optional[np.ndarray] = field(default=None)
+    sigma_rot_deg: Optional[float] = None
+    sigma_trans_m: Optional[float] = None
+    scale: Optional[float] = None
+    scale_sigma: Optional[float] = None
+
+    @property
+    def ok(self) -> bool:
+        """True exactly when X is determined by the data (status == "ok")."""
+        return self.status == "ok"
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """The 3x3 rotation of X (a copy)."""
+        return self.X[:3, :3].copy()
+
+    @property
+    def translation(self) -> np.ndarray:
+        """The translation of X, shape (3,), metres (a copy)."""
+        return self.X[:3, 3].copy()
+
+    def __repr__(self) -> str:
+        X = np.array2string(self.X, precision=6, suppress_small=True, separator=", ",
+                            prefix="         X=")
+        fields = [f"status={self.status!r}", f"sample={self.sample}"]
+        if self.t is not None:
+            fields.append(f"t={self.t!r}")
+        fields += [
+            f"calibrations={self.calibrations}",
+            f"mount={self.mount!r}",
+            f"mode={self.mode!r}",
+        ]
+        lines = [", ".join(fields)]
+        if self.ok:
+            lines.append(", ".join([
+                f"residual_rot_rad={self.residual_rot_rad:.3g}",
+                f"residual_trans_m={self.residual_trans_m:.3g}",
+                f"pair_conditioning={self.pair_conditioning:.3g}",
+            ]))
+        lines.append("X=" + X)
+        return "Estimate(" + ",\n         ".join(lines) + ")"
+
+
+@dataclass(frozen=True)
+class PushResult:
+    """What one accepted sample did (axxb_result), for users who want the detail."""
+
+    #: 1-based index of the sample among valid samples since init/reset.
+    sample: int
+    #: axxb_outcome_name: "reference", "first_motion", "calibrated", "degenerate",
+    #: "reject_rotation", "reject_translation" or "reject_axis".
+    outcome: str
+    #: The search cap was reached and this rejected sample became the new reference.
+    search_restarted: bool
+    #: A new calibration was made (outcome == "calibrated").
+    calibrated: bool
+    #: "ok", or why a "degenerate" pair gave no calibration.
+    solve_status: str
+    #: The candidate motion from the reference to this sample: rotation angle (rad),
+    #: translation norm (m), angle (rad) of its axis to the previous selected motion's.
+    rotation_rad: float
+    translation_m: float
+    axis_angle_rad: float
+
+
+def _outcome_name(o: int) -> str:
+    return ffi.string(lib.axxb_outcome_name(o)).decode("ascii")
+
+
+_OUTCOMES = tuple(_outcome_name(i) for i in range(lib.AXXB_OUTCOME_COUNT))
+
+
+class Calibrator:
+    """The online calibrator: push samples one by one (or in batches), read the estimate.
+
+    All arguments are keywords (OpenCV's positional ``method`` is a known trap):
+
+    mount             "eye-in-hand" (camera on the gripper; X = T_gripper_camera) or
+                      "eye-to-hand" (camera fixed, target on the gripper; X = T_base_camera)
+    mode              "paper" (the seed's Algorithm I: motions selected by the rules below,
+                      each accepted motion solved with the previous one) or "traditional"
+                      (consecutive motions, no selection; the rules are ignored)
+    alpha_deg         rule 1: min angle between the rotation axes of successive selected
+                      motions, degrees in [0, 90]
+    beta_deg          rule 2: min rotation angle of a motion, degrees in [0, 180]
+    max_translation   rule 3: max translation norm of a robot motion, metres (> 0)
+    search_cap        samples searched for one motion before the search restarts (>= 1)
+    orthonormal_tol   input rotations farther than this from orthonormal are rejected,
+                      nearer ones re-orthonormalised; [0, 0.1]
+    min_conditioning  a motion pair whose rotation block has sigma_8 below this times its
+                      largest possible value (2 sqrt 2) is degenerate; in [1e-7, 1)
+
+    Defaults are the C library's (axxb.DEFAULTS). Out-of-range values raise ConfigError.
+
+    Bad data: push() raises InvalidInputError (a ValueError) with the C library's message
+    and changes nothing: the calibrator goes on as if the sample had never been pushed, so
+    a loop may catch the error and continue.
+
+    Not thread-safe: use one Calibrator per thread, or a lock.
+    """
+
+    def __init__(
+        self,
+        *,
+        mount: str = DEFAULTS["mount"],
+        mode: str = DEFAULTS["mode"],
+        alpha_deg: float = DEFAULTS["alpha_deg"],
+        beta_deg: float = DEFAULTS["beta_deg"],
+        max_translation: float = DEFAULTS["max_translation"],
+        search_cap: int = DEFAULTS["search_cap"],
+        orthonormal_tol: float = DEFAULTS["orthonormal_tol"],
+        min_conditioning: float = DEFAULTS["min_conditioning"],
+    ) -> None:
+        settings = dict(
+            mount=mount,
+            mode=mode,
+            alpha_deg=alpha_deg,
+            beta_deg=beta_deg,
+            max_translation=max_translation,
+            search_cap=search_cap,
+            orthonormal_tol=orthonormal_tol,
+            min_conditioning=min_conditioning,
+        )
+        self._cfg = _make_config(settings)
+        self._settings = settings
+        self._c = ffi.new("axxb_calib *")
+        self._result = ffi.new("axxb_result *")
+        self._est = ffi.new("axxb_estimate *")
+        status = lib.axxb_init(self._c, self._cfg)
+        assert status == lib.AXXB_OK  # _make_config checked it
+        self._clear_python_state()
+
+    def _clear_python_state(self) -> None:
+        self._last: Optional[PushResult] = None
+        self._est_t: Optional[float] = None
+        self._counts = [0] * lib.AXXB_OUTCOME_COUNT
+        self._invalid = 0
+
+    # ---- configuration ------------------------------------------------------------
+    @property
+    def mount(self) -> str:
+        return str(self._settings["mount"])
+
+    @property
+    def mode(self) -> str:
+        return str(self._settings["mode"])
+
+    @property
+    def config(self) -> Dict[str, Any]:
+        """The keywords this calibrator was made with (a copy)."""
+        return dict(self._settings)
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self._settings.items())
+        return f"Calibrator({args}) <{self.samples} samples, status {self._status()!r}>"
+
+    # ---- pushing -------------------------------------------------------------------
+    def push(self, T_base_gripper: Any, T_camera_target: Any,
+             t: Optional[float] = None) -> Optional[Estimate]:
+        """Push one sample: T_base_gripper (flange in robot base) and T_camera_target
+        (target in the camera, as solvePnP gives it), 4x4 rigid transforms in metres.
+        t is an optional time stamp, carried on the estimate it makes.
+
+        Returns the new Estimate when this sample made a calibration, else None (see
+        last_outcome for what it did). Raises InvalidInputError on bad data (shape,
+        dtype, NaN/Inf, not rigid or not orthonormal within orthonormal_tol, reflection);
+        the calibrator is then unchanged and last_result is None.
+        """
+        try:
+            # In the library's order: the first pose fully (finite in Python, rigid in C),
+            # then the second; so the error named is the one axxb_push and the CLI name.
+            a = as_pose("T_base_gripper", T_base_gripper)
+            pa = ffi.from_buffer("axxb_tf *", a)
+            status = lib.axxb_tf_check(pa, self._cfg.orthonormal_tol)
+            if status != lib.AXXB_OK:
+                raise from_status(status, argument="T_base_gripper")
+            b = as_pose("T_camera_target", T_camera_target)
+        except InvalidInputError:
+            self._last = None
+            self._invalid += 1
+            raise
+        pb = ffi.from_buffer("axxb_tf *", b)
+        status = lib.axxb_push(self._c, pa, pb, self._result)
+        if status != lib.AXXB_OK:
+            self._last = None
+            self._invalid += 1
+            raise self._push_error(status, pa, pb, None)
+        r = self._result
+        self._counts[r.outcome] += 1
+        self._last = _push_result(r)
+        if r.calibrated:
+            self._est_t = None if t is None else float(t)
+            return self._estimate_from(r.estimate)
+        return None
+
+    def push_many(self, T_base_gripper: Any, T_camera_target: Any,
+                  t: Optional[Sequence[float]] = None) -> Optional[Estimate]:
+        """Push N samples at once, in order: arrays of shape (N, 4, 4) (and t, if given,
+        of N time stamps). Exactly the same as N calls of push(), in one C loop.
+
+        Returns the estimate of the last calibration made in this batch, or None when the
+        batch made none. Arrays are checked whole before anything is pushed (shape, dtype,
+        NaN/Inf: InvalidInputError naming the index). A sample the C library rejects
+        (not rigid, not orthonormal, ...) raises InvalidInputError with .index set: the
+        samples before it have been pushed, it and the ones after it have not.
+        """
+        try:
+            a = as_poses("T_base_gripper", T_base_gripper)
+            n = a.shape[0]
+            b = as_poses("T_camera_target", T_camera_target, n)
+            ts = None
+            if t is not None:
+                ts = as_real_array("t", t)
+                if ts.shape != (n,):
+                    raise InvalidInputError(f"t: expected {n} time stamps, got shape "
+                                            f"{ts.shape}", argument="t")
+        except InvalidInputError:
+            self._last = None
+            self._invalid += 1
+            raise
+        last_cal = ffi.new("int64_t *")
+        err = ffi.new("axxb_status *")
+        counts = ffi.new("uint64_t[]", lib.AXXB_OUTCOME_COUNT)
+        done = lib.axxbpy_push_many(self._c, ffi.from_buffer("double[]", a),
+                                    ffi.from_buffer("double[]", b), n, self._result,
+                                    last_cal, counts, err)
+        for i in range(lib.AXXB_OUTCOME_COUNT):
+            self._counts[i] += counts[i]
+        if done > 0:
+            self._last = _push_result(self._result)
+        if err[0] != lib.AXXB_OK:
+            self._last = None
+            self._invalid += 1
+            pa = ffi.from_buffer("axxb_tf[]", a)
+            pb = ffi.from_buffer("axxb_tf[]", b)
+            raise self._push_error(err[0], pa + done, pb + done, int(done))
+        if last_cal[0] < 0:
+            return None
+        self._est_t = None if ts is None else float(ts[last_cal[0]])
+        lib.axxb_estimate_get(self._c, self._est)
+        return self._estimate_from(self._est[0])
+
+    def _push_error(self, status: int, pa: Any, pb: Any, index: Optional[int]) -> Exception:
+        # axxb_push does not say which matrix was at fault; the first one that fails
+        # axxb_tf_check with the same tolerance is the one.
+        tol = self._cfg.orthonormal_tol
+        arg = "T_base_gripper" if lib.axxb_tf_check(pa, tol) != lib.AXXB_OK else "T_camera_target"
+        return from_status(status, argument=arg, index=index)
+
+    # ---- reading ---------------------------------------------------------------------
+    def _status(self) -> str:
+        return status_name(lib.axxb_estimate_get(self._c, self._est))
+
+    def _estimate_from(self, e: Any) -> Estimate:
+        ok = e.status == lib.AXXB_OK
+        return Estimate(
+            X=_tf_to_array(e.X),
+            status=status_name(e.status),
+            sample=int(e.sample),
+            calibrations=int(e.calibrations),
+            residual_rot_rad=float(e.residual_rot_rad),
+            residual_trans_m=float(e.residual_trans_m),
+            pair_conditioning=float(e.pair_conditioning),
+            mount=self.mount,
+            mode=self.mode,
+            t=self._est_t if ok else None,
+        )
+
+    @property
+    def estimate(self) -> Estimate:
+        """The current estimate (status "too_few_motions" until a calibration is made)."""
+        lib.axxb_estimate_get(self._c, self._est)
+        return self._estimate_from(self._est[0])
+
+    @property
+    def last_result(self) -> Optional[PushResult]:
+        """What the last push did, or None before any push, after reset(), and after a
+        push that raised (bad data)."""
+        return self._last
+
+    @property
+    def last_outcome(self) -> Optional[str]:
+        """last_result.outcome (axxb_outcome_name), or None as for last_result."""
+        return None if self._last is None else self._last.outcome
+
+    @property
+    def samples(self) -> int:
+        """Valid samples pushed since init/reset."""
+        return sum(self._counts)
+
+    @property
+    def outcome_counts(self) -> Dict[str, int]:
+        """How many valid samples had each outcome since init/reset, plus "invalid": the
+        push() and push_many() calls that raised InvalidInputError."""
+        d = dict(zip(_OUTCOMES, self._counts))
+        d["invalid"] = self._invalid
+        return d
+
+    def reset(self) -> None:
+        """Forget every sample and estimate; keep the configuration."""
+        lib.axxb_reset(self._c)
+        self._clear_python_state()
+
+
+def _push_result(r: Any) -> PushResult:
+    return PushResult(
+        sample=int(r.sample),
+        outcome=_outcome_name(r.outcome),
+        search_restarted=bool(r.search_restarted),
+        calibrated=bool(r.calibrated),
+        solve_status=status_name(r.solve_status),
+        rotation_rad=float(r.rotation_rad),
+        translation_m=float(r.translation_m),
+        axis_angle_rad=float(r.axis_angle_rad),
+    )
+
+
+def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
+              t: Optional[Sequence[float]] = None, **config: Any) -> Estimate:
+    """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
+    (N, 4, 4); config: the keywords of Calibrator (mount, mode, alpha_deg, ...).
+
+    Returns the final estimate of the stream (the one a Calibrator fed the same samples
+    would hold at the end). When the data determine no X its status says why (e.g.
+    "too_few_motions") and X is the identity placeholder: check est.ok.
+
+    Bad samples are not skipped: any invalid pose raises InvalidInputError naming the
+    argument and index (a batch with bad poses in it is most likely a bug upstream; to
+    skip them, push them one by one with a Calibrator and catch the error).
+    """
+    c = Calibrator(**config)
+    c.push_many(T_base_gripper, T_camera_target, t=t)
+    return c.estimate

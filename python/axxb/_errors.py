@@ -1,0 +1,180 @@
+"""The exception hierarchy, and the mapping from C status codes to it.
+
+    Error                          root of everything axxb raises on purpose
+    +-- InvalidInputError          (also ValueError) bad poses: NaN/Inf, wrong shape or
+    |                              dtype, not rigid, not orthonormal, reflection,
+    |                              non-unit quaternion
+    +-- ConfigError                (also ValueError) a keyword out of range or unknown
+    +-- StreamError                (also ValueError) a bad line, when asked to raise
+    +-- DegenerateError            the data cannot determine the result asked for
+    +-- SolverError                the least-squares back end failed
+
+Messages of errors that come from the C library are its axxb_strerror() sentence,
+prefixed with the argument (and index) at fault. Every error carries:
+  status    the C status token (axxb_status_name: "nonfinite", "degenerate_pair", ...),
+            or None for a check made in Python only (a wrong shape);
+  code      the C status value (negative int) or None;
+  argument  the name of the argument at fault, or None;
+  index     the index of the sample at fault, or None.
+"""
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Type
+
+from ._axxb import ffi, lib
+
+__all__ = [
+    "Error",
+    "InvalidInputError",
+    "ConfigError",
+    "StreamError",
+    "DegenerateError",
+    "SolverError",
+    "StreamWarning",
+    "strerror",
+    "status_name",
+    "status_code",
+]
+
+
+def strerror(code: int) -> str:
+    """axxb_strerror(code): the C library's sentence for a status value."""
+    return ffi.string(lib.axxb_strerror(code)).decode("ascii")
+
+
+def status_name(code: int) -> str:
+    """axxb_status_name(code): the lower-case token ("ok", "nonfinite", ...)."""
+    return ffi.string(lib.axxb_status_name(code)).decode("ascii")
+
+
+_ALL_CODES = (
+    lib.AXXB_OK, lib.AXXB_ERR_NONFINITE, lib.AXXB_ERR_NOT_RIGID, lib.AXXB_ERR_ZERO_ROTATION,
+    lib.AXXB_ERR_NOT_ORTHONORMAL, lib.AXXB_ERR_REFLECTION, lib.AXXB_ERR_NOT_UNIT_QUATERNION,
+    lib.AXXB_ERR_BAD_CONFIG, lib.AXXB_ERR_DEGENERATE_PAIR, lib.AXXB_ERR_NO_TRANSLATION,
+    lib.AXXB_ERR_SOLVER, lib.AXXB_ERR_TOO_FEW_MOTIONS,
+)
+
+
+def status_code(name: str) -> int:
+    """The C status value of a token from status_name() (KeyError if unknown)."""
+    for c in _ALL_CODES:
+        if status_name(c) == name:
+            return c
+    raise KeyError(name)
+
+
+class Error(Exception):
+    """Root of the exceptions axxb raises. See the module docstring for the attributes."""
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        code: Optional[int] = None,
+        argument: Optional[str] = None,
+        index: Optional[int] = None,
+    ) -> None:
+        super().__init__(message)
+        self.code = code
+        self.status = status_name(code) if code is not None else None
+        self.argument = argument
+        self.index = index
+
+    def __reduce__(self) -> Any:  # keep the attributes through pickle
+        return (_rebuild, (type(self), str(self), self.__dict__))
+
+
+def _rebuild(cls: Type[Error], message: str, state: Dict[str, Any]) -> Error:
+    e = cls.__new__(cls)
+    Exception.__init__(e, message)
+    e.__dict__.update(state)
+    return e
+
+
+class InvalidInputError(Error, ValueError):
+    """A pose (or a batch of poses) that is not valid input: wrong shape or dtype, NaN or
+    infinity, not a rigid transform, not orthonormal within tolerance, a reflection, or a
+    quaternion that is not of unit norm. Nothing was changed by the call that raised it."""
+
+
+class ConfigError(Error, ValueError):
+    """A configuration keyword that is out of range, of the wrong type, or unknown."""
+
+
+class StreamError(Error, ValueError):
+    """A bad line in a pose stream, raised when on_bad_line="raise". Attributes file, line
+    (1-based) and reason say where and what."""
+
+    def __init__(self, message: str, *, file: str, line: int, reason: str,
+                 code: Optional[int] = None) -> None:
+        super().__init__(message, code=code)
+        self.file = file
+        self.line = line
+        self.reason = reason
+
+
+class DegenerateError(Error):
+    """The data do not determine the result asked for: too few motions, every motion pair
+    degenerate (parallel rotation axes, rotations too small), or camera translations that
+    do not fix the scale of the rotation."""
+
+
+class SolverError(Error):
+    """The least-squares back end failed (LAPACK's SVD did not converge)."""
+
+
+class StreamWarning(UserWarning):
+    """A bad line of a pose stream that was skipped. str() is the CLI's report,
+    "axxb: <file>:<line>: <reason>"; attributes file, line and reason hold the parts."""
+
+    def __init__(self, file: str, line: int, reason: str) -> None:
+        super().__init__(f"axxb: {file}:{line}: {reason}")
+        self.file = file
+        self.line = line
+        self.reason = reason
+
+
+_INPUT = (
+    lib.AXXB_ERR_NONFINITE,
+    lib.AXXB_ERR_NOT_RIGID,
+    lib.AXXB_ERR_ZERO_ROTATION,
+    lib.AXXB_ERR_NOT_ORTHONORMAL,
+    lib.AXXB_ERR_REFLECTION,
+    lib.AXXB_ERR_NOT_UNIT_QUATERNION,
+)
+_DEGENERATE = (
+    lib.AXXB_ERR_DEGENERATE_PAIR,
+    lib.AXXB_ERR_NO_TRANSLATION,
+    lib.AXXB_ERR_TOO_FEW_MOTIONS,
+)
+
+
+def error_class(code: int) -> Type[Error]:
+    """The exception class for a (negative) C status."""
+    if code in _INPUT:
+        return InvalidInputError
+    if code == lib.AXXB_ERR_BAD_CONFIG:
+        return ConfigError
+    if code in _DEGENERATE:
+        return DegenerateError
+    if code == lib.AXXB_ERR_SOLVER:
+        return SolverError
+    return Error
+
+
+def from_status(
+    code: int,
+    *,
+    argument: Optional[str] = None,
+    index: Optional[int] = None,
+    detail: Optional[str] = None,
+) -> Error:
+    """The exception for a C status: message "<argument>[<index>]: <strerror>[ (detail)]"."""
+    where = ""
+    if argument is not None:
+        where = argument if index is None else f"{argument}[{index}]"
+        where += ": "
+    msg = where + strerror(code)
+    if detail:
+        msg += f" ({detail})"
+    return error_class(code)(msg, code=code, argument=argument, index=index)

@@ -1,0 +1,297 @@
+"""Pose streams: the text format of DESIGN.md section 5, the CLI's input.
+
+One sample a line; fields separated by spaces, tabs or commas; '#' starts a comment;
+blank lines, CRLF line ends and a missing final newline are fine. Layouts:
+
+    quat    t  x y z qx qy qz qw  x y z qx qy qz qw        (15 numbers, the default)
+    rvec    t  x y z rx ry rz  x y z rx ry rz              (13 numbers, OpenCV tvec/rvec)
+    matrix  t  then 12 + 12 numbers: two 3x4 [R | t], row-major   (25 numbers)
+
+The first pose is T_base_gripper, the second T_camera_target. This reader follows
+build/axxb's (tools/stream.c) rule for rule, so that a stream gives the same samples,
+the same X bit for bit, and the same bad-line reports through Python and through the CLI:
+
+- numbers are what C's strtod reads in full (decimal, hexadecimal floats, inf, nan),
+  correctly rounded as Python's float() rounds; a number beyond the range of a double
+  makes the line bad;
+- quaternions and rotation vectors become matrices through the C library
+  (axxb_tf_from_quat with quat_tol, axxb_tf_from_rvec);
+- a line longer than 65536 bytes (a comment excepted) or holding a NUL byte is bad.
+
+Bad lines never stop a stream. By default each is skipped with a StreamWarning (a
+UserWarning of the warnings module) whose text is the CLI's report,
+"axxb: <file>:<line>: <reason>"; on_bad_line="skip" skips silently, "raise" raises
+StreamError, and a callable f(file, line, reason) is called instead (to collect them).
+"""
+from __future__ import annotations
+
+import os
+import re
+import warnings
+from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional, Tuple, Union
+
+import numpy as np
+
+from ._axxb import ffi, lib
+from ._core import Calibrator, Estimate
+from ._errors import ConfigError, InvalidInputError, StreamError, StreamWarning, strerror
+from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
+
+__all__ = ["LAYOUTS", "MAX_LINE", "Sample", "read_stream", "calibrate_file"]
+
+#: Layout name -> numbers a line.
+LAYOUTS = {"quat": 15, "rvec": 13, "matrix": 25}
+#: The longest line accepted, in bytes without its line end (the CLI's STREAM_MAX_LINE).
+MAX_LINE = 65536
+_MAX_FIELDS = 25
+
+Source = Union[str, bytes, "os.PathLike[str]", Iterable[Union[str, bytes]]]
+OnBadLine = Union[str, Callable[[str, int, str], Any]]
+
+_SEP = re.compile(rb"[ \t,]+")
+# What strtod reads in full, once a field starts like a number ([0-9+-.iInN]).
+_DECIMAL = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_HEX = re.compile(rb"[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?\Z")
+_INF = re.compile(rb"[+-]?(?:inf|infinity)\Z", re.IGNORECASE)
+_NAN = re.compile(rb"[+-]?nan(?:\([0-9A-Za-z_]*\))?\Z", re.IGNORECASE)
+_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*mount:[ \t]*(eye-in-hand|eye-to-hand)")
+
+
+class Sample(NamedTuple):
+    """One line of a stream: time stamp and the two poses (4x4 float64 ndarrays)."""
+
+    t: float
+    T_base_gripper: np.ndarray
+    T_camera_target: np.ndarray
+
+
+class _BadLine(Exception):
+    def __init__(self, reason: str, code: Optional[int] = None) -> None:
+        super().__init__(reason)
+        self.reason = reason
+        self.code = code
+
+
+def _quote(tok: bytes, limit: int = 24) -> str:
+    """The CLI's stream_quote: printable ASCII as is, other bytes and '\\' as \\xHH."""
+    out = "".join(chr(c) if 0x20 <= c < 0x7F and c != 0x5C else f"\\x{c:02x}"
+                  for c in tok[:limit])
+    return out + ("..." if len(tok) > limit else "")
+
+
+def _number(tok: bytes, where: int) -> float:
+    try:
+        if _DECIMAL.match(tok):
+            v = float(tok)
+            if v in (float("inf"), float("-inf")):
+                raise OverflowError
+            return v
+        if _HEX.match(tok):
+            return float.fromhex(tok.decode("ascii"))
+    except OverflowError:
+        raise _BadLine(f'field {where} is out of the range of a double: "{_quote(tok)}"') from None
+    if _INF.match(tok) or _NAN.match(tok):
+        return float(tok.split(b"(")[0])
+    raise _BadLine(f'field {where} is not a number: "{_quote(tok)}"')
+
+
+def _numbers(line: bytes, layout: str) -> Optional[List[float]]:
+    """The numbers of a line, or None for a line with none (blank or comment)."""
+    nul = line.find(b"\0")
+    if nul >= 0:
+        raise _BadLine(f"NUL byte at byte {nul + 1} (binary data?)")
+    want = LAYOUTS[layout]
+    values: List[float] = []
+    for tok in _SEP.split(line.split(b"#", 1)[0]):
+        if not tok:
+            continue
+        if len(values) == _MAX_FIELDS:
+            raise _BadLine(f"expected {want} numbers (--layout {layout}), found more than "
+                           f"{_MAX_FIELDS}")
+        values.append(_number(tok, len(values) + 1))
+    if not values:
+        return None
+    if len(values) != want:
+        raise _BadLine(f"expected {want} numbers (--layout {layout}), found {len(values)}")
+    return values
+
+
+def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
+    T = np.empty((4, 4))
+    pT = ffi.from_buffer("axxb_tf *", T, require_writable=True)
+    if layout == "quat":
+        s = lib.axxb_tf_from_quat(pT, ffi.from_buffer("double[]", v[0:3]),
+                                  ffi.from_buffer("double[]", v[3:7]), quat_tol)
+    elif layout == "rvec":
+        s = lib.axxb_tf_from_rvec(pT, ffi.from_buffer("double[]", v[0:3]),
+                                  ffi.from_buffer("double[]", v[3:6]))
+    else:  # as read; the calibrator checks rigidity (and finiteness) when it is pushed
+        T[:3, :] = v.reshape(3, 4)
+        T[3, :] = (0.0, 0.0, 0.0, 1.0)
+        s = lib.AXXB_OK
+    if s != lib.AXXB_OK:
+        raise _BadLine(strerror(s), s)
+    return T
+
+
+def _sample(values: List[float], layout: str, quat_tol: float) -> Sample:
+    v = np.array(values)
+    if not np.isfinite(v[0]):
+        raise _BadLine("time t is not finite")
+    k = (LAYOUTS[layout] - 1) // 2
+    poses = []
+    for name, part in (("T_base_gripper", v[1:1 + k]), ("T_camera_target", v[1 + k:])):
+        try:
+            poses.append(_pose(np.ascontiguousarray(part), layout, quat_tol))
+        except _BadLine as e:
+            raise _BadLine(f"{name}: {e.reason}", e.code) from None
+    return Sample(float(v[0]), poses[0], poses[1])
+
+
+def _open(source: Source) -> Tuple[Iterable[Any], str, Optional[Any]]:
+    """(lines, name for reports, file to close or None). Paths are read as bytes."""
+    if isinstance(source, (str, bytes, os.PathLike)):
+        name = os.fsdecode(source)
+        f = open(name, "rb")
+        return f, name, f
+    attr = getattr(source, "name", None)
+    return source, (attr if isinstance(attr, str) else "<stream>"), None
+
+
+def _as_bytes(raw: Any) -> bytes:
+    if isinstance(raw, str):
+        raw = raw.encode("utf-8", errors="surrogateescape")
+    elif not isinstance(raw, (bytes, bytearray)):
+        raise TypeError(f"a pose stream yields lines of str or bytes, not {type(raw).__name__}")
+    raw = bytes(raw)
+    if raw.endswith(b"\n"):
+        raw = raw[:-1]
+    if raw.endswith(b"\r"):
+        raw = raw[:-1]
+    return raw
+
+
+def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]], None]:
+    if callable(on_bad_line):
+        def call(file: str, line: int, reason: str, code: Optional[int]) -> None:
+            on_bad_line(file, line, reason)
+        return call
+    if on_bad_line == "warn":
+        def warn(file: str, line: int, reason: str, code: Optional[int]) -> None:
+            warnings.warn(StreamWarning(file, line, reason), stacklevel=4)
+        return warn
+    if on_bad_line == "skip":
+        return lambda file, line, reason, code: None
+    if on_bad_line == "raise":
+        def fail(file: str, line: int, reason: str, code: Optional[int]) -> None:
+            raise StreamError(f"axxb: {file}:{line}: {reason}", file=file, line=line,
+                              reason=reason, code=code)
+        return fail
+    raise ConfigError(f"on_bad_line={on_bad_line!r}: expected 'warn', 'skip', 'raise' or a "
+                      "callable", argument="on_bad_line")
+
+
+class _Reader:
+    """Lines -> samples, with the header's mount remembered (for mount="auto")."""
+
+    def __init__(self, source: Source, layout: str, quat_tol: Any,
+                 on_bad_line: OnBadLine) -> None:
+        if layout not in LAYOUTS:
+            raise ConfigError(f"layout={layout!r}: expected one of "
+                              f"{', '.join(map(repr, LAYOUTS))}", argument="layout")
+        self.layout = layout
+        self.tol = check_quat_tol(quat_tol)
+        self.report = _reporter(on_bad_line)
+        self.source = source
+        self.name = "<stream>"
+        self.header_mount: Optional[str] = None
+        self.started = False
+
+    def __iter__(self) -> Iterator[Tuple[int, Sample]]:
+        lines, self.name, to_close = _open(self.source)
+        try:
+            for lineno, raw in enumerate(lines, 1):
+                line = _as_bytes(raw)
+                if len(line) > MAX_LINE:
+                    if not line.lstrip(b" \t").startswith(b"#"):
+                        self.report(self.name, lineno, f"line longer than {MAX_LINE} bytes", None)
+                    continue
+                try:
+                    values = _numbers(line, self.layout)
+                    if values is None:
+                        self._header(line)
+                        continue
+                    self.started = True  # as the CLI: a sample line ends the header
+                    sample = _sample(values, self.layout, self.tol)
+                except _BadLine as e:
+                    self.report(self.name, lineno, e.reason, e.code)
+                    continue
+                yield lineno, sample
+        finally:
+            if to_close is not None:
+                to_close.close()
+
+    def _header(self, line: bytes) -> None:
+        m = _HEADER_MOUNT.match(line)
+        if m and not self.started:  # the last one before the first sample line counts
+            self.header_mount = m.group(1).decode("ascii")
+
+
+def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAULT_QUAT_TOL,
+                on_bad_line: OnBadLine = "warn") -> Iterator[Sample]:
+    """Yield the samples (t, T_base_gripper, T_camera_target) of a pose stream.
+
+    source is a path, an open file (text or binary), or any iterable of lines (str or
+    bytes). layout is "quat" (default), "rvec" or "matrix" (see the module docstring).
+    Quaternions within quat_tol of unit norm are normalised, farther ones make the line
+    bad. A bad line (wrong field count, a field that is not a number or out of range,
+    NaN/Inf, a non-unit quaternion, a NUL byte, over 65536 bytes) is handled by
+    on_bad_line: "warn" (default: StreamWarning "axxb: <file>:<line>: <reason>", then
+    skip), "skip", "raise" (StreamError) or a callable f(file, line, reason).
+
+    Only the format is checked here; whether a matrix of the matrix layout is a rigid
+    transform is checked when the sample is pushed (calibrate_file reports such lines
+    the same way).
+    """
+    for _lineno, sample in _Reader(source, layout, quat_tol, on_bad_line):
+        yield sample
+
+
+def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
+                   quat_tol: float = DEFAULT_QUAT_TOL, on_bad_line: OnBadLine = "warn",
+                   **config: Any) -> Estimate:
+    """Run a pose stream through a Calibrator, as build/axxb does, and return the final
+    estimate (check .ok: a stream with too few motions gives a placeholder).
+
+    mount: "eye-in-hand", "eye-to-hand", or "auto" (default, as the CLI): the mount named
+    by a "# mount: ..." header line before the first sample, else eye-in-hand. config:
+    the other keywords of Calibrator (mode, alpha_deg, ...). layout, quat_tol and
+    on_bad_line: as for read_stream.
+
+    Lines that cannot be parsed, and samples that the calibrator rejects as bad data (a
+    matrix that is not rigid, not orthonormal, ...), are reported through on_bad_line
+    with their line number and skipped. The calibrator is unchanged by them, so a file
+    with bad lines mixed in gives the same X, bit for bit, as the file without them.
+    """
+    if mount not in ("auto", "eye-in-hand", "eye-to-hand"):
+        raise ConfigError(f"mount={mount!r}: expected 'auto', 'eye-in-hand' or 'eye-to-hand'",
+                          argument="mount")
+    if mount != "auto":
+        Calibrator(mount=mount, **config)  # a bad keyword fails before any reading
+    else:
+        Calibrator(**config)
+    reader = _Reader(source, layout, quat_tol, on_bad_line)
+    cal: Optional[Calibrator] = None
+    for lineno, (t, a, b) in reader:
+        if cal is None:  # the mount is final at the first sample
+            m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
+            cal = Calibrator(mount=m, **config)
+        try:
+            cal.push(a, b, t=t)
+        except InvalidInputError as e:  # reported as the CLI words it
+            why = str(e) if e.code is None else f"{e.argument}: {strerror(e.code)}"
+            reader.report(reader.name, lineno, why, e.code)
+    if cal is None:
+        m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
+        cal = Calibrator(mount=m, **config)
+    return cal.estimate

@@ -1,0 +1,94 @@
+"""Rigid-transform conversions, by the C library's own functions (so that a pose converted
+here is bit for bit the pose the CLI converts)."""
+from __future__ import annotations
+
+from typing import Any, Tuple
+
+import numpy as np
+
+from ._arrays import as_pose, as_real_array
+from ._axxb import ffi, lib
+from ._errors import ConfigError, InvalidInputError, from_status
+
+__all__ = ["DEFAULT_QUAT_TOL", "from_quat", "to_quat", "from_rvec", "to_rvec", "check_pose"]
+
+#: Default tolerance on | |q| - 1 | (AXXB_DEFAULT_QUATERNION_TOL, the CLI's default too).
+DEFAULT_QUAT_TOL: float = float(lib.AXXB_DEFAULT_QUATERNION_TOL)
+
+
+def _vec(name: str, a: Any, n: int) -> np.ndarray:
+    arr = as_real_array(name, a)
+    if arr.size != n or arr.ndim > 2:
+        raise InvalidInputError(f"{name}: expected {n} numbers, got shape {arr.shape}",
+                                argument=name)
+    return np.ascontiguousarray(arr.reshape(n))
+
+
+def _out() -> Tuple[np.ndarray, Any]:
+    T = np.empty((4, 4))
+    return T, ffi.from_buffer("axxb_tf *", T, require_writable=True)
+
+
+def check_quat_tol(quat_tol: Any) -> float:
+    try:
+        tol = float(quat_tol)
+    except (TypeError, ValueError):
+        tol = float("nan")
+    if not tol >= 0.0:  # NaN too; axxb_tf_from_quat asserts on it
+        raise ConfigError(f"quat_tol={quat_tol!r}: expected a number >= 0", argument="quat_tol")
+    return tol
+
+
+def from_quat(t: Any, q: Any, quat_tol: float = DEFAULT_QUAT_TOL) -> np.ndarray:
+    """4x4 transform from a translation t (3) and a quaternion q = (qx, qy, qz, qw).
+    A quaternion within quat_tol of unit norm is normalised; farther off raises
+    InvalidInputError (status not_unit_quaternion); NaN/Inf raise (status nonfinite)."""
+    tol = check_quat_tol(quat_tol)
+    tv, qv = _vec("t", t, 3), _vec("q", q, 4)
+    T, p = _out()
+    s = lib.axxb_tf_from_quat(p, ffi.from_buffer("double[]", tv), ffi.from_buffer("double[]", qv),
+                              tol)
+    if s != lib.AXXB_OK:
+        raise from_status(s, argument="q" if s == lib.AXXB_ERR_NOT_UNIT_QUATERNION else None)
+    return T
+
+
+def from_rvec(t: Any, rvec: Any) -> np.ndarray:
+    """4x4 transform from a translation t (3) and a rotation vector (axis * angle, rad)."""
+    tv, rv = _vec("t", t, 3), _vec("rvec", rvec, 3)
+    T, p = _out()
+    s = lib.axxb_tf_from_rvec(p, ffi.from_buffer("double[]", tv), ffi.from_buffer("double[]", rv))
+    if s != lib.AXXB_OK:
+        raise from_status(s)
+    return T
+
+
+def check_pose(T: Any, orthonormal_tol: float = float(lib.AXXB_DEFAULT_ORTHONORMAL_TOL),
+               name: str = "T") -> np.ndarray:
+    """T as a checked 4x4 rigid transform (axxb_tf_check); InvalidInputError if not."""
+    a = as_pose(name, T)
+    s = lib.axxb_tf_check(ffi.from_buffer("axxb_tf *", a), float(orthonormal_tol))
+    if s != lib.AXXB_OK:
+        raise from_status(s, argument=name)
+    return a
+
+
+def to_quat(T: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (3,), q (4,) = qx qy qz qw with qw >= 0) of a rigid 4x4 transform."""
+    a = check_pose(T)
+    t, q = np.empty(3), np.empty(4)
+    lib.axxb_tf_to_quat(ffi.from_buffer("double[]", t, require_writable=True),
+                        ffi.from_buffer("double[]", q, require_writable=True),
+                        ffi.from_buffer("axxb_tf *", a))
+    return t, q
+
+
+def to_rvec(T: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (3,), rvec (3,), |rvec| in [0, pi]) of a rigid 4x4 transform."""
+    a = check_pose(T)
+    t, r = np.empty(3), np.empty(3)
+    lib.axxb_tf_to_rvec(ffi.from_buffer("double[]", t, require_writable=True),
+                        ffi.from_buffer("double[]", r, require_writable=True),
+                        ffi.from_buffer("axxb_tf *", a))
+    return t, r
+

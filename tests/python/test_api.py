@@ -1,0 +1,177 @@
+"""The package itself: import, version, defaults, configuration keywords, types."""
+import inspect
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import axxb
+from axxb._axxb import ffi, lib
+
+
+def test_import_and_version():
+    major, minor, patch = (int(x) for x in axxb.__version__.split("."))
+    assert (major, minor, patch) == (lib.AXXB_VERSION_MAJOR, lib.AXXB_VERSION_MINOR,
+                                     lib.AXXB_VERSION_PATCH)
+    for name in axxb.__all__:
+        assert hasattr(axxb, name), name
+
+
+def test_backend_is_named():
+    assert axxb.BACKEND in ("lapack", "builtin")
+
+
+def test_py_typed_marker_and_stub_are_installed():
+    pkg = Path(axxb.__file__).parent
+    assert (pkg / "py.typed").is_file()
+    assert (pkg / "_axxb.pyi").is_file()
+
+
+def test_public_functions_have_docstrings_and_hints():
+    for f in (axxb.calibrate, axxb.calibrate_hand_eye, axxb.read_stream, axxb.calibrate_file,
+              axxb.Calibrator.push, axxb.Calibrator.push_many, axxb.from_quat):
+        assert f.__doc__ and len(f.__doc__) > 80, f
+        assert inspect.signature(f).return_annotation is not inspect.Signature.empty, f
+
+
+def test_defaults_are_the_c_librarys_bit_for_bit():
+    cfg = ffi.new("axxb_config *")
+    lib.axxb_config_default(cfg)
+    c = axxb.Calibrator()
+    mine = c._cfg
+    for field in ("mount", "mode", "min_axis_angle_rad", "min_rotation_rad", "max_translation_m",
+                  "search_cap", "orthonormal_tol", "min_pair_conditioning"):
+        assert getattr(mine, field) == getattr(cfg, field), field
+    assert axxb.DEFAULTS["alpha_deg"] == pytest.approx(math.degrees(cfg.min_axis_angle_rad))
+    assert axxb.DEFAULTS["beta_deg"] == pytest.approx(math.degrees(cfg.min_rotation_rad))
+    assert axxb.DEFAULTS["max_translation"] == cfg.max_translation_m
+    # Passing the defaults explicitly, in degrees, gives the same bits.
+    c2 = axxb.Calibrator(alpha_deg=axxb.DEFAULTS["alpha_deg"], beta_deg=axxb.DEFAULTS["beta_deg"])
+    assert c2._cfg.min_axis_angle_rad == cfg.min_axis_angle_rad
+    assert c2._cfg.min_rotation_rad == cfg.min_rotation_rad
+
+
+def test_degrees_convert_to_radians():
+    c = axxb.Calibrator(alpha_deg=45.0, beta_deg=10.0)
+    assert c._cfg.min_axis_angle_rad == math.radians(45.0)
+    assert c._cfg.min_rotation_rad == math.radians(10.0)
+
+
+def test_signature_defaults_show_the_values():
+    sig = inspect.signature(axxb.Calibrator)
+    for name, value in axxb.DEFAULTS.items():
+        assert sig.parameters[name].default == value
+        assert sig.parameters[name].kind is inspect.Parameter.KEYWORD_ONLY
+
+
+def test_modes_and_mounts():
+    assert axxb.MODES[:2] == ("paper", "traditional")
+    assert set(axxb.MOUNTS) == {"eye-in-hand", "eye-to-hand"}
+    for mode in axxb.MODES:
+        for mount in axxb.MOUNTS:
+            c = axxb.Calibrator(mode=mode, mount=mount)
+            assert (c.mode, c.mount) == (mode, mount)
+            assert c.config["mode"] == mode
+
+
+def test_keyword_only():
+    with pytest.raises(TypeError):
+        axxb.Calibrator("eye-in-hand")  # type: ignore[misc]
+
+
+def test_unknown_keyword_is_a_type_error():
+    with pytest.raises(TypeError):
+        axxb.Calibrator(alpha=30)  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        axxb.calibrate(np.zeros((0, 4, 4)), np.zeros((0, 4, 4)), betadeg=3)
+
+
+@pytest.mark.parametrize("kw, value", [
+    ("alpha_deg", 91.0), ("alpha_deg", -1.0), ("alpha_deg", float("nan")),
+    ("beta_deg", 181.0), ("beta_deg", float("inf")),
+    ("max_translation", 0.0), ("max_translation", -1.0), ("max_translation", float("nan")),
+    ("search_cap", 0),
+    ("orthonormal_tol", 0.2), ("orthonormal_tol", -1e-9),
+    ("min_conditioning", 0.0), ("min_conditioning", 1.0),
+])
+def test_out_of_range_config_names_the_keyword(kw, value):
+    with pytest.raises(axxb.ConfigError) as ei:
+        axxb.Calibrator(**{kw: value})
+    e = ei.value
+    assert isinstance(e, ValueError) and isinstance(e, axxb.Error)
+    assert e.status == "bad_config"
+    assert e.argument == kw
+    assert kw in str(e)
+    assert axxb.strerror(lib.AXXB_ERR_BAD_CONFIG) in str(e)
+
+
+@pytest.mark.parametrize("kw, value", [
+    ("mount", "eye_in_hand"), ("mount", 0), ("mode", "fast"), ("mode", None),
+    ("alpha_deg", "30"), ("alpha_deg", True), ("search_cap", 2.5), ("search_cap", -1),
+    ("search_cap", 2 ** 40), ("beta_deg", 1j),
+])
+def test_wrong_type_config(kw, value):
+    with pytest.raises(axxb.ConfigError) as ei:
+        axxb.Calibrator(**{kw: value})
+    assert ei.value.argument == kw
+    assert kw in str(ei.value)
+
+
+def test_numpy_scalars_are_accepted():
+    c = axxb.Calibrator(alpha_deg=np.float32(20), search_cap=np.int64(50))
+    assert c._cfg.search_cap == 50
+
+
+def test_status_names_and_sentences_come_from_c():
+    assert axxb.status_name(0) == "ok"
+    assert axxb.strerror(lib.AXXB_ERR_NONFINITE) == "input contains NaN or infinity"
+    assert axxb.status_name(lib.AXXB_ERR_TOO_FEW_MOTIONS) == "too_few_motions"
+
+
+def test_error_hierarchy():
+    assert issubclass(axxb.InvalidInputError, axxb.Error)
+    assert issubclass(axxb.InvalidInputError, ValueError)
+    assert issubclass(axxb.ConfigError, ValueError)
+    assert issubclass(axxb.StreamError, ValueError)
+    assert issubclass(axxb.DegenerateError, axxb.Error)
+    assert not issubclass(axxb.DegenerateError, ValueError)
+    assert issubclass(axxb.SolverError, axxb.Error)
+
+
+def test_errors_pickle_with_their_attributes():
+    import pickle
+
+    e = axxb.InvalidInputError("x[3]: bad", code=lib.AXXB_ERR_NOT_RIGID, argument="x", index=3)
+    e2 = pickle.loads(pickle.dumps(e))
+    assert type(e2) is axxb.InvalidInputError
+    assert (str(e2), e2.status, e2.argument, e2.index) == ("x[3]: bad", "not_rigid", "x", 3)
+
+
+def test_transform_conversions_round_trip(rng):
+    from synthetic import random_rotation, tf
+
+    for _ in range(20):
+        T = tf(random_rotation(rng), rng.normal(size=3))
+        t, q = axxb.to_quat(T)
+        assert q[3] >= 0 and abs(np.linalg.norm(q) - 1) < 1e-15
+        np.testing.assert_allclose(axxb.from_quat(t, q), T, atol=1e-15)
+        t, r = axxb.to_rvec(T)
+        np.testing.assert_allclose(axxb.from_rvec(t, r), T, atol=1e-14)
+
+
+def test_from_quat_tolerance():
+    T = axxb.from_quat([1, 2, 3], [0, 0, 0, 1 + 5e-7])
+    np.testing.assert_array_equal(T, axxb.from_quat([1, 2, 3], [0, 0, 0, 1]))
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.from_quat([1, 2, 3], [0, 0, 0, 1.01])
+    assert ei.value.status == "not_unit_quaternion"
+    assert str(ei.value).endswith(axxb.strerror(lib.AXXB_ERR_NOT_UNIT_QUATERNION))
+    axxb.from_quat([1, 2, 3], [0, 0, 0, 1.01], quat_tol=0.02)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.from_quat([1, 2, float("nan")], [0, 0, 0, 1])
+    assert ei.value.status == "nonfinite"
+    with pytest.raises(axxb.ConfigError):
+        axxb.from_quat([1, 2, 3], [0, 0, 0, 1], quat_tol=-1)
+    with pytest.raises(axxb.InvalidInputError):
+        axxb.from_quat([1, 2], [0, 0, 0, 1])

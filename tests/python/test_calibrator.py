@@ -1,0 +1,294 @@
+"""Calibrator, Estimate and calibrate(): behaviour, bad data, validation."""
+import numpy as np
+import pytest
+
+import axxb
+from axxb._axxb import lib
+from synthetic import inv, make_data, tf
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_noise_free_recovers_X(rng, mount, mode):
+    X, A, B = make_data(rng, 20, mount)
+    est = axxb.calibrate(A, B, mount=mount, mode=mode)
+    assert est.ok and est.status == "ok"
+    assert est.mount == mount and est.mode == mode
+    np.testing.assert_allclose(est.X, X, atol=1e-12)
+    assert est.calibrations >= 1
+    assert 1 <= est.sample <= 20
+    assert est.residual_rot_rad < 1e-12 and est.residual_trans_m < 1e-12
+    assert 0 < est.pair_conditioning <= 1
+
+
+def test_push_returns_estimate_only_when_calibrated(rng):
+    X, A, B = make_data(rng, 15)
+    c = axxb.Calibrator()
+    outcomes, made = [], 0
+    for i, (a, b) in enumerate(zip(A, B)):
+        est = c.push(a, b, t=0.5 * i)
+        outcomes.append(c.last_outcome)
+        r = c.last_result
+        assert r is not None and r.sample == i + 1 and r.outcome == c.last_outcome
+        if est is None:
+            assert not r.calibrated
+        else:
+            made += 1
+            assert r.calibrated and r.outcome == "calibrated"
+            assert est.ok and est.sample == i + 1 and est.t == 0.5 * i
+            assert est.calibrations == made
+            np.testing.assert_allclose(est.X, X, atol=1e-12)
+    assert outcomes[0] == "reference"
+    assert "first_motion" in outcomes and made >= 1
+    assert c.samples == 15
+    counts = c.outcome_counts
+    assert counts["calibrated"] == made and counts["invalid"] == 0
+    assert sum(v for k, v in counts.items() if k != "invalid") == 15
+
+
+def test_estimate_before_any_calibration_is_a_placeholder():
+    c = axxb.Calibrator()
+    e = c.estimate
+    assert not e.ok and e.status == "too_few_motions"
+    np.testing.assert_array_equal(e.X, np.eye(4))
+    assert e.sample == 0 and e.calibrations == 0 and e.t is None
+    assert c.last_outcome is None and c.last_result is None
+    est = axxb.calibrate(np.eye(4)[None], np.eye(4)[None])
+    assert est.status == "too_few_motions"
+
+
+def test_estimate_X_is_a_copy(rng):
+    X, A, B = make_data(rng, 12)
+    c = axxb.Calibrator()
+    c.push_many(A, B)
+    e1 = c.estimate
+    e1.X[0, 0] = 42.0
+    assert c.estimate.X[0, 0] != 42.0
+
+
+def test_reserved_fields_are_none(rng):
+    X, A, B = make_data(rng, 12)
+    e = axxb.calibrate(A, B)
+    for name in ("covariance", "sigma_rot_deg", "sigma_trans_m", "scale", "scale_sigma"):
+        assert getattr(e, name) is None
+
+
+def test_repr_is_readable(rng):
+    X, A, B = make_data(rng, 12)
+    e = axxb.calibrate(A, B, t=np.arange(12.0))
+    s = repr(e)
+    assert s.startswith("Estimate(status='ok'") and "X=[[" in s and "calibrations=" in s
+    assert "t=" in s and "residual_rot_rad=" in s
+    assert "Estimate(status='too_few_motions'" in repr(axxb.Calibrator().estimate)
+    assert repr(axxb.Calibrator()).startswith("Calibrator(mount='eye-in-hand'")
+
+
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_push_many_equals_single_pushes_bit_for_bit(rng, mode):
+    X, A, B = make_data(rng, 40, rot_noise=1e-3, trans_noise=1e-3)
+    one = axxb.Calibrator(mode=mode)
+    last = None
+    for a, b in zip(A, B):
+        e = one.push(a, b)
+        last = e or last
+    many = axxb.Calibrator(mode=mode)
+    batch = many.push_many(A[:17], B[:17])
+    batch2 = many.push_many(A[17:], B[17:])
+    assert (batch2 or batch) is not None
+    assert np.array_equal(bits(many.estimate.X), bits(one.estimate.X))
+    assert np.array_equal(bits((batch2 or batch).X), bits(last.X))
+    assert many.outcome_counts == one.outcome_counts
+    assert many.last_result == one.last_result
+    est = axxb.calibrate(A, B, mode=mode)
+    assert np.array_equal(bits(est.X), bits(one.estimate.X))
+    assert est.calibrations == one.estimate.calibrations
+
+
+def test_push_many_time_stamps(rng):
+    X, A, B = make_data(rng, 12)
+    t = 100.0 + np.arange(12) * 0.25
+    c = axxb.Calibrator()
+    e = c.push_many(A, B, t=t)
+    assert e is not None and e.t == t[e.sample - 1]
+    assert c.estimate.t == e.t
+    assert axxb.calibrate(A, B, t=t).t == e.t
+    with pytest.raises(axxb.InvalidInputError, match="t: expected 12 time stamps"):
+        c.push_many(A, B, t=t[:5])
+
+
+def test_reset_forgets_everything(rng):
+    X, A, B = make_data(rng, 12)
+    c = axxb.Calibrator(mount="eye-in-hand", alpha_deg=20)
+    first = c.push_many(A, B)
+    c.reset()
+    assert c.samples == 0 and c.last_outcome is None and not c.estimate.ok
+    assert c.config["alpha_deg"] == 20
+    again = c.push_many(A, B)
+    assert np.array_equal(bits(again.X), bits(first.X))
+
+
+def _bad_poses():
+    good = tf(np.eye(3), [0.1, 0.2, 0.3])
+    nan = good.copy()
+    nan[1, 2] = np.nan
+    inf = good.copy()
+    inf[0, 3] = np.inf
+    nonrigid = good.copy()
+    nonrigid[3, 0] = 1e-3
+    zero = good.copy()
+    zero[:3, :3] = 0.0
+    skew = good.copy()
+    skew[0, 1] = 1e-3
+    refl = good.copy()
+    refl[:3, :3] = np.diag([1.0, 1.0, -1.0])
+    return [("nonfinite", nan), ("nonfinite", inf), ("not_rigid", nonrigid),
+            ("zero_rotation", zero), ("not_orthonormal", skew), ("reflection", refl)]
+
+
+@pytest.mark.parametrize("status, bad", _bad_poses(), ids=[s for s, _ in _bad_poses()])
+@pytest.mark.parametrize("which", ["T_base_gripper", "T_camera_target"])
+def test_bad_data_raises_and_changes_nothing(rng, status, bad, which):
+    X, A, B = make_data(rng, 20, rot_noise=1e-4, trans_noise=1e-4)
+    clean = axxb.Calibrator()
+    clean.push_many(A, B)
+    c = axxb.Calibrator()
+    c.push_many(A[:7], B[:7])
+    before = c.estimate
+    args = (bad, B[7]) if which == "T_base_gripper" else (A[7], bad)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push(*args)
+    e = ei.value
+    assert isinstance(e, ValueError) and e.status == status and e.argument == which
+    code = getattr(lib, "AXXB_ERR_" + status.upper())
+    assert axxb.strerror(code) in str(e) and str(e).startswith(which)
+    assert c.last_result is None and c.last_outcome is None
+    assert c.outcome_counts["invalid"] == 1
+    assert np.array_equal(bits(c.estimate.X), bits(before.X))
+    c.push_many(A[7:], B[7:])  # the stream goes on as if the bad sample never came
+    assert np.array_equal(bits(c.estimate.X), bits(clean.estimate.X))
+    assert c.samples == clean.samples == 20
+
+
+def test_push_many_stops_at_the_bad_sample(rng):
+    X, A, B = make_data(rng, 20)
+    B2 = B.copy()
+    B2[9, :3, :3] = np.diag([1.0, -1.0, 1.0])  # a reflection: only C can tell
+    c = axxb.Calibrator()
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push_many(A, B2)
+    e = ei.value
+    assert (e.status, e.argument, e.index) == ("reflection", "T_camera_target", 9)
+    assert str(e).startswith("T_camera_target[9]: ")
+    assert c.samples == 9  # the ones before it went in
+    c.push_many(A[10:], B[10:])
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate(A, B2)
+    assert ei.value.index == 9
+
+
+def test_nan_in_a_batch_is_found_before_c(rng):
+    X, A, B = make_data(rng, 10)
+    A = A.copy()
+    A[4, 2, 1] = np.nan
+    c = axxb.Calibrator()
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push_many(A, B)
+    e = ei.value
+    assert (e.status, e.argument, e.index) == ("nonfinite", "T_base_gripper", 4)
+    assert "entry [2][1]" in str(e)
+    assert c.samples == 0  # checked whole before anything was pushed
+
+
+@pytest.mark.parametrize("value, match", [
+    (np.eye(3), "expected a 4x4 matrix"),
+    (np.eye(4)[None], "expected a 4x4 matrix"),
+    (np.eye(4).astype(complex), "expected real numbers"),
+    (np.eye(4).astype(bool), "expected real numbers"),
+    ([["a"] * 4] * 4, "expected real numbers"),
+    ([[1, 2, 3], [4]], "not an array of numbers|expected real numbers"),
+    (None, "expected real numbers"),
+])
+def test_push_validates_shape_and_dtype(value, match):
+    c = axxb.Calibrator()
+    with pytest.raises(axxb.InvalidInputError, match=match) as ei:
+        c.push(value, np.eye(4))
+    assert ei.value.argument == "T_base_gripper"
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push(np.eye(4), value)
+    assert ei.value.argument == "T_camera_target"
+    assert c.samples == 0
+
+
+def test_push_accepts_lists_ints_float32_and_non_contiguous(rng):
+    X, A, B = make_data(rng, 12)
+    ref = axxb.Calibrator()
+    ref.push_many(A, B)
+    c = axxb.Calibrator()
+    for a, b in zip(A, B):
+        c.push(a.tolist(), np.asfortranarray(b))
+    assert np.array_equal(bits(c.estimate.X), bits(ref.estimate.X))
+    c2 = axxb.Calibrator()
+    c2.push(np.eye(4, dtype=int), np.eye(4, dtype=np.float32))
+    assert c2.samples == 1
+    big = np.zeros((12, 4, 8))
+    big[:, :, ::2] = A
+    c3 = axxb.Calibrator()
+    c3.push_many(big[:, :, ::2], B)
+    assert np.array_equal(bits(c3.estimate.X), bits(ref.estimate.X))
+
+
+def test_calibrate_validates_batches():
+    with pytest.raises(axxb.InvalidInputError, match=r"expected shape \(N, 4, 4\)"):
+        axxb.calibrate(np.eye(4), np.eye(4))
+    with pytest.raises(axxb.InvalidInputError, match="expected 3 poses, got 2"):
+        axxb.calibrate(np.tile(np.eye(4), (3, 1, 1)), np.tile(np.eye(4), (2, 1, 1)))
+    e = axxb.calibrate(np.zeros((0, 4, 4)), np.zeros((0, 4, 4)))
+    assert e.status == "too_few_motions"
+
+
+def test_eye_to_hand_frames(rng):
+    """Eye-to-hand X is T_base_camera, from the same T_base_gripper/T_camera_target inputs:
+    a camera fixed in the base seeing a target on the flange."""
+    X, A, B = make_data(rng, 15, "eye-to-hand")
+    e = axxb.calibrate(A, B, mount="eye-to-hand")
+    np.testing.assert_allclose(e.X, X, atol=1e-12)
+    # The same data read as eye-in-hand with inverted robot poses gives the same X.
+    e2 = axxb.calibrate(np.array([inv(a) for a in A]), B, mount="eye-in-hand")
+    np.testing.assert_allclose(e2.X, X, atol=1e-12)
+
+
+def test_degenerate_pure_translation_gives_no_estimate(rng):
+    """Robot motions with no rotation: nothing passes rule 2, no X; status says so."""
+    X, A, B = make_data(rng, 10)
+    A = A.copy()
+    B = B.copy()
+    for i in range(10):
+        A[i, :3, :3] = A[0, :3, :3]
+        B[i] = inv(X) @ inv(A[i]) @ A[0] @ X @ B[0]
+    e = axxb.calibrate(A, B, mode="paper")
+    assert not e.ok and e.status == "too_few_motions"
+    c = axxb.Calibrator()
+    c.push_many(A, B)
+    assert c.outcome_counts["reject_rotation"] == 9
+
+
+def test_degenerate_parallel_axes_traditional(rng):
+    """Every motion about the same axis: each pair is degenerate (status degenerate_pair)."""
+    from synthetic import rot_from_rvec
+
+    X, _, _ = make_data(rng, 2)
+    target = tf(np.eye(3), [1.0, 0.0, 0.0])
+    A, B = [], []
+    for i in range(8):
+        T = tf(rot_from_rvec(np.array([0.0, 0.0, 0.4 * i])), [0.5, 0.01 * i, 0.3])
+        A.append(T)
+        B.append(inv(X) @ inv(T) @ target)
+    c = axxb.Calibrator(mode="traditional")
+    c.push_many(np.array(A), np.array(B))
+    assert not c.estimate.ok
+    assert c.outcome_counts["degenerate"] >= 1
+    assert c.last_result.solve_status == "degenerate_pair"

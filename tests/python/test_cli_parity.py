@@ -1,0 +1,155 @@
+"""The same stream through Python and through build/axxb (tools/axxb.c) gives bit-identical
+X, the same estimates along the way, and the same bad-line reports.
+
+Skipped when build/axxb has not been built (make tools)."""
+import json
+import os
+import subprocess
+import warnings
+
+import numpy as np
+import pytest
+
+import axxb
+from conftest import CLI, REAL_DATA, real_files
+from synthetic import make_data
+
+if not os.access(CLI, os.X_OK):
+    pytest.skip(f"{CLI} is not built (make tools)", allow_module_level=True)
+# The CLI is built with the Makefile's AXXB_BACKEND (make test-python passes it on).
+CLI_BACKEND = os.environ.get("AXXB_BACKEND", "lapack")
+if axxb.BACKEND != CLI_BACKEND:
+    pytest.skip(f"the package is built with the {axxb.BACKEND} back end, build/axxb with "
+                f"{CLI_BACKEND}: their results differ by rounding", allow_module_level=True)
+
+
+def run_cli(*args):
+    p = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, timeout=120)
+    assert p.returncode in (0, 1), f"axxb {' '.join(map(str, args))}: exit {p.returncode}\n" \
+                                   f"{p.stderr}"
+    events = [json.loads(line) for line in p.stdout.splitlines() if line.strip()]
+    assert events and events[-1]["event"] == "summary"
+    return events, p.stderr.splitlines(), p.returncode
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+def python_run(path, **kw):
+    """Estimates made along the way, the final one, and the bad-line reports."""
+    reports = []
+    made = []
+    reader_kw = {k: kw.pop(k) for k in ("layout", "quat_tol") if k in kw}
+    mount = kw.pop("mount")
+    c = axxb.Calibrator(mount=mount, **kw)
+    from axxb._stream import _Reader
+
+    r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
+                lambda f, n, why: reports.append(f"axxb: {f}:{n}: {why}"))
+    for lineno, (t, a, b) in r:
+        try:
+            e = c.push(a, b, t=t)
+        except axxb.InvalidInputError as err:
+            reports.append(f"axxb: {r.name}:{lineno}: {err.argument}: {axxb.strerror(err.code)}")
+            continue
+        if e is not None:
+            made.append((e, lineno))
+    return made, c.estimate, reports
+
+
+def check_same(events, made, final, mount):
+    est_events = [e for e in events if e["event"] == "estimate"]
+    summary = events[-1]
+    assert summary["mount"] == mount
+    assert len(est_events) == len(made)
+    for ev, (e, lineno) in zip(est_events, made):
+        assert ev["status"] == e.status == "ok"
+        assert ev["sample"] == e.sample and ev["line"] == lineno
+        assert ev["calibrations"] == e.calibrations
+        assert ev["t"] == e.t
+        assert np.array_equal(bits(np.array(ev["X"])), bits(e.X))
+        assert ev["residual_rot_rad"] == e.residual_rot_rad
+        assert ev["residual_trans_m"] == e.residual_trans_m
+        assert ev["pair_conditioning"] == e.pair_conditioning
+    assert summary["status"] == final.status
+    if final.ok:
+        assert np.array_equal(bits(np.array(summary["X"])), bits(final.X))
+    else:
+        assert summary["X"] is None
+
+
+@pytest.mark.skipif(not real_files(), reason=f"real data folder {REAL_DATA} is missing")
+@pytest.mark.parametrize("mode", axxb.MODES)
+@pytest.mark.parametrize("path", real_files(), ids=[p.name for p in real_files()])
+def test_real_streams_bit_identical(path, mode):
+    events, stderr, code = run_cli("--mode", mode, path)
+    mount = events[-1]["mount"]
+    made, final, reports = python_run(path, mount=mount, mode=mode)
+    check_same(events, made, final, mount)
+    assert reports == stderr == []
+    assert code == (0 if final.ok else 1)
+    # and through the public one-call API
+    est = axxb.calibrate_file(path, mode=mode)
+    assert np.array_equal(bits(est.X), bits(final.X))
+
+
+LAYOUT_LINE = {
+    "quat": lambda t, A, B: [t, *axxb.to_quat(A)[0], *axxb.to_quat(A)[1],
+                             *axxb.to_quat(B)[0], *axxb.to_quat(B)[1]],
+    "rvec": lambda t, A, B: [t, *axxb.to_rvec(A)[0], *axxb.to_rvec(A)[1],
+                             *axxb.to_rvec(B)[0], *axxb.to_rvec(B)[1]],
+    "matrix": lambda t, A, B: [t, *A[:3].ravel(), *B[:3].ravel()],
+}
+
+
+@pytest.mark.parametrize("layout", list(axxb.LAYOUTS))
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_synthetic_stream_with_bad_lines(tmp_path, rng, layout, mount, mode):
+    """Noisy synthetic stream, printed with 12 digits (so quaternions are not exactly unit
+    and rotations not exactly orthonormal), bad lines of every kind mixed in."""
+    X, A, B = make_data(rng, 60, mount, rot_noise=1e-3, trans_noise=1e-3)
+    n = axxb.LAYOUTS[layout]
+    bad = ["1 2 3", "x " * n, "nan " * n, " ".join(["1e999"] * n), "1\x002",
+           "0x1p0 " * (n + 11), "7 " * 40000, "# comment " * 10000, "   ", "\t# note",
+           "0 " + "0 " * (n - 2) + "nan", "0 " + "inf " * (n - 1)]
+    lines = [f"# mount: {mount}"]
+    for i, (a, b) in enumerate(zip(A, B)):
+        lines.append(" ".join("%.12g" % v for v in LAYOUT_LINE[layout](0.01 * i, a, b)))
+        lines.append(bad[i % len(bad)])
+    if layout == "matrix":
+        skew = np.eye(4)
+        skew[1, 2] = 0.01
+        lines.append(" ".join("%.17g" % v for v in LAYOUT_LINE["matrix"](9.0, np.eye(4), skew)))
+    p = tmp_path / f"stream-{layout}.txt"
+    p.write_bytes(("\r\n".join(lines)).encode("latin-1"))
+    events, stderr, code = run_cli("--layout", layout, "--mode", mode, p)
+    made, final, reports = python_run(p, layout=layout, mount=mount, mode=mode)
+    assert final.ok
+    check_same(events, made, final, mount)
+    assert reports == stderr
+    assert len(reports) >= 40
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        est = axxb.calibrate_file(p, layout=layout, mode=mode)
+    assert [str(x.message) for x in w] == stderr
+    assert np.array_equal(bits(est.X), bits(final.X))
+
+
+def test_config_flags_match_keywords(tmp_path, rng):
+    """Non-default thresholds, given in degrees on both sides, give the same bits."""
+    X, A, B = make_data(rng, 80, max_angle=1.0, rot_noise=1e-3, trans_noise=1e-3)
+    lines = [" ".join("%.17g" % v for v in LAYOUT_LINE["quat"](i, a, b))
+             for i, (a, b) in enumerate(zip(A, B))]
+    p = tmp_path / "s.txt"
+    p.write_text("\n".join(lines) + "\n")
+    kw = dict(alpha_deg=12.5, beta_deg=17.25, max_translation=0.4, search_cap=7,
+              orthonormal_tol=1e-5, min_conditioning=1e-4)
+    events, stderr, code = run_cli("--mount", "eye-in-hand", "--alpha-deg", "12.5",
+                                   "--beta-deg", "17.25", "--max-translation", "0.4",
+                                   "--search-cap", "7", "--orthonormal-tol", "1e-5",
+                                   "--min-conditioning", "1e-4", p)
+    made, final, reports = python_run(p, mount="eye-in-hand", **kw)
+    assert final.ok and len(made) > 1
+    check_same(events, made, final, "eye-in-hand")

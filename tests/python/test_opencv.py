@@ -1,0 +1,199 @@
+"""calibrate_hand_eye against cv2.calibrateHandEye: same arguments, same results."""
+import functools
+
+import numpy as np
+import pytest
+
+import axxb
+from synthetic import errors, inv, make_data, opencv_inputs, perturb
+
+cv2 = pytest.importorskip("cv2")
+
+METHODS = ["TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"]
+#: OpenCV's methods that are exact on noise-free data (all five: measured below 1e-14 on
+#: these data; each is checked, none is left out).
+EXACT_METHODS = METHODS
+
+
+def cv2_solve(inputs, method):
+    return cv2.calibrateHandEye(*inputs, method=getattr(cv2, "CALIB_HAND_EYE_" + method))
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+@pytest.mark.parametrize("mode", axxb.MODES)
+@pytest.mark.parametrize("seed", range(3))
+def test_matches_opencv_noise_free(mount, mode, seed):
+    rng = np.random.default_rng(1000 + seed)
+    X, A, B = make_data(rng, 20, mount)
+    inputs = opencv_inputs(A, B, mount)
+    R, t = axxb.calibrate_hand_eye(*inputs, mode=mode)
+    assert R.shape == (3, 3) and t.shape == (3, 1)
+    assert R.dtype == np.float64 and t.dtype == np.float64
+    for method in EXACT_METHODS:
+        Rc, tc = cv2_solve(inputs, method)
+        assert np.abs(R - Rc).max() < 1e-9, method
+        assert np.abs(t - tc).max() < 1e-9, method
+    # and both are X (cam2gripper eye-in-hand; cam2base eye-to-hand)
+    assert np.abs(R - X[:3, :3]).max() < 1e-12
+    assert np.abs(t.ravel() - X[:3, 3]).max() < 1e-12
+
+
+def test_eye_to_hand_the_opencv_way_and_the_axxb_way(rng):
+    """OpenCV's eye-to-hand recipe: pass base2gripper as gripper2base, get cam2base. The
+    same inputs with mount="eye-to-hand" give the same cam2base, and so does
+    axxb.calibrate on the true frames (T_base_gripper, mount="eye-to-hand")."""
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    inputs = opencv_inputs(A, B, "eye-to-hand")  # base2gripper in the gripper2base slot
+    R_cv, t_cv = cv2_solve(inputs, "PARK")
+    R1, t1 = axxb.calibrate_hand_eye(*inputs)
+    R2, t2 = axxb.calibrate_hand_eye(*inputs, mount="eye-to-hand")
+    est = axxb.calibrate(A, B, mount="eye-to-hand")
+    for R, t in ((R1, t1), (R2, t2), (est.rotation, est.translation[:, None])):
+        assert np.abs(R - R_cv).max() < 1e-9
+        assert np.abs(t - t_cv).max() < 1e-9
+        assert np.abs(R - X[:3, :3]).max() < 1e-12
+        assert np.abs(t.ravel() - X[:3, 3]).max() < 1e-12
+    # Feeding the true T_base_gripper without the recipe is a different (wrong) problem,
+    # in OpenCV and in axxb alike: the two still agree with each other.
+    naive = ([a[:3, :3] for a in A], [a[:3, 3] for a in A], inputs[2], inputs[3])
+    Rn, tn = cv2_solve(naive, "PARK")
+    assert np.abs(Rn - X[:3, :3]).max() > 1e-3
+
+
+def test_argument_forms(rng):
+    X, A, B = make_data(rng, 15)
+    Rg, tg, Rc, tc = opencv_inputs(A, B, "eye-in-hand")
+    ref = axxb.calibrate_hand_eye(Rg, tg, Rc, tc)
+    rv_g = [cv2.Rodrigues(R)[0] for R in Rg]  # 3x1 rotation vectors
+    rv_c = [cv2.Rodrigues(R)[0] for R in Rc]
+    forms = [
+        (np.array(Rg), np.array(tg), np.array(Rc), np.array(tc)),  # (N,3,3), (N,3,1)
+        (tuple(Rg), [t.ravel() for t in tg], Rc, [t.ravel() for t in tc]),  # 3-vectors
+        (rv_g, tg, rv_c, tc),  # rvecs 3x1
+        ([r.ravel() for r in rv_g], tg, np.array([r.ravel() for r in rv_c]), tc),  # (3,)
+        ([r.T for r in rv_g], [t.T for t in tg], rv_c, tc),  # 1x3
+        ([R.tolist() for R in Rg], [t.tolist() for t in tg], Rc, tc),  # nested lists
+    ]
+    for i, args in enumerate(forms):
+        R, t = axxb.calibrate_hand_eye(*args)
+        assert np.abs(R - ref[0]).max() < 1e-12, i
+        assert np.abs(t - ref[1]).max() < 1e-12, i
+        # and OpenCV takes the same forms and agrees
+        Rcv, tcv = cv2.calibrateHandEye(*[[np.asarray(x, dtype=np.float64) for x in a]
+                                          for a in args])
+        assert np.abs(R - Rcv).max() < 1e-9, i
+
+
+def test_rvecs_match_cv2_rodrigues(rng):
+    """Rotation vectors go through axxb_tf_from_rvec; it agrees with cv2.Rodrigues."""
+    for _ in range(50):
+        r = rng.normal(size=3) * rng.uniform(0, 3)
+        T = axxb.from_rvec([0, 0, 0], r)
+        assert np.abs(T[:3, :3] - cv2.Rodrigues(r)[0]).max() < 1e-14
+
+
+def test_too_few_poses_raises_degenerate(rng):
+    X, A, B = make_data(rng, 2)
+    with pytest.raises(axxb.DegenerateError) as ei:
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+    assert ei.value.status == "too_few_motions"
+    assert axxb.strerror(ei.value.code) in str(ei.value)
+    assert not isinstance(ei.value, ValueError)
+
+
+def test_pure_translations_raise_degenerate(rng):
+    X, A, B = make_data(rng, 10)
+    A = A.copy()
+    for i in range(10):
+        A[i, :3, :3] = A[0, :3, :3]
+        B[i] = inv(X) @ inv(A[i]) @ A[0] @ X @ B[0]
+    with pytest.raises(axxb.DegenerateError):
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+
+
+def test_method_argument_is_refused():
+    with pytest.raises(TypeError, match="no OpenCV method"):
+        axxb.calibrate_hand_eye([], [], [], [], method=cv2.CALIB_HAND_EYE_PARK)
+    with pytest.raises(TypeError):
+        axxb.calibrate_hand_eye([], [], [], [], cv2.CALIB_HAND_EYE_PARK)  # type: ignore
+
+
+def test_bad_inputs_name_argument_and_index(rng):
+    X, A, B = make_data(rng, 6)
+    Rg, tg, Rc, tc = opencv_inputs(A, B, "eye-in-hand")
+    bad = list(Rc)
+    bad[4] = bad[4].copy()
+    bad[4][0, 0] = np.nan
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate_hand_eye(Rg, tg, bad, tc)
+    assert (ei.value.argument, ei.value.index, ei.value.status) == ("R_target2cam", 4,
+                                                                     "nonfinite")
+    with pytest.raises(axxb.InvalidInputError, match="t_gripper2base: 5 translations for 6"):
+        axxb.calibrate_hand_eye(Rg, tg[:5], Rc, tc)
+    with pytest.raises(axxb.InvalidInputError, match="R_target2cam: 5 camera poses for 6"):
+        axxb.calibrate_hand_eye(Rg, tg, Rc[:5], tc[:5])
+    with pytest.raises(axxb.InvalidInputError, match=r"R_gripper2base\[1\]"):
+        axxb.calibrate_hand_eye([Rg[0], np.eye(2)] + Rg[2:], tg, Rc, tc)
+    with pytest.raises(axxb.InvalidInputError, match="rotation vector among rotation matrices"):
+        axxb.calibrate_hand_eye([Rg[0], np.zeros(3)] + Rg[2:], tg, Rc, tc)
+    skew = [R.copy() for R in Rg]
+    skew[2][0, 1] += 1e-3
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate_hand_eye(skew, tg, Rc, tc)
+    assert (ei.value.argument, ei.value.index, ei.value.status) == ("T_base_gripper", 2,
+                                                                     "not_orthonormal")
+    with pytest.raises(axxb.InvalidInputError, match="expected real numbers"):
+        axxb.calibrate_hand_eye(["abc"] * 6, tg, Rc, tc)
+
+
+# ---- noisy data -------------------------------------------------------------------------
+# Noise of issue 3's protocol: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm (per axis,
+# Gaussian), 25 poses, 10 seeds a mount. OpenCV's methods use all N(N-1)/2 motion pairs;
+# the seed's paper mode reports the solution of the latest selected pair of motions only
+# and the traditional mode the latest consecutive pair, so on noise they are several times
+# less accurate (measured on these data: paper 0.19-0.20 deg / 3.5-5.6 mm median error,
+# traditional 0.18-0.19 deg / 4.4-5.9 mm, the best OpenCV method 0.037-0.044 deg /
+# 0.92-1.15 mm: 4-5x). The fused estimator of issue 3, which accumulates every accepted
+# motion, is the mode meant to pass: once it is in axxb.MODES it is tested here, not xfailed.
+NOISY_XFAIL = pytest.mark.xfail(
+    reason="paper/traditional modes solve from the latest motion pair only (two motions); "
+           "OpenCV's batch methods use all pairs. Accuracy on noise is the job of the fused "
+           "estimator (issue 3).", strict=False)
+
+
+@functools.lru_cache(maxsize=None)
+def _noisy_data(mount):
+    data = []
+    for seed in range(10):
+        rng = np.random.default_rng(2000 + seed)
+        X, A, B = make_data(rng, 25, mount)
+        A = np.array([perturb(rng, T, 1e-3, 1e-3) for T in A])
+        B = np.array([perturb(rng, T, 2e-3, 2e-3) for T in B])
+        data.append((X, opencv_inputs(A, B, mount)))
+    return data
+
+
+@functools.lru_cache(maxsize=None)
+def _best_opencv_medians(mount):
+    """min over OpenCV's methods of (median rotation error, median translation error)."""
+    theirs = {m: [errors(*cv2_solve(inputs, m), X) for X, inputs in _noisy_data(mount)]
+              for m in METHODS}
+    return np.min([np.median(np.array(v), axis=0) for v in theirs.values()], axis=0)
+
+
+def _noisy_medians(mode, mount):
+    ours = [errors(*axxb.calibrate_hand_eye(*inputs, mount=mount, mode=mode), X)
+            for X, inputs in _noisy_data(mount)]
+    return np.median(np.array(ours), axis=0), _best_opencv_medians(mount)
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+@pytest.mark.parametrize("mode", [pytest.param(m, marks=NOISY_XFAIL)
+                                  if m in ("paper", "traditional") else m
+                                  for m in axxb.MODES])
+def test_at_least_as_accurate_as_opencv_on_noise(mode, mount):
+    med, best = _noisy_medians(mode, mount)
+    print(f"{mode} {mount}: axxb median rot {np.degrees(med[0]):.4f} deg, trans "
+          f"{med[1] * 1e3:.3f} mm; best OpenCV rot {np.degrees(best[0]):.4f} deg, trans "
+          f"{best[1] * 1e3:.3f} mm")
+    assert med[0] <= best[0] and med[1] <= best[1]

@@ -1,0 +1,264 @@
+"""read_stream and calibrate_file: the text format of DESIGN.md section 5."""
+import io
+import warnings
+
+import numpy as np
+import pytest
+
+import axxb
+from synthetic import make_data
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+def g(x):
+    return "%.17g" % x
+
+
+def quat_line(t, A, B):
+    ta, qa = axxb.to_quat(A)
+    tb, qb = axxb.to_quat(B)
+    return " ".join(g(v) for v in [t, *ta, *qa, *tb, *qb])
+
+
+def rvec_line(t, A, B):
+    ta, ra = axxb.to_rvec(A)
+    tb, rb = axxb.to_rvec(B)
+    return " ".join(g(v) for v in [t, *ta, *ra, *tb, *rb])
+
+
+def matrix_line(t, A, B):
+    return " ".join(g(v) for v in [t, *A[:3].ravel(), *B[:3].ravel()])
+
+
+LINE = {"quat": quat_line, "rvec": rvec_line, "matrix": matrix_line}
+
+
+def write(path, lines, newline="\n", final_newline=True):
+    text = newline.join(lines) + (newline if final_newline else "")
+    path.write_bytes(text.encode("utf-8", errors="surrogateescape"))
+    return path
+
+
+@pytest.mark.parametrize("layout", list(axxb.LAYOUTS))
+def test_layouts_round_trip(tmp_path, rng, layout):
+    X, A, B = make_data(rng, 12, rot_noise=1e-3, trans_noise=1e-3)
+    lines = [LINE[layout](0.1 * i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    p = write(tmp_path / f"s.{layout}.txt", ["# a header", ""] + lines)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        samples = list(axxb.read_stream(p, layout=layout))
+    assert len(samples) == 12
+    for i, s in enumerate(samples):
+        t, a, b = s  # unpacks as a 3-tuple
+        assert t == float(g(0.1 * i))
+        assert a.shape == (4, 4) and b.shape == (4, 4)
+        np.testing.assert_allclose(a, A[i], atol=1e-14)
+        np.testing.assert_allclose(b, B[i], atol=1e-14)
+        if layout == "matrix":
+            assert np.array_equal(bits(a), bits(A[i]))
+        if layout == "quat":  # the C function's conversion, exactly
+            v = [float(x) for x in lines[i].split()]
+            assert np.array_equal(bits(a), bits(axxb.from_quat(v[1:4], v[4:8])))
+    assert s.T_base_gripper is a and s.T_camera_target is b
+
+
+def test_separators_comments_crlf_and_no_final_newline(tmp_path, rng):
+    X, A, B = make_data(rng, 6)
+    lines = [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    plain = list(axxb.read_stream(write(tmp_path / "plain.txt", lines)))
+    mixed = [
+        "# comment line",
+        "   ",
+        lines[0].replace(" ", "\t"),
+        lines[1].replace(" ", ","),
+        lines[2].replace(" ", ", "),
+        "\t" + lines[3] + "   # trailing comment",
+        "",
+        lines[4].replace(" ", " \t, "),
+        lines[5],
+    ]
+    p = write(tmp_path / "mixed.txt", mixed, newline="\r\n", final_newline=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = list(axxb.read_stream(p))
+    assert len(got) == 6
+    for s1, s2 in zip(plain, got):
+        assert s1.t == s2.t
+        assert np.array_equal(bits(s1.T_base_gripper), bits(s2.T_base_gripper))
+        assert np.array_equal(bits(s1.T_camera_target), bits(s2.T_camera_target))
+
+
+GOOD = "0 0 0 0 0 0 0 1 1 2 3 0 0 0 1"
+BAD_LINES = [
+    ("0 0 0 0 0 0 0 1 1 2 3 0 0 0", "expected 15 numbers (--layout quat), found 14"),
+    (GOOD + " 7", "expected 15 numbers (--layout quat), found 16"),
+    ("0 0 0 0 0 0 0 1 1 2 abc 0 0 0 1", 'field 11 is not a number: "abc"'),
+    ("0 0 0 0 0 0 0 1 1 2 1_000 0 0 0 1", 'field 11 is not a number: "1_000"'),
+    ("0 0 0 0 0 0 0 1 1 2 0x1p3q 0 0 0 1", 'field 11 is not a number: "0x1p3q"'),
+    ("0 0 0 0 0 0 0 1 1 2 1e 0 0 0 1", 'field 11 is not a number: "1e"'),
+    ("0 0 0 0 0 0 0 1 1 2 3\x0b 0 0 0 1", 'field 11 is not a number: "3\\x0b"'),
+    ("0 0 0 0 0 0 0 1 1 2 " + "9" * 30 + "x 0 0 0 1",
+     'field 11 is not a number: "' + "9" * 24 + '..."'),
+    ("0 0 nan 0 0 0 0 1 1 2 3 0 0 0 1", "T_base_gripper: input contains NaN or infinity"),
+    ("0 0 0 0 0 0 0 1 1 2 3 0 0 -inf 1", "T_camera_target: input contains NaN or infinity"),
+    ("nan 0 0 0 0 0 0 1 1 2 3 0 0 0 1", "time t is not finite"),
+    ("0 0 0 0 0 0 0 1.001 1 2 3 0 0 0 1",
+     "T_base_gripper: quaternion is not of unit norm within tolerance"),
+    ("0 0 0 0 0 0 0 0 1 2 3 0 0 0 1",
+     "T_base_gripper: quaternion is not of unit norm within tolerance"),
+    ("0 0 0 0 0 0 0 1 1 2 3 0 0 0 1e999", 'field 15 is out of the range of a double: "1e999"'),
+    ("0 0 0 0 0 0 0 1 1 2 3 0 0 0 -0x1p99999",
+     'field 15 is out of the range of a double: "-0x1p99999"'),
+    ("\x01\xff\xfe garbage \x7f", 'field 1 is not a number: "\\x01\\xff\\xfe"'),
+    ("1 2 \x00 3", "NUL byte at byte 5 (binary data?)"),
+    ("1 " * 30, "expected 15 numbers (--layout quat), found more than 25"),
+    ("1 " * 40000, "line longer than 65536 bytes"),
+]
+
+
+def test_bad_lines_warn_and_are_skipped(tmp_path):
+    lines = ["# header", GOOD]
+    for bad, _ in BAD_LINES:
+        lines += [bad, GOOD]
+    p = tmp_path / "bad.txt"
+    p.write_bytes(("\n".join(lines) + "\n").encode("latin-1"))
+    with pytest.warns(axxb.StreamWarning) as record:
+        samples = list(axxb.read_stream(p))
+    assert len(samples) == len(BAD_LINES) + 1
+    assert len(record) == len(BAD_LINES)
+    for w, (bad, reason), k in zip(record, BAD_LINES, range(len(BAD_LINES))):
+        m = w.message
+        assert isinstance(m, axxb.StreamWarning)
+        assert m.file == str(p) and m.line == 3 + 2 * k
+        if reason is not None:
+            assert m.reason == reason
+        assert str(m) == f"axxb: {p}:{m.line}: {m.reason}"
+
+
+def test_on_bad_line_options(tmp_path):
+    p = write(tmp_path / "b.txt", [GOOD, "1 2 3", GOOD, "x"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(list(axxb.read_stream(p, on_bad_line="skip"))) == 2
+        seen = []
+        out = list(axxb.read_stream(p, on_bad_line=lambda f, n, r: seen.append((f, n, r))))
+    assert len(out) == 2
+    assert seen == [(str(p), 2, "expected 15 numbers (--layout quat), found 3"),
+                    (str(p), 4, 'field 1 is not a number: "x"')]
+    it = axxb.read_stream(p, on_bad_line="raise")
+    next(it)
+    with pytest.raises(axxb.StreamError) as ei:
+        next(it)
+    e = ei.value
+    assert isinstance(e, ValueError) and (e.file, e.line) == (str(p), 2)
+    assert str(e) == f"axxb: {p}:2: expected 15 numbers (--layout quat), found 3"
+    with pytest.raises(axxb.ConfigError):
+        list(axxb.read_stream(p, on_bad_line="ignore"))
+    with pytest.raises(axxb.ConfigError):
+        list(axxb.read_stream(p, layout="euler"))
+
+
+def test_quaternion_tolerance(tmp_path):
+    off = "0 0 0 0 0 0 0 1.00001 1 2 3 0 0 0 1"
+    p = write(tmp_path / "q.txt", [off])
+    with pytest.warns(axxb.StreamWarning, match="not of unit norm"):
+        assert list(axxb.read_stream(p)) == []
+    (s,) = list(axxb.read_stream(p, quat_tol=1e-4))
+    np.testing.assert_array_equal(s.T_base_gripper, np.eye(4))
+    assert axxb.DEFAULT_QUAT_TOL == 1e-6
+    with pytest.raises(axxb.ConfigError):
+        list(axxb.read_stream(p, quat_tol=float("nan")))
+
+
+def test_sources_path_file_binary_iterable(tmp_path, rng):
+    X, A, B = make_data(rng, 5)
+    lines = [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    p = write(tmp_path / "s.txt", lines)
+    ref = [s.T_camera_target for s in axxb.read_stream(p)]
+    with open(p) as f:
+        got1 = [s.T_camera_target for s in axxb.read_stream(f)]
+    with open(p, "rb") as f:
+        got2 = [s.T_camera_target for s in axxb.read_stream(f)]
+    got3 = [s.T_camera_target for s in axxb.read_stream(io.StringIO("\n".join(lines)))]
+    got4 = [s.T_camera_target for s in axxb.read_stream(lines)]
+    got5 = [s.T_camera_target for s in axxb.read_stream(str(p))]
+    for got in (got1, got2, got3, got4, got5):
+        assert all(np.array_equal(bits(a), bits(b)) for a, b in zip(ref, got))
+    with pytest.warns(axxb.StreamWarning, match=r"^axxb: <stream>:2: "):
+        list(axxb.read_stream(io.StringIO(lines[0] + "\nbad\n")))
+
+
+@pytest.mark.parametrize("layout", list(axxb.LAYOUTS))
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_calibrate_file_bad_lines_change_nothing(tmp_path, rng, layout, mount):
+    """The estimate from a file with bad lines mixed in equals the estimate from the same
+    file without them, bit for bit; rigidity errors (caught when pushed) are reported
+    with their line number too."""
+    X, A, B = make_data(rng, 30, mount, rot_noise=1e-3, trans_noise=1e-3)
+    lines = [LINE[layout](i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    clean = write(tmp_path / "clean.txt", lines)
+    n = axxb.LAYOUTS[layout]
+    bad = ["1 2 3", "# just a comment", " ".join(["nan"] * n), "\x01\x02"]
+    if layout == "matrix":  # parses, but is no rotation: rejected by the calibrator
+        skew = np.eye(4)
+        skew[0, 1] = 0.01
+        bad.append(matrix_line(0.0, skew, np.eye(4)))
+    dirty_lines = []
+    for i, line in enumerate(lines):
+        dirty_lines.append(line)
+        dirty_lines.append(bad[i % len(bad)])
+    dirty = write(tmp_path / "dirty.txt", dirty_lines)
+    e1 = axxb.calibrate_file(clean, layout=layout, mount=mount)
+    with pytest.warns(axxb.StreamWarning) as record:
+        e2 = axxb.calibrate_file(dirty, layout=layout, mount=mount)
+    assert e1.ok and e2.ok
+    assert np.array_equal(bits(e1.X), bits(e2.X))
+    assert (e1.sample, e1.calibrations, e1.t) == (e2.sample, e2.calibrations, e2.t)
+    np.testing.assert_allclose(e1.X, X, atol=0.05)
+    reasons = [w.message.reason for w in record]
+    if layout == "matrix":
+        assert any(r == "T_base_gripper: rotation block is not orthonormal within tolerance"
+                   for r in reasons)
+    # calibrate_file is read_stream + Calibrator.push
+    c = axxb.Calibrator(mount=mount)
+    for s in axxb.read_stream(clean, layout=layout):
+        c.push(s.T_base_gripper, s.T_camera_target, t=s.t)
+    assert np.array_equal(bits(c.estimate.X), bits(e1.X))
+
+
+def test_number_forms_strtod_accepts():
+    """Every form C's strtod reads in full is a number here too, with the same value."""
+    plain = list(axxb.read_stream(["0.5 1 -2 0.25 0 0 0 1 1e-3 2 3 0 0 0 1"]))[0]
+    forms = list(axxb.read_stream(["+.5, 0x1p0\t-0X2.0P0 0x.4 0x0p0 +0. 0e5 1. 1E-3 0x2 3.0e0 0 0 "
+                                   "0 0x1"]))[0]
+    assert plain.t == forms.t == 0.5
+    assert np.array_equal(bits(plain.T_base_gripper), bits(forms.T_base_gripper))
+    assert np.array_equal(bits(plain.T_camera_target), bits(forms.T_camera_target))
+    # 1e-320 is subnormal: accepted, as strtod does (it sets ERANGE but returns it)
+    (s,) = list(axxb.read_stream(["1e-320 0 0 0 0 0 0 1 1 2 3 0 0 0 1"]))
+    assert s.t == 1e-320
+
+
+def test_calibrate_file_mount_auto_reads_the_header(tmp_path, rng):
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    lines = ["# mount: eye-to-hand (the calibration solves T_base_camera)"]
+    lines += [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    p = write(tmp_path / "e2h.txt", lines)
+    auto = axxb.calibrate_file(p)
+    assert auto.mount == "eye-to-hand"
+    np.testing.assert_allclose(auto.X, X, atol=1e-9)
+    explicit = axxb.calibrate_file(p, mount="eye-to-hand")
+    assert np.array_equal(bits(auto.X), bits(explicit.X))
+    assert axxb.calibrate_file(p, mount="eye-in-hand").mount == "eye-in-hand"
+    # no header: eye-in-hand; a header after the first sample line does not count
+    q = write(tmp_path / "late.txt", lines[1:3] + lines[:1] + lines[3:])
+    assert axxb.calibrate_file(q).mount == "eye-in-hand"
+    with pytest.raises(axxb.ConfigError):
+        axxb.calibrate_file(p, mount="fixed")
+    with pytest.raises(axxb.ConfigError):
+        axxb.calibrate_file(p, alpha_deg=-5)
+    empty = axxb.calibrate_file(write(tmp_path / "empty.txt", lines[:1]))
+    assert empty.status == "too_few_motions" and empty.mount == "eye-to-hand"
