@@ -50,7 +50,9 @@ test-cli: tools $(BUILD)/asan/axxb
 DEMO_STATIONS ?= 2000
 DEMO_SEED ?= 1
 
-demo: tools
+# deps first: on a fresh machine the library needs liblapacke-dev before it builds.
+demo: deps
+	$(MAKE) tools
 	$(BUILD)/axxb-sim --stations $(DEMO_STATIONS) --seed $(DEMO_SEED) \
 	  | tee $(BUILD)/demo-stream.txt | $(BUILD)/axxb > $(BUILD)/demo.jsonl; test $$? -le 1
 	@$(BUILD)/axxb --format text $(BUILD)/demo-stream.txt | sed -n '/^summary/,$$p'
