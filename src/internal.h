@@ -141,4 +141,125 @@ axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *
                              const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
                              axxb__pair_solution *sol);
 
+/* ---- fuse.c: per-sample sufficient statistics and their joint solve ------------- */
+
+/*
+ * The fused estimator's statistics (docs/design/fused-study, Finding 1): fixed-size
+ * sums over the accepted samples from which the all-pairs chordal rotation cost and
+ * the per-sample translation residual of A X = Y B are evaluated exactly, at any
+ * (Rx, tx, ty), at O(1) cost per sample. Per sample i, with Q_i = (Rq, tq) as in
+ * DESIGN.md section 1 and T_camera_target(i) = (Rct, tct):
+ *   rotation     Z_i = Rq Rx Rct (= Y_R for every i on exact data)
+ *   translation  r_i = Rx tct + tx - Rq^T (ty - tq)
+ * Y = T_base_target (eye-in-hand) or T_gripper_target (eye-to-hand) is eliminated,
+ * not estimated: nothing here depends on it being known.
+ *
+ * Against cancellation every tq enters as tq - tq0, tq0 the first sample's tq: an
+ * exact change of variable ty' = ty - tq0 (the study's guard). The functions below
+ * take and return ty in the caller's frame; only the sums are shifted.
+ */
+typedef struct {
+    double n;             /* samples added */
+    double K[9][9];       /* sum Rq (x) Rct^T: K vec(Rx) = sum vec(Z_i) (row-major vec) */
+    double SRq[3][3];     /* sum Rq */
+    double Stc[3];        /* sum tct */
+    double Srtq[3];       /* sum Rq^T tq' */
+    double G[3][3][3];    /* G[a][b][c] = sum Rq[a][b] tct[c] */
+    double Stq[3];        /* sum tq' */
+    double Ttc, Ttq;      /* sum |tct|^2, sum |tq'|^2 */
+    double Xct[3][3];     /* sum (Rq^T tq') tct^T */
+    double Tcc[3][3];     /* sum tct tct^T */
+    double tq0[3];        /* the first sample's tq (tq' = tq - tq0); 0 while n == 0 */
+} axxb__fuse_stats;       /* the study's 147 sums and the 3 of the guard */
+
+/* What the data determine. */
+typedef enum {
+    AXXB__FUSE_OK = 0,            /* X fully determined; joint solve and covariance */
+    AXXB__FUSE_TOO_FEW = 1,       /* fewer than 3 samples: nothing */
+    AXXB__FUSE_PARALLEL_AXES = 2, /* every rotation about one axis (unobservable_axis):
+                                     rotation about it and tx along it are not
+                                     determined and keep X_prev's values (without
+                                     X_prev: the singular-vector start's angle, and 0);
+                                     the rest is solved, no joint step, no covariance */
+    AXXB__FUSE_NO_ROTATION = 3,   /* pure translations: Rx from the translation
+                                     directions; tx not determined (X_prev's, or 0) */
+    AXXB__FUSE_NO_MOTION = 4      /* no rotation and translations along a line at most:
+                                     nothing determined (X_prev, or the identity) */
+} axxb__fuse_outcome;
+
+typedef struct {
+    axxb__fuse_outcome outcome;
+    axxb_rt X;        /* T_gripper_camera or T_base_camera (by the caller's mount) */
+    axxb_rt Y;        /* the eliminated Y: nearest rotation of the mean Z_i, and ty */
+    /* Covariance of X in the tangent space X = (exp([phi]x) R, t + dt), order
+     * (phi, dt), from the inverse of the joint information at the solution (study,
+     * Finding 4). Zero unless outcome is AXXB__FUSE_OK. */
+    double cov[6][6];
+    double sigma_rot_rad;  /* sqrt(tr C_phiphi): predicted RMS rotation error angle */
+    double sigma_trans_m;  /* sqrt(tr C_tt): predicted RMS translation error norm;
+                              both +inf unless outcome is AXXB__FUSE_OK */
+    /* Residual scales at the solution, per component: rotation sqrt(s2r),
+     * s2r = cost / (6 (n - 1)) with cost = sum |Z_i - Zbar|_F^2; translation
+     * sqrt(s2t), s2t = sum |r_i|^2 / max(3n - 9, 1) (3n - 6 for pure translations,
+     * which fit no tx). The joint weights are 1/s2r and 1/s2t; +inf when not computed. */
+    double residual_rot_rad;
+    double residual_trans_m;
+    /* The degeneracy test (study, Finding 6): eigenvalues, descending, of
+     * Gr = I - Rbar^T Rbar, Rbar = sum Rq / n (0 for identical rotations, up to 1),
+     * and the threshold each must reach, max(100 s2r0, 1e-10), s2r0 the unconstrained
+     * rotation residual scale. All unit-free. */
+    double rotation_spread[3];
+    double spread_threshold;
+    /* AXXB__FUSE_PARALLEL_AXES: the unit axis (sign: largest component > 0) in the
+     * frame of X's rotation output (gripper for eye-in-hand, base for eye-to-hand);
+     * 0 otherwise. */
+    double unobservable_axis[3];
+} axxb__fuse_solution;
+
+/* f <- no samples. */
+void axxb__fuse_clear(axxb__fuse_stats *f);
+
+/* Add one sample: Q = T_base_gripper (eye-in-hand) or its inverse (eye-to-hand), and
+ * T_camera_target itself, not P = T_camera_target^-1 (the sums are written in it; an
+ * inversion would only add rounding). Both must be finite rigid motions (the caller
+ * validates them); a NaN stays in the sums and makes axxb__fuse_solve fail. */
+void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target);
+
+/* sum_i |Z_i - Zbar|_F^2 at Rx, = (1/n) sum_{i<j} |Ra_ij Rx - Rx Rb_ij|_F^2 over all
+ * sample pairs (the study's identity). Exact to rounding of ~3n ulp: it can come out
+ * slightly negative at a zero cost. */
+double axxb__fuse_rotation_cost(const axxb__fuse_stats *f, const double Rx[3][3]);
+
+/* sum_i |r_i|^2 at (Rx, tx, ty). */
+double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][3],
+                                  const double tx[3], const double ty[3]);
+
+/* The joint Gauss-Newton system at (X, ty) on the unknowns (phi, tx, ty), for the
+ * objective F = cost / (4 s2r) + rss / (2 s2t) with s2r, s2t evaluated at (X, ty) and
+ * then held fixed: info[9][9] <- J^T W J, neg_grad[9] <- -dF. Returns AXXB_OK, or
+ * AXXB_ERR_SOLVER when n < 3, a sum is not finite or every translation is zero (no
+ * translation scale to weigh by). Exposed for the tests' finite-difference checks. */
+axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
+                                   const double ty[3], double info[9][9], double neg_grad[9],
+                                   double *s2r, double *s2t);
+
+/* steps joint Gauss-Newton steps from (X, ty), in place (solve runs 3). AXXB_OK, or
+ * AXXB_ERR_SOLVER (see axxb__fuse_information; also a step system singular to
+ * rounding after equilibration); X and ty are written only on AXXB_OK. */
+axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_rt *X,
+                              double ty[3], int steps);
+
+/* The estimate from the statistics: degeneracy test; rotation from X_prev when given,
+ * else from the top right singular vector of K, then 5 Newton steps on the chordal
+ * cost; translation by the 6 x 6 normal equations in (tx, ty); 3 joint Gauss-Newton
+ * steps on (phi, tx, ty); covariance. Fixed work: no loop depends on the data.
+ * Pass X_prev = NULL after a degenerate outcome: a rotation left arbitrary about an
+ * axis is no start for Newton's method. Returns AXXB_OK with sol->outcome saying what
+ * is determined (AXXB_OK does not mean X is: read outcome), AXXB_ERR_TOO_FEW_MOTIONS
+ * (n < 3; sol->outcome AXXB__FUSE_TOO_FEW, X = X_prev or the identity), or
+ * AXXB_ERR_SOLVER (a sum not finite, or a back-end failure; sol untouched).
+ * X_prev may alias &sol->X. */
+axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
+                             axxb__fuse_solution *sol);
+
 #endif /* AXXB_INTERNAL_H */

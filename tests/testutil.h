@@ -54,6 +54,7 @@ Suite *ring_suite(void);
 Suite *select_suite(void);
 Suite *solve_suite(void);
 Suite *pair_suite(void);
+Suite *fuse_suite(void);
 Suite *calib_suite(void);
 Suite *status_suite(void);
 

@@ -1,0 +1,834 @@
+/*
+ * fuse.c -- the fused estimator's per-sample statistics and their solve.
+ *
+ * A port of docs/design/fused-study/persample.py (ps_add, ps_rot, ps_trans, ps_joint,
+ * ps_rss) and of the study's covariance and degeneracy tests (README, Findings 1, 4,
+ * 5 and 6). Every sample enters 150 fixed sums once; the all-pairs chordal rotation
+ * cost sum_{i<j} |Ra_ij Rx - Rx Rb_ij|^2 = n sum_i |Z_i - Zbar|^2 and the camera-frame
+ * translation residuals of A X = Y B (Y eliminated) are evaluated from the sums alone,
+ * so the cost per sample does not grow with the stream.
+ *
+ * Units (Finding 5): nothing below compares a length with a constant. Degeneracy is
+ * judged on the unit-free Gr = I - Rbar^T Rbar against the rotation residual; the
+ * joint system mixes radians and metres, so it is equilibrated by exact powers of two
+ * before it is solved or its conditioning read; iteration counts are fixed.
+ *
+ * Linear algebra: the 3 x 3 Newton, 6 x 6 translation and 9 x 9 joint steps go
+ * through the back end (axxb__lsq_solve); eigenvalues through axxb__psd_eigenvalues.
+ * Two 9 x 9 tasks need many right-hand sides of one SPD matrix -- the covariance (the
+ * inverse) and the inverse iteration that turns the back end's top eigenvalue of
+ * K^T K into its eigenvector (the back end returns no vectors) -- and the back end
+ * destroys its matrix on every solve, so a small Cholesky factorisation here serves
+ * both with one factorisation each.
+ *
+ * No heap, no globals; every loop has a fixed trip count.
+ */
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "internal.h"
+
+/* Study, ps_rot: 3-5 Newton steps; from the singular-vector start 5 reach rounding. */
+#define ROT_NEWTON_STEPS 5
+/* Study, ps_joint: 3 joint Gauss-Newton iterations. */
+#define JOINT_STEPS 3
+/* Study, Finding 6: a rotation spread below KAPPA s2r is noise, and below
+ * SPREAD_FLOOR rounding (it decides on noise-free data, where s2r is ~0). */
+#define KAPPA 100.0
+#define SPREAD_FLOOR 1e-10
+/* Inverse iteration shifts the top eigenvalue of K^T K / n^2 (~1) up by this much:
+ * enough above its ~1e-16 error that the shifted matrix stays positive definite,
+ * small enough that one solve already damps every other direction by ~1e-8 / gap. */
+#define SHIFT_REL 1e-8
+/* An equilibrated joint system with a smaller reciprocal condition number is
+ * singular to rounding: its step would be noise. */
+#define STEP_RCOND_MIN 1e-12
+
+#define AT(a, ld, r, c) ((a)[(size_t)(c) * (size_t)(ld) + (size_t)(r)])
+/* Each stage of the solve has its own few hundred bytes of matrices; inlined into
+ * one frame (GCC inlines functions called once) they would pass the 2 KiB a frame of
+ * embedded/budget.sh. Kept apart, the deepest chain stays within it too. */
+#if defined(__GNUC__)
+#define STAGE __attribute__((noinline)) static
+#else
+#define STAGE static
+#endif
+
+/* AXXB__C3 for the 9 x 9 matrices */
+#define C9(M) ((const double(*)[9])(M))
+
+/* ---- small helpers ---------------------------------------------------------------- */
+
+static void skew(double S[3][3], const double v[3]) {
+    S[0][0] = 0.0, S[0][1] = -v[2], S[0][2] = v[1];
+    S[1][0] = v[2], S[1][1] = 0.0, S[1][2] = -v[0];
+    S[2][0] = -v[1], S[2][1] = v[0], S[2][2] = 0.0;
+}
+
+static void cross3(double c[3], const double a[3], const double b[3]) {
+    double r[3];
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+    c[0] = r[0], c[1] = r[1], c[2] = r[2];
+}
+
+/* out <- sum_i u_i x v_i, given P = sum_i u_i v_i^T. */
+static void cross_of_outer(double out[3], const double P[3][3]) {
+    out[0] = P[1][2] - P[2][1];
+    out[1] = P[2][0] - P[0][2];
+    out[2] = P[0][1] - P[1][0];
+}
+
+/* <A, B>_F */
+static double frob(const double A[3][3], const double B[3][3]) {
+    double s = 0.0;
+    int i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) s += A[i][j] * B[i][j];
+    return s;
+}
+
+/* The 3 x 3 or 6 x 6 system in row-major M (leading dimension ld), right-hand side b,
+ * through the back end. */
+static axxb_status solve_small(axxb_lsq_ws *ws, const double *M, int ld, const double *b, int n,
+                               double x[], double *rcond) {
+    int r, c;
+    for (r = 0; r < n; r++) {
+        for (c = 0; c < n; c++) AT(ws->a, n, r, c) = M[r * ld + c];
+        ws->b[r] = b[r];
+    }
+    return axxb__lsq_solve(ws, n, n, x, rcond);
+}
+
+/* ---- 9 x 9 Cholesky (see the head of the file for why it is here) ---------------- */
+
+/* A <- L, lower triangle, A = L L^T. -1 when A is not positive definite to rounding
+ * (a pivot not > 0, a NaN included). */
+static int cholesky9(double A[9][9]) {
+    int i, j, k;
+    for (j = 0; j < 9; j++) {
+        double d = A[j][j];
+        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
+        if (!(d > 0.0)) return -1;
+        d = sqrt(d);
+        A[j][j] = d;
+        for (i = j + 1; i < 9; i++) {
+            double s = A[i][j];
+            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
+            A[i][j] = s / d;
+        }
+    }
+    return 0;
+}
+
+/* x <- (L L^T)^-1 x */
+static void cholesky9_solve(const double L[9][9], double x[9]) {
+    int i, k;
+    for (i = 0; i < 9; i++) {
+        for (k = 0; k < i; k++) x[i] -= L[i][k] * x[k];
+        x[i] /= L[i][i];
+    }
+    for (i = 8; i >= 0; i--) {
+        for (k = i + 1; k < 9; k++) x[i] -= L[k][i] * x[k];
+        x[i] /= L[i][i];
+    }
+}
+
+/* d[i] <- a power of two near 1 / sqrt(A[i][i]), so that d_i d_j A_ij has a unit-size
+ * diagonal: exact scaling that takes the units out of the joint system. -1 when a
+ * diagonal entry is not positive and finite. */
+static int equilibrate9(const double A[9][9], double d[9]) {
+    int i, e;
+    for (i = 0; i < 9; i++) {
+        if (!(A[i][i] > 0.0 && A[i][i] <= DBL_MAX)) return -1;
+        (void)frexp(A[i][i], &e);
+        d[i] = ldexp(1.0, -(e / 2));
+    }
+    return 0;
+}
+
+/* ---- statistics --------------------------------------------------------------------- */
+
+void axxb__fuse_clear(axxb__fuse_stats *f) {
+    AXXB_ASSERT(f != NULL);
+    memset(f, 0, sizeof *f);
+}
+
+void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target) {
+    const double(*Rq)[3] = AXXB__C3(Q->R);
+    const double(*Rct)[3] = AXXB__C3(T_camera_target->R);
+    const double *tct = T_camera_target->t;
+    double tq[3], rtq[3];
+    int a, b, c, d;
+    AXXB_ASSERT(f != NULL && Q != NULL && T_camera_target != NULL);
+    if (f->n == 0.0)
+        for (a = 0; a < 3; a++) f->tq0[a] = Q->t[a];
+    for (a = 0; a < 3; a++) tq[a] = Q->t[a] - f->tq0[a];
+    for (a = 0; a < 3; a++) rtq[a] = Rq[0][a] * tq[0] + Rq[1][a] * tq[1] + Rq[2][a] * tq[2];
+
+    f->n += 1.0;
+    /* (Rq (x) Rp)[3a+b][3c+d] = Rq[a][c] Rp[b][d] with Rp = Rct^T */
+    for (a = 0; a < 3; a++)
+        for (b = 0; b < 3; b++)
+            for (c = 0; c < 3; c++)
+                for (d = 0; d < 3; d++) f->K[3 * a + b][3 * c + d] += Rq[a][c] * Rct[d][b];
+    for (a = 0; a < 3; a++) {
+        for (b = 0; b < 3; b++) {
+            f->SRq[a][b] += Rq[a][b];
+            f->Xct[a][b] += rtq[a] * tct[b];
+            f->Tcc[a][b] += tct[a] * tct[b];
+            for (c = 0; c < 3; c++) f->G[a][b][c] += Rq[a][b] * tct[c];
+        }
+        f->Stc[a] += tct[a];
+        f->Srtq[a] += rtq[a];
+        f->Stq[a] += tq[a];
+    }
+    f->Ttc += axxb__dot3(tct, tct);
+    f->Ttq += axxb__dot3(tq, tq);
+}
+
+/* ---- rotation terms ------------------------------------------------------------------ */
+
+/* s[9] <- K vec(R) = sum vec(Z_i) */
+static void k_apply(double s[9], const axxb__fuse_stats *f, const double R[3][3]) {
+    int r, c;
+    for (r = 0; r < 9; r++) {
+        double v = 0.0;
+        for (c = 0; c < 9; c++) v += f->K[r][c] * R[c / 3][c % 3];
+        s[r] = v;
+    }
+}
+
+/* cost = 3n - |S|^2 / n, S = K vec(R): sum |Z_i|^2 = 3n for rotations. */
+static double cost_from(const axxb__fuse_stats *f, const double s[9]) {
+    double q = 0.0;
+    int r;
+    for (r = 0; r < 9; r++) q += s[r] * s[r];
+    return 3.0 * f->n - q / f->n;
+}
+
+double axxb__fuse_rotation_cost(const axxb__fuse_stats *f, const double Rx[3][3]) {
+    double s[9];
+    AXXB_ASSERT(f != NULL && Rx != NULL && f->n > 0.0);
+    k_apply(s, f, Rx);
+    return cost_from(f, s);
+}
+
+/*
+ * The chordal cost's Gauss-Newton model at R (ps_rot): with S = K vec(R) and
+ * D = [K vec([e_k]x R)] (9 x 3), R(phi) = exp([phi]x) R has
+ *   cost(phi) ~ cost - 2 g^T phi + phi^T H phi,   g = D^T S / n,  H = 2n I - D^T D / n
+ * (study: Lr = n (2I - Dbar^T Dbar), Dbar = D / n). g is the exact gradient; H drops
+ * terms of the size of the residual.
+ */
+static void rot_model(const axxb__fuse_stats *f, const double R[3][3], double s[9],
+                      double H[3][3], double g[3]) {
+    double D[9][3], e[3], E[3][3], ER[3][3], col[9];
+    int k, l, r;
+    k_apply(s, f, R);
+    for (k = 0; k < 3; k++) {
+        e[0] = e[1] = e[2] = 0.0;
+        e[k] = 1.0;
+        skew(E, e);
+        axxb__mat3_mul(ER, AXXB__C3(E), R);
+        k_apply(col, f, AXXB__C3(ER));
+        for (r = 0; r < 9; r++) D[r][k] = col[r];
+    }
+    for (k = 0; k < 3; k++) {
+        double gk = 0.0;
+        for (r = 0; r < 9; r++) gk += D[r][k] * s[r];
+        g[k] = gk / f->n;
+        for (l = 0; l < 3; l++) {
+            double dd = 0.0;
+            for (r = 0; r < 9; r++) dd += D[r][k] * D[r][l];
+            H[k][l] = (k == l ? 2.0 * f->n : 0.0) - dd / f->n;
+        }
+    }
+}
+
+/* ---- translation terms -------------------------------------------------------------- */
+
+/* The sums the translation residual needs at R (ps_trans), in the shifted frame:
+ *   w   = sum R tct_i                  sc  = sum c_i,  c_i = R tct_i + Rq_i^T tq_i'
+ *   src = sum Rq_i c_i                 scc = sum |c_i|^2 */
+typedef struct {
+    double w[3], sc[3], src[3], scc;
+} trans_sums;
+
+static void trans_terms(const axxb__fuse_stats *f, const double R[3][3], trans_sums *t) {
+    int a, b, c;
+    axxb__mat3_vec(t->w, R, f->Stc);
+    for (a = 0; a < 3; a++) {
+        double v = 0.0;
+        for (b = 0; b < 3; b++)
+            for (c = 0; c < 3; c++) v += f->G[a][b][c] * R[b][c];
+        t->sc[a] = t->w[a] + f->Srtq[a];
+        t->src[a] = v + f->Stq[a];
+    }
+    t->scc = f->Ttc + f->Ttq + 2.0 * frob(R, AXXB__C3(f->Xct));
+}
+
+/* sum |c_i + tx - Rq_i^T ty'|^2 (ps_rss) */
+static double rss_shifted(const axxb__fuse_stats *f, const trans_sums *t, const double tx[3],
+                          const double tys[3]) {
+    double srt[3];
+    axxb__mat3_vec(srt, f->SRq, tx);
+    return t->scc + f->n * (axxb__dot3(tx, tx) + axxb__dot3(tys, tys)) +
+           2.0 * axxb__dot3(t->sc, tx) - 2.0 * axxb__dot3(t->src, tys) -
+           2.0 * axxb__dot3(srt, tys);
+}
+
+static void shift_ty(double tys[3], const axxb__fuse_stats *f, const double ty[3]) {
+    int a;
+    for (a = 0; a < 3; a++) tys[a] = ty[a] - f->tq0[a];
+}
+
+double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][3],
+                                  const double tx[3], const double ty[3]) {
+    trans_sums t;
+    double tys[3];
+    AXXB_ASSERT(f != NULL && Rx != NULL && tx != NULL && ty != NULL);
+    trans_terms(f, Rx, &t);
+    shift_ty(tys, f, ty);
+    return rss_shifted(f, &t, tx, tys);
+}
+
+/* The 6 x 6 normal equations of (tx, ty') at fixed R (ps_trans):
+ * [[nI, -SRq^T], [-SRq, nI]] (tx, ty') = (-sum c, sum Rq c). */
+static void trans_normal(const axxb__fuse_stats *f, const trans_sums *t, double N[6][6],
+                         double rhs[6]) {
+    int a, b;
+    for (a = 0; a < 3; a++) {
+        for (b = 0; b < 3; b++) {
+            N[a][b] = N[3 + a][3 + b] = (a == b) ? f->n : 0.0;
+            N[a][3 + b] = -f->SRq[b][a];
+            N[3 + a][b] = -f->SRq[a][b];
+        }
+        rhs[a] = -t->sc[a];
+        rhs[3 + a] = t->src[a];
+    }
+}
+
+/* ---- residual scales ---------------------------------------------------------------- */
+
+/* s2r = cost / (6 (n - 1)), s2t = rss / max(3n - 9, 1), clamped at 0 (study). Exact
+ * data leave only rounding, and the joint weights 1/s2 must stay finite: s2r is kept
+ * at or above DBL_EPSILON (the rounding of 3 - |Zbar|^2) and s2t at or above
+ * DBL_EPSILON times the mean square of the terms rss is summed from, a length^2 of
+ * the data's own (Finding 5). -1 when that scale is 0 (every translation zero). */
+static int residual_scales(const axxb__fuse_stats *f, double cost, double rss, double scale_t,
+                           double *s2r, double *s2t) {
+    double dof_t = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
+    double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
+    double t = (rss > 0.0 ? rss : 0.0) / dof_t;
+    double t_floor = DBL_EPSILON * scale_t / f->n;
+    *s2r = r > DBL_EPSILON ? r : DBL_EPSILON;
+    *s2t = t > t_floor ? t : t_floor;
+    return (*s2t > 0.0 && *s2t <= DBL_MAX && *s2r <= DBL_MAX) ? 0 : -1;
+}
+
+/* ---- the joint system ----------------------------------------------------------------- */
+
+/*
+ * ps_joint's system on (phi, tx, ty') at (R, tx, ty'). Rotation: the chordal model
+ * above, weighed 1/(4 s2r) (|Z_i - Zbar|^2 ~ 2 |delta_i - dbar|^2, delta 3-dof with
+ * variance s2r a component), so it adds H / (2 s2r) to the information.
+ * Translation: r_i = w_i + Rq^T tq' + tx - Rq^T ty', w_i = R tct_i, with Jacobian
+ * J_i = [-[w_i]x, I, -Rq_i^T] (exp([phi]x) w = w - [w]x phi), weighed 1/(2 s2t).
+ */
+static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const double tx[3],
+                        const double tys[3], double L[9][9], double b[9], double *s2r,
+                        double *s2t) {
+    double s[9], H[3][3], g[3], Wx[3][3], RT[3][3], M[3][3], P[3][3], v[3], u[3], srt[3];
+    double cost, rss, scale_t, wr, wt;
+    trans_sums t;
+    int a, c, e, k;
+
+    rot_model(f, R, s, H, g);
+    cost = cost_from(f, s);
+    trans_terms(f, R, &t);
+    rss = rss_shifted(f, &t, tx, tys);
+    scale_t = t.scc + f->n * (axxb__dot3(tx, tx) + axxb__dot3(tys, tys));
+    if (residual_scales(f, cost, rss, scale_t, s2r, s2t) != 0) return -1;
+    wr = 1.0 / *s2r;
+    wt = 1.0 / *s2t;
+
+    for (a = 0; a < 9; a++)
+        for (c = 0; c < 9; c++) L[a][c] = 0.0;
+
+    /* phi phi: rotation H / (2 s2r); translation sum [w]x^T [w]x = Ttc I - R Tcc R^T */
+    axxb__mat3_mul(RT, R, AXXB__C3(f->Tcc));
+    for (a = 0; a < 3; a++)
+        for (c = 0; c < 3; c++) {
+            double rtr = RT[a][0] * R[c][0] + RT[a][1] * R[c][1] + RT[a][2] * R[c][2];
+            L[a][c] = 0.5 * H[a][c] * wr + ((a == c ? f->Ttc : 0.0) - rtr) * wt;
+        }
+    /* phi tx: sum (-[w]x)^T I = [sum w]x */
+    skew(Wx, t.w);
+    /* phi ty: sum (-[w]x)^T (-Rq^T) = -sum [w_i]x Rq_i^T; its column c is
+     * -sum w_i x (row c of Rq_i), from P[d][b] = sum_i w_i[d] Rq_i[c][b]. */
+    for (c = 0; c < 3; c++) {
+        for (a = 0; a < 3; a++)
+            for (e = 0; e < 3; e++) {
+                double pv = 0.0;
+                for (k = 0; k < 3; k++) pv += R[a][k] * f->G[c][e][k];
+                P[a][e] = pv;
+            }
+        cross_of_outer(v, AXXB__C3(P));
+        for (a = 0; a < 3; a++) M[a][c] = -v[a];
+    }
+    for (a = 0; a < 3; a++)
+        for (c = 0; c < 3; c++) {
+            L[a][3 + c] = L[3 + c][a] = Wx[a][c] * wt;
+            L[a][6 + c] = L[6 + c][a] = M[a][c] * wt;
+            L[3 + a][3 + c] = L[6 + a][6 + c] = (a == c ? f->n : 0.0) * wt;
+            L[3 + a][6 + c] = L[6 + c][3 + a] = -f->SRq[c][a] * wt;
+        }
+
+    /* -dF. Rotation: dcost/dphi = -2n Dbar^T Zbar = -2 g, so -dF = g / (2 s2r)
+     * (ps_joint: n Dbar^T Zbar / 2 / s2r). Translation: -J^T r / s2t, where
+     * J_phi^T r = sum [w_i]x r_i = sum w_i x (Rq_i^T tq') + (sum w) x tx
+     *             - sum w_i x (Rq_i^T ty'). */
+    /* sum w_i (Rq_i^T tq')^T = R Xct^T */
+    for (a = 0; a < 3; a++)
+        for (e = 0; e < 3; e++)
+            P[a][e] = R[a][0] * f->Xct[e][0] + R[a][1] * f->Xct[e][1] + R[a][2] * f->Xct[e][2];
+    cross_of_outer(v, AXXB__C3(P));
+    cross3(u, t.w, tx);
+    for (a = 0; a < 3; a++) v[a] += u[a];
+    /* sum w_i (Rq_i^T ty')^T: P[a][e] = sum_c ty'_c sum_i w_i[a] Rq_i[c][e] */
+    for (a = 0; a < 3; a++)
+        for (e = 0; e < 3; e++) {
+            double pv = 0.0;
+            for (c = 0; c < 3; c++)
+                for (k = 0; k < 3; k++) pv += tys[c] * R[a][k] * f->G[c][e][k];
+            P[a][e] = pv;
+        }
+    cross_of_outer(u, AXXB__C3(P));
+    axxb__mat3_vec(srt, f->SRq, tx);
+    for (a = 0; a < 3; a++) {
+        double rq_t = f->SRq[0][a] * tys[0] + f->SRq[1][a] * tys[1] + f->SRq[2][a] * tys[2];
+        b[a] = 0.5 * g[a] * wr - (v[a] - u[a]) * wt;
+        b[3 + a] = -(t.sc[a] + f->n * tx[a] - rq_t) * wt;
+        b[6 + a] = (t.src[a] + srt[a] - f->n * tys[a]) * wt;
+    }
+    return 0;
+}
+
+axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
+                                   const double ty[3], double info[9][9], double neg_grad[9],
+                                   double *s2r, double *s2t) {
+    double tys[3];
+    AXXB_ASSERT(f != NULL && X != NULL && ty != NULL && info != NULL && neg_grad != NULL &&
+                s2r != NULL && s2t != NULL);
+    if (!(f->n >= 3.0) || !axxb__all_finite(&f->n, (int)(sizeof *f / sizeof(double))))
+        return AXXB_ERR_SOLVER;
+    shift_ty(tys, f, ty);
+    if (joint_system(f, X->R, X->t, tys, info, neg_grad, s2r, s2t) != 0) return AXXB_ERR_SOLVER;
+    return AXXB_OK;
+}
+
+/* One equilibrated joint step through the back end. */
+STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
+                              double tx[3], double tys[3]) {
+    double L[9][9], b[9], d[9], y[9], dR[3][3], s2r, s2t, rcond;
+    int r, c;
+    axxb_status st;
+    if (joint_system(f, AXXB__C3(R), tx, tys, L, b, &s2r, &s2t) != 0 || equilibrate9(C9(L), d) != 0)
+        return AXXB_ERR_SOLVER;
+    for (r = 0; r < 9; r++) {
+        for (c = 0; c < 9; c++) AT(ws->a, 9, r, c) = d[r] * L[r][c] * d[c];
+        ws->b[r] = d[r] * b[r];
+    }
+    st = axxb__lsq_solve(ws, 9, 9, y, &rcond);
+    if (st != AXXB_OK) return st;
+    if (!(rcond >= STEP_RCOND_MIN)) return AXXB_ERR_SOLVER;
+    for (r = 0; r < 9; r++) y[r] *= d[r];
+    axxb__rot_from_rvec(dR, y);
+    axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
+    for (r = 0; r < 3; r++) {
+        tx[r] += y[3 + r];
+        tys[r] += y[6 + r];
+    }
+    return AXXB_OK;
+}
+
+axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_rt *X,
+                              double ty[3], int steps) {
+    axxb_rt x;
+    double tys[3];
+    int k;
+    axxb_status st;
+    AXXB_ASSERT(f != NULL && ws != NULL && X != NULL && ty != NULL && steps >= 0);
+    if (!(f->n >= 3.0) || !axxb__all_finite(&f->n, (int)(sizeof *f / sizeof(double))))
+        return AXXB_ERR_SOLVER;
+    x = *X;
+    shift_ty(tys, f, ty);
+    for (k = 0; k < steps; k++) {
+        st = joint_step(f, ws, x.R, x.t, tys);
+        if (st != AXXB_OK) return st;
+    }
+    *X = x;
+    for (k = 0; k < 3; k++) ty[k] = tys[k] + f->tq0[k];
+    return AXXB_OK;
+}
+
+/* cov <- the top-left 6 x 6 of the inverse joint information (Finding 4). */
+STAGE axxb_status joint_covariance(const axxb__fuse_stats *f, const double R[3][3],
+                                    const double tx[3], const double tys[3], double cov[6][6],
+                                    double *s2r, double *s2t) {
+    double L[9][9], b[9], d[9], x[9];
+    int i, j;
+    if (joint_system(f, R, tx, tys, L, b, s2r, s2t) != 0 || equilibrate9(C9(L), d) != 0)
+        return AXXB_ERR_SOLVER;
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++) L[i][j] *= d[i] * d[j];
+    if (cholesky9(L) != 0) return AXXB_ERR_SOLVER;
+    for (j = 0; j < 6; j++) {
+        for (i = 0; i < 9; i++) x[i] = (i == j) ? 1.0 : 0.0;
+        cholesky9_solve(C9(L), x);
+        for (i = 0; i < 6; i++) cov[i][j] = d[i] * x[i] * d[j];
+    }
+    return AXXB_OK;
+}
+
+/* ---- rotation ------------------------------------------------------------------------- */
+
+/*
+ * *lam1 <- the top eigenvalue of M = K^T K / n^2 (1 on exact data: each Rq (x) Rp is
+ * orthogonal, so |K v| <= n |v| with equality at v = vec(Rx)), by the back end. With
+ * R0 not NULL also R0 <- the nearest rotation of its eigenvector (ps_rot's start):
+ * inverse iteration on mu I - M, mu = lam1 (1 + SHIFT_REL), which is positive
+ * definite. The start vector is the column of (mu I - M)^-1 with the largest
+ * diagonal entry, sum_k v_kj^2 / (mu - lam_k): dominated by the top eigenvector's
+ * largest component, so it cannot be orthogonal to it; one more solve refines it.
+ * Fixed work: one eigenvalue call, one factorisation, ten solves.
+ */
+STAGE axxb_status k_spectrum(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double *lam1,
+                              double R0[3][3]) {
+    double M[9][9], x[9], best[9], V[3][3], mu, bestd = -1.0, n2 = f->n * f->n;
+    int i, j, r;
+    axxb_status st;
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++) {
+            double v = 0.0;
+            for (r = 0; r < 9; r++) v += f->K[r][i] * f->K[r][j];
+            M[i][j] = v / n2;
+            AT(ws->a, 9, i, j) = M[i][j];
+        }
+    st = axxb__psd_eigenvalues(ws, 9);
+    if (st != AXXB_OK) return st;
+    *lam1 = ws->s[0];
+    if (R0 == NULL) return AXXB_OK;
+
+    mu = *lam1 * (1.0 + SHIFT_REL);
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++) M[i][j] = (i == j ? mu : 0.0) - M[i][j];
+    for (i = 0; i < 9; i++) best[i] = 0.0;
+    if (cholesky9(M) == 0) {
+        for (j = 0; j < 9; j++) {
+            for (i = 0; i < 9; i++) x[i] = (i == j) ? 1.0 : 0.0;
+            cholesky9_solve(C9(M), x);
+            if (x[j] > bestd)
+                for (bestd = x[j], i = 0; i < 9; i++) best[i] = x[i];
+        }
+        cholesky9_solve(C9(M), best);
+    }
+    for (i = 0; i < 9; i++) V[i / 3][i % 3] = best[i];
+    /* the eigenvector's sign is free; vec(Rx) is the one with det > 0 */
+    if (axxb__mat3_det(AXXB__C3(V)) < 0.0)
+        for (i = 0; i < 9; i++) V[i / 3][i % 3] = -V[i / 3][i % 3];
+    if (axxb__so3_project(R0, AXXB__C3(V)) != 0) {
+        /* no unique nearest rotation: only when K carries no rotation information,
+         * which the degeneracy test has already caught; Newton starts anywhere then */
+        for (i = 0; i < 9; i++) R0[i / 3][i % 3] = (i % 4 == 0) ? 1.0 : 0.0;
+    }
+    return AXXB_OK;
+}
+
+/* Two unit vectors that complete the unit a to an orthonormal basis. */
+static void complete_basis(double u[3], double v[3], const double a[3]) {
+    double e[3] = {0.0, 0.0, 0.0}, n;
+    int i, k = 0;
+    for (i = 1; i < 3; i++)
+        if (fabs(a[i]) < fabs(a[k])) k = i;
+    e[k] = 1.0;
+    cross3(u, a, e);
+    n = axxb__norm3(u);
+    for (i = 0; i < 3; i++) u[i] /= n;
+    cross3(v, a, u);
+}
+
+/*
+ * ROT_NEWTON_STEPS of ps_rot's Newton iteration phi = H^-1 g, R <- exp([phi]x) R.
+ * With axis (parallel axes), phi is kept orthogonal to it: the cost is flat about
+ * the axis, H singular there, and the rotation about it keeps its start value.
+ */
+STAGE axxb_status rot_newton(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
+                              const double *axis) {
+    double s[9], H[3][3], g[3], phi[3], dR[3][3], B[2][3], H2[2][2], g2[2], y[2], rcond;
+    int k, i, j, a;
+    axxb_status st;
+    if (axis != NULL) complete_basis(B[0], B[1], axis);
+    for (k = 0; k < ROT_NEWTON_STEPS; k++) {
+        rot_model(f, AXXB__C3(R), s, H, g);
+        if (axis == NULL) {
+            st = solve_small(ws, &H[0][0], 3, g, 3, phi, &rcond);
+        } else {
+            for (i = 0; i < 2; i++) {
+                double hb[3];
+                axxb__mat3_vec(hb, AXXB__C3(H), B[i]);
+                for (j = 0; j < 2; j++) H2[j][i] = axxb__dot3(B[j], hb);
+                g2[i] = axxb__dot3(B[i], g);
+            }
+            st = solve_small(ws, &H2[0][0], 2, g2, 2, y, &rcond);
+            for (a = 0; a < 3; a++) phi[a] = B[0][a] * y[0] + B[1][a] * y[1];
+        }
+        if (st != AXXB_OK) return st;
+        axxb__rot_from_rvec(dR, phi);
+        axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
+    }
+    return AXXB_OK;
+}
+
+/* ---- translation ---------------------------------------------------------------------- */
+
+/* (tx, ty') at fixed R by the 6 x 6 normal equations (ps_trans). With axis (parallel
+ * axes) they are singular along (axis, Rbar axis): the rss is minimised instead over
+ * tx . axis = tx_keep . axis, on the basis Z = [B 0; 0 I] of the other five
+ * unknowns (B completes axis), by the reduced equations Z^T N Z y = Z^T (rhs - N x0),
+ * x0 = (axis (axis . tx_keep), 0): the unobservable component keeps its value
+ * exactly. */
+STAGE axxb_status trans_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const double R[3][3],
+                               const double *axis, const double tx_keep[3], double tx[3],
+                               double tys[3]) {
+    trans_sums t;
+    double N[6][6], rhs[6], x[6], Z[6][5], A5[5][5], b5[5], y[5], rcond, keep;
+    int r, c, k, l;
+    axxb_status st;
+    trans_terms(f, R, &t);
+    trans_normal(f, &t, N, rhs);
+    if (axis == NULL) {
+        st = solve_small(ws, &N[0][0], 6, rhs, 6, x, &rcond);
+    } else {
+        double B[2][3];
+        complete_basis(B[0], B[1], axis);
+        keep = axxb__dot3(axis, tx_keep);
+        for (r = 0; r < 6; r++)
+            for (c = 0; c < 5; c++)
+                Z[r][c] = r < 3 ? (c < 2 ? B[c][r] : 0.0) : (c == r - 1 ? 1.0 : 0.0);
+        for (r = 0; r < 6; r++)
+            for (k = 0; k < 3; k++) rhs[r] -= N[r][k] * axis[k] * keep;
+        for (r = 0; r < 5; r++) {
+            for (c = 0; c < 5; c++)
+                for (A5[r][c] = 0.0, k = 0; k < 6; k++)
+                    for (l = 0; l < 6; l++) A5[r][c] += Z[k][r] * N[k][l] * Z[l][c];
+            for (b5[r] = 0.0, k = 0; k < 6; k++) b5[r] += Z[k][r] * rhs[k];
+        }
+        st = solve_small(ws, &A5[0][0], 5, b5, 5, y, &rcond);
+        for (r = 0; r < 6; r++) {
+            for (x[r] = r < 3 ? axis[r] * keep : 0.0, c = 0; c < 5; c++) x[r] += Z[r][c] * y[c];
+        }
+    }
+    if (st != AXXB_OK) return st;
+    for (r = 0; r < 3; r++) {
+        tx[r] = x[r];
+        tys[r] = x[3 + r];
+    }
+    return AXXB_OK;
+}
+
+/* ---- degeneracy ----------------------------------------------------------------------- */
+
+/* ws->s[0..2] <- the eigenvalues, descending, of the symmetric 3 x 3 A. */
+static axxb_status eig3(axxb_lsq_ws *ws, const double A[3][3]) {
+    int r, c;
+    for (r = 0; r < 3; r++)
+        for (c = 0; c < 3; c++) AT(ws->a, 3, r, c) = A[r][c];
+    return axxb__psd_eigenvalues(ws, 3);
+}
+
+/* v <- the unit eigenvector of the symmetric A for its eigenvalue lam, lam simple:
+ * the null vector of A - lam I (rank 2) is the cross product of two of its rows, the
+ * pair with the largest product being the best conditioned. Sign: the largest
+ * component positive, so that the report is reproducible. */
+static void null_vector3(double v[3], const double A[3][3], double lam) {
+    double B[3][3], c[3], best = -1.0, n;
+    int i, j, k = 0;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) B[i][j] = A[i][j] - (i == j ? lam : 0.0);
+    for (i = 0; i < 3; i++) {
+        cross3(c, B[i], B[(i + 1) % 3]);
+        n = axxb__norm3(c);
+        if (n > best)
+            for (best = n, j = 0; j < 3; j++) v[j] = c[j] / n;
+    }
+    for (i = 1; i < 3; i++)
+        if (fabs(v[i]) > fabs(v[k])) k = i;
+    if (v[k] < 0.0)
+        for (i = 0; i < 3; i++) v[i] = -v[i];
+}
+
+/*
+ * Pure translations (Finding 6): Rq is the same at every sample, so the residual
+ * r_i = Rx tct_i + Rq^T tq_i' + (tx - Rq^T ty') centred over the samples is
+ * Rx dtct_i + drtq_i, and Rx is the Procrustes solution, the nearest rotation of
+ * -C, C = sum drtq dtct^T = Xct - Srtq Stc^T / n. It is unique when the centred
+ * tct scatter has rank 2 or more: its second eigenvalue must clear KAPPA s2t (and
+ * rounding, relative to the first). tx is unobservable.
+ */
+STAGE axxb_status pure_translation(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
+                                    const axxb_rt *X_prev, axxb__fuse_solution *sol,
+                                    double tys[3]) {
+    double C[3][3], mC[3][3], S[3][3], Rx[3][3], rss, s2t, dof, e1, e2;
+    int a, b;
+    trans_sums t;
+    axxb_status st;
+    for (a = 0; a < 3; a++)
+        for (b = 0; b < 3; b++) {
+            C[a][b] = f->Xct[a][b] - f->Srtq[a] * f->Stc[b] / f->n;
+            mC[a][b] = -C[a][b];
+            S[a][b] = f->Tcc[a][b] / f->n - (f->Stc[a] / f->n) * (f->Stc[b] / f->n);
+        }
+    st = eig3(ws, AXXB__C3(S));
+    if (st != AXXB_OK) return st;
+    e1 = ws->s[0];
+    e2 = ws->s[1];
+    sol->outcome = AXXB__FUSE_NO_MOTION;
+    if (axxb__so3_project(Rx, AXXB__C3(mC)) != 0) return AXXB_OK;
+    rss = (f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n) +
+          (f->Ttq - axxb__dot3(f->Srtq, f->Srtq) / f->n) + 2.0 * frob(AXXB__C3(Rx), AXXB__C3(C));
+    dof = 3.0 * f->n - 6.0 > 1.0 ? 3.0 * f->n - 6.0 : 1.0;
+    s2t = (rss > 0.0 ? rss : 0.0) / dof;
+    if (!(e2 >= KAPPA * s2t && e2 >= SPREAD_FLOOR * e1)) return AXXB_OK;
+
+    sol->outcome = AXXB__FUSE_NO_ROTATION;
+    for (a = 0; a < 3; a++) {
+        for (b = 0; b < 3; b++) sol->X.R[a][b] = Rx[a][b];
+        sol->X.t[a] = X_prev != NULL ? X_prev->t[a] : 0.0;
+    }
+    /* ty' from the second block row of the normal equations at this tx */
+    trans_terms(f, AXXB__C3(Rx), &t);
+    axxb__mat3_vec(tys, f->SRq, sol->X.t);
+    for (a = 0; a < 3; a++) tys[a] = (t.src[a] + tys[a]) / f->n;
+    sol->residual_trans_m = sqrt(s2t);
+    return AXXB_OK;
+}
+
+/* ---- the solve ------------------------------------------------------------------------ */
+
+static void set_identity_rt(axxb_rt *X) {
+    int i, j;
+    for (i = 0; i < 3; i++) {
+        for (j = 0; j < 3; j++) X->R[i][j] = (i == j) ? 1.0 : 0.0;
+        X->t[i] = 0.0;
+    }
+}
+
+/* The parts of sol every outcome shares: Y from the final X, residual scales. */
+static void finish(const axxb__fuse_stats *f, axxb__fuse_solution *sol, const double tys[3]) {
+    double s[9], Z[3][3];
+    int i;
+    k_apply(s, f, AXXB__C3(sol->X.R));
+    for (i = 0; i < 9; i++) Z[i / 3][i % 3] = s[i];
+    if (axxb__so3_project(sol->Y.R, AXXB__C3(Z)) != 0) set_identity_rt(&sol->Y);
+    for (i = 0; i < 3; i++) sol->Y.t[i] = tys[i] + f->tq0[i];
+}
+
+axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
+                             axxb__fuse_solution *sol) {
+    axxb__fuse_solution s;
+    axxb_rt prev;
+    double Rb[3][3], Gr[3][3], tys[3] = {0.0, 0.0, 0.0}, lam1, s2r0, s2r, s2t, thr;
+    const double *axis = NULL;
+    int i, j;
+    axxb_status st;
+    AXXB_ASSERT(f != NULL && ws != NULL && sol != NULL);
+
+    memset(&s, 0, sizeof s);
+    if (X_prev != NULL)
+        prev = *X_prev;
+    else
+        set_identity_rt(&prev);
+    s.X = prev;
+    set_identity_rt(&s.Y);
+    s.sigma_rot_rad = s.sigma_trans_m = INFINITY;
+    s.residual_rot_rad = s.residual_trans_m = INFINITY;
+    if (!(f->n >= 3.0)) {
+        s.outcome = AXXB__FUSE_TOO_FEW;
+        *sol = s;
+        return AXXB_ERR_TOO_FEW_MOTIONS;
+    }
+    if (!axxb__all_finite(&f->n, (int)(sizeof *f / sizeof(double)))) return AXXB_ERR_SOLVER;
+
+    /* The test needs a rotation residual scale before any rotation is solved: the
+     * unconstrained minimum of the chordal cost, 3n (1 - lam1), is one (at most the
+     * constrained one, and close to it), and needs no rotation. */
+    st = k_spectrum(f, ws, &lam1, NULL);
+    if (st != AXXB_OK) return st;
+    s2r0 = (lam1 < 1.0 ? 3.0 * f->n * (1.0 - lam1) : 0.0) / (6.0 * (f->n - 1.0));
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) Rb[i][j] = f->SRq[i][j] / f->n;
+    axxb__mat3_mul_tn(Gr, AXXB__C3(Rb), AXXB__C3(Rb));
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) Gr[i][j] = (i == j ? 1.0 : 0.0) - Gr[i][j];
+    st = eig3(ws, AXXB__C3(Gr));
+    if (st != AXXB_OK) return st;
+    for (i = 0; i < 3; i++) s.rotation_spread[i] = ws->s[i];
+    thr = KAPPA * s2r0 > SPREAD_FLOOR ? KAPPA * s2r0 : SPREAD_FLOOR;
+    s.spread_threshold = thr;
+
+    if (!(s.rotation_spread[1] >= thr)) {
+        st = pure_translation(f, ws, X_prev, &s, tys);
+        if (st != AXXB_OK) return st;
+        if (s.outcome == AXXB__FUSE_NO_MOTION) {
+            *sol = s;
+            return AXXB_OK;
+        }
+    } else {
+        if (!(s.rotation_spread[2] >= thr)) {
+            s.outcome = AXXB__FUSE_PARALLEL_AXES;
+            null_vector3(s.unobservable_axis, AXXB__C3(Gr), s.rotation_spread[2]);
+            axis = s.unobservable_axis;
+        } else {
+            s.outcome = AXXB__FUSE_OK;
+        }
+        if (X_prev == NULL) {
+            st = k_spectrum(f, ws, &lam1, s.X.R);
+            if (st != AXXB_OK) return st;
+        }
+        st = rot_newton(f, ws, s.X.R, axis);
+        if (st == AXXB_OK) st = trans_solve(f, ws, AXXB__C3(s.X.R), axis, prev.t, s.X.t, tys);
+        if (st != AXXB_OK) return st;
+    }
+
+    if (s.outcome == AXXB__FUSE_OK) {
+        for (i = 0; i < JOINT_STEPS; i++) {
+            st = joint_step(f, ws, s.X.R, s.X.t, tys);
+            if (st != AXXB_OK) return st;
+        }
+        st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, s.cov, &s2r, &s2t);
+        if (st != AXXB_OK) return st;
+        s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
+        s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
+        s.residual_rot_rad = sqrt(s2r);
+        s.residual_trans_m = sqrt(s2t);
+    } else {
+        double cost = axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R));
+        double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
+        s.residual_rot_rad = sqrt(r);
+        if (s.outcome == AXXB__FUSE_PARALLEL_AXES) {
+            trans_sums t;
+            double rss, dof = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
+            trans_terms(f, AXXB__C3(s.X.R), &t);
+            rss = rss_shifted(f, &t, s.X.t, tys);
+            s.residual_trans_m = sqrt((rss > 0.0 ? rss : 0.0) / dof);
+        }
+    }
+    finish(f, &s, tys);
+    *sol = s;
+    return AXXB_OK;
+}
