@@ -260,9 +260,15 @@ static void bjorck_step(double R[3][3], const double G[3][3]) {
     axxb__mat3_mul(R, AXXB__C3(R), AXXB__C3(H));
 }
 
+/* A rotation already orthonormal to a few ulps (one made from a quaternion, say) has
+ * nothing left for a step to fix but rounding: skipping it keeps the hot path of
+ * axxb_push short for the common input. */
+#define POLISH_NOTHING_TO_DO (4.0 * DBL_EPSILON)
+
 static int polish_steps(double e) {
     double eta = 3.0 * e;
     int steps = 0;
+    if (e <= POLISH_NOTHING_TO_DO) return 0;
     while (steps < POLISH_MAX_STEPS && (steps < 2 || eta > DBL_EPSILON)) {
         eta = 0.75 * eta * eta + 0.25 * eta * eta * eta;
         steps++;

@@ -67,7 +67,6 @@ void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_
     }
 
     axxb__rt_between(&A, &sel->Q_ref, Q);
-    axxb__rt_between(&B, &sel->P_ref, P);
     axxb__rot_axis_angle(axis, &out->rotation_rad, AXXB__C3(A.R));
     out->translation_m = axxb__norm3(A.t);
     if (sel->state == SEEK_NEXT) out->axis_angle_rad = axis_angle(axis, sel->axis_prev);
@@ -81,6 +80,9 @@ void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_
     else {
         out->outcome = sel->state == SEEK_FIRST ? AXXB_OUTCOME_FIRST_MOTION
                                                 : AXXB_OUTCOME_CALIBRATED;
+        /* the camera motion is needed only for an accepted motion: most samples of a
+         * stream are rejected, so it is not made before */
+        axxb__rt_between(&B, &sel->P_ref, P);
         out->A1 = sel->A_prev;
         out->B1 = sel->B_prev;
         out->A2 = A;
