@@ -1,4 +1,73 @@
-# Benchmarks and the paper's experiments. Targets: bench, bench-quick.
-.PHONY: bench bench-quick
-bench: bench-cli
-bench-quick:
+# bench/bench.mk -- every benchmark of bench/ and the seed paper's experiments. Included by
+# the top-level Makefile, whose variables it uses: CC, ALLCFLAGS, BUILD, LAPACK_LIBS; and
+# python/python.mk's `venv` target (.venv with numpy, cffi, OpenCV and the axxb package).
+#
+#   make bench        from scratch: the CLI throughput (make bench-cli), the cost of one
+#                     push (bench/paper/push_cost.c), batch calibration against OpenCV
+#                     (bench/python_batch.py), Figures 2 and 3 and the real-experiment
+#                     table of the seed paper (bench/paper/*.py); writes docs/RESULTS.md
+#                     and docs/figures/*.png. About 5 minutes on 2 cores (limit: 20).
+#   make bench-quick  the same at small sizes, into build/bench/quick/ (RESULTS.md and
+#                     figures/ there; docs/ is left alone), in well under a minute
+#
+# BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS and BENCH_SEEDS override the sizes.
+# OpenCV's methods take O(N^2) time: at N = 1600 the five of them need about 20 minutes
+# here, so by default they stop at N = 400 (BATCH_OPENCV_MAX_N= runs them all).
+
+.PHONY: bench bench-quick bench-deps
+
+BENCH_OUT   := $(BUILD)/bench/paper
+BENCH_PY    ?= .venv/bin/python
+MPL_PIN     := matplotlib==3.10.7
+BATCH_SIZES ?= 25 100 400 1600
+BATCH_OPENCV_MAX_N ?= 400
+BATCH_CV2_SECONDS ?= 2
+BENCH_SEEDS ?= 50
+PUSH_REPS   ?= 301
+
+# .venv (python/python.mk) plus matplotlib, which only the figures need.
+bench-deps: venv
+	@$(BENCH_PY) -c "import matplotlib" 2>/dev/null || { echo "installing $(MPL_PIN) into .venv"; \
+	  $(BENCH_PY) -m pip --disable-pip-version-check -q install $(MPL_PIN); }
+
+$(BUILD)/bench/push_cost: bench/paper/push_cost.c $(BUILD)/libaxxb.a include/axxb.h
+	@mkdir -p $(@D)
+	$(CC) $(ALLCFLAGS) $< -o $@ $(BUILD)/libaxxb.a $(LAPACK_LIBS) -lm
+
+# One recipe for both: $(1) output folder, $(2) docs folder, $(3) quick flag or empty.
+# The timing benchmarks run one after another, before the experiments (which use both
+# cores), so that nothing else runs beside them.
+define run_bench
+	rm -rf $(1) && mkdir -p $(1)
+	date +%s > $(1)/started
+	@echo "== CLI throughput (make bench-cli)"
+	$(if $(3),BUILD=$(BUILD) N=20000 BIG=100000 RUNS=1 sh bench/cli_throughput.sh, \
+	  $(MAKE) -s --no-print-directory bench-cli) > $(1)/cli.txt 2>&1; \
+	  echo $$? > $(1)/cli.rc; cat $(1)/cli.txt
+	@echo "== cost of one push (bench/paper/push_cost.c)"
+	$(BUILD)/axxb-sim --stations 1000 --seed 1 > $(1)/push_stream.txt
+	$(BUILD)/bench/push_cost $(1)/push_stream.txt $(if $(3),21,$(PUSH_REPS)) > $(1)/push.txt
+	@cat $(1)/push.txt
+	@echo "== batch calibration against OpenCV (bench/python_batch.py)"
+	@if $(BENCH_PY) -c "import axxb, cv2" 2>/dev/null; then \
+	  $(BENCH_PY) bench/python_batch.py \
+	    $(if $(3),--sizes 25 100 --cv2-seconds 0.2 --repeats 5, \
+	      --sizes $(BATCH_SIZES) --cv2-seconds $(BATCH_CV2_SECONDS) \
+	      $(if $(BATCH_OPENCV_MAX_N),--opencv-max-n $(BATCH_OPENCV_MAX_N))) \
+	    > $(1)/batch.txt 2>&1; echo $$? > $(1)/batch.rc; cat $(1)/batch.txt; \
+	else echo "skipped: .venv has no axxb package or cv2" | tee $(1)/batch.txt; \
+	  echo skipped > $(1)/batch.rc; fi
+	@echo "== the seed paper's experiments (bench/paper)"
+	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/sweeps.py $(3) \
+	  $(if $(3),,--seeds $(BENCH_SEEDS))
+	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/real.py $(3)
+	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/convergence.py $(3)
+	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/report.py $(3)
+endef
+
+bench: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
+	rm -f docs/figures/*.png
+	$(call run_bench,$(BENCH_OUT),docs,)
+
+bench-quick: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
+	$(call run_bench,$(BUILD)/bench/quick,$(BUILD)/bench/quick,--quick)

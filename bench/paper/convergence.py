@@ -1,0 +1,118 @@
+#!/usr/bin/env python3
+"""The convergence figure: for one long stream (axxb-sim, 2000 stations, seed 1), the
+error of the fused estimate against the true X and its reported 1-sigma, against the
+sample index, with every accepted and rejected motion marked.
+
+It needs an estimator that reports a 1-sigma: the first mode of common.SIGMA_MODES that
+is also in common.MODES ("fused", once it exists). Until then it writes
+WORK/convergence.json saying the figure is pending, and draws nothing. --mode MODE draws
+it for any mode now (without the sigma curves when the mode reports none), into
+WORK/figures/, for developing this script.
+
+It pushes the samples through the Python package (axxb.Calibrator, in .venv) rather than
+the CLI, because the figure needs each sample's outcome (accepted, rejected and why),
+which the CLI's JSON Lines do not carry. The Estimate fields used for the 1-sigma are
+sigma_rot_deg and sigma_trans_m (python/axxb/_core.py reserves them for the fused mode).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common as C  # noqa: E402
+
+STATIONS = 2000
+SEED = 1
+
+
+def trace(mode, stream):
+    import axxb
+    mount, X, T_bg, T_ct = C.read_stream(stream)
+    cal = axxb.Calibrator(mount=mount, mode=mode)
+    rows = []
+    for k, (a, b) in enumerate(zip(T_bg, T_ct), start=1):
+        r = cal.push(a, b)
+        outcome = cal.last_outcome
+        est = cal.estimate
+        row = {"sample": k, "outcome": outcome}
+        if est.ok:
+            R, t = est.X[:3, :3], est.X[:3, 3]
+            row["err_rot_deg"] = float(np.degrees(C.rot_angle(R.T @ X[:3, :3])))
+            row["err_trans_mm"] = float(1e3 * np.linalg.norm(t - X[:3, 3]))
+            row["sigma_rot_deg"] = est.sigma_rot_deg
+            row["sigma_trans_mm"] = None if est.sigma_trans_m is None else 1e3 * est.sigma_trans_m
+        rows.append(row)
+        del r
+    return rows
+
+
+def draw(mode, rows, paper_rows, out_png):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(3, 1, figsize=(11, 8.5), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 3, 1.4]})
+    k = np.array([r["sample"] for r in rows])
+    for i, (f, s, unit) in enumerate((("err_rot_deg", "sigma_rot_deg", "deg"),
+                                      ("err_trans_mm", "sigma_trans_mm", "mm"))):
+        if paper_rows is not None:
+            pk = [r["sample"] for r in paper_rows if r["outcome"] == "calibrated"]
+            pv = [r[f] for r in paper_rows if r["outcome"] == "calibrated"]
+            ax[i].plot(pk, pv, ".", color="0.6", markersize=3,
+                       label="paper mode: each calibration's error (for scale)")
+        y = np.array([r.get(f, np.nan) for r in rows], float)
+        ax[i].plot(k, y, color=C.STYLE[mode]["color"], label=f"{C.LABEL[mode]}: error")
+        sg = np.array([np.nan if r.get(s) is None else r[s] for r in rows], float)
+        if np.isfinite(sg).any():
+            ax[i].plot(k, sg, color="k", linestyle="--", label="reported 1-sigma")
+        ax[i].set_yscale("log")
+        ax[i].set_ylabel(("rotation" if i == 0 else "translation") + f" error ({unit})")
+        ax[i].grid(True, which="both", alpha=0.3)
+        ax[i].legend(fontsize=8, loc="upper right")
+    groups = [("accepted", ("first_motion", "calibrated"), "C2"),
+              ("degenerate pair", ("degenerate",), "C1"),
+              ("rejected: rotation < beta", ("reject_rotation",), "C3"),
+              ("rejected: axis within alpha", ("reject_axis",), "C4"),
+              ("rejected: translation > d", ("reject_translation",), "C5")]
+    for j, (name, outs, color) in enumerate(groups):
+        kk = [r["sample"] for r in rows if r["outcome"] in outs]
+        ax[2].vlines(kk, j, j + 0.8, color=color, linewidth=0.5)
+    ax[2].set_yticks([j + 0.4 for j in range(len(groups))], [g[0] for g in groups], fontsize=7)
+    ax[2].set_xlabel("sample index (1-based)")
+    ax[0].set_title(f"Convergence on one stream (axxb-sim, {STATIONS} stations, seed {SEED}, "
+                    "noise 0.1 % / 1 %): error against the true X", fontsize=10)
+    fig.tight_layout()
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--mode", default=None, help="draw for this mode now (development)")
+    args = ap.parse_args()
+    mode = args.mode or next((m for m in C.SIGMA_MODES if m in C.MODES), None)
+    if mode is None:
+        C.write_json("convergence.json", {"pending": True, "needs": C.SIGMA_MODES})
+        print(f"convergence: pending (needs a mode of {C.SIGMA_MODES} in common.MODES)")
+        return
+    stream = C.sim_stream(SEED, STATIONS)
+    rows = trace(mode, stream)
+    paper_rows = trace("paper", stream) if mode != "paper" and "paper" in C.MODES else None
+    out = (C.FIGURES if args.mode is None else C.WORK / "figures") / "convergence.png"
+    draw(mode, rows, paper_rows, out)
+    last = next((r for r in reversed(rows) if "err_rot_deg" in r), {})
+    C.write_json("convergence.json", {"pending": False, "mode": mode, "stations": STATIONS,
+                                      "seed": SEED, "final": last,
+                                      "figure": str(out.relative_to(C.ROOT))
+                                      if out.is_relative_to(C.ROOT) else str(out)})
+    print(f"convergence: {mode}, final {last}")
+
+
+if __name__ == "__main__":
+    main()
