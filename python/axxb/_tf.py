@@ -73,22 +73,22 @@ def check_pose(T: Any, orthonormal_tol: float = float(lib.AXXB_DEFAULT_ORTHONORM
     return a
 
 
+def _split_pose(T: Any, c_function: Any, n: int) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (3,), v (n,)) written by a C function f(t, v, T) on a checked rigid T."""
+    a = check_pose(T)
+    t, v = np.empty(3), np.empty(n)
+    c_function(ffi.from_buffer("double[]", t, require_writable=True),
+               ffi.from_buffer("double[]", v, require_writable=True),
+               ffi.from_buffer("axxb_tf *", a))
+    return t, v
+
+
 def to_quat(T: Any) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), q (4,) = qx qy qz qw with qw >= 0) of a rigid 4x4 transform."""
-    a = check_pose(T)
-    t, q = np.empty(3), np.empty(4)
-    lib.axxb_tf_to_quat(ffi.from_buffer("double[]", t, require_writable=True),
-                        ffi.from_buffer("double[]", q, require_writable=True),
-                        ffi.from_buffer("axxb_tf *", a))
-    return t, q
+    return _split_pose(T, lib.axxb_tf_to_quat, 4)
 
 
 def to_rvec(T: Any) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), rvec (3,), |rvec| in [0, pi]) of a rigid 4x4 transform."""
-    a = check_pose(T)
-    t, r = np.empty(3), np.empty(3)
-    lib.axxb_tf_to_rvec(ffi.from_buffer("double[]", t, require_writable=True),
-                        ffi.from_buffer("double[]", r, require_writable=True),
-                        ffi.from_buffer("axxb_tf *", a))
-    return t, r
+    return _split_pose(T, lib.axxb_tf_to_rvec, 3)
 
