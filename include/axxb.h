@@ -109,7 +109,14 @@ typedef enum {
     AXXB_ERR_NO_TRANSLATION = -9,   /* joint system singular: no camera translation fixes
                                        the scale of vec(Rx) */
     AXXB_ERR_SOLVER = -10,          /* the least-squares back end failed (SVD diverged) */
-    AXXB_ERR_TOO_FEW_MOTIONS = -11  /* no calibration has been made yet */
+    AXXB_ERR_TOO_FEW_MOTIONS = -11, /* no calibration has been made yet */
+    /* fused mode: what the accumulated data do not determine (X holds the rest) */
+    AXXB_ERR_PARALLEL_AXES = -12,   /* every rotation about one axis (unobservable_axis):
+                                       rotation about it and translation along it */
+    AXXB_ERR_NO_ROTATION = -13,     /* pure translations: the rotation is determined,
+                                       the translation is not */
+    AXXB_ERR_NO_MOTION = -14        /* no rotation and translations along one line at
+                                       most: nothing is determined */
 } axxb_status;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
@@ -191,7 +198,12 @@ typedef enum {
     AXXB_MODE_PAPER = 0,
     /* The seed's "traditional method": Eq. (7) on consecutive motions, no selection.
      * The thresholds and the search cap are ignored. */
-    AXXB_MODE_TRADITIONAL = 1
+    AXXB_MODE_TRADITIONAL = 1,
+    /* Every valid sample enters fixed-size sufficient statistics equal to the all-pairs
+     * cost (docs/design/fused-study); each push solves them jointly, with a covariance.
+     * Preview: there is no outlier gate yet, so one gross outlier biases the estimate
+     * as it does a batch solver's. The thresholds and the search cap are ignored. */
+    AXXB_MODE_FUSED = 2
 } axxb_mode;
 
 typedef struct {
@@ -233,18 +245,22 @@ typedef enum {
                                             no calibration (result.solve_status says why) */
     AXXB_OUTCOME_REJECT_ROTATION = 4,    /* rule 2: rotation angle below beta */
     AXXB_OUTCOME_REJECT_TRANSLATION = 5, /* rule 3: |t_a| above d */
-    AXXB_OUTCOME_REJECT_AXIS = 6         /* rule 1: axis too close to the previous axis */
+    AXXB_OUTCOME_REJECT_AXIS = 6,        /* rule 1: axis too close to the previous axis */
+    AXXB_OUTCOME_ACCUMULATED = 7         /* fused mode: the sample entered the statistics
+                                            and the estimate was solved again */
 } axxb_outcome;
-#define AXXB_OUTCOME_COUNT 7
+#define AXXB_OUTCOME_COUNT 8
 
 /* "reference", "first_motion", "calibrated", "degenerate", "reject_rotation",
- * "reject_translation", "reject_axis". Static, never NULL. */
+ * "reject_translation", "reject_axis", "accumulated". Static, never NULL. */
 const char *axxb_outcome_name(axxb_outcome o);
 
 typedef struct {
     axxb_status status;       /* AXXB_OK when X is fully determined by the data;
-                                 otherwise why not (AXXB_ERR_TOO_FEW_MOTIONS) and X is
-                                 the identity placeholder, not an estimate */
+                                 otherwise why not: AXXB_ERR_TOO_FEW_MOTIONS (X is the
+                                 identity placeholder, not an estimate), or in fused
+                                 mode AXXB_ERR_PARALLEL_AXES / _NO_ROTATION (X holds
+                                 the determined part, see there) / _NO_MOTION */
     axxb_tf X;                /* T_gripper_camera or T_base_camera, by mount */
     uint64_t sample;          /* 1-based index of the valid sample that made it */
     uint64_t calibrations;    /* calibrations made since init/reset */
@@ -252,7 +268,19 @@ typedef struct {
      * of the angle of (A X)^-1 (X B) and the norm of its translation. */
     double residual_rot_rad;
     double residual_trans_m;
-    double pair_conditioning; /* sigma_8 / (2 sqrt 2) of the pair's rotation block */
+    double pair_conditioning; /* sigma_8 / (2 sqrt 2) of the pair's rotation block;
+                                 0 in fused mode */
+    /* Fused mode (0 in the others): covariance of X in the tangent space
+     * X = (exp([phi]x) R, t + dt), order (phi, dt), radians and metres; zero unless
+     * status is AXXB_OK. sigma_rot_rad = sqrt(tr of the rotation block) is the
+     * predicted RMS rotation error angle, sigma_trans_m the predicted RMS translation
+     * error norm (infinite unless status is AXXB_OK). In fused mode residual_rot_rad
+     * and residual_trans_m are the residual scales per component over all samples. */
+    double cov[6][6];
+    double sigma_rot_rad;
+    double sigma_trans_m;
+    double unobservable_axis[3]; /* AXXB_ERR_PARALLEL_AXES: the unit axis, in the frame
+                                    of X's rotation output; 0 otherwise */
 } axxb_estimate;
 
 typedef struct {
@@ -305,6 +333,21 @@ typedef struct {
     int32_t iwork[12];
 } axxb_lsq_ws;
 
+/* The fused estimator's sufficient statistics (fuse.c; docs/design/fused-study). */
+typedef struct {
+    double n;             /* samples added */
+    double K[9][9];       /* sum Rq (x) Rct^T: K vec(Rx) = sum vec(Z_i) (row-major vec) */
+    double SRq[3][3];     /* sum Rq */
+    double Stc[3];        /* sum tct */
+    double Srtq[3];       /* sum Rq^T tq' */
+    double G[3][3][3];    /* G[a][b][c] = sum Rq[a][b] tct[c] */
+    double Stq[3];        /* sum tq' */
+    double Ttc, Ttq;      /* sum |tct|^2, sum |tq'|^2 */
+    double Xct[3][3];     /* sum (Rq^T tq') tct^T */
+    double Tcc[3][3];     /* sum tct tct^T */
+    double tq0[3];        /* the first sample's tq (tq' = tq - tq0); 0 while n == 0 */
+} axxb_fuse_stats;
+
 /* The calibrator. Allocate it anywhere (static, stack, arena); initialise it with
  * axxb_init. */
 typedef struct {
@@ -313,6 +356,7 @@ typedef struct {
     axxb_ring ring;
     axxb_selector sel;
     axxb_lsq_ws ws;
+    axxb_fuse_stats fuse;
     axxb_estimate est;
 } axxb_calib;
 

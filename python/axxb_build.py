@@ -79,6 +79,7 @@ typedef enum {
 typedef enum {
     AXXB_MODE_PAPER,
     AXXB_MODE_TRADITIONAL,
+    AXXB_MODE_FUSED,
     ...
 } axxb_mode;
 
@@ -115,6 +116,10 @@ typedef struct {
     double residual_rot_rad;
     double residual_trans_m;
     double pair_conditioning;
+    double cov[6][6];
+    double sigma_rot_rad;
+    double sigma_trans_m;
+    double unobservable_axis[3];
     ...;
 } axxb_estimate;
 

@@ -29,7 +29,8 @@ void axxb_config_default(axxb_config *cfg) {
 /* Every comparison is written so that NaN fails it. */
 static int config_ok(const axxb_config *cfg) {
     return (cfg->mount == AXXB_EYE_IN_HAND || cfg->mount == AXXB_EYE_TO_HAND) &&
-           (cfg->mode == AXXB_MODE_PAPER || cfg->mode == AXXB_MODE_TRADITIONAL) &&
+           (cfg->mode == AXXB_MODE_PAPER || cfg->mode == AXXB_MODE_TRADITIONAL ||
+            cfg->mode == AXXB_MODE_FUSED) &&
            cfg->min_axis_angle_rad >= 0.0 && cfg->min_axis_angle_rad <= AXXB_PI / 2.0 &&
            cfg->min_rotation_rad >= 0.0 && cfg->min_rotation_rad <= AXXB_PI &&
            cfg->max_translation_m > 0.0 && cfg->max_translation_m <= DBL_MAX &&
@@ -65,25 +66,28 @@ void axxb_reset(axxb_calib *c) {
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
     axxb__ring_clear(&c->ring);
     axxb__select_reset(&c->sel);
+    axxb__fuse_clear(&c->fuse);
     placeholder_estimate(&c->est);
 }
 
 /* Validation and conversion to the motion frames of DESIGN.md section 1:
- * Q = T_base_gripper (eye-in-hand) or its inverse (eye-to-hand), P = T_camera_target^-1.
+ * Q = T_base_gripper (eye-in-hand) or its inverse (eye-to-hand), P = T_camera_target^-1
+ * (and Tct, T_camera_target itself, which the fused statistics are written in).
  * Rotations within tolerance of orthonormal are polished, so that everything
  * downstream works on rotations exact to rounding. */
 static axxb_status to_motion_frames(const axxb_calib *c, const axxb_tf *T_base_gripper,
-                                    const axxb_tf *T_camera_target, axxb_rt *Q, axxb_rt *P) {
+                                    const axxb_tf *T_camera_target, axxb_rt *Q, axxb_rt *P,
+                                    axxb_rt *Tct) {
     axxb_status st = axxb_tf_check(T_base_gripper, c->cfg.orthonormal_tol);
     if (st != AXXB_OK) return st;
     st = axxb_tf_check(T_camera_target, c->cfg.orthonormal_tol);
     if (st != AXXB_OK) return st;
     axxb__rt_from_tf(Q, T_base_gripper);
-    axxb__rt_from_tf(P, T_camera_target);
+    axxb__rt_from_tf(Tct, T_camera_target);
     axxb__so3_polish(Q->R);
-    axxb__so3_polish(P->R);
+    axxb__so3_polish(Tct->R);
     if (c->cfg.mount == AXXB_EYE_TO_HAND) axxb__rt_inv(Q, Q);
-    axxb__rt_inv(P, P);
+    axxb__rt_inv(P, Tct);
     return AXXB_OK;
 }
 
@@ -113,9 +117,60 @@ static void record_calibration(axxb_calib *c, const axxb__pair_solution *sol) {
     c->est.pair_conditioning = sol->conditioning;
 }
 
+/* What each outcome of the fused solve means for the estimate. */
+static axxb_status fused_status(axxb__fuse_outcome o) {
+    switch (o) {
+    case AXXB__FUSE_OK: return AXXB_OK;
+    case AXXB__FUSE_TOO_FEW: return AXXB_ERR_TOO_FEW_MOTIONS;
+    case AXXB__FUSE_PARALLEL_AXES: return AXXB_ERR_PARALLEL_AXES;
+    case AXXB__FUSE_NO_ROTATION: return AXXB_ERR_NO_ROTATION;
+    case AXXB__FUSE_NO_MOTION: return AXXB_ERR_NO_MOTION;
+    }
+    return AXXB_ERR_SOLVER;
+}
+
+static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
+    int i, j;
+    c->est.status = fused_status(sol->outcome);
+    if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
+    axxb__rt_to_tf(&c->est.X, &sol->X);
+    c->est.sample = c->ring.count;
+    if (c->est.status == AXXB_OK) c->est.calibrations++;
+    c->est.residual_rot_rad = sol->residual_rot_rad;
+    c->est.residual_trans_m = sol->residual_trans_m;
+    c->est.pair_conditioning = 0.0;
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) c->est.cov[i][j] = sol->cov[i][j];
+    c->est.sigma_rot_rad = sol->sigma_rot_rad;
+    c->est.sigma_trans_m = sol->sigma_trans_m;
+    for (i = 0; i < 3; i++) c->est.unobservable_axis[i] = sol->unobservable_axis[i];
+}
+
+/* Fused mode: every valid sample enters the statistics and the estimate is solved
+ * again, from the last determined X when there is one (a rotation left arbitrary
+ * about an axis is no start for Newton's method, so not after a degenerate one). */
+static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *Tct,
+                       axxb__selection *sel, axxb_status *solve_st) {
+    axxb__fuse_solution sol;
+    axxb_rt X_prev;
+    axxb__fuse_add(&c->fuse, Q, Tct);
+    if (c->est.status == AXXB_OK) axxb__rt_from_tf(&X_prev, &c->est.X);
+    *solve_st = axxb__fuse_solve(&c->fuse, &c->ws, c->est.status == AXXB_OK ? &X_prev : NULL,
+                                 &sol);
+    sel->rotation_rad = sel->translation_m = sel->axis_angle_rad = 0.0;
+    sel->search_restarted = 0;
+    if (*solve_st == AXXB_ERR_TOO_FEW_MOTIONS) *solve_st = AXXB_OK;
+    if (*solve_st != AXXB_OK) {
+        sel->outcome = AXXB_OUTCOME_DEGENERATE;
+        return;
+    }
+    record_fused(c, &sol);
+    sel->outcome = c->est.status == AXXB_OK ? AXXB_OUTCOME_CALIBRATED : AXXB_OUTCOME_ACCUMULATED;
+}
+
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
                       const axxb_tf *T_camera_target, axxb_result *result) {
-    axxb_rt Q, P;
+    axxb_rt Q, P, Tct;
     axxb__rules rules;
     axxb__selection sel;
     axxb__pair_solution sol;
@@ -123,14 +178,18 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
 
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
     AXXB_ASSERT(T_base_gripper != NULL && T_camera_target != NULL);
-    st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P);
+    st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P, &Tct);
     if (st != AXXB_OK) return st;
 
     axxb__ring_push(&c->ring, &Q, &P);
-    rules_of(&c->cfg, &rules);
-    axxb__select_step(&c->sel, &rules, axxb__ring_Q(&c->ring, 0), axxb__ring_P(&c->ring, 0),
-                      &sel);
-    if (sel.outcome == AXXB_OUTCOME_CALIBRATED) {
+    if (c->cfg.mode == AXXB_MODE_FUSED) {
+        fused_step(c, &Q, &Tct, &sel, &solve_st);
+    } else {
+        rules_of(&c->cfg, &rules);
+        axxb__select_step(&c->sel, &rules, axxb__ring_Q(&c->ring, 0),
+                          axxb__ring_P(&c->ring, 0), &sel);
+    }
+    if (c->cfg.mode != AXXB_MODE_FUSED && sel.outcome == AXXB_OUTCOME_CALIBRATED) {
         solve_st = axxb__pair_solve(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
                                     c->cfg.min_pair_conditioning, &sol);
         if (solve_st == AXXB_OK)

@@ -158,19 +158,8 @@ axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *
  * exact change of variable ty' = ty - tq0 (the study's guard). The functions below
  * take and return ty in the caller's frame; only the sums are shifted.
  */
-typedef struct {
-    double n;             /* samples added */
-    double K[9][9];       /* sum Rq (x) Rct^T: K vec(Rx) = sum vec(Z_i) (row-major vec) */
-    double SRq[3][3];     /* sum Rq */
-    double Stc[3];        /* sum tct */
-    double Srtq[3];       /* sum Rq^T tq' */
-    double G[3][3][3];    /* G[a][b][c] = sum Rq[a][b] tct[c] */
-    double Stq[3];        /* sum tq' */
-    double Ttc, Ttq;      /* sum |tct|^2, sum |tq'|^2 */
-    double Xct[3][3];     /* sum (Rq^T tq') tct^T */
-    double Tcc[3][3];     /* sum tct tct^T */
-    double tq0[3];        /* the first sample's tq (tq' = tq - tq0); 0 while n == 0 */
-} axxb__fuse_stats;       /* the study's 147 sums and the 3 of the guard */
+/* The struct is in axxb.h (axxb_calib holds it); its fields are documented there. */
+typedef axxb_fuse_stats axxb__fuse_stats;
 
 /* What the data determine. */
 typedef enum {

@@ -21,6 +21,12 @@ const char *axxb_strerror(axxb_status s) {
         return "camera translations do not fix the scale of the rotation in Eq. (7)";
     case AXXB_ERR_SOLVER: return "least-squares back end failed";
     case AXXB_ERR_TOO_FEW_MOTIONS: return "too few motions for an estimate";
+    case AXXB_ERR_PARALLEL_AXES:
+        return "all rotation axes parallel: rotation about the axis and translation along "
+               "it are not determined";
+    case AXXB_ERR_NO_ROTATION:
+        return "pure translations: X's rotation is determined, its translation is not";
+    case AXXB_ERR_NO_MOTION: return "no rotation and no spread of translations: X is not determined";
     }
     return "unknown status";
 }
@@ -39,6 +45,9 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_NO_TRANSLATION: return "no_translation";
     case AXXB_ERR_SOLVER: return "solver_failed";
     case AXXB_ERR_TOO_FEW_MOTIONS: return "too_few_motions";
+    case AXXB_ERR_PARALLEL_AXES: return "parallel_axes";
+    case AXXB_ERR_NO_ROTATION: return "no_rotation";
+    case AXXB_ERR_NO_MOTION: return "no_motion";
     }
     return "unknown";
 }
@@ -52,6 +61,7 @@ const char *axxb_outcome_name(axxb_outcome o) {
     case AXXB_OUTCOME_REJECT_ROTATION: return "reject_rotation";
     case AXXB_OUTCOME_REJECT_TRANSLATION: return "reject_translation";
     case AXXB_OUTCOME_REJECT_AXIS: return "reject_axis";
+    case AXXB_OUTCOME_ACCUMULATED: return "accumulated";
     }
     return "unknown";
 }

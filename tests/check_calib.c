@@ -71,6 +71,92 @@ START_TEST(test_recovers_x_eye_to_hand_traditional) {
     expect_recovery(AXXB_EYE_TO_HAND, AXXB_MODE_TRADITIONAL, 104);
 }
 END_TEST
+START_TEST(test_recovers_x_eye_in_hand_fused) { expect_recovery(AXXB_EYE_IN_HAND, AXXB_MODE_FUSED, 111); }
+END_TEST
+START_TEST(test_recovers_x_eye_to_hand_fused) { expect_recovery(AXXB_EYE_TO_HAND, AXXB_MODE_FUSED, 112); }
+END_TEST
+
+/* Fused mode: every sample after the third solves again; before, no estimate. */
+START_TEST(test_fused_reports_covariance) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    int i;
+    make_stream(&s, AXXB_EYE_IN_HAND, 113);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    for (i = 0; i < 2; i++) {
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        ck_assert_int_eq(r.outcome, AXXB_OUTCOME_ACCUMULATED);
+        ck_assert_int_eq(r.estimate.status, AXXB_ERR_TOO_FEW_MOTIONS);
+    }
+    ck_assert_int_eq(axxb_push(&c, &s.T_bg[2], &s.T_ct[2], &r), AXXB_OK);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
+    ck_assert(r.estimate.sigma_rot_rad >= 0.0 && r.estimate.sigma_rot_rad < 1e-6);
+    ck_assert(r.estimate.cov[0][0] >= 0.0 && r.estimate.cov[5][5] >= 0.0);
+    ck_assert_double_eq(r.estimate.pair_conditioning, 0.0);
+}
+END_TEST
+
+/* The same stream in millimetres: X's translation x1000, its rotation the same. */
+START_TEST(test_fused_is_unit_invariant) {
+    static stream s;
+    static axxb_calib m, mm;
+    axxb_result rm, rmm;
+    int i, j, k;
+    tu_rng g;
+    make_stream(&s, AXXB_EYE_TO_HAND, 114);
+    tu_rng_init(&g, 115);
+    init_with(&m, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
+    init_with(&mm, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
+    for (i = 0; i < N_SAMPLES; i++) {
+        axxb_tf a = s.T_bg[i], b = s.T_ct[i];
+        for (j = 0; j < 3; j++) /* noise, so the solve has residuals to weigh */
+            for (k = 0; k < 3; k++) b.m[j][3] += tu_uniform(&g, -1e-3, 1e-3) / 3.0;
+        ck_assert_int_eq(axxb_push(&m, &a, &b, &rm), AXXB_OK);
+        for (j = 0; j < 3; j++) a.m[j][3] *= 1000.0, b.m[j][3] *= 1000.0;
+        ck_assert_int_eq(axxb_push(&mm, &a, &b, &rmm), AXXB_OK);
+    }
+    ck_assert_int_eq(rm.estimate.status, AXXB_OK);
+    ck_assert_int_eq(rmm.estimate.status, AXXB_OK);
+    for (j = 0; j < 3; j++) {
+        for (k = 0; k < 3; k++)
+            ck_assert_double_eq_tol(rmm.estimate.X.m[j][k], rm.estimate.X.m[j][k], 1e-9);
+        ck_assert_double_eq_tol(rmm.estimate.X.m[j][3] / 1000.0, rm.estimate.X.m[j][3],
+                                1e-9 * (1.0 + fabs(rm.estimate.X.m[j][3])));
+    }
+    ck_assert_double_eq_tol(rmm.estimate.sigma_rot_rad, rm.estimate.sigma_rot_rad,
+                            1e-9 * rm.estimate.sigma_rot_rad);
+    ck_assert_double_eq_tol(rmm.estimate.sigma_trans_m / 1000.0, rm.estimate.sigma_trans_m,
+                            1e-9 * rm.estimate.sigma_trans_m);
+}
+END_TEST
+
+/* Fused mode, rotations about one axis only: its own status, and the axis. */
+START_TEST(test_fused_single_axis_is_parallel_axes) {
+    static axxb_calib c;
+    axxb_tf X, W, T_bg, T_ct;
+    axxb_result r;
+    tu_rng g;
+    const double z[3] = {0, 0, 1};
+    int i;
+    tu_rng_init(&g, 116);
+    tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    for (i = 0; i < 30; i++) {
+        double t[3];
+        t[0] = tu_uniform(&g, -0.3, 0.3);
+        t[1] = tu_uniform(&g, -0.3, 0.3);
+        t[2] = tu_uniform(&g, -0.3, 0.3);
+        tu_tf_axis_angle(&T_bg, z, tu_uniform(&g, -3.0, 3.0), t);
+        tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+        ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+        ck_assert_int_eq(r.calibrated, 0);
+    }
+    ck_assert_int_eq(r.estimate.status, AXXB_ERR_PARALLEL_AXES);
+    ck_assert_double_eq_tol(fabs(r.estimate.unobservable_axis[2]), 1.0, 1e-9);
+}
+END_TEST
 
 /* Traditional mode pairs consecutive motions: the third sample already calibrates. */
 START_TEST(test_traditional_pairs_consecutive_motions) {
@@ -359,6 +445,11 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_recovers_x_eye_to_hand_paper);
     tcase_add_test(tc, test_recovers_x_eye_in_hand_traditional);
     tcase_add_test(tc, test_recovers_x_eye_to_hand_traditional);
+    tcase_add_test(tc, test_recovers_x_eye_in_hand_fused);
+    tcase_add_test(tc, test_recovers_x_eye_to_hand_fused);
+    tcase_add_test(tc, test_fused_reports_covariance);
+    tcase_add_test(tc, test_fused_is_unit_invariant);
+    tcase_add_test(tc, test_fused_single_axis_is_parallel_axes);
     tcase_add_test(tc, test_traditional_pairs_consecutive_motions);
     tcase_add_test(tc, test_single_axis_is_degenerate);
     tcase_add_test(tc, test_no_estimate_before_calibration);

@@ -40,6 +40,7 @@ static const struct {
 } modes[] = {
     {"paper", AXXB_MODE_PAPER},
     {"traditional", AXXB_MODE_TRADITIONAL},
+    {"fused", AXXB_MODE_FUSED},
 };
 #define MODES (sizeof modes / sizeof modes[0])
 
@@ -136,10 +137,12 @@ static void print_help(void) {
         "                        camera on the gripper or fixed in the cell; auto (the\n"
         "                        default) takes it from a '# mount: ...' header before\n"
         "                        the first sample, else eye-in-hand\n"
-        "  --mode paper|traditional\n"
+        "  --mode paper|traditional|fused\n"
         "                        paper: the seed's motion selection (Algorithm I);\n"
         "                        traditional: Eq. (7) on consecutive motions, no\n"
-        "                        selection (default paper)\n"
+        "                        selection; fused (preview): every sample in one joint\n"
+        "                        solve with \"sigma_rot_rad\" and \"sigma_trans_m\", no\n"
+        "                        outlier gate yet (default paper)\n"
         "  --alpha-deg DEG       rule 1: least angle between the axes of consecutive\n"
         "                        selected motions, degrees in [0, 90] (default %g)\n"
         "  --beta-deg DEG        rule 2: least rotation of a motion, degrees in\n"
@@ -350,6 +353,14 @@ static void json_quality(const axxb_estimate *e) {
     json_num(e->residual_trans_m);
     fputs(",\"pair_conditioning\":", stdout);
     json_num(e->pair_conditioning);
+    /* only the fused mode reports an uncertainty; the library leaves it 0 elsewhere, and
+     * it is finite whenever the status is ok, which is when this is called */
+    if (e->sigma_rot_rad > 0.0 || e->sigma_trans_m > 0.0) {
+        fputs(",\"sigma_rot_rad\":", stdout);
+        json_num(e->sigma_rot_rad);
+        fputs(",\"sigma_trans_m\":", stdout);
+        json_num(e->sigma_trans_m);
+    }
 }
 
 static void text_header(void) {

@@ -32,6 +32,7 @@ _MOUNT_VALUES: Dict[str, int] = {
 _MODE_VALUES: Dict[str, int] = {
     "paper": lib.AXXB_MODE_PAPER,  # the seed's Algorithm I: selected motion pairs
     "traditional": lib.AXXB_MODE_TRADITIONAL,  # Eq. (7) on consecutive motions
+    "fused": lib.AXXB_MODE_FUSED,  # all samples, joint solve with covariance (no gate yet)
 }
 MOUNTS = tuple(_MOUNT_VALUES)
 MODES = tuple(_MODE_VALUES)
@@ -165,11 +166,10 @@ class Estimate:
     mode: str
     #: The time stamp passed with the sample that made X (None when none was given).
     t: Optional[float] = None
-    # Reserved for the estimators to come; the C library does not report them yet, and
-    # they are None rather than made up:
-    #   covariance (6x6, tangent space of X), sigma_rot_deg, sigma_trans_m: issue 3
-    #   (fused estimator); scale and scale_sigma (camera translations up to a scale):
-    #   issue 4.
+    # Fused mode only (None in the others): the 6x6 covariance of X in its tangent space
+    # X = (exp([phi]x) R, t + dt), order (phi rad, dt m); sigma_rot_deg, the predicted
+    # RMS rotation error angle; sigma_trans_m, the predicted RMS translation error norm.
+    # Reserved for issue 4 (camera translations up to a scale): scale, scale_sigma.
     covariance: Optional[np.ndarray] = field(default=None)
     sigma_rot_deg: Optional[float] = None
     sigma_trans_m: Optional[float] = None
@@ -436,7 +436,15 @@ class Calibrator:
             mount=self.mount,
             mode=self.mode,
             t=self._est_t if ok else None,
+            **self._uncertainty(e, ok),
         )
+
+    def _uncertainty(self, e: Any, ok: bool) -> Dict[str, Any]:
+        if self.mode != "fused" or not ok:
+            return {}
+        return dict(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
+                    sigma_rot_deg=math.degrees(e.sigma_rot_rad),
+                    sigma_trans_m=float(e.sigma_trans_m))
 
     @property
     def estimate(self) -> Estimate:

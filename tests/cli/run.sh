@@ -167,6 +167,14 @@ run "$AXXB" --layout rvec --mode traditional $GOLDEN/sim-eye-to-hand-rvec.txt
 normalize "$T/out" >"$T/g3"
 golden "golden rvec eye-to-hand traditional" $GOLDEN/sim-eye-to-hand-rvec.jsonl "$T/g3"
 check "golden rvec: header gave the mount" test "$(summary_field "$T/out" mount)" = eye-to-hand
+
+# ---- the fused mode (preview) --------------------------------------------------------
+run "$AXXB" --mode fused tests/cli/golden/sim-eye-in-hand.txt
+check "fused: exit 0" test "$rc" = 0
+check "fused: status ok" test "$(summary_field "$T/out" status)" = ok
+check "fused: mode in the summary" test "$(summary_field "$T/out" mode)" = fused
+check "fused: a sigma with every estimate" test "$(grep -c '"event":"estimate"' "$T/out")" = \
+    "$(grep '"event":"estimate"' "$T/out" | grep -c '"sigma_rot_rad":[0-9]')"
 run "$AXXB" $GOLDEN/bad-lines.txt
 check "golden bad lines: exit 0" test "$rc" = 0
 normalize "$T/out" >"$T/g4"

@@ -21,8 +21,16 @@ def test_noise_free_recovers_X(rng, mount, mode):
     np.testing.assert_allclose(est.X, X, atol=1e-12)
     assert est.calibrations >= 1
     assert 1 <= est.sample <= 20
-    assert est.residual_rot_rad < 1e-12 and est.residual_trans_m < 1e-12
-    assert 0 < est.pair_conditioning <= 1
+    if mode == "fused":
+        # residual scales, floored at sqrt(DBL_EPSILON) to keep the joint weights finite
+        # (the translation floor is sqrt(DBL_EPSILON) times the RMS translation)
+        assert est.residual_rot_rad < 2e-8 and est.residual_trans_m < 1e-6
+        assert est.pair_conditioning == 0
+        assert est.covariance.shape == (6, 6) and est.sigma_rot_deg < 1e-5
+    else:
+        assert est.residual_rot_rad < 1e-12 and est.residual_trans_m < 1e-12
+        assert 0 < est.pair_conditioning <= 1
+        assert est.covariance is None and est.sigma_rot_deg is None
 
 
 def test_push_returns_estimate_only_when_calibrated(rng):
