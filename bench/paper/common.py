@@ -34,12 +34,12 @@ FIGURES = DOCS / "figures"
 REAL_DATA = Path(os.environ.get("REAL_DATA", ROOT / ".." / "shared" / "data" / "real"))
 
 # ---- the modes compared (the one list to extend) -----------------------------------------
-MODES = ["paper", "traditional"]
+MODES = ["paper", "traditional", "fused"]
 # Modes that exist in the design but not yet in build/axxb; RESULTS.md lists them as pending.
 PLANNED_MODES = ["paper", "traditional", "fused"]
 PENDING_MODES = [m for m in PLANNED_MODES if m not in MODES]
 # Modes whose estimates do not depend on alpha, beta, d (run once per stream in a sweep).
-THRESHOLD_FREE = {"traditional"}
+THRESHOLD_FREE = {"traditional", "fused"}
 # Modes whose estimate events carry a 1-sigma (the convergence figure draws the first).
 SIGMA_MODES = ["fused"]
 

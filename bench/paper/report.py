@@ -128,6 +128,33 @@ def fig_section(sw, out):
     return {"a": a, "b": b, "ab": ab, "val": val, "ratio": ratio}
 
 
+def convergence_section(cv, out):
+    """The convergence figure: the fused estimate's error and its reported 1-sigma."""
+    if not cv or cv.get("pending"):
+        return
+    fin = cv["final"]
+    out.append("## Convergence of the fused estimate\n")
+    out.append("![Convergence](figures/convergence.png)\n")
+    out.append(
+        f"One stream (axxb-sim, {cv['stations']} stations, seed {cv['seed']}, the seed's "
+        f"protocol): the {cv['mode']} estimate's rotation and translation error against the "
+        "true X after every sample, its reported 1-sigma (`sigma_rot_rad`, "
+        "`sigma_trans_m`) dashed, and paper mode's calibrations for scale; the bottom strip "
+        "marks what each sample did. After the last sample the error is "
+        f"{f3(fin['err_rot_deg'])} deg and {f3(fin['err_trans_mm'])} mm against a reported "
+        f"1-sigma of {f3(fin['sigma_rot_deg'])} deg and {f3(fin['sigma_trans_mm'])} mm. "
+        "What it shows: the fused estimate improves on every single paper-mode calibration "
+        "by one to two orders of magnitude and keeps improving with the stream. Two things "
+        "to read honestly. The fused mode is a preview without its outlier gate, so every "
+        "sample is accepted and none is rejected (the strip shows only 'accepted'). And on "
+        "this protocol, whose noise is uniform on matrix entries rather than Gaussian on "
+        "the tangent space, the reported sigma runs below the true error late in the "
+        f"stream (here by a factor {f3(fin['err_rot_deg'] / fin['sigma_rot_deg'])} in "
+        f"rotation, {f3(fin['err_trans_mm'] / fin['sigma_trans_mm'])} in translation); the "
+        "calibration of sigma is tested on Gaussian noise (tests/check_fuse.c) and is still "
+        "to be checked on this protocol.\n")
+
+
 def mustshow_section(ms, sw_ctx, out):
     P, T = ms["modes"].get("paper"), ms["modes"].get("traditional")
     out.append("## The must-show check\n")
@@ -437,6 +464,7 @@ def main():
         "These are the library's readings (README, Modes).\n")
     if ms and sw:
         ctx = fig_section(sw, out)
+        convergence_section(cv, out)
         mustshow_section(ms, ctx, out)
         differences_section(ms, out)
     if rl:
