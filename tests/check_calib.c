@@ -131,25 +131,32 @@ START_TEST(test_fused_is_unit_invariant) {
 }
 END_TEST
 
+/* An eye-in-hand sample whose robot rotation is about the base z axis only, with a
+ * random translation: a stream of these leaves the rotation about z undetermined. */
+static void single_axis_sample(tu_rng *g, const axxb_tf *X, const axxb_tf *W, axxb_tf *T_bg,
+                               axxb_tf *T_ct) {
+    const double z[3] = {0, 0, 1};
+    double t[3];
+    t[0] = tu_uniform(g, -0.3, 0.3);
+    t[1] = tu_uniform(g, -0.3, 0.3);
+    t[2] = tu_uniform(g, -0.3, 0.3);
+    tu_tf_axis_angle(T_bg, z, tu_uniform(g, -3.0, 3.0), t);
+    tu_camera_pose(T_ct, AXXB_EYE_IN_HAND, X, W, T_bg);
+}
+
 /* Fused mode, rotations about one axis only: its own status, and the axis. */
 START_TEST(test_fused_single_axis_is_parallel_axes) {
     static axxb_calib c;
     axxb_tf X, W, T_bg, T_ct;
     axxb_result r;
     tu_rng g;
-    const double z[3] = {0, 0, 1};
     int i;
     tu_rng_init(&g, 116);
     tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
     tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
     init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
     for (i = 0; i < 30; i++) {
-        double t[3];
-        t[0] = tu_uniform(&g, -0.3, 0.3);
-        t[1] = tu_uniform(&g, -0.3, 0.3);
-        t[2] = tu_uniform(&g, -0.3, 0.3);
-        tu_tf_axis_angle(&T_bg, z, tu_uniform(&g, -3.0, 3.0), t);
-        tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+        single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
         ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
         ck_assert_int_eq(r.calibrated, 0);
     }
@@ -189,7 +196,6 @@ START_TEST(test_single_axis_is_degenerate) {
             axxb_result r;
             axxb_estimate e;
             tu_rng g;
-            const double z[3] = {0, 0, 1};
             tu_rng_init(&g, 106);
             tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
             tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
@@ -199,12 +205,7 @@ START_TEST(test_single_axis_is_degenerate) {
             ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
             degenerate = 0;
             for (i = 0; i < 40; i++) {
-                double t[3];
-                t[0] = tu_uniform(&g, -0.3, 0.3);
-                t[1] = tu_uniform(&g, -0.3, 0.3);
-                t[2] = tu_uniform(&g, -0.3, 0.3);
-                tu_tf_axis_angle(&T_bg, z, tu_uniform(&g, -3.0, 3.0), t);
-                tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+                single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
                 ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
                 ck_assert_int_eq(r.calibrated, 0);
                 if (r.outcome == AXXB_OUTCOME_DEGENERATE) {
