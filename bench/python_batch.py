@@ -23,6 +23,7 @@ Run with the project's environment: .venv/bin/python bench/python_batch.py
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -36,6 +37,10 @@ except ImportError:  # pragma: no cover
 
 import axxb
 
+# the rigid-transform helpers the paper's scripts use too
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "paper"))
+from common import inv, tf  # noqa: E402
+
 METHODS = ["TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"]
 
 
@@ -47,17 +52,6 @@ def random_rotation(rng, max_angle):
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     return rot(axis * rng.uniform(0, max_angle))
-
-
-def tf(R, t):
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = t
-    return T
-
-
-def inv(T):
-    return tf(T[:3, :3].T, -T[:3, :3].T @ T[:3, 3])
 
 
 def noisy(rng, T, sr, st):
