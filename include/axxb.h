@@ -76,9 +76,13 @@ extern "C" {
 #define AXXB_VERSION_PATCH 0
 #define AXXB_VERSION_STRING "0.1.0"
 
-/* Capacity of the calibrator's ring of recent samples, fixed at compile time
- * (-DAXXB_RING_CAP=N, N >= 2). The ring holds the newest N valid samples. The library
- * and every translation unit that includes this header must agree on N. */
+/* Capacity of the fused mode's keyframe ring, fixed at compile time
+ * (-DAXXB_RING_CAP=N, N >= 2): the outlier gate tests each new sample against up to N
+ * earlier samples. Below 8 the gate's votes are too small to outvote an outlier
+ * (the suite's outlier test needs 8), and fewer of the first samples, held back until
+ * they can be tested, find room: at 32, none is lost on the benchmark's streams; at
+ * 8, about 16 of 200. The library and every translation unit that includes this
+ * header must agree on N. */
 #ifndef AXXB_RING_CAP
 #define AXXB_RING_CAP 32
 #endif
@@ -199,10 +203,17 @@ typedef enum {
     /* The seed's "traditional method": Eq. (7) on consecutive motions, no selection.
      * The thresholds and the search cap are ignored. */
     AXXB_MODE_TRADITIONAL = 1,
-    /* Every valid sample enters fixed-size sufficient statistics equal to the all-pairs
-     * cost (docs/design/fused-study); each push solves them jointly, with a covariance.
-     * Preview: there is no outlier gate yet, so one gross outlier biases the estimate
-     * as it does a batch solver's. The thresholds and the search cap are ignored. */
+    /* The default. Every sample that passes the outlier gate enters fixed-size
+     * sufficient statistics equal to the all-pairs cost (docs/design/fused-study), and
+     * the estimate is their joint optimum, with a covariance, solved again whenever
+     * they change. The gate tests each sample's motions to up to AXXB_RING_CAP
+     * keyframes (earlier samples at least fused_keyframe_rotation_rad apart) on the
+     * screw invariants, and the sample against the current estimate, both against
+     * robust running noise scales; samples it cannot test yet wait in the ring as
+     * pending until later samples verify them. Rule 2 (fused_min_rotation_rad) and
+     * rule 3 (max_translation_m) choose the motions the gate tests; rule 1 is replaced
+     * by the degeneracy test on the accumulated rotations. min_axis_angle_rad,
+     * min_rotation_rad and the search cap are ignored. */
     AXXB_MODE_FUSED = 2
 } axxb_mode;
 
@@ -234,6 +245,24 @@ typedef struct {
      * In [1e-7, 1): the measure is computed to ~1e-8, so smaller thresholds would pass
      * pairs that are degenerate to rounding. Default 1e-6. */
     double min_pair_conditioning;
+    /* Fused mode. A sample becomes a keyframe when its rotation from the newest
+     * keyframe reaches this, radians in (0, pi]. Default 5 deg: at the ring's default
+     * 32 keyframes, the last ~160 deg of rotation. */
+    double fused_keyframe_rotation_rad;
+    /* Fused mode: rule 2 for the gate's motions, radians in [0, pi]: below it a
+     * motion's axis and pitch are mostly noise, so the screw test skips it. Default
+     * 10 deg. */
+    double fused_min_rotation_rad;
+    /* Fused mode: a test fails beyond this many robust standard deviations of its
+     * running noise scale, in [1, 100], or 0 to switch the gate off (every sample is
+     * accepted at once, as a batch solver would). Default 4: 3 costs accuracy on clean
+     * streams (design study, Finding 3). */
+    double fused_gate_sigmas;
+    /* Fused mode: nonzero runs the joint Gauss-Newton refinement on (rotation, tx,
+     * ty) after the separable solve (three steps, fixed work); 0 stops at the
+     * separable solution. Default 1: it is the exact joint optimum, and on the
+     * benchmark it lowers the median rotation error (docs/FUSED.md). */
+    int fused_refine;
 } axxb_config;
 
 /* What one valid sample did. */
@@ -246,13 +275,24 @@ typedef enum {
     AXXB_OUTCOME_REJECT_ROTATION = 4,    /* rule 2: rotation angle below beta */
     AXXB_OUTCOME_REJECT_TRANSLATION = 5, /* rule 3: |t_a| above d */
     AXXB_OUTCOME_REJECT_AXIS = 6,        /* rule 1: axis too close to the previous axis */
-    AXXB_OUTCOME_ACCUMULATED = 7         /* fused mode: the sample entered the statistics
-                                            and the estimate was solved again */
+    AXXB_OUTCOME_ACCUMULATED = 7,        /* fused mode: the sample entered the statistics
+                                            and the estimate was solved again, but the
+                                            data do not determine all of X yet
+                                            (CALIBRATED when they do) */
+    AXXB_OUTCOME_PENDING = 8,            /* fused mode: no motion of the sample could be
+                                            tested yet; it waits in the keyframe ring and
+                                            enters the statistics once later samples
+                                            verify it */
+    AXXB_OUTCOME_REJECT_SCREW = 9,       /* fused mode: outlier, its motions break the
+                                            screw invariants (rotation angle, pitch) */
+    AXXB_OUTCOME_REJECT_RESIDUAL = 10    /* fused mode: outlier, the sample disagrees
+                                            with the current estimate */
 } axxb_outcome;
-#define AXXB_OUTCOME_COUNT 8
+#define AXXB_OUTCOME_COUNT 11
 
 /* "reference", "first_motion", "calibrated", "degenerate", "reject_rotation",
- * "reject_translation", "reject_axis", "accumulated". Static, never NULL. */
+ * "reject_translation", "reject_axis", "accumulated", "pending", "reject_screw",
+ * "reject_residual". Static, never NULL. */
 const char *axxb_outcome_name(axxb_outcome o);
 
 typedef struct {
@@ -281,6 +321,19 @@ typedef struct {
     double sigma_trans_m;
     double unobservable_axis[3]; /* AXXB_ERR_PARALLEL_AXES: the unit axis, in the frame
                                     of X's rotation output; 0 otherwise */
+    /* Fused mode: the consistency residual, medians over the motions from the newest
+     * keyframe in the statistics to every other one in the ring, of the angle and of
+     * the translation norm of (A X)^-1 (X B) at this X (0 with fewer than two such
+     * keyframes, and in the other modes). */
+    double consistency_rot_rad;
+    double consistency_trans_m;
+    /* Fused mode: samples in the statistics, and the gate's counts since init/reset
+     * (all 0 in the other modes). */
+    uint64_t samples_used;
+    uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
+    uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
+    uint64_t keyframes_evicted;  /* keyframes later samples voted out (pass rate < 3/4) */
+    uint64_t pending_dropped;    /* pending samples pushed out of the ring unverified */
 } axxb_estimate;
 
 typedef struct {
@@ -307,12 +360,38 @@ typedef struct {
     double t[3];
 } axxb_rt;
 
-/* Ring of the newest AXXB_RING_CAP valid samples (Q_i, P_i). */
+/* A keyframe of the fused mode: the sample (Q, P) and the gate's votes on it. */
 typedef struct {
-    axxb_rt Q[AXXB_RING_CAP];
-    axxb_rt P[AXXB_RING_CAP];
-    uint64_t count; /* samples ever pushed; the newest is in slot (count - 1) % CAP */
+    axxb_rt Q, P;
+    uint32_t tests;   /* screw tests from later accepted samples */
+    uint32_t passes;  /* of which passed */
+    uint32_t in_stats; /* nonzero once its sample is in the statistics */
+} axxb_keyframe;
+
+/* The keyframe ring: up to AXXB_RING_CAP keyframes, oldest first. */
+typedef struct {
+    axxb_keyframe kf[AXXB_RING_CAP];
+    uint32_t size;
 } axxb_ring;
+
+/* A running robust noise scale: the newest values of one gate quantity (float: a
+ * median needs no more). */
+#define AXXB_GATE_BUF 64
+typedef struct {
+    float v[AXXB_GATE_BUF];
+    uint32_t n;    /* values held, <= AXXB_GATE_BUF */
+    uint32_t next; /* slot the next value goes to */
+} axxb_median_buf;
+
+/* The fused mode's outlier gate (gate.c). */
+typedef struct {
+    axxb_ring ring;
+    axxb_median_buf angle_gap;  /* |theta_a - theta_b| of rule-passing motions */
+    axxb_median_buf pitch_gap;  /* |k_a . t_a - k_b . t_b| */
+    axxb_median_buf resid_rot;  /* a sample's rotation residual against the estimate */
+    axxb_median_buf resid_trans; /* and its translation residual */
+    uint64_t rejected_screw, rejected_residual, keyframes_evicted, pending_dropped;
+} axxb_gate;
 
 /* Motion-selection state (Algorithm I). */
 typedef struct {
@@ -353,10 +432,12 @@ typedef struct {
 typedef struct {
     uint32_t magic; /* set by axxb_init; checked by every call */
     axxb_config cfg;
-    axxb_ring ring;
+    uint64_t samples; /* valid samples pushed since init/reset */
     axxb_selector sel;
+    axxb_gate gate;
     axxb_lsq_ws ws;
     axxb_fuse_stats fuse;
+    axxb_rt Y;        /* fused mode: the eliminated Y of the last solve (gate.c) */
     axxb_estimate est;
 } axxb_calib;
 

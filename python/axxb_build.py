@@ -46,6 +46,9 @@ typedef enum {
     AXXB_ERR_NO_TRANSLATION,
     AXXB_ERR_SOLVER,
     AXXB_ERR_TOO_FEW_MOTIONS,
+    AXXB_ERR_PARALLEL_AXES,
+    AXXB_ERR_NO_ROTATION,
+    AXXB_ERR_NO_MOTION,
     ...
 } axxb_status;
 
@@ -92,6 +95,10 @@ typedef struct {
     uint32_t search_cap;
     double orthonormal_tol;
     double min_pair_conditioning;
+    double fused_keyframe_rotation_rad;
+    double fused_min_rotation_rad;
+    double fused_gate_sigmas;
+    int fused_refine;
     ...;
 } axxb_config;
 
@@ -103,6 +110,10 @@ typedef enum {
     AXXB_OUTCOME_REJECT_ROTATION,
     AXXB_OUTCOME_REJECT_TRANSLATION,
     AXXB_OUTCOME_REJECT_AXIS,
+    AXXB_OUTCOME_ACCUMULATED,
+    AXXB_OUTCOME_PENDING,
+    AXXB_OUTCOME_REJECT_SCREW,
+    AXXB_OUTCOME_REJECT_RESIDUAL,
     ...
 } axxb_outcome;
 
@@ -120,6 +131,13 @@ typedef struct {
     double sigma_rot_rad;
     double sigma_trans_m;
     double unobservable_axis[3];
+    double consistency_rot_rad;
+    double consistency_trans_m;
+    uint64_t samples_used;
+    uint64_t rejected_screw;
+    uint64_t rejected_residual;
+    uint64_t keyframes_evicted;
+    uint64_t pending_dropped;
     ...;
 } axxb_estimate;
 

@@ -1,6 +1,7 @@
 /*
  * calib.c -- the calibrator: init / push / estimate / reset. It ties the modules
- * together in the order data flows: validation, ring, selection, pair solve.
+ * together in the order data flows: validation, then selection and the pair solve
+ * (paper, traditional) or the gate and the statistics' solve (fused).
  */
 #include <float.h>
 #include <math.h>
@@ -24,6 +25,10 @@ void axxb_config_default(axxb_config *cfg) {
     cfg->search_cap = 300;
     cfg->orthonormal_tol = AXXB_DEFAULT_ORTHONORMAL_TOL;
     cfg->min_pair_conditioning = 1e-6;
+    cfg->fused_keyframe_rotation_rad = 5.0 * DEG;
+    cfg->fused_min_rotation_rad = 10.0 * DEG;
+    cfg->fused_gate_sigmas = 4.0;
+    cfg->fused_refine = 1;
 }
 
 /* Every comparison is written so that NaN fails it. */
@@ -36,7 +41,11 @@ static int config_ok(const axxb_config *cfg) {
            cfg->max_translation_m > 0.0 && cfg->max_translation_m <= DBL_MAX &&
            cfg->search_cap >= 1 && cfg->orthonormal_tol >= 0.0 &&
            cfg->orthonormal_tol <= 0.1 && cfg->min_pair_conditioning >= 1e-7 &&
-           cfg->min_pair_conditioning < 1.0;
+           cfg->min_pair_conditioning < 1.0 && cfg->fused_keyframe_rotation_rad > 0.0 &&
+           cfg->fused_keyframe_rotation_rad <= AXXB_PI && cfg->fused_min_rotation_rad >= 0.0 &&
+           cfg->fused_min_rotation_rad <= AXXB_PI &&
+           (cfg->fused_gate_sigmas == 0.0 ||
+            (cfg->fused_gate_sigmas >= 1.0 && cfg->fused_gate_sigmas <= 100.0));
 }
 
 static void placeholder_estimate(axxb_estimate *est) {
@@ -64,8 +73,9 @@ axxb_status axxb_init(axxb_calib *c, const axxb_config *cfg) {
 
 void axxb_reset(axxb_calib *c) {
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
-    axxb__ring_clear(&c->ring);
+    c->samples = 0;
     axxb__select_reset(&c->sel);
+    axxb__gate_clear(&c->gate);
     axxb__fuse_clear(&c->fuse);
     placeholder_estimate(&c->est);
 }
@@ -110,7 +120,7 @@ static void rules_of(const axxb_config *cfg, axxb__rules *rules) {
 static void record_calibration(axxb_calib *c, const axxb__pair_solution *sol) {
     axxb__rt_to_tf(&c->est.X, &sol->X);
     c->est.status = AXXB_OK;
-    c->est.sample = c->ring.count;
+    c->est.sample = c->samples;
     c->est.calibrations++;
     c->est.residual_rot_rad = sol->residual_rot_rad;
     c->est.residual_trans_m = sol->residual_trans_m;
@@ -134,7 +144,8 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     c->est.status = fused_status(sol->outcome);
     if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
     axxb__rt_to_tf(&c->est.X, &sol->X);
-    c->est.sample = c->ring.count;
+    c->Y = sol->Y;
+    c->est.sample = c->samples;
     if (c->est.status == AXXB_OK) c->est.calibrations++;
     c->est.residual_rot_rad = sol->residual_rot_rad;
     c->est.residual_trans_m = sol->residual_trans_m;
@@ -144,28 +155,64 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     c->est.sigma_rot_rad = sol->sigma_rot_rad;
     c->est.sigma_trans_m = sol->sigma_trans_m;
     for (i = 0; i < 3; i++) c->est.unobservable_axis[i] = sol->unobservable_axis[i];
+    axxb__gate_consistency(&c->gate, &sol->X, &c->est.consistency_rot_rad,
+                           &c->est.consistency_trans_m);
 }
 
-/* Fused mode: every valid sample enters the statistics and the estimate is solved
- * again, from the last determined X when there is one (a rotation left arbitrary
- * about an axis is no start for Newton's method, so not after a degenerate one). */
-static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *Tct,
+static void gate_rules_of(const axxb_config *cfg, axxb__gate_rules *rules) {
+    rules->min_rotation_rad = cfg->fused_min_rotation_rad;
+    rules->max_translation_m = cfg->max_translation_m;
+    rules->keyframe_rotation_rad = cfg->fused_keyframe_rotation_rad;
+    rules->sigmas = cfg->fused_gate_sigmas;
+}
+
+static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
+    switch (v) {
+    case AXXB__GATE_PENDING: return AXXB_OUTCOME_PENDING;
+    case AXXB__GATE_REJECT_SCREW: return AXXB_OUTCOME_REJECT_SCREW;
+    case AXXB__GATE_REJECT_RESIDUAL: return AXXB_OUTCOME_REJECT_RESIDUAL;
+    case AXXB__GATE_ACCEPT: break;
+    }
+    return AXXB_OUTCOME_ACCUMULATED;
+}
+
+/* Fused mode: the gate decides what enters the statistics, and whenever they change
+ * the estimate is solved again, from the last determined X when there is one (a
+ * rotation left arbitrary about an axis is no start for Newton's method, so not after
+ * a degenerate one). */
+static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
                        axxb__selection *sel, axxb_status *solve_st) {
     axxb__fuse_solution sol;
-    axxb_rt X_prev;
-    axxb__fuse_add(&c->fuse, Q, Tct);
-    if (c->est.status == AXXB_OK) axxb__rt_from_tf(&X_prev, &c->est.X);
-    *solve_st = axxb__fuse_solve(&c->fuse, &c->ws, c->est.status == AXXB_OK ? &X_prev : NULL,
-                                 &sol);
+    axxb__gate_rules rules;
+    axxb__gate_model model;
+    axxb__gate_verdict v;
+    uint32_t changed;
+    int determined = c->est.status == AXXB_OK;
+    if (determined) {
+        axxb__rt_from_tf(&model.X, &c->est.X);
+        model.Y = c->Y;
+    }
+    gate_rules_of(&c->cfg, &rules);
+    v = axxb__gate_push(&c->gate, &rules, determined ? &model : NULL, &c->fuse, Q, P, Tct,
+                        &changed);
     sel->rotation_rad = sel->translation_m = sel->axis_angle_rad = 0.0;
     sel->search_restarted = 0;
+    sel->outcome = outcome_of_verdict(v);
+    c->est.samples_used = (uint64_t)c->fuse.n;
+    c->est.rejected_screw = c->gate.rejected_screw;
+    c->est.rejected_residual = c->gate.rejected_residual;
+    c->est.keyframes_evicted = c->gate.keyframes_evicted;
+    c->est.pending_dropped = c->gate.pending_dropped;
+    if (changed == 0) return;
+    *solve_st = axxb__fuse_solve(&c->fuse, &c->ws, determined ? &model.X : NULL,
+                                 c->cfg.fused_refine, &sol);
     if (*solve_st == AXXB_ERR_TOO_FEW_MOTIONS) *solve_st = AXXB_OK;
     if (*solve_st != AXXB_OK) {
-        sel->outcome = AXXB_OUTCOME_DEGENERATE;
+        if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;
         return;
     }
     record_fused(c, &sol);
-    sel->outcome = c->est.status == AXXB_OK ? AXXB_OUTCOME_CALIBRATED : AXXB_OUTCOME_ACCUMULATED;
+    if (v == AXXB__GATE_ACCEPT && c->est.status == AXXB_OK) sel->outcome = AXXB_OUTCOME_CALIBRATED;
 }
 
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
@@ -181,13 +228,12 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
     st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P, &Tct);
     if (st != AXXB_OK) return st;
 
-    axxb__ring_push(&c->ring, &Q, &P);
+    c->samples++;
     if (c->cfg.mode == AXXB_MODE_FUSED) {
-        fused_step(c, &Q, &Tct, &sel, &solve_st);
+        fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
     } else {
         rules_of(&c->cfg, &rules);
-        axxb__select_step(&c->sel, &rules, axxb__ring_Q(&c->ring, 0),
-                          axxb__ring_P(&c->ring, 0), &sel);
+        axxb__select_step(&c->sel, &rules, &Q, &P, &sel);
     }
     if (c->cfg.mode != AXXB_MODE_FUSED && sel.outcome == AXXB_OUTCOME_CALIBRATED) {
         solve_st = axxb__pair_solve(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
@@ -199,7 +245,7 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
     }
 
     if (result != NULL) {
-        result->sample = c->ring.count;
+        result->sample = c->samples;
         result->outcome = sel.outcome;
         result->search_restarted = sel.search_restarted;
         result->calibrated = sel.outcome == AXXB_OUTCOME_CALIBRATED;

@@ -157,7 +157,9 @@ void axxb__fuse_clear(axxb__fuse_stats *f) {
     memset(f, 0, sizeof *f);
 }
 
-void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target) {
+/* w = 1 adds the sample, w = -1 takes it out again. */
+static void accumulate(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target,
+                       double w) {
     const double(*Rq)[3] = AXXB__C3(Q->R);
     const double(*Rct)[3] = AXXB__C3(T_camera_target->R);
     const double *tct = T_camera_target->t;
@@ -169,25 +171,34 @@ void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_came
     for (a = 0; a < 3; a++) tq[a] = Q->t[a] - f->tq0[a];
     for (a = 0; a < 3; a++) rtq[a] = Rq[0][a] * tq[0] + Rq[1][a] * tq[1] + Rq[2][a] * tq[2];
 
-    f->n += 1.0;
+    f->n += w;
     /* (Rq (x) Rp)[3a+b][3c+d] = Rq[a][c] Rp[b][d] with Rp = Rct^T */
     for (a = 0; a < 3; a++)
         for (b = 0; b < 3; b++)
             for (c = 0; c < 3; c++)
-                for (d = 0; d < 3; d++) f->K[3 * a + b][3 * c + d] += Rq[a][c] * Rct[d][b];
+                for (d = 0; d < 3; d++) f->K[3 * a + b][3 * c + d] += w * (Rq[a][c] * Rct[d][b]);
     for (a = 0; a < 3; a++) {
         for (b = 0; b < 3; b++) {
-            f->SRq[a][b] += Rq[a][b];
-            f->Xct[a][b] += rtq[a] * tct[b];
-            f->Tcc[a][b] += tct[a] * tct[b];
-            for (c = 0; c < 3; c++) f->G[a][b][c] += Rq[a][b] * tct[c];
+            f->SRq[a][b] += w * Rq[a][b];
+            f->Xct[a][b] += w * (rtq[a] * tct[b]);
+            f->Tcc[a][b] += w * (tct[a] * tct[b]);
+            for (c = 0; c < 3; c++) f->G[a][b][c] += w * (Rq[a][b] * tct[c]);
         }
-        f->Stc[a] += tct[a];
-        f->Srtq[a] += rtq[a];
-        f->Stq[a] += tq[a];
+        f->Stc[a] += w * tct[a];
+        f->Srtq[a] += w * rtq[a];
+        f->Stq[a] += w * tq[a];
     }
-    f->Ttc += axxb__dot3(tct, tct);
-    f->Ttq += axxb__dot3(tq, tq);
+    f->Ttc += w * axxb__dot3(tct, tct);
+    f->Ttq += w * axxb__dot3(tq, tq);
+}
+
+void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target) {
+    accumulate(f, Q, T_camera_target, 1.0);
+}
+
+void axxb__fuse_remove(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target) {
+    AXXB_ASSERT(f != NULL && f->n >= 1.0);
+    accumulate(f, Q, T_camera_target, -1.0);
 }
 
 /* ---- rotation terms ------------------------------------------------------------------ */
@@ -739,7 +750,7 @@ static void finish(const axxb__fuse_stats *f, axxb__fuse_solution *sol, const do
 }
 
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
-                             axxb__fuse_solution *sol) {
+                             int refine, axxb__fuse_solution *sol) {
     axxb__fuse_solution s;
     axxb_rt prev;
     double Rb[3][3], Gr[3][3], tys[3] = {0.0, 0.0, 0.0}, lam1, s2r0, s2r, s2t, thr;
@@ -806,7 +817,7 @@ axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const a
     }
 
     if (s.outcome == AXXB__FUSE_OK) {
-        for (i = 0; i < JOINT_STEPS; i++) {
+        for (i = 0; refine && i < JOINT_STEPS; i++) {
             st = joint_step(f, ws, s.X.R, s.X.t, tys);
             if (st != AXXB_OK) return st;
         }

@@ -1,9 +1,11 @@
 /*
  * internal.h -- what the files of src/ share and the outside never sees.
  *
- * Data flows one way: sample -> validation (se3.c) -> ring (ring.c) -> selection
- * (select.c) -> pair solve (pair.c, over the least-squares back end solve.c) ->
- * estimate (calib.c). A module uses only the modules before it.
+ * Data flows one way: sample -> validation (se3.c) -> in the seed's modes, selection
+ * (select.c) -> pair solve (pair.c, over the least-squares back end solve.c); in fused
+ * mode, the outlier gate (gate.c, with its keyframe ring ring.c) -> statistics and
+ * their solve (fuse.c) -> estimate (calib.c). A module uses only the modules before
+ * it in this file.
  *
  * Internal names carry a double underscore: axxb__name. Aliasing: as in the public
  * header, any output may alias any input unless a comment says otherwise.
@@ -70,15 +72,14 @@ double axxb__rot_angle(const double R[3][3]);
  * is exactly 0. */
 void axxb__rot_axis_angle(double axis[3], double *angle, const double R[3][3]);
 
-/* ---- ring.c: fixed-capacity ring of samples ------------------------------------- */
+/* ---- ring.c: the fused mode's keyframe ring -------------------------------------- */
 
 void axxb__ring_clear(axxb_ring *ring);
-void axxb__ring_push(axxb_ring *ring, const axxb_rt *Q, const axxb_rt *P);
-/* Samples held now: min(count, AXXB_RING_CAP). */
-uint32_t axxb__ring_size(const axxb_ring *ring);
-/* Sample by age: 0 is the newest, size - 1 the oldest held. age < size. */
-const axxb_rt *axxb__ring_Q(const axxb_ring *ring, uint32_t age);
-const axxb_rt *axxb__ring_P(const axxb_ring *ring, uint32_t age);
+/* Append the keyframe (Q, P) with no votes; a full ring drops its oldest first.
+ * Returns nonzero when the one dropped was pending (not in the statistics). */
+int axxb__ring_append(axxb_ring *ring, const axxb_rt *Q, const axxb_rt *P, int in_stats);
+/* Remove keyframe i (0 = oldest), i < size; the newer ones move down by one. */
+void axxb__ring_remove(axxb_ring *ring, uint32_t i);
 
 /* ---- select.c: the motion-selection state machine ------------------------------- */
 
@@ -213,6 +214,9 @@ void axxb__fuse_clear(axxb__fuse_stats *f);
  * inversion would only add rounding). Both must be finite rigid motions (the caller
  * validates them); a NaN stays in the sums and makes axxb__fuse_solve fail. */
 void axxb__fuse_add(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target);
+/* Take out a sample added before (the same Q and T_camera_target): the sums are linear
+ * in the samples, so this is exact up to rounding of the order of the sums'. */
+void axxb__fuse_remove(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_camera_target);
 
 /* sum_i |Z_i - Zbar|_F^2 at Rx, = (1/n) sum_{i<j} |Ra_ij Rx - Rx Rb_ij|_F^2 over all
  * sample pairs (the study's identity). Exact to rounding of ~3n ulp: it can come out
@@ -240,8 +244,9 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
 
 /* The estimate from the statistics: degeneracy test; rotation from X_prev when given,
  * else from the top right singular vector of K, then 5 Newton steps on the chordal
- * cost; translation by the 6 x 6 normal equations in (tx, ty); 3 joint Gauss-Newton
- * steps on (phi, tx, ty); covariance. Fixed work: no loop depends on the data.
+ * cost; translation by the 6 x 6 normal equations in (tx, ty); when refine is
+ * nonzero, 3 joint Gauss-Newton steps on (phi, tx, ty); covariance (of the joint
+ * objective, at the solution reached). Fixed work: no loop depends on the data.
  * Pass X_prev = NULL after a degenerate outcome: a rotation left arbitrary about an
  * axis is no start for Newton's method. Returns AXXB_OK with sol->outcome saying what
  * is determined (AXXB_OK does not mean X is: read outcome), AXXB_ERR_TOO_FEW_MOTIONS
@@ -249,6 +254,52 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
  * AXXB_ERR_SOLVER (a sum not finite, or a back-end failure; sol untouched).
  * X_prev may alias &sol->X. */
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
-                             axxb__fuse_solution *sol);
+                             int refine, axxb__fuse_solution *sol);
+
+/* ---- gate.c: the fused mode's outlier gate --------------------------------------- */
+
+void axxb__median_clear(axxb_median_buf *b);
+/* Add v, overwriting the oldest of a full buffer. */
+void axxb__median_push(axxb_median_buf *b, double v);
+/* The median of the values held (the mean of the middle two for an even count);
+ * +inf when empty. */
+double axxb__median_of(const axxb_median_buf *b);
+
+typedef struct {
+    double min_rotation_rad;      /* rule 2 for the motions tested */
+    double max_translation_m;     /* rule 3 for the motions tested */
+    double keyframe_rotation_rad; /* spacing of keyframes */
+    double sigmas;                /* test width; 0 switches the gate off */
+} axxb__gate_rules;
+
+typedef enum {
+    AXXB__GATE_ACCEPT = 0,          /* into the statistics */
+    AXXB__GATE_PENDING = 1,         /* untestable yet: a pending keyframe */
+    AXXB__GATE_REJECT_SCREW = 2,    /* its motions break the screw invariants */
+    AXXB__GATE_REJECT_RESIDUAL = 3  /* it disagrees with the estimate */
+} axxb__gate_verdict;
+
+/* The estimate the residual test judges by: X, and the Y of the same solve. */
+typedef struct {
+    axxb_rt X, Y;
+} axxb__gate_model;
+
+void axxb__gate_clear(axxb_gate *g);
+
+/* Screen one sample (Q as for axxb__fuse_add, P = Tct^-1): the screw test against the
+ * keyframes, the residual test against model (NULL: no estimate to trust yet); then
+ * the keyframes' votes, evictions (an evicted keyframe's sample leaves f if it was
+ * in) and promotions (a promoted keyframe's sample enters f), the sample itself into
+ * f when accepted, and into the ring when pending or rotated far enough from the
+ * newest keyframe. *changed <- samples added to or taken out of f. */
+axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
+                                   const axxb__gate_model *model, axxb__fuse_stats *f,
+                                   const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
+                                   uint32_t *changed);
+
+/* The consistency residual of X (axxb_estimate.consistency_rot_rad, _trans_m): medians
+ * over the motions from the newest keyframe in the statistics to each other one. */
+void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double *rot_rad,
+                            double *trans_m);
 
 #endif /* AXXB_INTERNAL_H */

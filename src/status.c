@@ -62,6 +62,9 @@ const char *axxb_outcome_name(axxb_outcome o) {
     case AXXB_OUTCOME_REJECT_TRANSLATION: return "reject_translation";
     case AXXB_OUTCOME_REJECT_AXIS: return "reject_axis";
     case AXXB_OUTCOME_ACCUMULATED: return "accumulated";
+    case AXXB_OUTCOME_PENDING: return "pending";
+    case AXXB_OUTCOME_REJECT_SCREW: return "reject_screw";
+    case AXXB_OUTCOME_REJECT_RESIDUAL: return "reject_residual";
     }
     return "unknown";
 }

@@ -76,7 +76,9 @@ END_TEST
 START_TEST(test_recovers_x_eye_to_hand_fused) { expect_recovery(AXXB_EYE_TO_HAND, AXXB_MODE_FUSED, 112); }
 END_TEST
 
-/* Fused mode: every sample after the third solves again; before, no estimate. */
+/* Fused mode: the first samples wait as pending until the gate can vote on them;
+ * the first estimate comes with its covariance, and from then on every accepted
+ * sample calibrates again. */
 START_TEST(test_fused_reports_covariance) {
     static stream s;
     static axxb_calib c;
@@ -84,16 +86,24 @@ START_TEST(test_fused_reports_covariance) {
     int i;
     make_stream(&s, AXXB_EYE_IN_HAND, 113);
     init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
-    for (i = 0; i < 2; i++) {
+    ck_assert_int_eq(axxb_push(&c, &s.T_bg[0], &s.T_ct[0], &r), AXXB_OK);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_PENDING);
+    for (i = 1; r.estimate.status == AXXB_ERR_TOO_FEW_MOTIONS; i++) {
+        ck_assert_int_lt(i, N_SAMPLES);
         ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
-        ck_assert_int_eq(r.outcome, AXXB_OUTCOME_ACCUMULATED);
-        ck_assert_int_eq(r.estimate.status, AXXB_ERR_TOO_FEW_MOTIONS);
+        ck_assert(r.outcome == AXXB_OUTCOME_PENDING || r.outcome == AXXB_OUTCOME_ACCUMULATED ||
+                  r.outcome == AXXB_OUTCOME_CALIBRATED);
     }
-    ck_assert_int_eq(axxb_push(&c, &s.T_bg[2], &s.T_ct[2], &r), AXXB_OK);
-    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
+    ck_assert_int_eq(r.estimate.status, AXXB_OK);
+    ck_assert_uint_ge(r.estimate.samples_used, 3);
     ck_assert(r.estimate.sigma_rot_rad >= 0.0 && r.estimate.sigma_rot_rad < 1e-6);
     ck_assert(r.estimate.cov[0][0] >= 0.0 && r.estimate.cov[5][5] >= 0.0);
     ck_assert_double_eq(r.estimate.pair_conditioning, 0.0);
+    for (; i < N_SAMPLES; i++) {
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
+    }
+    ck_assert_uint_eq(r.estimate.samples_used + r.estimate.pending_dropped, N_SAMPLES);
 }
 END_TEST
 
@@ -101,33 +111,28 @@ END_TEST
 START_TEST(test_fused_is_unit_invariant) {
     static stream s;
     static axxb_calib m, mm;
+    axxb_config cfg;
     axxb_result rm, rmm;
-    int i, j, k;
+    int i, j;
     tu_rng g;
     make_stream(&s, AXXB_EYE_TO_HAND, 114);
     tu_rng_init(&g, 115);
     init_with(&m, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
-    init_with(&mm, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
+    axxb_config_default(&cfg);
+    cfg.mount = AXXB_EYE_TO_HAND;
+    cfg.mode = AXXB_MODE_FUSED;
+    cfg.max_translation_m *= 1000.0; /* d is a length: it changes unit with the data */
+    ck_assert_int_eq(axxb_init(&mm, &cfg), AXXB_OK);
     for (i = 0; i < N_SAMPLES; i++) {
         axxb_tf a = s.T_bg[i], b = s.T_ct[i];
-        for (j = 0; j < 3; j++) /* noise, so the solve has residuals to weigh */
-            for (k = 0; k < 3; k++) b.m[j][3] += tu_uniform(&g, -1e-3, 1e-3) / 3.0;
+        /* noise, so the solve has residuals to weigh (in rotation too: with exact
+         * rotations the rotation weight is rounding, and so are the sigmas' digits) */
+        tu_perturb(&g, &b, 1e-3, 1e-3);
         ck_assert_int_eq(axxb_push(&m, &a, &b, &rm), AXXB_OK);
         for (j = 0; j < 3; j++) a.m[j][3] *= 1000.0, b.m[j][3] *= 1000.0;
         ck_assert_int_eq(axxb_push(&mm, &a, &b, &rmm), AXXB_OK);
     }
-    ck_assert_int_eq(rm.estimate.status, AXXB_OK);
-    ck_assert_int_eq(rmm.estimate.status, AXXB_OK);
-    for (j = 0; j < 3; j++) {
-        for (k = 0; k < 3; k++)
-            ck_assert_double_eq_tol(rmm.estimate.X.m[j][k], rm.estimate.X.m[j][k], 1e-9);
-        ck_assert_double_eq_tol(rmm.estimate.X.m[j][3] / 1000.0, rm.estimate.X.m[j][3],
-                                1e-9 * (1.0 + fabs(rm.estimate.X.m[j][3])));
-    }
-    ck_assert_double_eq_tol(rmm.estimate.sigma_rot_rad, rm.estimate.sigma_rot_rad,
-                            1e-9 * rm.estimate.sigma_rot_rad);
-    ck_assert_double_eq_tol(rmm.estimate.sigma_trans_m / 1000.0, rm.estimate.sigma_trans_m,
-                            1e-9 * rm.estimate.sigma_trans_m);
+    tu_expect_unit_scaled(&rm.estimate, &rmm.estimate, 1000.0);
 }
 END_TEST
 

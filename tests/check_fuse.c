@@ -255,7 +255,7 @@ START_TEST(test_fuse_noise_free_recovers_x) {
             gen(&s, &g, m ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 8 + 4 * trial, SMOOTH, NOISE_FREE,
                 1.0);
             fill(&f, &s);
-            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
             ck_assert_int_eq(sol.outcome, AXXB__FUSE_OK);
             x_error(&sol.X, &s.X, &rot, &trans);
             worst_r = fmax(worst_r, rot), worst_t = fmax(worst_t, trans);
@@ -265,7 +265,7 @@ START_TEST(test_fuse_noise_free_recovers_x) {
             for (k = 0; k < 3; k++) w[k] *= 0.1, start.t[k] += 0.02 * w[k] / 0.1;
             axxb__rot_from_rvec(E, w);
             axxb__mat3_mul(start.R, AXXB__C3(E), AXXB__C3(start.R));
-            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &start, &sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &start, 1, &sol), AXXB_OK);
             x_error(&sol.X, &s.X, &rot, &trans);
             worst_r = fmax(worst_r, rot), worst_t = fmax(worst_t, trans);
         }
@@ -302,14 +302,14 @@ START_TEST(test_fuse_incremental_equals_one_shot) {
         axxb__fuse_clear(&inc);
         for (i = 0; i < s.n; i++) {
             axxb__fuse_add(&inc, &s.Q[i], &s.C[i]);
-            if (i >= 2) ck_assert_int_eq(axxb__fuse_solve(&inc, &ws, NULL, &si), AXXB_OK);
+            if (i >= 2) ck_assert_int_eq(axxb__fuse_solve(&inc, &ws, NULL, 1, &si), AXXB_OK);
         }
         fill(&once, &s);
         ck_assert(memcmp(&inc, &once, sizeof inc) == 0);
-        ck_assert_int_eq(axxb__fuse_solve(&once, &ws, NULL, &so), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&once, &ws, NULL, 1, &so), AXXB_OK);
         expect_same_solution(&si, &so);
         /* the solve reads the sums only: solving twice changes nothing */
-        ck_assert_int_eq(axxb__fuse_solve(&once, &ws, NULL, &si), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&once, &ws, NULL, 1, &si), AXXB_OK);
         expect_same_solution(&si, &so);
         ck_assert(memcmp(&inc, &once, sizeof inc) == 0);
 
@@ -322,7 +322,7 @@ START_TEST(test_fuse_incremental_equals_one_shot) {
         }
         axxb__fuse_clear(&shuf);
         for (i = 0; i < s.n; i++) axxb__fuse_add(&shuf, &s.Q[perm[i]], &s.C[perm[i]]);
-        ck_assert_int_eq(axxb__fuse_solve(&shuf, &ws, NULL, &ss), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&shuf, &ws, NULL, 1, &ss), AXXB_OK);
         {
             axxb_tf a, b;
             axxb__rt_to_tf(&a, &so.X);
@@ -369,7 +369,7 @@ START_TEST(test_fuse_statistics_match_brute_force) {
             worst_t = fmax(worst_t, fabs(rss / bf - 1.0));
             /* and at the solution, where both are small: cancellation there is what the
              * tq0 shift guards against */
-            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
             ck_assert_double_eq_tol(axxb__fuse_rotation_cost(&f, AXXB__C3(sol.X.R)) /
                                         bf_cost(&s, AXXB__C3(sol.X.R)),
                                     1.0, 1e-8);
@@ -398,7 +398,7 @@ START_TEST(test_fuse_joint_step_against_finite_differences) {
         double typ[3], tyq[3], dx[9], Fp, Fq, Fstep;
         gen(&s, &g, m ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 50, SMOOTH, NOISY, 1.0);
         fill(&f, &s);
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
         ck_assert_int_eq(axxb__fuse_information(&f, &sol.X, sol.Y.t, L, b, &s2r, &s2t), AXXB_OK);
         ck_assert_double_eq_tol(sqrt(s2r), sol.residual_rot_rad, 1e-12 * sol.residual_rot_rad);
         /* a minimum of F: no small move in any of the nine directions lowers it */
@@ -460,9 +460,9 @@ START_TEST(test_fuse_unit_invariance) {
         gen(&s_m, &g1, mount ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 60, SMOOTH, NOISY, 1.0);
         gen(&s_mm, &g2, mount ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 60, SMOOTH, NOISY, 1000.0);
         fill(&f, &s_m);
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &m), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &m), AXXB_OK);
         fill(&f, &s_mm);
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &mm), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &mm), AXXB_OK);
         ck_assert_int_eq(mm.outcome, AXXB__FUSE_OK);
         rot = sqrt(fro2_diff(AXXB__C3(m.X.R), AXXB__C3(mm.X.R)));
         for (trans = 0.0, k = 0; k < 3; k++) trans = fmax(trans, fabs(mm.X.t[k] / 1000.0 - m.X.t[k]));
@@ -496,7 +496,7 @@ START_TEST(test_fuse_covariance_is_calibrated) {
             double rot, trans;
             gen(&s, &g, mount ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 60, SMOOTH, NOISY, 1.0);
             fill(&f, &s);
-            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
             ck_assert_int_eq(sol.outcome, AXXB__FUSE_OK);
             x_error(&sol.X, &s.X, &rot, &trans);
             r1 += rot <= sol.sigma_rot_rad, r2 += rot <= 2 * sol.sigma_rot_rad;
@@ -529,12 +529,12 @@ START_TEST(test_fuse_too_few_samples) {
     gen(&s, &g, AXXB_EYE_IN_HAND, 3, SMOOTH, NOISE_FREE, 1.0);
     axxb__fuse_clear(&f);
     for (i = 0; i <= 2; i++) {
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_ERR_TOO_FEW_MOTIONS);
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_ERR_TOO_FEW_MOTIONS);
         ck_assert_int_eq(sol.outcome, AXXB__FUSE_TOO_FEW);
         ck_assert(isinf(sol.sigma_rot_rad) && isinf(sol.sigma_trans_m));
         axxb__fuse_add(&f, &s.Q[i], &s.C[i]);
     }
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
 }
 END_TEST
 
@@ -551,7 +551,7 @@ START_TEST(test_fuse_parallel_axes) {
             double kb[3], ka[3], rot, trans, along;
             int k;
             gen_fill(&x, &g, mount, 60, SINGLE_AXIS, noisy);
-            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, NULL, &x.sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, NULL, 1, &x.sol), AXXB_OK);
             ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
             printf("fuse parallel axes (%s, %s): spread %.3g %.3g %.3g, threshold %.3g, axis "
                    "off by %.2g\n",
@@ -571,7 +571,7 @@ START_TEST(test_fuse_parallel_axes) {
             ck_assert_double_le(rot, noisy ? 1e-2 : 1e-9);
             /* from the truth, the unobservable parts keep their values and the rest is
              * exact on exact data */
-            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &truth, &x.sol), AXXB_OK);
+            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &truth, 1, &x.sol), AXXB_OK);
             ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
             x_error(&sol->X, &s->X, &rot, &trans);
             along = axxb__dot3(sol->X.t, sol->unobservable_axis) -
@@ -601,7 +601,7 @@ START_TEST(test_fuse_pure_translation) {
         gen_fill(&x, &g, mount, noisy ? 200 : 30, PURE_TRANSLATION, noisy);
         axxb__rt_from_tf(&prev, &x.s.X);
         prev.t[0] += 0.25;
-        ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &prev, &x.sol), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &prev, 1, &x.sol), AXXB_OK);
         ck_assert_int_eq(x.sol.outcome, AXXB__FUSE_NO_ROTATION);
         x_error(&x.sol.X, &x.s.X, &rot, &trans);
         printf("fuse pure translation (%s, %s): rotation error %.3g deg, threshold %.3g, "
@@ -628,7 +628,7 @@ START_TEST(test_fuse_translation_on_a_line_determines_nothing) {
     for (noisy = 0; noisy < 2; noisy++) {
         gen(&s, &g, AXXB_EYE_IN_HAND, 40, LINE, noisy ? NOISY : NOISE_FREE, 1.0);
         fill(&f, &s);
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_OK);
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
         ck_assert_int_eq(sol.outcome, AXXB__FUSE_NO_MOTION);
     }
 }
@@ -647,14 +647,14 @@ START_TEST(test_fuse_nonfinite_stats_fail) {
     fill(&f, &s);
     f.K[4][7] = NAN;
     memset(&sol, 0x5a, sizeof sol);
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_ERR_SOLVER);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_ERR_SOLVER);
     ck_assert_int_eq((int)sol.outcome, 0x5a5a5a5a); /* untouched */
     axxb__rt_from_tf(&X, &s.X);
     ck_assert_int_eq(axxb__fuse_information(&f, &X, ty, L, b, &s2r, &s2t), AXXB_ERR_SOLVER);
     ck_assert_int_eq(axxb__fuse_refine(&f, &ws, &X, ty, 1), AXXB_ERR_SOLVER);
     fill(&f, &s);
     f.Tcc[2][2] = INFINITY;
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &sol), AXXB_ERR_SOLVER);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_ERR_SOLVER);
 }
 END_TEST
 
@@ -668,10 +668,10 @@ START_TEST(test_fuse_prev_may_alias_solution) {
     tu_rng_init(&g, 25);
     gen(&s, &g, AXXB_EYE_TO_HAND, 30, SMOOTH, NOISY, 1.0);
     fill(&f, &s);
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, &a), AXXB_OK);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &a), AXXB_OK);
     b = a;
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &a.X, &a), AXXB_OK);
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &b.X, &b), AXXB_OK);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &a.X, 1, &a), AXXB_OK);
+    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, &b.X, 1, &b), AXXB_OK);
     expect_same_solution(&a, &b);
 }
 END_TEST

@@ -113,3 +113,98 @@ int tu_can_fork(void) {
 }
 
 void tu_quiet_stderr(void) { (void)freopen("/dev/null", "w", stderr); }
+
+/* One coordinate of the smooth trajectory at phase u in [0, 1). */
+typedef struct {
+    double amp[3], freq[3], phase[3];
+} smooth_axis;
+
+static void smooth_axis_init(tu_rng *g, smooth_axis *a, double scale) {
+    int k;
+    for (k = 0; k < 3; k++) {
+        a->freq[k] = tu_uniform(g, 0.5, 2.5);
+        a->phase[k] = tu_uniform(g, 0.0, 2.0 * 3.14159265358979323846);
+        a->amp[k] = scale * tu_uniform(g, 0.3, 1.0) / 1.5;
+    }
+}
+
+static double smooth_axis_at(const smooth_axis *a, double u) {
+    double v = 0.0;
+    int k;
+    for (k = 0; k < 3; k++)
+        v += a->amp[k] * sin(2.0 * 3.14159265358979323846 * a->freq[k] * u + a->phase[k]);
+    return v;
+}
+
+void tu_smooth_stream(tu_rng *g, tu_stream *s, axxb_mount mount, int n, double rot_amp,
+                      double pos_amp) {
+    smooth_axis rot[3], pos[3];
+    const double down[3] = {3.14159265358979323846, 0.0, 0.0}, zero[3] = {0.0, 0.0, 0.0};
+    axxb_tf R0, D;
+    int i, k;
+    ck_assert(n >= 1 && n <= TU_MAX_N);
+    s->n = n;
+    s->mount = mount;
+    ck_assert_int_eq(axxb_tf_from_rvec(&R0, zero, down), AXXB_OK);
+    for (k = 0; k < 3; k++) {
+        smooth_axis_init(g, &rot[k], rot_amp);
+        smooth_axis_init(g, &pos[k], pos_amp);
+    }
+    if (mount == AXXB_EYE_IN_HAND) {
+        tu_random_tf(g, &s->X, 0.0, 3.14159265358979323846, 0.06);
+        tu_random_tf(g, &s->W, 0.0, 3.14159265358979323846, 0.05);
+        s->W.m[0][3] += 0.5; /* the target about 0.5 m below the nominal flange */
+        s->W.m[2][3] -= 0.1;
+    } else {
+        tu_random_tf(g, &s->X, 0.0, 3.14159265358979323846, 0.3);
+        s->X.m[0][3] += 1.1; /* a camera about a metre from the base */
+        s->X.m[2][3] += 0.7;
+        tu_random_tf(g, &s->W, 0.0, 3.14159265358979323846, 0.06);
+    }
+    for (i = 0; i < n; i++) {
+        double u = (double)i / n, rv[3], t[3];
+        for (k = 0; k < 3; k++) {
+            rv[k] = smooth_axis_at(&rot[k], u);
+            t[k] = smooth_axis_at(&pos[k], u);
+        }
+        t[0] += 0.5;
+        t[2] += 0.4;
+        ck_assert_int_eq(axxb_tf_from_rvec(&D, zero, rv), AXXB_OK);
+        axxb_tf_mul(&s->T_bg[i], &R0, &D);
+        for (k = 0; k < 3; k++) s->T_bg[i].m[k][3] = t[k];
+        tu_camera_pose(&s->T_ct[i], mount, &s->X, &s->W, &s->T_bg[i]);
+    }
+}
+
+void tu_perturb(tu_rng *g, axxb_tf *T, double sigma_rot, double sigma_trans) {
+    double rv[3], zero[3] = {0.0, 0.0, 0.0};
+    axxb_tf E;
+    int k;
+    for (k = 0; k < 3; k++) rv[k] = sigma_rot * tu_gauss(g);
+    ck_assert_int_eq(axxb_tf_from_rvec(&E, zero, rv), AXXB_OK);
+    axxb_tf_mul(T, T, &E);
+    for (k = 0; k < 3; k++) T->m[k][3] += sigma_trans * tu_gauss(g);
+}
+
+void tu_add_benchmark_noise(tu_rng *g, tu_stream *s) {
+    int i;
+    for (i = 0; i < s->n; i++) {
+        tu_perturb(g, &s->T_bg[i], 0.001, 0.001);
+        tu_perturb(g, &s->T_ct[i], 0.002, 0.002);
+    }
+}
+
+void tu_expect_unit_scaled(const axxb_estimate *m, const axxb_estimate *mm, double unit) {
+    int j, k;
+    ck_assert_int_eq(m->status, AXXB_OK);
+    ck_assert_int_eq(mm->status, AXXB_OK);
+    for (j = 0; j < 3; j++) {
+        for (k = 0; k < 3; k++) ck_assert_double_eq_tol(mm->X.m[j][k], m->X.m[j][k], 1e-9);
+        ck_assert_double_eq_tol(mm->X.m[j][3] / unit, m->X.m[j][3],
+                                1e-9 * (1.0 + fabs(m->X.m[j][3])));
+    }
+    ck_assert_double_eq_tol(mm->sigma_rot_rad, m->sigma_rot_rad, 1e-9 * m->sigma_rot_rad);
+    ck_assert_double_eq_tol(mm->sigma_trans_m / unit, m->sigma_trans_m, 1e-9 * m->sigma_trans_m);
+    ck_assert_double_eq_tol(mm->consistency_trans_m / unit, m->consistency_trans_m,
+                            1e-9 * m->consistency_trans_m);
+}

@@ -37,6 +37,31 @@ void tu_tf_error(const axxb_tf *A, const axxb_tf *B, double *rot, double *trans)
 /* Rotation of angle about a unit axis, with translation t (NULL for zero). */
 void tu_tf_axis_angle(axxb_tf *T, const double axis[3], double angle, const double t[3]);
 
+/* The benchmark's streams (issue 3, docs/design/fused-study): a smooth robot
+ * trajectory about a tool-down pose, each axis of the rotation vector and of the
+ * position a sum of three sinusoids of 0.5-2.5 cycles over the n samples (about
+ * +-rot_amp rad, +-pos_amp m); consistent camera poses for a random X and W; then
+ * per-axis Gaussian noise, rotations right-multiplied by exp(noise). n <= TU_MAX_N. */
+#define TU_MAX_N 400
+typedef struct {
+    int n;
+    axxb_mount mount;
+    axxb_tf X, W;
+    axxb_tf T_bg[TU_MAX_N], T_ct[TU_MAX_N];
+} tu_stream;
+void tu_smooth_stream(tu_rng *g, tu_stream *s, axxb_mount mount, int n, double rot_amp,
+                      double pos_amp);
+/* T <- T with its rotation right-multiplied by exp(N(0, sigma_rot^2 I)) and
+ * N(0, sigma_trans^2 I) added to its translation. */
+void tu_perturb(tu_rng *g, axxb_tf *T, double sigma_rot, double sigma_trans);
+/* The seed protocol's noise levels: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm. */
+void tu_add_benchmark_noise(tu_rng *g, tu_stream *s);
+
+/* Unit invariance: the estimate mm, made from the same stream as m with every length
+ * times unit, has X's rotation and sigma_rot equal to m's and its translation,
+ * sigma_trans and consistency_trans_m times unit, to 1e-9 relative. */
+void tu_expect_unit_scaled(const axxb_estimate *m, const axxb_estimate *mm, double unit);
+
 /* max |A_ij - B_ij| over 3x3 entries */
 double tu_mat3_maxdiff(const double A[3][3], const double B[3][3]);
 
@@ -55,6 +80,7 @@ Suite *select_suite(void);
 Suite *solve_suite(void);
 Suite *pair_suite(void);
 Suite *fuse_suite(void);
+Suite *gate_suite(void);
 Suite *calib_suite(void);
 Suite *status_suite(void);
 

@@ -24,22 +24,10 @@ def reference_of(path):
     return None
 
 
-# The fused preview has no outlier gate yet (issue 3). On these two eye-to-hand files its
-# final status is parallel_axes (measured; paper and traditional modes calibrate both).
-# Its degeneracy threshold grows with the residual scale, which the gate is to keep
-# clean: to be looked at again when the gate lands.
-FUSED_UNGATED = {"camodocal-eye-to-hand.txt", "ur3e-eye-to-hand.txt"}
-
-
 def _cases():
     for p in FILES:
         for m in axxb.MODES:
-            marks = ()
-            if m == "fused" and p.name in FUSED_UNGATED:
-                marks = pytest.mark.xfail(
-                    reason="fused preview without its outlier gate ends in parallel_axes here",
-                    strict=True)
-            yield pytest.param(p, m, marks=marks, id=f"{p.name}-{m}")
+            yield pytest.param(p, m, id=f"{p.name}-{m}")
 
 
 @pytest.mark.parametrize("path,mode", list(_cases()))

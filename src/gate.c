@@ -1,0 +1,322 @@
+/*
+ * gate.c -- the fused mode's outlier gate (docs/design/fused-study, Findings 2 and 3).
+ *
+ * Every sample is tested before it may enter the statistics:
+ *   screw test     each motion from a keyframe to the new sample that passes rule 2
+ *                  (and rule 3) must have equal rotation angles and equal pitches
+ *                  k . t in the robot and the camera: A = X B X^-1 preserves both,
+ *                  whatever X is, so the test needs no estimate. Thresholds are
+ *                  sigmas x the robust standard deviation (1.4826 x median of the
+ *                  absolute gaps: the gaps are differences of two noisy quantities
+ *                  near zero) of the newest values, fed by every rule-passing motion.
+ *                  The sample passes when at least one motion and at least half of
+ *                  those tested pass: one bad keyframe must not veto a good sample.
+ *   residual test  once enough samples make a trustworthy estimate, the sample's own
+ *                  residual of A X = Y B (rotation angle, translation norm), against
+ *                  sigmas / 1.538 x its running median (the median of a 3-dof
+ *                  Gaussian norm is 1.538 sigma).
+ * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
+ * regardless of spacing, and enters the statistics once three screw tests from later
+ * accepted samples have voted on it with a pass rate of at least 3/4 (and it passes
+ * the residual test); a keyframe voted below 3/4 is evicted. Accepting untestable
+ * samples outright let one or two outliers a run leak in during warm-up (study,
+ * Finding 3); dropping them lost the first ~14 good samples of every stream.
+ *
+ * Unit invariance: no constant here carries a length. Thresholds scale with the data
+ * through the medians; the pitch is k . t with a unit axis; rule 3's d is the user's.
+ */
+#include <math.h>
+#include <stddef.h>
+
+#include "internal.h"
+
+/* Counts, all unit-free. */
+#define SCREW_TRUSTED 8u    /* values before the screw medians are trusted */
+#define RESID_TRUSTED 8u    /* values before the residual medians are trusted */
+#define RESID_WARM 20.0     /* samples in the statistics before the estimate is tested
+                               against: fewer make an estimate too rough to judge by */
+#define VERIFY_TESTS 3u     /* votes before a pending keyframe is promoted */
+#define MAD_TO_SIGMA 1.4826 /* robust standard deviation of a Gaussian from its MAD */
+#define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
+
+/* On exact data every gap and residual is rounding, and a median of rounding is no
+ * noise scale: a test never fails below this (relative to the quantities compared,
+ * so it carries no unit), far above double rounding and far below any sensor. */
+#define ROUNDING_FLOOR 1e-12
+
+/* Axes near a half turn have an arbitrary sign (log R flips it as the noise carries
+ * the angle across pi), which flips the pitch; within this of pi either sign counts. */
+#define HALF_TURN_MARGIN 0.25
+
+/* ---- running medians -------------------------------------------------------------- */
+
+void axxb__median_clear(axxb_median_buf *b) { b->n = b->next = 0; }
+
+void axxb__median_push(axxb_median_buf *b, double v) {
+    b->v[b->next] = (float)v;
+    b->next = (b->next + 1u) % AXXB_GATE_BUF;
+    if (b->n < AXXB_GATE_BUF) b->n++;
+}
+
+/* Insertion sort: n is at most a few dozen, and it needs no scratch beyond v. */
+static double median_in_place(double *v, uint32_t n) {
+    uint32_t i, j;
+    for (i = 1; i < n; i++) {
+        double x = v[i];
+        for (j = i; j > 0 && v[j - 1] > x; j--) v[j] = v[j - 1];
+        v[j] = x;
+    }
+    return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
+}
+
+double axxb__median_of(const axxb_median_buf *b) {
+    double v[AXXB_GATE_BUF];
+    uint32_t i;
+    if (b->n == 0) return INFINITY;
+    for (i = 0; i < b->n; i++) v[i] = (double)b->v[i];
+    return median_in_place(v, b->n);
+}
+
+/* ---- the tests -------------------------------------------------------------------- */
+
+void axxb__gate_clear(axxb_gate *g) {
+    axxb__ring_clear(&g->ring);
+    axxb__median_clear(&g->angle_gap);
+    axxb__median_clear(&g->pitch_gap);
+    axxb__median_clear(&g->resid_rot);
+    axxb__median_clear(&g->resid_trans);
+    g->rejected_screw = g->rejected_residual = g->keyframes_evicted = g->pending_dropped = 0;
+}
+
+/* A motion's part in the screw test: rule 2 or 3 failed; rules passed but the scales
+ * are not trusted yet; tested. */
+enum { UNTESTED = 0, UNJUDGED = 1, PASSED = 2, FAILED = 3 };
+
+/* The gaps of the screw invariants between robot motion A and camera motion B, or 0
+ * when A fails rule 2 or rule 3 (the motion is not tested). */
+static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axxb_rt *B,
+                      double *angle_gap, double *pitch_gap, double *pitch_floor) {
+    double ka[3], kb[3], tha, thb, pa, pb;
+    axxb__rot_axis_angle(ka, &tha, AXXB__C3(A->R));
+    if (!(tha >= rules->min_rotation_rad) || !(axxb__norm3(A->t) <= rules->max_translation_m))
+        return 0;
+    axxb__rot_axis_angle(kb, &thb, AXXB__C3(B->R));
+    pa = axxb__dot3(ka, A->t);
+    pb = axxb__dot3(kb, B->t);
+    *angle_gap = fabs(tha - thb);
+    *pitch_gap = fabs(pa - pb);
+    *pitch_floor = ROUNDING_FLOOR * (axxb__norm3(A->t) + axxb__norm3(B->t));
+    if (tha + thb > 2.0 * (AXXB_PI - HALF_TURN_MARGIN) && fabs(pa + pb) < *pitch_gap)
+        *pitch_gap = fabs(pa + pb);
+    return 1;
+}
+
+/* Screw-test the sample (Q, P) against every keyframe: vote[i] <- UNTESTED,
+ * UNJUDGED, PASSED or FAILED; returns the verdict on the sample, PENDING when nothing
+ * could be tested. The thresholds come from the values before this sample, so that
+ * the order of the keyframes does not matter. The scales learn only from what looks
+ * like noise: the motions of a sample the test rejects, and those that failed in a
+ * sample it accepts, are left out. An outlier brings a gap on each of its up to
+ * AXXB_RING_CAP motions at once: fed in, three outliers in a row carried the median
+ * past a radian, and the gate let everything through. */
+static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules,
+                                     const axxb_rt *Q, const axxb_rt *P,
+                                     unsigned char vote[AXXB_RING_CAP]) {
+    double lim_angle = INFINITY, lim_pitch = INFINITY, ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
+    double ep_floor;
+    int trusted = g->angle_gap.n >= SCREW_TRUSTED;
+    uint32_t i, tested = 0, passed = 0;
+    axxb__gate_verdict v;
+    axxb_rt A, B;
+    if (trusted) {
+        lim_angle = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->angle_gap);
+        lim_pitch = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->pitch_gap);
+        if (lim_angle < ROUNDING_FLOOR) lim_angle = ROUNDING_FLOOR;
+    }
+    for (i = 0; i < g->ring.size; i++) {
+        const axxb_keyframe *k = &g->ring.kf[i];
+        vote[i] = UNTESTED;
+        axxb__rt_between(&A, &k->Q, Q);
+        axxb__rt_between(&B, &k->P, P);
+        if (!screw_gaps(rules, &A, &B, &ea[i], &ep[i], &ep_floor)) continue;
+        vote[i] = UNJUDGED;
+        if (!trusted) continue;
+        vote[i] = (ea[i] <= lim_angle && (ep[i] <= lim_pitch || ep[i] <= ep_floor)) ? PASSED
+                                                                                 : FAILED;
+        tested++;
+        passed += vote[i] == PASSED;
+    }
+    if (tested == 0)
+        v = AXXB__GATE_PENDING;
+    else
+        v = (passed >= 1 && 2u * passed >= tested) ? AXXB__GATE_ACCEPT : AXXB__GATE_REJECT_SCREW;
+    if (v != AXXB__GATE_REJECT_SCREW)
+        for (i = 0; i < g->ring.size; i++)
+            if (vote[i] == UNJUDGED || vote[i] == PASSED) {
+                axxb__median_push(&g->angle_gap, ea[i]);
+                axxb__median_push(&g->pitch_gap, ep[i]);
+            }
+    return v;
+}
+
+/* The sample's residual of A X = Y B in the statistics' form (fuse.c):
+ * rotation angle(Y_R^T Rq Rx Rct), translation |Rx tct + tx - Rq^T (ty - tq)|. */
+static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt *Tct,
+                      double *rot, double *trans, double *trans_floor) {
+    double M[3][3], N[3][3], d[3], r[3];
+    int i, j;
+    axxb__mat3_mul(M, AXXB__C3(Q->R), AXXB__C3(m->X.R));
+    axxb__mat3_mul(N, AXXB__C3(M), AXXB__C3(Tct->R));
+    axxb__mat3_mul_tn(M, AXXB__C3(m->Y.R), AXXB__C3(N));
+    *rot = axxb__rot_angle(AXXB__C3(M));
+    for (i = 0; i < 3; i++) d[i] = m->Y.t[i] - Q->t[i];
+    axxb__mat3_vec(r, AXXB__C3(m->X.R), Tct->t);
+    for (i = 0; i < 3; i++) {
+        double rq_t_d = 0.0; /* (Rq^T d)_i */
+        for (j = 0; j < 3; j++) rq_t_d += Q->R[j][i] * d[j];
+        r[i] += m->X.t[i] - rq_t_d;
+    }
+    *trans = axxb__norm3(r);
+    *trans_floor = ROUNDING_FLOOR * (axxb__norm3(Tct->t) + axxb__norm3(d) + axxb__norm3(m->X.t));
+}
+
+/* Does the sample agree with the estimate? Always, while there is no trusted estimate
+ * or too few residuals to judge by. With record, the residuals of a sample that
+ * passes join the running scales (as for the screw test, rejected ones would drag
+ * them up); a keyframe's second look does not record: it would count twice. */
+static int residual_ok(axxb_gate *g, const axxb__gate_rules *rules, const axxb__gate_model *m,
+                       const axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *Tct,
+                       int record) {
+    double rr, rt, rt_floor;
+    int ok = 1;
+    if (m == NULL || !(f->n >= RESID_WARM)) return 1;
+    residuals(m, Q, Tct, &rr, &rt, &rt_floor);
+    if (g->resid_rot.n >= RESID_TRUSTED) {
+        double k = rules->sigmas / NORM3_MEDIAN;
+        ok = (rr <= k * axxb__median_of(&g->resid_rot) || rr <= ROUNDING_FLOOR) &&
+             (rt <= k * axxb__median_of(&g->resid_trans) || rt <= rt_floor);
+    }
+    if (record && ok) {
+        axxb__median_push(&g->resid_rot, rr);
+        axxb__median_push(&g->resid_trans, rt);
+    }
+    return ok;
+}
+
+/* Votes from an accepted sample; evictions; promotions of verified pending keyframes
+ * into the statistics. An evicted keyframe already in the statistics leaves them
+ * again: the early samples, judged by scales from a handful of values, are the ones
+ * an outlier slips in with, and they are all keyframes; later votes find it out.
+ * Returns the number of samples added or taken out. */
+static uint32_t tend_keyframes(axxb_gate *g, const axxb__gate_rules *rules,
+                               const axxb__gate_model *m, axxb__fuse_stats *f,
+                               const unsigned char vote[AXXB_RING_CAP], int accepted) {
+    uint32_t i = 0, j = 0, changed = 0, size = g->ring.size;
+    axxb_rt Tct;
+    /* vote[] is indexed by the ring as it was; j walks it while i walks the ring as
+     * evictions shift it. */
+    for (j = 0; j < size; j++) {
+        axxb_keyframe *k = &g->ring.kf[i];
+        if (accepted && (vote[j] == PASSED || vote[j] == FAILED)) {
+            if (k->tests < UINT32_MAX) k->tests++;
+            if (vote[j] == PASSED && k->passes < UINT32_MAX) k->passes++;
+        }
+        if (k->tests >= VERIFY_TESTS && 4u * (uint64_t)k->passes < 3u * (uint64_t)k->tests) {
+            if (k->in_stats) {
+                axxb__rt_inv(&Tct, &k->P);
+                axxb__fuse_remove(f, &k->Q, &Tct);
+                changed++;
+            }
+            axxb__ring_remove(&g->ring, i);
+            g->keyframes_evicted++;
+            continue;
+        }
+        if (!k->in_stats && k->passes >= VERIFY_TESTS) {
+            axxb__rt_inv(&Tct, &k->P);
+            if (residual_ok(g, rules, m, f, &k->Q, &Tct, 0)) {
+                k->in_stats = 1;
+                axxb__fuse_add(f, &k->Q, &Tct);
+                changed++;
+            }
+        }
+        i++;
+    }
+    return changed;
+}
+
+axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
+                                   const axxb__gate_model *model, axxb__fuse_stats *f,
+                                   const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
+                                   uint32_t *changed) {
+    unsigned char vote[AXXB_RING_CAP];
+    axxb__gate_verdict v;
+    int keyframe;
+    if (rules->sigmas == 0.0) {
+        v = AXXB__GATE_ACCEPT;
+        *changed = 0;
+    } else {
+        v = screw_test(g, rules, Q, P, vote);
+        if (v != AXXB__GATE_REJECT_SCREW) {
+            if (!residual_ok(g, rules, model, f, Q, Tct, 1))
+                v = AXXB__GATE_REJECT_RESIDUAL;
+            else if (v == AXXB__GATE_PENDING && model != NULL && f->n >= RESID_WARM)
+                v = AXXB__GATE_ACCEPT; /* the residual test alone vouches for it */
+        }
+        *changed = tend_keyframes(g, rules, model, f, vote, v == AXXB__GATE_ACCEPT);
+    }
+    if (v == AXXB__GATE_REJECT_SCREW) g->rejected_screw++;
+    if (v == AXXB__GATE_REJECT_RESIDUAL) g->rejected_residual++;
+    if (v == AXXB__GATE_ACCEPT) {
+        axxb__fuse_add(f, Q, Tct);
+        (*changed)++;
+    }
+    /* While the ring has room every sample is kept, whatever its spacing: a pending
+     * one would be lost otherwise (the first dozen samples of every stream, before any
+     * motion is large enough to test), and an accepted one could not be taken out
+     * again if later votes find it out (early acceptances are judged by scales from a
+     * handful of values). In a full ring a sample needs the spacing, or a small ring
+     * would fill with samples too close to test one another, for good. */
+    if (v == AXXB__GATE_ACCEPT || v == AXXB__GATE_PENDING) {
+        keyframe = g->ring.size < AXXB_RING_CAP;
+        if (!keyframe) {
+            double R[3][3];
+            axxb__mat3_mul_tn(R, AXXB__C3(g->ring.kf[g->ring.size - 1u].Q.R), AXXB__C3(Q->R));
+            keyframe = axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad;
+        }
+        if (keyframe) {
+            if (axxb__ring_append(&g->ring, Q, P, v == AXXB__GATE_ACCEPT)) g->pending_dropped++;
+        } else if (v == AXXB__GATE_PENDING) {
+            g->pending_dropped++;
+        }
+    }
+    return v;
+}
+
+void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double *rot_rad,
+                            double *trans_m) {
+    double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP];
+    uint32_t i, n = 0, newest = g->ring.size;
+    axxb_rt A, B, AX, XB, E;
+    *rot_rad = *trans_m = 0.0;
+    for (i = g->ring.size; i > 0; i--)
+        if (g->ring.kf[i - 1u].in_stats) {
+            newest = i - 1u;
+            break;
+        }
+    if (newest == g->ring.size) return;
+    for (i = 0; i < newest; i++) {
+        const axxb_keyframe *k = &g->ring.kf[i];
+        if (!k->in_stats) continue;
+        axxb__rt_between(&A, &k->Q, &g->ring.kf[newest].Q);
+        axxb__rt_between(&B, &k->P, &g->ring.kf[newest].P);
+        axxb__rt_mul(&AX, &A, X);
+        axxb__rt_mul(&XB, X, &B);
+        axxb__rt_between(&E, &AX, &XB);
+        vr[n] = axxb__rot_angle(AXXB__C3(E.R));
+        vt[n] = axxb__norm3(E.t);
+        n++;
+    }
+    if (n == 0) return;
+    *rot_rad = median_in_place(vr, n);
+    *trans_m = median_in_place(vt, n);
+}

@@ -1,0 +1,278 @@
+/* The fused mode's outlier gate: running medians, verdicts on clean and corrupted
+ * streams, pending samples, the gate switched off, unit invariance with the gate. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "internal.h"
+#include "testutil.h"
+
+#define N 200
+
+START_TEST(test_median_buffer) {
+    axxb_median_buf b;
+    int i;
+    axxb__median_clear(&b);
+    ck_assert(isinf(axxb__median_of(&b)));
+    axxb__median_push(&b, 5.0);
+    axxb__median_push(&b, 1.0);
+    axxb__median_push(&b, 3.0);
+    ck_assert_double_eq(axxb__median_of(&b), 3.0);
+    axxb__median_push(&b, 4.0);
+    ck_assert_double_eq(axxb__median_of(&b), 3.5); /* even count: the middle two's mean */
+    /* a full buffer forgets its oldest: after 0..99 it holds 36..99 */
+    axxb__median_clear(&b);
+    for (i = 0; i < 100; i++) axxb__median_push(&b, (double)i);
+    ck_assert_uint_eq(b.n, AXXB_GATE_BUF);
+    ck_assert_double_eq(axxb__median_of(&b), 100.0 - AXXB_GATE_BUF / 2.0 - 0.5);
+}
+END_TEST
+
+static void init_fused(axxb_calib *c, axxb_mount mount, double sigmas, double length_unit) {
+    axxb_config cfg;
+    axxb_config_default(&cfg);
+    cfg.mount = mount;
+    cfg.mode = AXXB_MODE_FUSED;
+    cfg.fused_gate_sigmas = sigmas;
+    cfg.max_translation_m *= length_unit;
+    ck_assert_int_eq(axxb_init(c, &cfg), AXXB_OK);
+}
+
+/* Outcome counts of a whole stream, and the last result. */
+typedef struct {
+    int count[AXXB_OUTCOME_COUNT];
+    axxb_result last;
+} run_summary;
+
+static void run(axxb_calib *c, const tu_stream *s, run_summary *sum) {
+    int i;
+    memset(sum, 0, sizeof *sum);
+    for (i = 0; i < s->n; i++) {
+        ck_assert_int_eq(axxb_push(c, &s->T_bg[i], &s->T_ct[i], &sum->last), AXXB_OK);
+        sum->count[sum->last.outcome]++;
+    }
+}
+
+/* Noise-free: the gate rejects nothing, and every sample it held back as pending is
+ * verified in the end, or counted as dropped (a ring too small to hold them all:
+ * none at the default capacity); X is exact. */
+START_TEST(test_exact_stream_all_samples_used) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    double rot, trans;
+    tu_rng g;
+    tu_rng_init(&g, 401);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, N, 0.5, 0.15);
+    init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_gt(sum.count[AXXB_OUTCOME_PENDING], 0);
+    ck_assert_int_eq(sum.count[AXXB_OUTCOME_REJECT_SCREW], 0);
+    ck_assert_int_eq(sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], 0);
+    ck_assert_uint_eq(sum.last.estimate.samples_used + sum.last.estimate.pending_dropped, N);
+    if (AXXB_RING_CAP >= 32) ck_assert_uint_eq(sum.last.estimate.pending_dropped, 0);
+    ck_assert_uint_eq(sum.last.estimate.keyframes_evicted, 0);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+    tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
+    ck_assert_double_le(rot, 1e-9);
+    ck_assert_double_le(trans, 1e-9);
+    ck_assert_double_le(sum.last.estimate.consistency_rot_rad, 1e-9);
+    ck_assert_double_le(sum.last.estimate.consistency_trans_m, 1e-9);
+}
+END_TEST
+
+/* The benchmark's noise: hardly any good sample is lost (a 4-sigma test), and the
+ * consistency residual is of the order of the noise. */
+START_TEST(test_noisy_stream_few_false_rejections) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    tu_rng g;
+    int mount;
+    for (mount = 0; mount < 2; mount++) {
+        tu_rng_init(&g, 402 + (uint64_t)mount);
+        tu_smooth_stream(&g, &s, (axxb_mount)mount, N, 0.5, 0.15);
+        tu_add_benchmark_noise(&g, &s);
+        init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+        run(&c, &s, &sum);
+        ck_assert_int_le(sum.count[AXXB_OUTCOME_REJECT_SCREW] +
+                             sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], N / 50);
+        ck_assert_uint_ge(sum.last.estimate.samples_used + sum.last.estimate.pending_dropped,
+                          N - N / 20);
+        ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+        /* per motion, noise of a few mrad and mm */
+        ck_assert_double_gt(sum.last.estimate.consistency_rot_rad, 1e-4);
+        ck_assert_double_lt(sum.last.estimate.consistency_rot_rad, 0.02);
+        ck_assert_double_gt(sum.last.estimate.consistency_trans_m, 1e-4);
+        ck_assert_double_lt(sum.last.estimate.consistency_trans_m, 0.05);
+    }
+}
+END_TEST
+
+/* Replace every tenth camera pose (from the third on) by a random pose: gross
+ * outliers. */
+static int corrupt(tu_rng *g, tu_stream *s, unsigned char is_outlier[TU_MAX_N]) {
+    int i, n = 0;
+    memset(is_outlier, 0, TU_MAX_N);
+    for (i = 2; i < s->n; i += 10) {
+        tu_random_tf(g, &s->T_ct[i], 0.0, AXXB_PI, 0.5);
+        s->T_ct[i].m[2][3] += 0.7;
+        is_outlier[i] = 1;
+        n++;
+    }
+    return n;
+}
+
+/* 10% gross outliers: none reaches the statistics, almost every one is rejected by
+ * name (the others stay pending until they fall out of the ring), and X is as good
+ * as on the clean stream; with the gate off, the same stream ruins X. Needs a ring of
+ * 8 or more (axxb.h, AXXB_RING_CAP): with fewer keyframes a vote is one or two
+ * motions, and an outlier can win it. */
+START_TEST(test_gross_outliers_are_rejected) {
+    static tu_stream clean, s;
+    static axxb_calib c;
+    static unsigned char is_outlier[TU_MAX_N];
+    run_summary sum;
+    double rot, trans, rot_clean, trans_clean, rot_off, trans_off;
+    tu_rng g;
+    int i, mount, n_out;
+    if (AXXB_RING_CAP < 8) {
+        printf("gate outliers: skipped at ring capacity %d (< 8)\n", AXXB_RING_CAP);
+        return;
+    }
+    for (mount = 0; mount < 2; mount++) {
+        tu_rng_init(&g, 404 + (uint64_t)mount);
+        tu_smooth_stream(&g, &clean, (axxb_mount)mount, N, 0.5, 0.15);
+        tu_add_benchmark_noise(&g, &clean);
+        s = clean;
+        n_out = corrupt(&g, &s, is_outlier);
+
+        init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+        run(&c, &clean, &sum);
+        tu_tf_error(&sum.last.estimate.X, &clean.X, &rot_clean, &trans_clean);
+
+        init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+        memset(&sum, 0, sizeof sum);
+        for (i = 0; i < s.n; i++) {
+            ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &sum.last), AXXB_OK);
+            if (is_outlier[i]) {
+                ck_assert(sum.last.outcome == AXXB_OUTCOME_REJECT_SCREW ||
+                          sum.last.outcome == AXXB_OUTCOME_REJECT_RESIDUAL ||
+                          sum.last.outcome == AXXB_OUTCOME_PENDING);
+                sum.count[sum.last.outcome]++;
+            }
+        }
+        ck_assert_int_ge(sum.count[AXXB_OUTCOME_REJECT_SCREW] +
+                             sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], n_out - 2);
+        ck_assert_uint_eq(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual >=
+                              (uint64_t)(n_out - 2), 1);
+        ck_assert_uint_le(sum.last.estimate.samples_used, (uint64_t)(N - n_out));
+        ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+        tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
+        ck_assert_double_le(rot, 1.5 * rot_clean + 2e-4);
+        ck_assert_double_le(trans, 1.5 * trans_clean + 2e-4);
+
+        init_fused(&c, (axxb_mount)mount, 0.0, 1.0);
+        run(&c, &s, &sum);
+        tu_tf_error(&sum.last.estimate.X, &s.X, &rot_off, &trans_off);
+        ck_assert_double_gt(rot_off, 10.0 * rot);
+    }
+}
+END_TEST
+
+/* fused_gate_sigmas = 0: every sample goes straight into the statistics. */
+START_TEST(test_gate_off_accepts_every_sample) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    tu_rng g;
+    tu_rng_init(&g, 406);
+    tu_smooth_stream(&g, &s, AXXB_EYE_TO_HAND, 50, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    init_fused(&c, AXXB_EYE_TO_HAND, 0.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_eq(sum.count[AXXB_OUTCOME_ACCUMULATED] + sum.count[AXXB_OUTCOME_CALIBRATED], 50);
+    ck_assert_uint_eq(sum.last.estimate.samples_used, 50);
+}
+END_TEST
+
+/* The same noisy, corrupted stream in millimetres (d scaled with it): the same
+ * verdict on every sample, X's translation x1000, its rotation and the sigmas the
+ * same, to 1e-9 relative. */
+START_TEST(test_gate_is_unit_invariant) {
+    static tu_stream s, smm;
+    static axxb_calib m, mm;
+    static unsigned char is_outlier[TU_MAX_N];
+    axxb_result rm, rmm;
+    tu_rng g;
+    int i, j;
+    tu_rng_init(&g, 407);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, N, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    (void)corrupt(&g, &s, is_outlier);
+    smm = s;
+    for (i = 0; i < N; i++)
+        for (j = 0; j < 3; j++) smm.T_bg[i].m[j][3] *= 1000.0, smm.T_ct[i].m[j][3] *= 1000.0;
+    init_fused(&m, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    init_fused(&mm, AXXB_EYE_IN_HAND, 4.0, 1000.0);
+    for (i = 0; i < N; i++) {
+        ck_assert_int_eq(axxb_push(&m, &s.T_bg[i], &s.T_ct[i], &rm), AXXB_OK);
+        ck_assert_int_eq(axxb_push(&mm, &smm.T_bg[i], &smm.T_ct[i], &rmm), AXXB_OK);
+        ck_assert_int_eq(rmm.outcome, rm.outcome);
+    }
+    ck_assert_uint_eq(rmm.estimate.samples_used, rm.estimate.samples_used);
+    tu_expect_unit_scaled(&rm.estimate, &rmm.estimate, 1000.0);
+}
+END_TEST
+
+/* The reported sigmas are calibrated (issue 3): over 200 trials of the benchmark's
+ * streams (100 a mount, 200 samples each, the gate on), the true error is within
+ * 2 sigma in at least 90% of them and within 1 sigma in 55% to 80%, for rotation
+ * and for translation. */
+START_TEST(test_sigmas_are_calibrated) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    tu_rng g;
+    int t, mount, in1[2] = {0, 0}, in2[2] = {0, 0}, trials = 0;
+    tu_rng_init(&g, tu_seed("gate coverage"));
+    for (mount = 0; mount < 2; mount++)
+        for (t = 0; t < 100; t++, trials++) {
+            double rot, trans;
+            tu_smooth_stream(&g, &s, (axxb_mount)mount, N, 0.5, 0.15);
+            tu_add_benchmark_noise(&g, &s);
+            init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+            run(&c, &s, &sum);
+            ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+            tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
+            in1[0] += rot <= sum.last.estimate.sigma_rot_rad;
+            in2[0] += rot <= 2.0 * sum.last.estimate.sigma_rot_rad;
+            in1[1] += trans <= sum.last.estimate.sigma_trans_m;
+            in2[1] += trans <= 2.0 * sum.last.estimate.sigma_trans_m;
+        }
+    printf("gate coverage (%d trials of %d samples, both mounts): rotation %.3f / %.3f, "
+           "translation %.3f / %.3f within 1 / 2 sigma\n", trials, N,
+           (double)in1[0] / trials, (double)in2[0] / trials, (double)in1[1] / trials,
+           (double)in2[1] / trials);
+    for (t = 0; t < 2; t++) {
+        ck_assert_int_ge(in2[t], trials * 90 / 100);
+        ck_assert_int_ge(in1[t], trials * 55 / 100);
+        ck_assert_int_le(in1[t], trials * 80 / 100);
+    }
+}
+END_TEST
+
+Suite *gate_suite(void) {
+    Suite *s = suite_create("gate");
+    TCase *tc = tcase_create("gate");
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, test_median_buffer);
+    tcase_add_test(tc, test_exact_stream_all_samples_used);
+    tcase_add_test(tc, test_noisy_stream_few_false_rejections);
+    tcase_add_test(tc, test_gross_outliers_are_rejected);
+    tcase_add_test(tc, test_gate_off_accepts_every_sample);
+    tcase_add_test(tc, test_gate_is_unit_invariant);
+    tcase_add_test(tc, test_sigmas_are_calibrated);
+    suite_add_tcase(s, tc);
+    return s;
+}
