@@ -391,6 +391,7 @@ typedef struct {
     axxb_median_buf resid_rot;  /* a sample's rotation residual against the estimate */
     axxb_median_buf resid_trans; /* and its translation residual */
     uint64_t rejected_screw, rejected_residual, keyframes_evicted, pending_dropped;
+    uint32_t rotated; /* nonzero once a motion has passed rules 2 and 3 */
 } axxb_gate;
 
 /* Motion-selection state (Algorithm I). */

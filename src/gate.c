@@ -86,21 +86,30 @@ void axxb__gate_clear(axxb_gate *g) {
     axxb__median_clear(&g->resid_rot);
     axxb__median_clear(&g->resid_trans);
     g->rejected_screw = g->rejected_residual = g->keyframes_evicted = g->pending_dropped = 0;
+    g->rotated = 0;
 }
 
 /* A motion's part in the screw test: rule 2 or 3 failed; rules passed but the scales
  * are not trusted yet; tested. */
 enum { UNTESTED = 0, UNJUDGED = 1, PASSED = 2, FAILED = 3 };
 
-/* The gaps of the screw invariants between robot motion A and camera motion B, or 0
- * when A fails rule 2 or rule 3 (the motion is not tested). */
+/* What a motion can be tested on. */
+enum { NOT_TESTABLE = 0, ANGLE_ONLY = 1, SCREW = 2 };
+
+/* The gaps of the screw invariants between robot motion A and camera motion B.
+ * SCREW when A passes rules 2 and 3; ANGLE_ONLY (only *angle_gap set) when it fails
+ * rule 2 only and angle_only is set; else NOT_TESTABLE. */
 static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axxb_rt *B,
-                      double *angle_gap, double *pitch_gap, double *pitch_floor) {
+                      int angle_only, double *angle_gap, double *pitch_gap,
+                      double *pitch_floor) {
     double ka[3], kb[3], tha, thb, pa, pb;
     axxb__rot_axis_angle(ka, &tha, AXXB__C3(A->R));
-    if (!(tha >= rules->min_rotation_rad) || !(axxb__norm3(A->t) <= rules->max_translation_m))
-        return 0;
+    if (!(axxb__norm3(A->t) <= rules->max_translation_m)) return NOT_TESTABLE;
     axxb__rot_axis_angle(kb, &thb, AXXB__C3(B->R));
+    if (!(tha >= rules->min_rotation_rad)) {
+        *angle_gap = fabs(tha - thb);
+        return angle_only ? ANGLE_ONLY : NOT_TESTABLE;
+    }
     pa = axxb__dot3(ka, A->t);
     pb = axxb__dot3(kb, B->t);
     *angle_gap = fabs(tha - thb);
@@ -108,7 +117,7 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
     *pitch_floor = ROUNDING_FLOOR * (axxb__norm3(A->t) + axxb__norm3(B->t));
     if (tha + thb > 2.0 * (AXXB_PI - HALF_TURN_MARGIN) && fabs(pa + pb) < *pitch_gap)
         *pitch_gap = fabs(pa + pb);
-    return 1;
+    return SCREW;
 }
 
 /* Screw-test the sample (Q, P) against every keyframe: vote[i] <- UNTESTED,
@@ -118,19 +127,26 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
  * like noise: the motions of a sample the test rejects, and those that failed in a
  * sample it accepts, are left out. An outlier brings a gap on each of its up to
  * AXXB_RING_CAP motions at once: fed in, three outliers in a row carried the median
- * past a radian, and the gate let everything through. */
+ * past a radian, and the gate let everything through.
+ * A stream that has filled the ring without a single motion passing rule 2 (pure
+ * translations, or a wrist that barely turns) would leave every sample pending for
+ * good; until the first such motion, the rotation angle, the one invariant that
+ * needs no axis, is tested alone. */
 static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules,
                                      const axxb_rt *Q, const axxb_rt *P,
                                      unsigned char vote[AXXB_RING_CAP]) {
     double lim_angle = INFINITY, lim_pitch = INFINITY, ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
     double ep_floor;
-    int trusted = g->angle_gap.n >= SCREW_TRUSTED;
+    int trusted = g->angle_gap.n >= SCREW_TRUSTED, kind;
+    int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
     uint32_t i, tested = 0, passed = 0;
     axxb__gate_verdict v;
     axxb_rt A, B;
     if (trusted) {
         lim_angle = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->angle_gap);
-        lim_pitch = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->pitch_gap);
+        /* after an angle-only start the pitch scale may still be learning */
+        if (g->pitch_gap.n >= SCREW_TRUSTED)
+            lim_pitch = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->pitch_gap);
         if (lim_angle < ROUNDING_FLOOR) lim_angle = ROUNDING_FLOOR;
     }
     for (i = 0; i < g->ring.size; i++) {
@@ -138,11 +154,16 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
         vote[i] = UNTESTED;
         axxb__rt_between(&A, &k->Q, Q);
         axxb__rt_between(&B, &k->P, P);
-        if (!screw_gaps(rules, &A, &B, &ea[i], &ep[i], &ep_floor)) continue;
+        ep[i] = -1.0; /* no pitch: an angle-only test */
+        kind = screw_gaps(rules, &A, &B, angle_only, &ea[i], &ep[i], &ep_floor);
+        if (kind == NOT_TESTABLE) continue;
+        if (kind == SCREW) g->rotated = 1;
         vote[i] = UNJUDGED;
         if (!trusted) continue;
-        vote[i] = (ea[i] <= lim_angle && (ep[i] <= lim_pitch || ep[i] <= ep_floor)) ? PASSED
-                                                                                 : FAILED;
+        vote[i] = (ea[i] <= lim_angle &&
+                   (kind == ANGLE_ONLY || ep[i] <= lim_pitch || ep[i] <= ep_floor))
+                      ? PASSED
+                      : FAILED;
         tested++;
         passed += vote[i] == PASSED;
     }
@@ -154,7 +175,7 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
         for (i = 0; i < g->ring.size; i++)
             if (vote[i] == UNJUDGED || vote[i] == PASSED) {
                 axxb__median_push(&g->angle_gap, ea[i]);
-                axxb__median_push(&g->pitch_gap, ep[i]);
+                if (ep[i] >= 0.0) axxb__median_push(&g->pitch_gap, ep[i]);
             }
     return v;
 }

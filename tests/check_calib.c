@@ -170,6 +170,72 @@ START_TEST(test_fused_single_axis_is_parallel_axes) {
 }
 END_TEST
 
+/* Fused mode on samples whose robot rotation is the identity plus noise (1 mrad):
+ * translations in 3-D determine X's rotation only; translations along one line
+ * determine nothing. The gate, with no motion of 10 deg to test the screw on, tests
+ * the rotation angle alone, and the samples are used. */
+static void run_translations(int along_a_line, axxb_estimate *e) {
+    static axxb_calib c;
+    axxb_tf X, W, T_bg, T_ct;
+    axxb_result r;
+    double dir[3];
+    tu_rng g;
+    int i, k;
+    tu_rng_init(&g, 117 + (uint64_t)along_a_line);
+    tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+    tu_unit3(&g, dir);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    for (i = 0; i < 80; i++) {
+        double t[3], s = tu_uniform(&g, -0.3, 0.3), rv[3];
+        for (k = 0; k < 3; k++) {
+            t[k] = along_a_line ? s * dir[k] : tu_uniform(&g, -0.3, 0.3);
+            rv[k] = 1e-3 * tu_gauss(&g);
+        }
+        ck_assert_int_eq(axxb_tf_from_rvec(&T_bg, t, rv), AXXB_OK);
+        tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+        tu_perturb(&g, &T_ct, 1e-3, 1e-3);
+        ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+        ck_assert_int_eq(r.calibrated, 0);
+    }
+    *e = r.estimate;
+    {
+        double rot, trans;
+        tu_tf_error(&e->X, &X, &rot, &trans);
+        if (!along_a_line) ck_assert_double_lt(rot, 2.0 * DEG); /* the determined part */
+    }
+}
+
+START_TEST(test_fused_pure_translation_is_no_rotation) {
+    axxb_estimate e;
+    run_translations(0, &e);
+    ck_assert_int_eq(e.status, AXXB_ERR_NO_ROTATION);
+    ck_assert_uint_ge(e.samples_used, 40);
+    ck_assert(isinf(e.sigma_trans_m));
+}
+END_TEST
+
+START_TEST(test_fused_translation_along_a_line_is_no_motion) {
+    axxb_estimate e;
+    run_translations(1, &e);
+    ck_assert_int_eq(e.status, AXXB_ERR_NO_MOTION);
+}
+END_TEST
+
+/* Fused mode: two samples are too few for anything. */
+START_TEST(test_fused_two_samples_are_too_few) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    make_stream(&s, AXXB_EYE_IN_HAND, 119);
+    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    ck_assert_int_eq(axxb_push(&c, &s.T_bg[0], &s.T_ct[0], &r), AXXB_OK);
+    ck_assert_int_eq(axxb_push(&c, &s.T_bg[1], &s.T_ct[1], &r), AXXB_OK);
+    ck_assert_int_eq(r.estimate.status, AXXB_ERR_TOO_FEW_MOTIONS);
+    ck_assert_int_eq(r.calibrated, 0);
+}
+END_TEST
+
 /* Traditional mode pairs consecutive motions: the third sample already calibrates. */
 START_TEST(test_traditional_pairs_consecutive_motions) {
     static stream s;
@@ -458,6 +524,9 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_fused_single_axis_is_parallel_axes);
     tcase_add_test(tc, test_traditional_pairs_consecutive_motions);
     tcase_add_test(tc, test_single_axis_is_degenerate);
+    tcase_add_test(tc, test_fused_pure_translation_is_no_rotation);
+    tcase_add_test(tc, test_fused_translation_along_a_line_is_no_motion);
+    tcase_add_test(tc, test_fused_two_samples_are_too_few);
     tcase_add_test(tc, test_no_estimate_before_calibration);
     tcase_add_test(tc, test_bad_samples_leave_state_unchanged);
     tcase_add_test(tc, test_bad_samples_are_as_if_absent);
