@@ -219,7 +219,7 @@ typedef enum {
 
 typedef struct {
     axxb_mount mount;          /* default AXXB_EYE_IN_HAND */
-    axxb_mode mode;            /* default AXXB_MODE_PAPER */
+    axxb_mode mode;            /* default AXXB_MODE_FUSED */
     /* Rule 1 (alpha): angle between the candidate's rotation axis and the previous
      * selected motion's axis, radians in [0, pi/2]. Axes are lines: an angle phi and
      * pi - phi count the same. Default 30 deg. */
@@ -329,7 +329,7 @@ typedef struct {
     double consistency_trans_m;
     /* Fused mode: samples in the statistics, and the gate's counts since init/reset
      * (all 0 in the other modes). */
-    uint64_t samples_used;
+    uint64_t samples_accepted;
     uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
     uint64_t keyframes_evicted;  /* keyframes later samples voted out (pass rate < 3/4) */

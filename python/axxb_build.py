@@ -133,7 +133,7 @@ typedef struct {
     double unobservable_axis[3];
     double consistency_rot_rad;
     double consistency_trans_m;
-    uint64_t samples_used;
+    uint64_t samples_accepted;
     uint64_t rejected_screw;
     uint64_t rejected_residual;
     uint64_t keyframes_evicted;

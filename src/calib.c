@@ -18,7 +18,7 @@
 void axxb_config_default(axxb_config *cfg) {
     AXXB_ASSERT(cfg != NULL);
     cfg->mount = AXXB_EYE_IN_HAND;
-    cfg->mode = AXXB_MODE_PAPER;
+    cfg->mode = AXXB_MODE_FUSED;
     cfg->min_axis_angle_rad = 30.0 * DEG;
     cfg->min_rotation_rad = 30.0 * DEG;
     cfg->max_translation_m = 2.0;
@@ -198,7 +198,7 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     sel->rotation_rad = sel->translation_m = sel->axis_angle_rad = 0.0;
     sel->search_restarted = 0;
     sel->outcome = outcome_of_verdict(v);
-    c->est.samples_used = (uint64_t)c->fuse.n;
+    c->est.samples_accepted = (uint64_t)c->fuse.n;
     c->est.rejected_screw = c->gate.rejected_screw;
     c->est.rejected_residual = c->gate.rejected_residual;
     c->est.keyframes_evicted = c->gate.keyframes_evicted;

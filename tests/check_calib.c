@@ -95,7 +95,7 @@ START_TEST(test_fused_reports_covariance) {
                   r.outcome == AXXB_OUTCOME_CALIBRATED);
     }
     ck_assert_int_eq(r.estimate.status, AXXB_OK);
-    ck_assert_uint_ge(r.estimate.samples_used, 3);
+    ck_assert_uint_ge(r.estimate.samples_accepted, 3);
     ck_assert(r.estimate.sigma_rot_rad >= 0.0 && r.estimate.sigma_rot_rad < 1e-6);
     ck_assert(r.estimate.cov[0][0] >= 0.0 && r.estimate.cov[5][5] >= 0.0);
     ck_assert_double_eq(r.estimate.pair_conditioning, 0.0);
@@ -103,7 +103,7 @@ START_TEST(test_fused_reports_covariance) {
         ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
         ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
     }
-    ck_assert_uint_eq(r.estimate.samples_used + r.estimate.pending_dropped, N_SAMPLES);
+    ck_assert_uint_eq(r.estimate.samples_accepted + r.estimate.pending_dropped, N_SAMPLES);
 }
 END_TEST
 
@@ -210,7 +210,7 @@ START_TEST(test_fused_pure_translation_is_no_rotation) {
     axxb_estimate e;
     run_translations(0, &e);
     ck_assert_int_eq(e.status, AXXB_ERR_NO_ROTATION);
-    ck_assert_uint_ge(e.samples_used, 40);
+    ck_assert_uint_ge(e.samples_accepted, 40);
     ck_assert(isinf(e.sigma_trans_m));
 }
 END_TEST
@@ -414,7 +414,7 @@ START_TEST(test_aliasing) {
     ck_assert_double_eq(c.cfg.min_rotation_rad, 30 * DEG);
     axxb_tf_identity(&T);
     ck_assert_int_eq(axxb_push(&c, &T, &T, &r), AXXB_OK);
-    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_REFERENCE);
+    ck_assert_int_eq(r.outcome, AXXB_OUTCOME_PENDING); /* fused, the default */
 }
 END_TEST
 

@@ -56,7 +56,7 @@ static void run(axxb_calib *c, const tu_stream *s, run_summary *sum) {
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
  * verified in the end, or counted as dropped (a ring too small to hold them all:
  * none at the default capacity); X is exact. */
-START_TEST(test_exact_stream_all_samples_used) {
+START_TEST(test_exact_stream_all_samples_accepted) {
     static tu_stream s;
     static axxb_calib c;
     run_summary sum;
@@ -69,7 +69,7 @@ START_TEST(test_exact_stream_all_samples_used) {
     ck_assert_int_gt(sum.count[AXXB_OUTCOME_PENDING], 0);
     ck_assert_int_eq(sum.count[AXXB_OUTCOME_REJECT_SCREW], 0);
     ck_assert_int_eq(sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], 0);
-    ck_assert_uint_eq(sum.last.estimate.samples_used + sum.last.estimate.pending_dropped, N);
+    ck_assert_uint_eq(sum.last.estimate.samples_accepted + sum.last.estimate.pending_dropped, N);
     if (AXXB_RING_CAP >= 32) ck_assert_uint_eq(sum.last.estimate.pending_dropped, 0);
     ck_assert_uint_eq(sum.last.estimate.keyframes_evicted, 0);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
@@ -97,7 +97,7 @@ START_TEST(test_noisy_stream_few_false_rejections) {
         run(&c, &s, &sum);
         ck_assert_int_le(sum.count[AXXB_OUTCOME_REJECT_SCREW] +
                              sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], N / 50);
-        ck_assert_uint_ge(sum.last.estimate.samples_used + sum.last.estimate.pending_dropped,
+        ck_assert_uint_ge(sum.last.estimate.samples_accepted + sum.last.estimate.pending_dropped,
                           N - N / 20);
         ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
         /* per motion, noise of a few mrad and mm */
@@ -166,7 +166,7 @@ START_TEST(test_gross_outliers_are_rejected) {
                              sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], n_out - 2);
         ck_assert_uint_eq(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual >=
                               (uint64_t)(n_out - 2), 1);
-        ck_assert_uint_le(sum.last.estimate.samples_used, (uint64_t)(N - n_out));
+        ck_assert_uint_le(sum.last.estimate.samples_accepted, (uint64_t)(N - n_out));
         ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
         tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
         ck_assert_double_le(rot, 1.5 * rot_clean + 2e-4);
@@ -192,7 +192,7 @@ START_TEST(test_gate_off_accepts_every_sample) {
     init_fused(&c, AXXB_EYE_TO_HAND, 0.0, 1.0);
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.count[AXXB_OUTCOME_ACCUMULATED] + sum.count[AXXB_OUTCOME_CALIBRATED], 50);
-    ck_assert_uint_eq(sum.last.estimate.samples_used, 50);
+    ck_assert_uint_eq(sum.last.estimate.samples_accepted, 50);
 }
 END_TEST
 
@@ -220,7 +220,7 @@ START_TEST(test_gate_is_unit_invariant) {
         ck_assert_int_eq(axxb_push(&mm, &smm.T_bg[i], &smm.T_ct[i], &rmm), AXXB_OK);
         ck_assert_int_eq(rmm.outcome, rm.outcome);
     }
-    ck_assert_uint_eq(rmm.estimate.samples_used, rm.estimate.samples_used);
+    ck_assert_uint_eq(rmm.estimate.samples_accepted, rm.estimate.samples_accepted);
     tu_expect_unit_scaled(&rm.estimate, &rmm.estimate, 1000.0);
 }
 END_TEST
@@ -267,7 +267,7 @@ Suite *gate_suite(void) {
     TCase *tc = tcase_create("gate");
     tcase_set_timeout(tc, 300);
     tcase_add_test(tc, test_median_buffer);
-    tcase_add_test(tc, test_exact_stream_all_samples_used);
+    tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
     tcase_add_test(tc, test_gate_off_accepts_every_sample);

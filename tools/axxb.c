@@ -128,21 +128,27 @@ static void print_help(void) {
         "skipped bad lines, so a stream with bad lines mixed in gives the same events),\n"
         "\"file\" and \"line\" (where that sample is in the input), \"t\", \"status\" (\"ok\"),\n"
         "\"calibrations\", \"X\" (4x4 row-major), \"residual_rot_rad\", \"residual_trans_m\"\n"
-        "and \"pair_conditioning\"; then one {\"event\":\"summary\", ...} with the final\n"
-        "\"X\" (null if none), \"status\" and the counts. Numbers are %%.17g.\n"
+        "and \"pair_conditioning\" (fused: also \"sigma_rot_rad\", \"sigma_trans_m\",\n"
+        "\"consistency_rot_rad\", \"consistency_trans_m\" and \"samples_accepted\"); then\n"
+        "one {\"event\":\"summary\", ...} with the final \"X\" (null if none; in fused mode\n"
+        "the determined part when status is parallel_axes, with \"unobservable_axis\", or\n"
+        "no_rotation), \"status\" and the counts (fused: \"gate\"). Numbers are %%.17g.\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
-        "\n"
+        "\n",
+        STREAM_MAX_LINE);
+    /* two calls: C99 promises string literals of 4095 bytes, no more */
+    printf(
         "Options:\n"
         "  --mount auto|eye-in-hand|eye-to-hand\n"
         "                        camera on the gripper or fixed in the cell; auto (the\n"
         "                        default) takes it from a '# mount: ...' header before\n"
         "                        the first sample, else eye-in-hand\n"
-        "  --mode paper|traditional|fused\n"
+        "  --mode fused|paper|traditional\n"
+        "                        fused (the default): every sample that passes the\n"
+        "                        outlier gate in one joint solve, with its uncertainty;\n"
         "                        paper: the seed's motion selection (Algorithm I);\n"
         "                        traditional: Eq. (7) on consecutive motions, no\n"
-        "                        selection; fused (preview): every sample in one joint\n"
-        "                        solve with \"sigma_rot_rad\" and \"sigma_trans_m\", no\n"
-        "                        outlier gate yet (default paper)\n"
+        "                        selection\n"
         "  --alpha-deg DEG       rule 1: least angle between the axes of consecutive\n"
         "                        selected motions, degrees in [0, 90] (default %g)\n"
         "  --beta-deg DEG        rule 2: least rotation of a motion, degrees in\n"
@@ -157,6 +163,14 @@ static void print_help(void) {
         "  --min-conditioning C  a motion pair whose rotation system has sigma_8 below\n"
         "                        C times its largest possible value (2 sqrt 2) is\n"
         "                        degenerate, in [1e-7, 1) (default %g)\n"
+        "  --keyframe-deg DEG    fused: rotation from the newest keyframe that makes a\n"
+        "                        sample a keyframe of the gate, in (0, 180] (default %g)\n"
+        "  --gate-beta-deg DEG   fused: least rotation of a motion the gate tests on the\n"
+        "                        screw invariants, in [0, 180] (default %g)\n"
+        "  --gate-sigmas K       fused: width of the gate's tests in robust standard\n"
+        "                        deviations, in [1, 100], 0 for no gate (default %g)\n"
+        "  --no-refine           fused: stop at the separable solution, without the\n"
+        "                        joint Gauss-Newton refinement\n"
         "  --layout quat|rvec|matrix\n"
         "                        input layout (default quat)\n"
         "  --quat-tol TOL        largest | |q| - 1 | accepted, then q is normalised;\n"
@@ -170,9 +184,10 @@ static void print_help(void) {
         "\n"
         "Exit status: 0 an estimate was produced, 1 the input ended without one (or\n"
         "the output could not be written), 2 usage error (bad flag, unreadable FILE).\n",
-        STREAM_MAX_LINE, d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
+        d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
         d.max_translation_m, d.search_cap, d.orthonormal_tol, d.min_pair_conditioning,
-        AXXB_DEFAULT_QUATERNION_TOL);
+        d.fused_keyframe_rotation_rad / DEG, d.fused_min_rotation_rad / DEG,
+        d.fused_gate_sigmas, AXXB_DEFAULT_QUATERNION_TOL);
 }
 
 /* ---- options --------------------------------------------------------------------- */
@@ -241,6 +256,14 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
         o->cfg.orthonormal_tol = number_in("--orthonormal-tol", v, 0, 0.1, 0, 0);
     } else if (args_match(argc, argv, i, "--min-conditioning", &v)) {
         o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 0, 1, 1, 1);
+    } else if (args_match(argc, argv, i, "--keyframe-deg", &v)) {
+        o->cfg.fused_keyframe_rotation_rad = number_in("--keyframe-deg", v, 0, 180, 1, 0) * DEG;
+    } else if (args_match(argc, argv, i, "--gate-beta-deg", &v)) {
+        o->cfg.fused_min_rotation_rad = number_in("--gate-beta-deg", v, 0, 180, 0, 0) * DEG;
+    } else if (args_match(argc, argv, i, "--gate-sigmas", &v)) {
+        o->cfg.fused_gate_sigmas = number_in("--gate-sigmas", v, 0, 100, 0, 0);
+        if (o->cfg.fused_gate_sigmas > 0.0 && o->cfg.fused_gate_sigmas < 1.0)
+            die_usage("--gate-sigmas: expected 0 or a number in [1, 100], got '%s'", v);
     } else if (args_match(argc, argv, i, "--quat-tol", &v)) {
         o->quat_tol = number_in("--quat-tol", v, 0, HUGE_VAL, 0, 0);
     } else if (args_match(argc, argv, i, "--layout", &v)) {
@@ -280,6 +303,8 @@ static void parse_options(options *o, int argc, char **argv) {
             exit(EXIT_ESTIMATE);
         } else if (strcmp(a, "--progress") == 0) {
             o->progress = 1;
+        } else if (strcmp(a, "--no-refine") == 0) {
+            o->cfg.fused_refine = 0;
         } else if (!parse_valued(o, argc, argv, &i)) {
             die_usage("unknown option '%s'", a);
         }
@@ -360,7 +385,17 @@ static void json_quality(const axxb_estimate *e) {
         json_num(e->sigma_rot_rad);
         fputs(",\"sigma_trans_m\":", stdout);
         json_num(e->sigma_trans_m);
+        fputs(",\"consistency_rot_rad\":", stdout);
+        json_num(e->consistency_rot_rad);
+        fputs(",\"consistency_trans_m\":", stdout);
+        json_num(e->consistency_trans_m);
+        printf(",\"samples_accepted\":%" PRIu64, e->samples_accepted);
     }
+}
+
+/* Fused mode: X holds the part the data determine (axxb.h, axxb_estimate.status). */
+static int partly_determined(const axxb_estimate *e) {
+    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_ROTATION;
 }
 
 static void text_header(void) {
@@ -395,7 +430,10 @@ static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t lin
     fflush(stdout);
 }
 
+/* Motion counts are the seed's selection's: in fused mode a calibrated outcome is a
+ * sample, not a motion, and the gate's counts are reported instead. */
 static uint64_t motions_accepted(const run *R) {
+    if (R->cfg.mode == AXXB_MODE_FUSED) return 0;
     return R->outcomes[AXXB_OUTCOME_FIRST_MOTION] + R->outcomes[AXXB_OUTCOME_CALIBRATED] +
            R->outcomes[AXXB_OUTCOME_DEGENERATE];
 }
@@ -403,6 +441,16 @@ static uint64_t motions_accepted(const run *R) {
 static uint64_t motions_rejected(const run *R) {
     return R->outcomes[AXXB_OUTCOME_REJECT_ROTATION] +
            R->outcomes[AXXB_OUTCOME_REJECT_TRANSLATION] + R->outcomes[AXXB_OUTCOME_REJECT_AXIS];
+}
+
+static uint64_t gate_accepted(const run *R) {
+    axxb_estimate e;
+    (void)axxb_estimate_get(&R->calib, &e);
+    return e.samples_accepted;
+}
+
+static uint64_t gate_rejected(const run *R) {
+    return R->outcomes[AXXB_OUTCOME_REJECT_SCREW] + R->outcomes[AXXB_OUTCOME_REJECT_RESIDUAL];
 }
 
 static const axxb_outcome rejections[] = {AXXB_OUTCOME_REJECT_ROTATION,
@@ -413,10 +461,13 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     size_t i;
     int ok = e->status == AXXB_OK;
     printf("{\"event\":\"summary\",\"status\":\"%s\",\"X\":", axxb_status_name(e->status));
-    if (ok)
+    if (ok || partly_determined(e))
         json_X(&e->X);
     else
         fputs("null", stdout);
+    if (e->status == AXXB_ERR_PARALLEL_AXES)
+        printf(",\"unobservable_axis\":[%.17g,%.17g,%.17g]", e->unobservable_axis[0],
+               e->unobservable_axis[1], e->unobservable_axis[2]);
     if (ok) {
         printf(",\"sample\":%" PRIu64 ",\"t\":", e->sample);
         json_num(R->est_t);
@@ -433,8 +484,15 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
         printf("%s\"%s\":%" PRIu64, i ? "," : "", axxb_outcome_name(rejections[i]),
                R->outcomes[rejections[i]]);
-    printf("},\"degenerate_pairs\":%" PRIu64 ",\"search_restarts\":%" PRIu64 "}\n",
+    printf("},\"degenerate_pairs\":%" PRIu64 ",\"search_restarts\":%" PRIu64,
            R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
+    if (R->cfg.mode == AXXB_MODE_FUSED)
+        printf(",\"gate\":{\"samples_accepted\":%" PRIu64 ",\"pending\":%" PRIu64
+               ",\"rejected_screw\":%" PRIu64 ",\"rejected_residual\":%" PRIu64
+               ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64 "}",
+               e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
+               e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
+    fputs("}\n", stdout);
 }
 
 static void text_summary(const run *R, const axxb_estimate *e) {
@@ -445,14 +503,31 @@ static void text_summary(const run *R, const axxb_estimate *e) {
            mode_name(R->cfg.mode));
     printf("  samples read %" PRIu64 ", used %" PRIu64 ", lines skipped %" PRIu64 "\n",
            R->samples_read, R->samples_used, R->lines_skipped);
-    printf("  motions accepted %" PRIu64 ", rejected", motions_accepted(R));
-    for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
-        printf("%s %s %" PRIu64, i ? "," : "",
-               axxb_outcome_name(rejections[i]) + strlen("reject_"), R->outcomes[rejections[i]]);
-    printf("; degenerate pairs %" PRIu64 ", search restarts %" PRIu64 "\n",
-           R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
+    if (R->cfg.mode != AXXB_MODE_FUSED) {
+        printf("  motions accepted %" PRIu64 ", rejected", motions_accepted(R));
+        for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
+            printf("%s %s %" PRIu64, i ? "," : "",
+                   axxb_outcome_name(rejections[i]) + strlen("reject_"),
+                   R->outcomes[rejections[i]]);
+        printf("; degenerate pairs %" PRIu64 ", search restarts %" PRIu64 "\n",
+               R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
+    } else
+        printf("  gate: samples accepted %" PRIu64 ", pending %" PRIu64 ", rejected screw %"
+               PRIu64 ", rejected residual %" PRIu64 ", keyframes evicted %" PRIu64
+               ", pending dropped %" PRIu64 "\n",
+               e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
+               e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
+        if (!partly_determined(e)) return;
+        printf("  the part the data determine (%s):\n",
+               e->status == AXXB_ERR_NO_ROTATION ? "the rotation" : "all but the axis");
+        for (r = 0; r < 4; r++)
+            printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
+                   e->X.m[r][2], e->X.m[r][3]);
+        if (e->status == AXXB_ERR_PARALLEL_AXES)
+            printf("  unobservable: rotation about and translation along (%.6f %.6f %.6f)\n",
+                   e->unobservable_axis[0], e->unobservable_axis[1], e->unobservable_axis[2]);
         return;
     }
     printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
@@ -460,8 +535,13 @@ static void text_summary(const run *R, const axxb_estimate *e) {
     for (r = 0; r < 4; r++)
         printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
                e->X.m[r][2], e->X.m[r][3]);
-    printf("  residuals %.4g deg, %.4g m; pair conditioning %.3g\n", e->residual_rot_rad / DEG,
-           e->residual_trans_m, e->pair_conditioning);
+    if (R->cfg.mode == AXXB_MODE_FUSED)
+        printf("  sigma %.4g deg, %.4g m; consistency %.4g deg, %.4g m\n",
+               e->sigma_rot_rad / DEG, e->sigma_trans_m, e->consistency_rot_rad / DEG,
+               e->consistency_trans_m);
+    else
+        printf("  residuals %.4g deg, %.4g m; pair conditioning %.3g\n",
+               e->residual_rot_rad / DEG, e->residual_trans_m, e->pair_conditioning);
 }
 
 /* ---- progress -------------------------------------------------------------------- */
@@ -475,11 +555,18 @@ static double now_s(void) {
 static void progress_draw(run *R, double now) {
     double dt = now - R->t_start;
     double rate = dt > 0 ? (double)R->samples_read / dt : 0.0;
-    fprintf(stderr,
-            "\raxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
-            " rejected %" PRIu64 ", status %s   ",
-            R->samples_read, rate, motions_accepted(R), motions_rejected(R),
-            axxb_status_name(R->status));
+    if (R->cfg.mode == AXXB_MODE_FUSED)
+        fprintf(stderr,
+                "\raxxb: %" PRIu64 " samples, %.0f samples/s, gate accepted %" PRIu64
+                " rejected %" PRIu64 ", status %s   ",
+                R->samples_read, rate, gate_accepted(R), gate_rejected(R),
+                axxb_status_name(R->status));
+    else
+        fprintf(stderr,
+                "\raxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
+                " rejected %" PRIu64 ", status %s   ",
+                R->samples_read, rate, motions_accepted(R), motions_rejected(R),
+                axxb_status_name(R->status));
     R->t_last = now;
     R->progress_dirty = 1;
 }

@@ -32,7 +32,7 @@ _MOUNT_VALUES: Dict[str, int] = {
 _MODE_VALUES: Dict[str, int] = {
     "paper": lib.AXXB_MODE_PAPER,  # the seed's Algorithm I: selected motion pairs
     "traditional": lib.AXXB_MODE_TRADITIONAL,  # Eq. (7) on consecutive motions
-    "fused": lib.AXXB_MODE_FUSED,  # all samples, joint solve with covariance (no gate yet)
+    "fused": lib.AXXB_MODE_FUSED,  # gated samples, joint solve with covariance (default)
 }
 MOUNTS = tuple(_MOUNT_VALUES)
 MODES = tuple(_MODE_VALUES)
@@ -72,6 +72,10 @@ DEFAULTS: Dict[str, Any] = {
     "search_cap": int(_C_DEFAULT.search_cap),
     "orthonormal_tol": float(_C_DEFAULT.orthonormal_tol),
     "min_conditioning": float(_C_DEFAULT.min_pair_conditioning),
+    "keyframe_deg": _nice_deg(_C_DEFAULT.fused_keyframe_rotation_rad),
+    "gate_beta_deg": _nice_deg(_C_DEFAULT.fused_min_rotation_rad),
+    "gate_sigmas": float(_C_DEFAULT.fused_gate_sigmas),
+    "refine": bool(_C_DEFAULT.fused_refine),
 }
 
 # keyword -> (C field, conversion to C units)
@@ -81,6 +85,9 @@ _FLOAT_FIELDS = {
     "max_translation": ("max_translation_m", float),
     "orthonormal_tol": ("orthonormal_tol", float),
     "min_conditioning": ("min_pair_conditioning", float),
+    "keyframe_deg": ("fused_keyframe_rotation_rad", math.radians),
+    "gate_beta_deg": ("fused_min_rotation_rad", math.radians),
+    "gate_sigmas": ("fused_gate_sigmas", float),
 }
 
 
@@ -103,6 +110,10 @@ def _set_field(cfg: Any, key: str, value: Any) -> None:
             raise ConfigError(f"search_cap={value!r}: out of range (1 to 2**32 - 1)",
                               argument=key)
         cfg.search_cap = int(value)
+    elif key == "refine":
+        if not isinstance(value, (bool, np.bool_)):
+            raise ConfigError(f"refine={value!r}: expected True or False", argument=key)
+        cfg.fused_refine = 1 if value else 0
     elif key in _FLOAT_FIELDS:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ConfigError(f"{key}={value!r}: expected a real number", argument=key)
@@ -168,11 +179,24 @@ class Estimate:
     t: Optional[float] = None
     # Fused mode only (None in the others): the 6x6 covariance of X in its tangent space
     # X = (exp([phi]x) R, t + dt), order (phi rad, dt m); sigma_rot_deg, the predicted
-    # RMS rotation error angle; sigma_trans_m, the predicted RMS translation error norm.
+    # RMS rotation error angle; sigma_trans_m, the predicted RMS translation error norm
+    # (these three only when ok); the consistency residual, medians over the motions
+    # between the keyframes in the statistics of the angle (deg) and translation norm
+    # (m) of (A X)^-1 (X B); samples_accepted, the samples in the statistics; and the
+    # outlier gate's counts (rejected_screw, rejected_residual: samples rejected by the
+    # screw and by the residual test; keyframes_evicted; pending_dropped: samples
+    # never verified).
     # Reserved for issue 4 (camera translations up to a scale): scale, scale_sigma.
     covariance: Optional[np.ndarray] = field(default=None)
     sigma_rot_deg: Optional[float] = None
     sigma_trans_m: Optional[float] = None
+    consistency_rot_deg: Optional[float] = None
+    consistency_trans_m: Optional[float] = None
+    samples_accepted: Optional[int] = None
+    rejected_screw: Optional[int] = None
+    rejected_residual: Optional[int] = None
+    keyframes_evicted: Optional[int] = None
+    pending_dropped: Optional[int] = None
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
 
@@ -203,12 +227,21 @@ class Estimate:
             f"mode={self.mode!r}",
         ]
         lines = [", ".join(fields)]
-        if self.ok:
+        if self.ok and self.mode != "fused":
             lines.append(", ".join([
                 f"residual_rot_rad={self.residual_rot_rad:.3g}",
                 f"residual_trans_m={self.residual_trans_m:.3g}",
                 f"pair_conditioning={self.pair_conditioning:.3g}",
             ]))
+        if self.mode == "fused":
+            if self.ok:
+                lines.append(f"sigma_rot_deg={self.sigma_rot_deg:.3g}, "
+                             f"sigma_trans_m={self.sigma_trans_m:.3g}, "
+                             f"consistency_rot_deg={self.consistency_rot_deg:.3g}, "
+                             f"consistency_trans_m={self.consistency_trans_m:.3g}")
+            lines.append(f"samples_accepted={self.samples_accepted}, "
+                         f"rejected_screw={self.rejected_screw}, "
+                         f"rejected_residual={self.rejected_residual}")
         lines.append("X=" + X)
         return "Estimate(" + ",\n         ".join(lines) + ")"
 
@@ -220,7 +253,9 @@ class PushResult:
     #: 1-based index of the sample among valid samples since init/reset.
     sample: int
     #: axxb_outcome_name: "reference", "first_motion", "calibrated", "degenerate",
-    #: "reject_rotation", "reject_translation" or "reject_axis".
+    #: "reject_rotation", "reject_translation" or "reject_axis" (paper, traditional);
+    #: "pending", "accumulated", "calibrated", "reject_screw" or "reject_residual"
+    #: (fused).
     outcome: str
     #: The search cap was reached and this rejected sample became the new reference.
     search_restarted: bool
@@ -249,9 +284,12 @@ class Calibrator:
 
     mount             "eye-in-hand" (camera on the gripper; X = T_gripper_camera) or
                       "eye-to-hand" (camera fixed, target on the gripper; X = T_base_camera)
-    mode              "paper" (the seed's Algorithm I: motions selected by the rules below,
-                      each accepted motion solved with the previous one) or "traditional"
-                      (consecutive motions, no selection; the rules are ignored)
+    mode              "fused" (the default: every sample that passes the outlier gate
+                      enters statistics equal to the all-pairs cost, solved jointly with a
+                      covariance), "paper" (the seed's Algorithm I: motions selected by
+                      the rules below, each accepted motion solved with the previous one)
+                      or "traditional" (consecutive motions, no selection; the rules are
+                      ignored)
     alpha_deg         rule 1: min angle between the rotation axes of successive selected
                       motions, degrees in [0, 90]
     beta_deg          rule 2: min rotation angle of a motion, degrees in [0, 180]
@@ -261,6 +299,13 @@ class Calibrator:
                       nearer ones re-orthonormalised; [0, 0.1]
     min_conditioning  a motion pair whose rotation block has sigma_8 below this times its
                       largest possible value (2 sqrt 2) is degenerate; in [1e-7, 1)
+    keyframe_deg      fused: a sample becomes a keyframe of the gate when it has rotated
+                      this far from the newest one, degrees in (0, 180]
+    gate_beta_deg     fused: rule 2 for the motions the gate tests, degrees in [0, 180]
+    gate_sigmas       fused: the gate's test width in robust standard deviations, in
+                      [1, 100], or 0 to switch the gate off
+    refine            fused: run the joint Gauss-Newton refinement (True) or stop at the
+                      separable solution (False)
 
     Defaults are the C library's (axxb.DEFAULTS). Out-of-range values raise ConfigError.
 
@@ -282,6 +327,10 @@ class Calibrator:
         search_cap: int = DEFAULTS["search_cap"],
         orthonormal_tol: float = DEFAULTS["orthonormal_tol"],
         min_conditioning: float = DEFAULTS["min_conditioning"],
+        keyframe_deg: float = DEFAULTS["keyframe_deg"],
+        gate_beta_deg: float = DEFAULTS["gate_beta_deg"],
+        gate_sigmas: float = DEFAULTS["gate_sigmas"],
+        refine: bool = DEFAULTS["refine"],
     ) -> None:
         settings = dict(
             mount=mount,
@@ -292,6 +341,10 @@ class Calibrator:
             search_cap=search_cap,
             orthonormal_tol=orthonormal_tol,
             min_conditioning=min_conditioning,
+            keyframe_deg=keyframe_deg,
+            gate_beta_deg=gate_beta_deg,
+            gate_sigmas=gate_sigmas,
+            refine=refine,
         )
         self._cfg = _make_config(settings)
         self._settings = settings
@@ -440,11 +493,21 @@ class Calibrator:
         )
 
     def _uncertainty(self, e: Any, ok: bool) -> Dict[str, Any]:
-        if self.mode != "fused" or not ok:
+        if self.mode != "fused":
             return {}
-        return dict(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
-                    sigma_rot_deg=math.degrees(e.sigma_rot_rad),
-                    sigma_trans_m=float(e.sigma_trans_m))
+        d: Dict[str, Any] = dict(
+            consistency_rot_deg=math.degrees(e.consistency_rot_rad),
+            consistency_trans_m=float(e.consistency_trans_m),
+            samples_accepted=int(e.samples_accepted),
+            rejected_screw=int(e.rejected_screw),
+            rejected_residual=int(e.rejected_residual),
+            keyframes_evicted=int(e.keyframes_evicted),
+            pending_dropped=int(e.pending_dropped))
+        if ok:
+            d.update(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
+                     sigma_rot_deg=math.degrees(e.sigma_rot_rad),
+                     sigma_trans_m=float(e.sigma_trans_m))
+        return d
 
     @property
     def estimate(self) -> Estimate:

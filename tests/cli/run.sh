@@ -92,7 +92,8 @@ check "axxb-sim --version" test "$rc" = 0 -a "$(cat "$T/out")" = "axxb-sim $vers
 run "$AXXB" --help
 check "--help exit 0" test "$rc" = 0
 for flag in --mount --mode --alpha-deg --beta-deg --max-translation --search-cap \
-    --orthonormal-tol --min-conditioning --layout --quat-tol --format --progress --help \
+    --orthonormal-tol --min-conditioning --keyframe-deg --gate-beta-deg --gate-sigmas \
+    --no-refine --layout --quat-tol --format --progress --help \
     --version; do
     check "--help lists $flag" grep -q -e "$flag" "$T/out"
 done
@@ -167,14 +168,43 @@ run "$AXXB" --layout rvec --mode traditional $GOLDEN/sim-eye-to-hand-rvec.txt
 normalize "$T/out" >"$T/g3"
 golden "golden rvec eye-to-hand traditional" $GOLDEN/sim-eye-to-hand-rvec.jsonl "$T/g3"
 check "golden rvec: header gave the mount" test "$(summary_field "$T/out" mount)" = eye-to-hand
+run "$AXXB" --mode paper $GOLDEN/sim-eye-in-hand.txt
+normalize "$T/out" >"$T/g5"
+golden "golden json paper" $GOLDEN/sim-eye-in-hand-paper.jsonl "$T/g5"
+run "$AXXB" --mode paper --format text $GOLDEN/sim-eye-in-hand.txt
+normalize "$T/out" >"$T/g6"
+golden "golden text paper" $GOLDEN/sim-eye-in-hand-paper.text "$T/g6"
 
-# ---- the fused mode (preview) --------------------------------------------------------
-run "$AXXB" --mode fused tests/cli/golden/sim-eye-in-hand.txt
+# ---- the fused mode, the default --------------------------------------------------------
+run "$AXXB" tests/cli/golden/sim-eye-in-hand.txt
 check "fused: exit 0" test "$rc" = 0
 check "fused: status ok" test "$(summary_field "$T/out" status)" = ok
-check "fused: mode in the summary" test "$(summary_field "$T/out" mode)" = fused
+check "fused: the default mode" test "$(summary_field "$T/out" mode)" = fused
 check "fused: a sigma with every estimate" test "$(grep -c '"event":"estimate"' "$T/out")" = \
     "$(grep '"event":"estimate"' "$T/out" | grep -c '"sigma_rot_rad":[0-9]')"
+check "fused: a consistency residual with every estimate" \
+    test "$(grep -c '"event":"estimate"' "$T/out")" = \
+    "$(grep '"event":"estimate"' "$T/out" | grep -c '"consistency_trans_m":[0-9]')"
+check "fused: the gate's counts in the summary" \
+    grep -q '"gate":{"samples_accepted":[0-9]*,"pending":[0-9]*,"rejected_screw":0' "$T/out"
+run "$AXXB" --no-refine --gate-sigmas 0 --keyframe-deg 2 --gate-beta-deg 20 \
+    $GOLDEN/sim-eye-in-hand.txt
+check "fused: --no-refine and --gate-sigmas 0 run" test "$rc" = 0
+run "$AXXB" --gate-sigmas 0.5 $GOLDEN/sim-eye-in-hand.txt
+check "fused: --gate-sigmas between 0 and 1 is a usage error" test "$rc" = 2
+run "$AXXB" --keyframe-deg 0 $GOLDEN/sim-eye-in-hand.txt
+check "fused: --keyframe-deg 0 is a usage error" test "$rc" = 2
+# translations only: the rotation is determined and reported, the translation is not
+# (robot rotation the identity, X = (I, (0.02 0.03 0.1)), target at (0.5 0 -0.4))
+awk 'BEGIN { srand(5); for (i = 0; i < 40; i++) {
+    x = rand() - 0.5; y = rand() - 0.5; z = rand() - 0.5;
+    printf "%d %.9f %.9f %.9f 0 0 0 1 %.9f %.9f %.9f 0 0 0 1\n", i, x, y, z,
+        0.48 - x, -0.03 - y, -0.5 - z } }' >"$T/pure.txt"
+run "$AXXB" "$T/pure.txt"
+check "fused, translations only: status no_rotation, exit 1" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_rotation
+check "fused, translations only: the rotation is reported" \
+    grep -q '"status":"no_rotation","X":\[\[1,' "$T/out"
 run "$AXXB" $GOLDEN/bad-lines.txt
 check "golden bad lines: exit 0" test "$rc" = 0
 normalize "$T/out" >"$T/g4"
@@ -427,7 +457,7 @@ check "traditional: named in the summary" test "$(summary_field "$T/out" mode)" 
 run "$AXXB" --alpha-deg 0 --beta-deg 0 --max-translation 1e9 --search-cap 1 \
     --orthonormal-tol 0 --min-conditioning 1e-3 $BASE
 check "every flag at an edge of its range" test "$rc" -le 1
-run "$AXXB" --beta-deg=180 $BASE
+run "$AXXB" --mode paper --beta-deg=180 $BASE
 check "--flag=value; beta 180 rejects every rotation" \
     test "$rc" = 1 -a "$(summary_field "$T/out" motions_accepted)" = 0
 
@@ -485,8 +515,10 @@ wait
 check "a named pipe as FILE" test "$(summary_X "$T/out")" = "$base_X"
 
 run "$AXXB" --progress $BASE
-check "--progress: a status line on stderr" grep -q 'samples/s, motions accepted' "$T/err"
+check "--progress: a status line on stderr" grep -q 'samples/s, gate accepted' "$T/err"
 check "--progress: stdout unchanged" test "$(summary_X "$T/out")" = "$base_X"
+run "$AXXB" --mode paper --progress $BASE
+check "--progress, paper: the motion counts" grep -q 'samples/s, motions accepted' "$T/err"
 run "$AXXB" --format text $BASE
 check "--format text: a summary" grep -q '^summary: status ok' "$T/out"
 

@@ -35,7 +35,7 @@ def test_noise_free_recovers_X(rng, mount, mode):
 
 def test_push_returns_estimate_only_when_calibrated(rng):
     X, A, B = make_data(rng, 15)
-    c = axxb.Calibrator()
+    c = axxb.Calibrator(mode="paper")
     outcomes, made = [], 0
     for i, (a, b) in enumerate(zip(A, B)):
         est = c.push(a, b, t=0.5 * i)
@@ -80,17 +80,34 @@ def test_estimate_X_is_a_copy(rng):
 
 def test_reserved_fields_are_none(rng):
     X, A, B = make_data(rng, 12)
-    e = axxb.calibrate(A, B)
-    for name in ("covariance", "sigma_rot_deg", "sigma_trans_m", "scale", "scale_sigma"):
+    e = axxb.calibrate(A, B, mode="paper")
+    for name in ("covariance", "sigma_rot_deg", "sigma_trans_m", "scale", "scale_sigma",
+                 "consistency_rot_deg", "samples_accepted", "rejected_screw"):
         assert getattr(e, name) is None
+
+
+def test_fused_fields_are_filled(rng):
+    X, A, B = make_data(rng, 40, rot_noise=1e-3, trans_noise=1e-3)
+    e = axxb.calibrate(A, B)  # fused, the default
+    assert e.ok and e.mode == "fused"
+    assert e.covariance.shape == (6, 6) and np.allclose(e.covariance, e.covariance.T)
+    assert 0 < e.sigma_rot_deg < 1 and 0 < e.sigma_trans_m < 0.01
+    assert 0 < e.consistency_rot_deg < 1 and 0 < e.consistency_trans_m < 0.01
+    assert 3 <= e.samples_accepted <= 40
+    assert e.rejected_screw >= 0 and e.rejected_residual >= 0 and e.pending_dropped >= 0
+    off = axxb.calibrate(A, B, gate_sigmas=0, refine=False)
+    assert off.ok and off.samples_accepted == 40 and off.rejected_screw == 0
 
 
 def test_repr_is_readable(rng):
     X, A, B = make_data(rng, 12)
-    e = axxb.calibrate(A, B, t=np.arange(12.0))
+    e = axxb.calibrate(A, B, t=np.arange(12.0), mode="paper")
     s = repr(e)
     assert s.startswith("Estimate(status='ok'") and "X=[[" in s and "calibrations=" in s
     assert "t=" in s and "residual_rot_rad=" in s
+    X, A, B = make_data(rng, 40, rot_noise=1e-3, trans_noise=1e-3)
+    s = repr(axxb.calibrate(A, B))
+    assert "sigma_rot_deg=" in s and "samples_accepted=" in s and "residual_rot_rad" not in s
     assert "Estimate(status='too_few_motions'" in repr(axxb.Calibrator().estimate)
     assert repr(axxb.Calibrator()).startswith("Calibrator(mount='eye-in-hand'")
 
@@ -279,7 +296,7 @@ def test_degenerate_pure_translation_gives_no_estimate(rng):
         B[i] = inv(X) @ inv(A[i]) @ A[0] @ X @ B[0]
     e = axxb.calibrate(A, B, mode="paper")
     assert not e.ok and e.status == "too_few_motions"
-    c = axxb.Calibrator()
+    c = axxb.Calibrator(mode="paper")
     c.push_many(A, B)
     assert c.outcome_counts["reject_rotation"] == 9
 
