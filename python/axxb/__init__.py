@@ -17,13 +17,21 @@ Entry points:
     read_stream(path_or_file, layout="quat")   samples of a text pose stream
     calibrate_file(path_or_file, **config)     a stream through the calibrator -> Estimate
     from_quat, to_quat, from_rvec, to_rvec     conversions by the C library's functions
+    detect_poses(robot, camera, target, images=None)   target images -> samples (OpenCV;
+                                  axxb.detect, the axxb-detect command; see its docstring)
 
-config keywords: mount ("eye-in-hand" | "eye-to-hand"), mode ("paper" | "traditional"),
-alpha_deg, beta_deg, max_translation (m), search_cap, orthonormal_tol, min_conditioning;
-defaults in axxb.DEFAULTS. Errors derive from axxb.Error (see axxb.InvalidInputError,
-ConfigError, DegenerateError, SolverError, StreamError).
+config keywords: mount ("eye-in-hand" | "eye-to-hand"), mode ("fused", the default |
+"paper" | "traditional"), alpha_deg, beta_deg, max_translation (m), search_cap,
+orthonormal_tol, min_conditioning, and for fused mode keyframe_deg, gate_beta_deg,
+gate_sigmas, refine; defaults in axxb.DEFAULTS. Errors derive from axxb.Error (see
+axxb.InvalidInputError, ConfigError, DegenerateError, SolverError, StreamError).
 
 The raw cffi layer is axxb._axxb (ffi, lib): the C API one to one.
+
+axxb.detect's names (detect_poses, detect_target, load_camera, load_target, read_robot,
+Camera, Target, Detection, Detections, DetectError, InputFileError, ImageError,
+DetectWarning) are attributes of axxb too, loaded at first use: OpenCV is needed only
+by them, and `import axxb` does not load the module.
 """
 from ._axxb import ffi as _ffi
 from ._axxb import lib as _lib
@@ -33,6 +41,27 @@ from ._errors import (ConfigError, DegenerateError, Error, InvalidInputError, So
 from ._opencv import calibrate_hand_eye
 from ._stream import LAYOUTS, Sample, calibrate_file, read_stream
 from ._tf import DEFAULT_QUAT_TOL, check_pose, from_quat, from_rvec, to_quat, to_rvec
+
+#: axxb.detect's names that axxb exports (see __getattr__).
+_DETECT_NAMES = (
+    "detect_poses", "iter_detections", "detect_target", "load_camera", "load_target",
+    "read_robot", "write_stream", "Camera", "Target", "Detection", "Detections", "Skipped",
+    "TargetPose", "DetectError", "InputFileError", "ImageError", "DetectWarning",
+)
+
+
+def __getattr__(name: str) -> object:
+    # PEP 562: axxb.detect (and through it OpenCV, at its first call) only when used
+    if name in _DETECT_NAMES:
+        from . import detect
+
+        return getattr(detect, name)
+    raise AttributeError(f"module 'axxb' has no attribute {name!r}")
+
+
+def __dir__() -> list:
+    return sorted(set(globals()) | set(_DETECT_NAMES))
+
 
 __version__ = f"{_lib.AXXB_VERSION_MAJOR}.{_lib.AXXB_VERSION_MINOR}.{_lib.AXXB_VERSION_PATCH}"
 #: The least-squares back end compiled into this build: "lapack" (default) or "builtin"
@@ -69,4 +98,5 @@ __all__ = [
     "status_name",
     "BACKEND",
     "__version__",
+    *_DETECT_NAMES,
 ]

@@ -1,0 +1,733 @@
+"""The inputs of axxb.detect: camera intrinsics, the target's description, the robot log.
+
+Intrinsics (load_camera) are read from any of:
+
+- axxb's JSON (../shared/data/images/*/camera.json):
+  {"model": "pinhole", "width": 640, "height": 480, "fx": .., "fy": .., "cx": .., "cy": ..,
+   "dist": [k1, k2, p1, p2, k3]}            (model, width, height and dist optional)
+- OpenCV FileStorage (YAML beginning "%YAML:1.0", XML, or JSON) with camera_matrix and
+  distortion_coefficients, and optionally image_width and image_height, as OpenCV's
+  calibration sample writes it;
+- a ROS camera_info YAML: the calibration file of camera_calibration_parsers
+  (image_width, image_height, camera_matrix: {rows, cols, data}, distortion_model,
+  distortion_coefficients: {..., data}) or the message as `topic echo` prints it
+  (width, height, distortion_model, K/k, D/d). Only K and D are used: the images are
+  taken as the camera delivered them, not rectified.
+
+Distortion is OpenCV's model (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tx ty]]]]: 0, 4, 5,
+8, 12 or 14 numbers); ROS's "plumb_bob" and "rational_polynomial" are that model.
+Fisheye ("equidistant") intrinsics are refused rather than misread.
+
+Targets (load_target) are JSON objects, described in docs/detect.md and TARGET_SCHEMA.
+The robot log (read_robot) has one line an image: "image-name x y z qx qy qz qw", the
+robot's T_base_gripper in metres with the quaternion in ROS order; '#' starts a comment.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from ._detect_errors import InputFileError
+from ._tf import from_quat
+
+__all__ = ["Camera", "Target", "RobotLine", "TARGET_TYPES", "TARGET_SCHEMA", "load_camera",
+           "load_target", "read_robot", "parse_robot_line"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+# ---------------------------------------------------------------------------------------
+# A YAML subset, enough for ROS camera_info files and messages: block mappings and
+# sequences, flow sequences and mappings (over several lines too), plain and quoted
+# scalars, comments, tags (ignored) and a first document. PyYAML is not a dependency of
+# the package, and OpenCV's own YAML reader refuses ROS's files.
+
+
+class _YamlError(Exception):
+    def __init__(self, line: int, message: str) -> None:
+        super().__init__(message)
+        self.line = line
+        self.message = message
+
+
+def _strip_comment(s: str) -> str:
+    quote = ""
+    for i, c in enumerate(s):
+        if quote:
+            if c == quote:
+                quote = ""
+        elif c in "'\"":
+            quote = c
+        elif c == "#" and (i == 0 or s[i - 1] in " \t"):
+            return s[:i].rstrip()
+    return s.rstrip()
+
+
+def _scalar(tok: str) -> Any:
+    tok = tok.strip()
+    while tok.startswith("!"):  # a tag: !!opencv-matrix, !!float, ...
+        parts = tok.split(None, 1)
+        tok = parts[1] if len(parts) > 1 else ""
+    if len(tok) >= 2 and tok[0] == tok[-1] and tok[0] in "'\"":
+        return tok[1:-1]
+    low = tok.lower()
+    if low in ("", "~", "null"):
+        return None
+    if low == "true":
+        return True
+    if low == "false":
+        return False
+    try:
+        return int(tok)
+    except ValueError:
+        pass
+    try:
+        return float(tok)
+    except ValueError:
+        return tok
+
+
+def _flow(text: str, line: int) -> Any:
+    """A flow collection ([...] or {...}) of scalars and nested collections."""
+    pos = 0
+
+    def value() -> Any:
+        nonlocal pos
+        while pos < len(text) and text[pos] in " \t":
+            pos += 1
+        if pos < len(text) and text[pos] in "[{":
+            close = "]" if text[pos] == "[" else "}"
+            is_map = text[pos] == "{"
+            pos += 1
+            items: List[Any] = []
+            entries: Dict[str, Any] = {}
+            while True:
+                while pos < len(text) and text[pos] in " \t,":
+                    pos += 1
+                if pos >= len(text):
+                    raise _YamlError(line, f"unclosed '{text[0]}'")
+                if text[pos] == close:
+                    pos += 1
+                    return entries if is_map else items
+                if is_map:
+                    k = scalar_token(":")
+                    if pos >= len(text) or text[pos] != ":":
+                        raise _YamlError(line, "expected ':' in a flow mapping")
+                    pos += 1
+                    entries[str(k)] = value()
+                else:
+                    items.append(value())
+        return scalar_token("")
+
+    def scalar_token(extra: str) -> Any:
+        nonlocal pos
+        while pos < len(text) and text[pos] in " \t":
+            pos += 1
+        if pos < len(text) and text[pos] in "'\"":
+            q = text[pos]
+            end = text.find(q, pos + 1)
+            if end < 0:
+                raise _YamlError(line, "unclosed quote")
+            tok = text[pos:end + 1]
+            pos = end + 1
+            return _scalar(tok)
+        start = pos
+        while pos < len(text) and text[pos] not in ",]}" + extra:
+            pos += 1
+        return _scalar(text[start:pos])
+
+    out = value()
+    if text[pos:].strip():
+        raise _YamlError(line, f"unexpected text after a flow collection: {text[pos:].strip()!r}")
+    return out
+
+
+def _balanced(s: str) -> bool:
+    depth = 0
+    quote = ""
+    for c in s:
+        if quote:
+            if c == quote:
+                quote = ""
+        elif c in "'\"":
+            quote = c
+        elif c in "[{":
+            depth += 1
+        elif c in "]}":
+            depth -= 1
+    return depth <= 0
+
+
+def parse_yaml(text: str) -> Any:
+    """The first document of a YAML text in the subset above, as dicts, lists and
+    scalars. Raises _YamlError(line, message) on what it does not read."""
+    lines: List[Tuple[int, int, str]] = []  # (line number, indent, content)
+    seen = False
+    for no, raw in enumerate(text.splitlines(), 1):
+        if "\t" in raw[:len(raw) - len(raw.lstrip())]:
+            raise _YamlError(no, "tab in indentation")
+        s = _strip_comment(raw)
+        if not s.strip():
+            continue
+        if s.startswith("%"):
+            continue
+        if s.strip() in ("---", "..."):
+            if seen:
+                break
+            continue
+        seen = True
+        lines.append((no, len(s) - len(s.lstrip(" ")), s.strip()))
+
+    # flow collections spread over lines are joined first
+    joined: List[Tuple[int, int, str]] = []
+    i = 0
+    while i < len(lines):
+        no, ind, s = lines[i]
+        while not _balanced(s) and i + 1 < len(lines):
+            i += 1
+            s += " " + lines[i][2]
+        joined.append((no, ind, s))
+        i += 1
+    lines = joined
+
+    def split_key(s: str, no: int) -> Tuple[str, str]:
+        m = re.match(r"""^("[^"]*"|'[^']*'|[^:'"]+?)\s*:(?:\s+|$)(.*)$""", s)
+        if not m:
+            raise _YamlError(no, f"expected 'key: value', found {s!r}")
+        return str(_scalar(m.group(1))), m.group(2)
+
+    def inline(rest: str, no: int) -> Any:
+        r = rest.strip()
+        while r.startswith("!"):
+            parts = r.split(None, 1)
+            r = parts[1] if len(parts) > 1 else ""
+        if r.startswith(("[", "{")):
+            return _flow(r, no)
+        if r.startswith(("|", ">")):
+            raise _YamlError(no, "block scalars are not supported")
+        return _scalar(r)
+
+    def block(i: int, ind: int) -> Tuple[Any, int]:
+        no, _, s = lines[i]
+        if s == "-" or s.startswith("- "):
+            items: List[Any] = []
+            while i < len(lines) and lines[i][1] == ind and (lines[i][2] == "-"
+                                                              or lines[i][2].startswith("- ")):
+                no, _, s = lines[i]
+                rest = s[1:].strip()
+                i += 1
+                if not rest or (rest.startswith("!") and len(rest.split()) == 1):
+                    if i < len(lines) and lines[i][1] > ind:
+                        v, i = block(i, lines[i][1])
+                    else:
+                        v = None
+                elif re.match(r"""^("[^"]*"|'[^']*'|[^:'"\[{]+?)\s*:(\s|$)""", rest):
+                    raise _YamlError(no, "mappings inside a block sequence are not supported")
+                else:
+                    v = inline(rest, no)
+                items.append(v)
+            return items, i
+        out: Dict[str, Any] = {}
+        while i < len(lines) and lines[i][1] == ind:
+            no, _, s = lines[i]
+            if s == "-" or s.startswith("- "):
+                raise _YamlError(no, "a sequence item where a key was expected")
+            key, rest = split_key(s, no)
+            i += 1
+            if rest.strip() and not (rest.strip().startswith("!") and len(rest.split()) == 1):
+                out[key] = inline(rest, no)
+            elif i < len(lines) and lines[i][1] > ind:
+                out[key], i = block(i, lines[i][1])
+            elif i < len(lines) and lines[i][1] == ind and (lines[i][2] == "-"
+                                                             or lines[i][2].startswith("- ")):
+                out[key], i = block(i, ind)  # "key:\n- a\n- b", as ROS 2 prints lists
+            else:
+                out[key] = None
+        return out, i
+
+    if not lines:
+        return None
+    value, i = block(0, lines[0][1])
+    if i < len(lines):
+        raise _YamlError(lines[i][0], "bad indentation")
+    return value
+
+
+# ---------------------------------------------------------------------------------------
+# Intrinsics
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole intrinsics: K (3x3 float64), dist (OpenCV's distortion coefficients,
+    float64 of 0, 4, 5, 8, 12 or 14), and the image size they are for, when known
+    (width, height; None otherwise). source names the file they came from."""
+
+    K: np.ndarray
+    dist: np.ndarray
+    width: Optional[int] = None
+    height: Optional[int] = None
+    source: str = "<camera>"
+
+    @classmethod
+    def from_file(cls, path: PathLike) -> "Camera":
+        """load_camera(path)."""
+        return load_camera(path)
+
+    @classmethod
+    def from_matrix(cls, K: Any, dist: Any = (), width: Optional[int] = None,
+                    height: Optional[int] = None) -> "Camera":
+        """Intrinsics from a 3x3 camera matrix and OpenCV distortion coefficients."""
+        return _make_camera(K, dist, width, height, "<camera>")
+
+
+_DIST_SIZES = (0, 4, 5, 8, 12, 14)
+
+
+def _fail(path: Optional[str], msg: str, line: Optional[int] = None) -> InputFileError:
+    return InputFileError(msg, path=path, line=line)
+
+
+def _make_camera(K: Any, dist: Any, width: Any, height: Any, path: str) -> Camera:
+    try:
+        Km = np.array(K, dtype=np.float64).reshape(3, 3)
+    except (TypeError, ValueError):
+        raise _fail(path, "the camera matrix is not 3x3 numbers") from None
+    try:
+        d = np.array([] if dist is None else dist, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise _fail(path, "the distortion coefficients are not numbers") from None
+    if not np.isfinite(Km).all() or not np.isfinite(d).all():
+        raise _fail(path, "the intrinsics hold NaN or infinity")
+    if not (Km[0, 0] > 0 and Km[1, 1] > 0):
+        raise _fail(path, f"fx and fy must be > 0 (fx {Km[0, 0]:g}, fy {Km[1, 1]:g})")
+    if Km[1, 0] != 0 or Km[2, 0] != 0 or Km[2, 1] != 0 or Km[2, 2] != 1:
+        raise _fail(path, "the camera matrix is not [[fx s cx] [0 fy cy] [0 0 1]]")
+    if d.size not in _DIST_SIZES:
+        raise _fail(path, f"{d.size} distortion coefficients: OpenCV's model takes "
+                          "0, 4, 5, 8, 12 or 14")
+    size = []
+    for name, v in (("width", width), ("height", height)):
+        if v is None:
+            size.append(None)
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 0:
+            raise _fail(path, f"image {name} {v!r} is not a whole number of pixels")
+        size.append(int(v) if v else None)  # ROS writes 0 for "unknown"
+    Km.flags.writeable = False
+    d.flags.writeable = False
+    return Camera(Km, d, size[0], size[1], path)
+
+
+def _matrix(v: Any, rows: int, cols: int, what: str, path: str) -> np.ndarray:
+    """A matrix from a {rows, cols, data} mapping, a nested list or a flat list."""
+    if isinstance(v, Mapping):
+        if "data" not in v:
+            raise _fail(path, f"{what}: a mapping without 'data'")
+        data = v["data"]
+    else:
+        data = v
+    try:
+        a = np.array(data, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise _fail(path, f"{what}: not a list of numbers") from None
+    if rows and cols and a.size != rows * cols:
+        raise _fail(path, f"{what}: {a.size} numbers, expected {rows * cols}")
+    return a
+
+
+def _check_model(model: Any, path: str) -> None:
+    if model is None:
+        return
+    m = str(model).lower()
+    if m in ("plumb_bob", "rational_polynomial", "pinhole", "opencv", "radtan", ""):
+        return
+    if m in ("equidistant", "fisheye", "kannala_brandt"):
+        raise _fail(path, f"distortion model {model!r} (fisheye) is not supported: "
+                          "undistort the images first, or give pinhole intrinsics")
+    raise _fail(path, f"distortion model {model!r} is not supported (expected plumb_bob "
+                      "or rational_polynomial, OpenCV's model)")
+
+
+def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
+    """Intrinsics from a mapping in any of the layouts that load_camera reads."""
+    if not isinstance(d, Mapping):
+        raise _fail(path, "not a mapping of intrinsics")
+    if "fx" in d:  # axxb's JSON
+        model = d.get("model", "pinhole")
+        if str(model).lower() != "pinhole":
+            raise _fail(path, f"model {model!r} is not supported (expected \"pinhole\")")
+        try:
+            fx, fy, cx, cy = (float(d[k]) for k in ("fx", "fy", "cx", "cy"))
+        except KeyError as e:
+            raise _fail(path, f"missing key {e.args[0]!r} (fx, fy, cx, cy are needed)") from None
+        except (TypeError, ValueError):
+            raise _fail(path, "fx, fy, cx and cy must be numbers") from None
+        skew = float(d.get("skew", 0.0))
+        dist = d.get("dist", d.get("distortion", ()))
+        return _make_camera([[fx, skew, cx], [0, fy, cy], [0, 0, 1]], dist, d.get("width"),
+                            d.get("height"), path)
+    if "camera_matrix" in d:  # OpenCV's calibration output, ROS's calibration file
+        _check_model(d.get("distortion_model"), path)
+        K = _matrix(d["camera_matrix"], 3, 3, "camera_matrix", path)
+        dist = d.get("distortion_coefficients", d.get("dist_coeffs", ()))
+        dist = _matrix(dist, 0, 0, "distortion_coefficients", path) if dist is not None else ()
+        return _make_camera(K, dist, d.get("image_width"), d.get("image_height"), path)
+    for k, dk in (("K", "D"), ("k", "d")):  # sensor_msgs/CameraInfo as echoed
+        if k in d:
+            _check_model(d.get("distortion_model"), path)
+            K = _matrix(d[k], 3, 3, k, path)
+            dist = d.get(dk, d.get("D", d.get("d", ())))
+            return _make_camera(K, _matrix(dist or [], 0, 0, dk, path), d.get("width"),
+                                d.get("height"), path)
+    raise _fail(path, "no intrinsics found: expected fx/fy/cx/cy (axxb JSON), camera_matrix "
+                      "(OpenCV or ROS calibration file) or K (ROS camera_info)")
+
+
+def _filestorage(path: str) -> Any:
+    """An OpenCV FileStorage file (YAML 1.0, XML, JSON) as dicts and lists."""
+    import cv2
+
+    try:
+        fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
+    except (cv2.error, SystemError) as e:  # a parse error comes as SystemError too
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else "cannot parse"
+        raise _fail(path, f"OpenCV FileStorage cannot read it ({msg})") from None
+
+    def conv(n: Any) -> Any:
+        if n.isMap():
+            keys = n.keys()
+            if "dt" in keys and "data" in keys:
+                return {"data": np.asarray(n.mat(), dtype=np.float64).ravel().tolist()}
+            return {k: conv(n.getNode(k)) for k in keys}
+        if n.isSeq():
+            return [conv(n.at(i)) for i in range(n.size())]
+        if n.isInt():
+            return int(n.real())
+        if n.isReal():
+            return n.real()
+        if n.isString():
+            return n.string()
+        return None
+
+    try:
+        return conv(fs.root())
+    finally:
+        fs.release()
+
+
+def _read_text(path: str, what: str) -> str:
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise _fail(path, f"cannot read the {what} file ({e.strerror})") from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise _fail(path, f"the {what} file is not UTF-8 text") from None
+
+
+def _read_mapping(path: str, what: str) -> Any:
+    text = _read_text(path, what)
+    head = text.lstrip()
+    if head.startswith("%YAML:") or head.startswith("<?xml") or head.startswith("<opencv"):
+        return _filestorage(path)  # OpenCV's own writer: read by OpenCV's own reader
+    if head.startswith("{") or head.startswith("["):
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as e:
+            raise _fail(path, f"invalid JSON: {e.msg}", e.lineno) from None
+    try:
+        return parse_yaml(text)
+    except _YamlError as e:
+        raise _fail(path, f"cannot read it as YAML: {e.message}", e.line) from None
+
+
+def load_camera(path: PathLike) -> Camera:
+    """Intrinsics from a file: axxb's camera.json, OpenCV FileStorage (camera_matrix,
+    distortion_coefficients), or ROS camera_info YAML (see the module docstring).
+    Raises InputFileError naming the file when it cannot be used."""
+    p = os.fspath(path)
+    return camera_from_mapping(_read_mapping(p, "camera"), p)
+
+
+# ---------------------------------------------------------------------------------------
+# Targets
+
+#: The target types and, for each, its keys: (required, optional).
+TARGET_TYPES: Dict[str, Tuple[Tuple[str, ...], Tuple[str, ...]]] = {
+    "chessboard": (("inner_corners", "square_m"), ("detector",)),
+    "charuco": (("squares", "square_m", "marker_m", "dictionary"), ("legacy", "min_corners")),
+    "aruco": (("dictionary", "size_m"), ("id",)),
+    "apriltag": (("family", "size_m"), ("id",)),
+}
+_FREE_KEYS = ("type", "description", "comment", "name")
+
+#: The target JSON, documented (also in docs/detect.md).
+TARGET_SCHEMA = """\
+{"type": "chessboard", "inner_corners": [COLS, ROWS], "square_m": S
+  [, "detector": "classic" | "sb"]}
+    COLS x ROWS inner corners (OpenCV's patternSize), squares S metres wide.
+    Frame: origin at a corner of the inner grid, x along COLS, y along ROWS, z into the
+    board. With COLS + ROWS odd the board is not symmetric under a half turn, and the
+    origin is put at the corner whose square (diagonally outward) is dark; with COLS +
+    ROWS even it is wherever OpenCV's detector starts (ambiguous: avoid such boards).
+{"type": "charuco", "squares": [COLS, ROWS], "square_m": S, "marker_m": M,
+  "dictionary": "DICT_5X5_100" [, "legacy": false] [, "min_corners": 6]}
+    COLS x ROWS squares (cv2.aruco.CharucoBoard's size), squares S and markers M metres
+    wide; legacy: the pattern of OpenCV before 4.6 (boards with an even number of rows
+    printed from old code). Frame: OpenCV's CharucoBoard frame. Partial views are used
+    when at least min_corners (default 6) corners are seen.
+{"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": S [, "id": N]}
+{"type": "apriltag", "family": "36h11", "size_m": S [, "id": N]}
+    One square marker, S metres along the black outer edge. Without "id" the image must
+    show exactly one marker of the dictionary. Frame: OpenCV's marker frame, origin at
+    the centre, x to the right, y up, z out of the marker (ViSP's AprilTag frame is this
+    one turned 180 degrees about z). Families: 16h5, 25h9, 36h10, 36h11 (a "tag" prefix
+    is fine). Dictionaries: cv2.aruco's DICT_* names (the prefix is optional).
+Keys "description", "comment" and "name" are free text; any other key is an error.
+"""
+
+
+@dataclass(frozen=True)
+class Target:
+    """A calibration target: type ("chessboard", "charuco", "aruco", "apriltag") and its
+    parameters as in TARGET_SCHEMA (sizes in metres). load_target makes one from JSON."""
+
+    type: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_file(cls, path: PathLike) -> "Target":
+        """load_target(path)."""
+        return load_target(path)
+
+    def describe(self) -> str:
+        """One line: the target as a user would name it."""
+        p = self.params
+        if self.type == "chessboard":
+            c, r = p["inner_corners"]
+            return f"chessboard {c}x{r} inner corners, {p['square_m']:g} m squares"
+        if self.type == "charuco":
+            c, r = p["squares"]
+            return (f"ChArUco {c}x{r} squares, {p['square_m']:g} m squares, "
+                    f"{p['marker_m']:g} m markers, {p['dictionary']}")
+        what = p["dictionary"] if self.type == "aruco" else f"AprilTag {p['family']}"
+        which = f" id {p['id']}" if p.get("id") is not None else ""
+        return f"{what} marker{which}, {p['size_m']:g} m"
+
+    @property
+    def object_points(self) -> Optional[np.ndarray]:
+        """The chessboard's inner corners in the target frame (N x 3, metres), in the
+        order the detector reports them; None for the other types (they depend on what
+        is seen)."""
+        if self.type != "chessboard":
+            return None
+        c, r = self.params["inner_corners"]
+        s = self.params["square_m"]
+        obj = np.zeros((c * r, 3))
+        obj[:, :2] = np.mgrid[0:c, 0:r].T.reshape(-1, 2) * s
+        return obj
+
+
+_APRILTAG_FAMILIES = ("16h5", "25h9", "36h10", "36h11")
+
+
+def _dictionary_name(v: Any, path: Optional[str]) -> str:
+    """A cv2.aruco dictionary constant's name from "DICT_4X4_50", "4x4_50", ..."""
+    import cv2
+
+    if not isinstance(v, str) or not v:
+        raise _fail(path, f"dictionary {v!r}: expected a name like \"DICT_4X4_50\"")
+    name = v.upper()
+    if not name.startswith("DICT_"):
+        name = "DICT_" + name
+    if not hasattr(cv2.aruco, name):
+        known = sorted({n for n in dir(cv2.aruco) if n.startswith("DICT_") and n == n.upper()})
+        raise _fail(path, f"unknown dictionary {v!r} (known: {', '.join(known)})")
+    return name
+
+
+def _positive(p: Mapping[str, Any], key: str, path: Optional[str]) -> float:
+    v = p[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise _fail(path, f"{key} {v!r}: expected a length in metres > 0")
+    return float(v)
+
+
+def _pair(p: Mapping[str, Any], key: str, least: int, path: Optional[str]) -> Tuple[int, int]:
+    v = p[key]
+    if (not isinstance(v, (list, tuple)) or len(v) != 2
+            or any(isinstance(x, bool) or not isinstance(x, int) or x < least for x in v)):
+        raise _fail(path, f"{key} {v!r}: expected [COLS, ROWS], whole numbers >= {least}")
+    return int(v[0]), int(v[1])
+
+
+def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
+    """A Target from a mapping as in TARGET_SCHEMA (raises InputFileError)."""
+    if not isinstance(d, Mapping):
+        raise _fail(path, "a target is a JSON object with a \"type\"")
+    kind = d.get("type")
+    if kind not in TARGET_TYPES:
+        raise _fail(path, f"type {kind!r}: expected one of {', '.join(TARGET_TYPES)}")
+    required, optional = TARGET_TYPES[kind]
+    for k in required:
+        if k not in d:
+            raise _fail(path, f"a {kind} target needs {', '.join(required)}; {k!r} is missing")
+    for k in d:
+        if k not in required and k not in optional and k not in _FREE_KEYS:
+            raise _fail(path, f"unknown key {k!r} for a {kind} target (expected "
+                              f"{', '.join(required + optional)})")
+    p: Dict[str, Any] = {}
+    if kind == "chessboard":
+        c, r = _pair(d, "inner_corners", 2, path)
+        p["inner_corners"] = (c, r)
+        p["square_m"] = _positive(d, "square_m", path)
+        det = d.get("detector", "classic")
+        if det not in ("classic", "sb"):
+            raise _fail(path, f"detector {det!r}: expected \"classic\" (findChessboardCorners "
+                              "and cornerSubPix) or \"sb\" (findChessboardCornersSB)")
+        p["detector"] = det
+    elif kind == "charuco":
+        c, r = _pair(d, "squares", 2, path)
+        p["squares"] = (c, r)
+        p["square_m"] = _positive(d, "square_m", path)
+        p["marker_m"] = _positive(d, "marker_m", path)
+        if p["marker_m"] >= p["square_m"]:
+            raise _fail(path, "marker_m must be smaller than square_m")
+        p["dictionary"] = _dictionary_name(d["dictionary"], path)
+        legacy = d.get("legacy", False)
+        if not isinstance(legacy, bool):
+            raise _fail(path, f"legacy {legacy!r}: expected true or false")
+        p["legacy"] = legacy
+        mc = d.get("min_corners", 6)
+        if isinstance(mc, bool) or not isinstance(mc, int) or mc < 4:
+            raise _fail(path, f"min_corners {mc!r}: expected a whole number >= 4")
+        p["min_corners"] = mc
+    else:
+        if kind == "aruco":
+            p["dictionary"] = _dictionary_name(d["dictionary"], path)
+        else:
+            fam = d["family"]
+            f = str(fam).lower()
+            f = f[3:] if f.startswith("tag") else f
+            if f not in _APRILTAG_FAMILIES:
+                raise _fail(path, f"AprilTag family {fam!r}: expected one of "
+                                  f"{', '.join(_APRILTAG_FAMILIES)}")
+            p["family"] = f
+            p["dictionary"] = "DICT_APRILTAG_" + f
+        p["size_m"] = _positive(d, "size_m", path)
+        mid = d.get("id")
+        if mid is not None and (isinstance(mid, bool) or not isinstance(mid, int) or mid < 0):
+            raise _fail(path, f"id {mid!r}: expected a marker id, a whole number >= 0")
+        p["id"] = mid
+    return Target(kind, p)
+
+
+def load_target(source: Union[PathLike, Mapping[str, Any]]) -> Target:
+    """A Target from a JSON file, a JSON text (a string beginning with '{'), or a mapping.
+    See TARGET_SCHEMA. Raises InputFileError naming the file when it cannot be used."""
+    if isinstance(source, Target):
+        return source
+    if isinstance(source, Mapping):
+        return target_from_mapping(source, None)
+    s = os.fspath(source)
+    if s.lstrip().startswith("{"):
+        try:
+            return target_from_mapping(json.loads(s), None)
+        except json.JSONDecodeError as e:
+            raise _fail(None, f"invalid JSON: {e.msg}") from None
+    text = _read_text(s, "target")
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise _fail(s, f"invalid JSON: {e.msg}", e.lineno) from None
+    return target_from_mapping(d, s)
+
+
+# ---------------------------------------------------------------------------------------
+# The robot log
+
+
+@dataclass(frozen=True)
+class RobotLine:
+    """One ROBOT line: the image's name as written, T_base_gripper (4x4), the pose as
+    written to the stream (x y z qx qy qz qw; see parse_robot_line), the
+    1-based line number and the 1-based index among the robot's pose lines."""
+
+    name: str
+    T_base_gripper: np.ndarray
+    pose: Tuple[float, ...]
+    line: int
+    index: int
+
+
+_SEP = re.compile(r"[ \t,]+")
+# Quaternions this close to unit norm are written as the log has them: build/axxb takes
+# them (its default --quat-tol) and normalises them itself.
+_WRITE_AS_IS_TOL = 1e-6
+
+
+def parse_robot_line(text: str, quat_tol: float = 1e-3) -> Optional[Tuple[str, Tuple[float, ...]]]:
+    """(name, (x y z qx qy qz qw)) of a robot line, the quaternion normalised unless it
+    is within 1e-6 of unit norm already; None for a blank or comment line; ValueError
+    with the reason for a bad one."""
+    body = text.split("#", 1)[0] if not text.lstrip().startswith("#") else ""
+    fields = [f for f in _SEP.split(body.strip()) if f]
+    if not fields:
+        return None
+    if len(fields) != 8:
+        raise ValueError(f"expected 8 fields (an image name, then x y z qx qy qz qw), found "
+                         f"{len(fields)}")
+    name = fields[0]
+    vals = []
+    for i, tok in enumerate(fields[1:], 2):
+        try:
+            v = float(tok)
+        except ValueError:
+            raise ValueError(f"field {i} is not a number: {tok[:24]!r}") from None
+        if not math.isfinite(v):
+            raise ValueError(f"field {i} is not finite: {tok[:24]!r}")
+        vals.append(v)
+    q = np.array(vals[3:])
+    n = float(np.linalg.norm(q))
+    if not abs(n - 1.0) <= quat_tol:
+        raise ValueError(f"quaternion norm {n:.6g} is not 1 (within {quat_tol:g}): is the "
+                         "line x y z qx qy qz qw?")
+    if abs(n - 1.0) > _WRITE_AS_IS_TOL:  # else as written: the log's own digits
+        vals[3:] = [float(x) for x in q / n]
+    return name, tuple(vals)
+
+
+def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
+               on_bad_line: Optional[Callable[[int, str], None]] = None) -> List[RobotLine]:
+    """The pose lines of a robot log ("image-name x y z qx qy qz qw" a line; fields
+    separated by spaces, tabs or commas; '#' starts a comment). A quaternion is normalised
+    when its norm is within quat_tol of 1 (robot logs often print 4-6 decimals); a line
+    beyond that, with a wrong field count or a field that is not a finite number is bad:
+    on_bad_line(line, reason) is called and the line skipped (by default InputFileError
+    is raised). Raises InputFileError if the file cannot be read."""
+    p = os.fspath(path)
+    text = _read_text(p, "robot")
+    out: List[RobotLine] = []
+    for no, raw in enumerate(text.splitlines(), 1):
+        try:
+            parsed = parse_robot_line(raw, quat_tol)
+        except ValueError as e:
+            if on_bad_line is None:
+                raise _fail(p, str(e), no) from None
+            on_bad_line(no, str(e))
+            continue
+        if parsed is None:
+            continue
+        name, pose = parsed
+        # by the C library, from the numbers written to the stream: the pose the CLI reads
+        T = from_quat(pose[:3], pose[3:])
+        out.append(RobotLine(name, T, pose, no, len(out) + 1))
+    return out

@@ -1,0 +1,371 @@
+"""One image to one T_camera_target: find the target's points, then planar PnP.
+
+Points:
+- chessboard: findChessboardCorners (adaptive threshold, normalised, fast check) then
+  cornerSubPix with a window scaled to the squares as seen; or findChessboardCornersSB
+  ("detector": "sb"). The grid is then put in a fixed order (see _orient_chessboard): a
+  detector's start corner is arbitrary, and a board whose frame turns by half a turn
+  between two images breaks every motion through them.
+- ChArUco: cv2.aruco.CharucoDetector (corners interpolated from the markers), then
+  cornerSubPix as for a chessboard; the ids fix the frame.
+- one ArUco/AprilTag marker: cv2.aruco.ArucoDetector with cornerSubPix refinement of the
+  four corners (measured on synthetic tags against the AprilTag and contour refinements:
+  the best rotations and 2.5x faster than the AprilTag one; docs/detect.md).
+
+Pose: the target is planar, so solvePnPGeneric(SOLVEPNP_IPPE, or IPPE_SQUARE for one
+marker) gives the two poses that a plane seen in perspective admits. Each is refined by
+Levenberg-Marquardt (solvePnPRefineLM) on the reprojection error, and the one with the
+lower RMS is kept. When both refine to one pose the view is unambiguous; when they stay
+two and the other also fits (its RMS under ambiguity_ratio times the best, or under
+ambiguity_px), the image does not tell them apart: the pose is flagged ambiguous (a wrong
+flip is a gross outlier for AX = XB).
+
+RMS is per point: sqrt(mean |projected - detected|^2) in pixels, as calibrateCamera's.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, List, Optional, Tuple, Union
+
+import numpy as np
+
+from ._detect_errors import ImageError
+from ._detect_inputs import Camera, Target
+from ._tf import from_quat, to_quat
+
+__all__ = ["TargetPose", "AMBIGUITY_RATIO", "AMBIGUITY_PX", "detect_target", "find_points",
+           "solve_planar", "read_gray"]
+
+#: Defaults of the ambiguity flag: the other planar solution is a plausible pose when its
+#: RMS is under AMBIGUITY_RATIO times the best one's, or under AMBIGUITY_PX pixels. The
+#: ratio alone fails for one marker: four corners leave two residual degrees of freedom,
+#: so the best RMS is often near 0 and the ratio large by chance. Measured on synthetic
+#: AprilTags 18 to 32 px wide (docs/detect.md): every wrong pick had the other solution
+#: under 0.45 px, at ratios up to 5.5; with 55 px tags and more, and on the real folders,
+#: the other solution fits 0.46 px or worse (the real folders: 6.2 px or worse, or one
+#: pose only).
+AMBIGUITY_RATIO = 1.5
+AMBIGUITY_PX = 0.5
+
+# The charuco half window, as a fraction of the corner-to-marker gap (measured).
+GAP_FRACTION = 0.9
+# Two refined solutions closer than this are one pose (the two basins of IPPE merged).
+_SAME_POSE_RAD = 1e-3
+
+
+def _cv2() -> Any:
+    try:
+        import cv2
+    except ImportError:  # pragma: no cover - the package's test extra has it
+        raise ImportError("axxb.detect needs OpenCV: pip install opencv-python-headless") \
+            from None
+    return cv2
+
+
+@dataclass(frozen=True)
+class TargetPose:
+    """The target's pose in one image.
+
+    T_camera_target  4x4, the pose written to the stream (through its quaternion, so that
+                     it is bit for bit what build/axxb reads back)
+    rms_px           reprojection RMS of the kept solution, pixels a point
+    alt_rms_px       the other planar solution's RMS after refinement, or None when both
+                     refine to the same pose (no second minimum)
+    ambiguous        alt_rms_px < max(ambiguity_ratio * rms_px, ambiguity_px)
+    image_points     N x 2 detected points (pixels, sub-pixel); object_points N x 3 (m)
+    pose             (x, y, z, qx, qy, qz, qw): the numbers written to the stream
+    """
+
+    T_camera_target: np.ndarray
+    rms_px: float
+    alt_rms_px: Optional[float]
+    ambiguous: bool
+    image_points: np.ndarray
+    object_points: np.ndarray
+    pose: Tuple[float, ...]
+
+    @property
+    def n_points(self) -> int:
+        return int(self.image_points.shape[0])
+
+
+def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
+    """An image file as 8-bit grey (ImageError "unreadable" when OpenCV cannot decode
+    it, "no_image" when it does not exist)."""
+    cv2 = _cv2()
+    p = os.fspath(path)
+    if not os.path.isfile(p):
+        raise ImageError(p, "no_image", "no such image file")
+    img = cv2.imread(p, cv2.IMREAD_GRAYSCALE)
+    if img is None:
+        raise ImageError(p, "unreadable", "cannot read the image (not a format OpenCV decodes, "
+                                          "or a damaged file)")
+    return img
+
+
+def _as_gray(image: Any) -> np.ndarray:
+    cv2 = _cv2()
+    a = np.asarray(image)
+    if a.ndim == 3 and a.shape[2] == 1:
+        a = a[:, :, 0]
+    if a.ndim == 3 and a.shape[2] in (3, 4):
+        a = cv2.cvtColor(a, cv2.COLOR_BGR2GRAY if a.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
+    if a.ndim != 2:
+        raise ValueError(f"an image is H x W (grey) or H x W x 3 (BGR), not {a.shape}")
+    if a.dtype != np.uint8:  # 16-bit and float images: scaled to their own range
+        f = a.astype(np.float64)
+        lo, hi = float(f.min()), float(f.max())
+        a = np.zeros(a.shape, np.uint8) if hi <= lo else \
+            np.round((f - lo) * (255.0 / (hi - lo))).astype(np.uint8)
+    return np.ascontiguousarray(a)
+
+
+def _criteria() -> Tuple[int, int, float]:
+    cv2 = _cv2()
+    return (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 100, 1e-4)
+
+
+def _subpix(gray: np.ndarray, pts: np.ndarray, reach_px: float) -> np.ndarray:
+    """cornerSubPix with a half window of reach_px (clipped to 2..15): what the caller
+    knows to be clear of other edges around each corner."""
+    cv2 = _cv2()
+    w = int(min(15, max(2, round(reach_px))))
+    p = np.ascontiguousarray(pts.reshape(-1, 1, 2), dtype=np.float32)
+    cv2.cornerSubPix(gray, p, (w, w), (-1, -1), _criteria())
+    return p.reshape(-1, 2).astype(np.float64)
+
+
+def _grid_spacing(pts: np.ndarray, cols: int, rows: int) -> float:
+    g = pts.reshape(rows, cols, 2)
+    dx = np.linalg.norm(np.diff(g, axis=1), axis=2)
+    dy = np.linalg.norm(np.diff(g, axis=0), axis=2)
+    return float(min(dx.min(), dy.min()))
+
+
+def _orient_chessboard(gray: np.ndarray, pts: np.ndarray, cols: int, rows: int) -> np.ndarray:
+    """The corners in the order of the frame of TARGET_SCHEMA: x along a row, y along a
+    column, z into the board (so the grid turns clockwise in the image, whose y is down),
+    and, when cols + rows is odd, the square between the first four corners dark."""
+    cv2 = _cv2()
+    g = pts.reshape(rows, cols, 2).copy()
+    # handedness: the signed area of every cell, so one bad corner cannot flip it
+    ex = g[:-1, 1:] - g[:-1, :-1]
+    ey = g[1:, :-1] - g[:-1, :-1]
+    if float(np.sum(ex[..., 0] * ey[..., 1] - ex[..., 1] * ey[..., 0])) < 0:
+        g = g[::-1]  # rows reversed: a mirror of the grid, made a rotation again
+    if (cols + rows) % 2 == 1:
+        centres = (g[:-1, :-1] + g[:-1, 1:] + g[1:, :-1] + g[1:, 1:]) / 4.0
+        size = max(1, int(0.15 * _grid_spacing(g.reshape(-1, 2), cols, rows)))
+        img = gray.astype(np.float32)
+        vals = np.array([[float(cv2.getRectSubPix(img, (2 * size + 1, 2 * size + 1),
+                                                  (float(c[0]), float(c[1]))).mean())
+                          for c in row] for row in centres])
+        parity = np.add.outer(np.arange(rows - 1), np.arange(cols - 1)) % 2
+        even, odd = vals[parity == 0].mean(), vals[parity == 1].mean()
+        if even > odd:  # the first square is light: the half turn starts at the dark one
+            g = g[::-1, ::-1]
+    return g.reshape(-1, 2)
+
+
+def _chessboard(gray: np.ndarray, t: Target) -> Tuple[np.ndarray, np.ndarray]:
+    cv2 = _cv2()
+    cols, rows = t.params["inner_corners"]
+    if t.params["detector"] == "sb":
+        flags = cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
+        ok, c = cv2.findChessboardCornersSB(gray, (cols, rows), flags=flags)
+        if not ok:
+            raise _not_found(t)
+        pts = c.reshape(-1, 2).astype(np.float64)
+    else:
+        flags = (cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+                 | cv2.CALIB_CB_FAST_CHECK)
+        ok, c = cv2.findChessboardCorners(gray, (cols, rows), flags=flags)
+        if not ok:
+            raise _not_found(t)
+        pts = c.reshape(-1, 2).astype(np.float64)
+        # 0.4 of the corner spacing keeps clear of the neighbouring corners under strong
+        # perspective (measured: 0.25, 0.4 and 0.6 are equally accurate on the synthetic
+        # boards, OpenCV's fixed 11 px reaches the next corner on small boards)
+        pts = _subpix(gray, pts, 0.4 * _grid_spacing(pts, cols, rows))
+    pts = _orient_chessboard(gray, pts, cols, rows)
+    obj = t.object_points
+    assert obj is not None
+    return pts, obj
+
+
+def _dictionary(name: str) -> Any:
+    cv2 = _cv2()
+    return cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, name))
+
+
+def _charuco(gray: np.ndarray, t: Target) -> Tuple[np.ndarray, np.ndarray]:
+    cv2 = _cv2()
+    p = t.params
+    board = cv2.aruco.CharucoBoard(tuple(p["squares"]), p["square_m"], p["marker_m"],
+                                   _dictionary(p["dictionary"]))
+    board.setLegacyPattern(bool(p["legacy"]))
+    det = cv2.aruco.CharucoDetector(board)
+    ch_corners, ch_ids, m_corners, m_ids = det.detectBoard(gray)
+    n = 0 if ch_ids is None else len(ch_ids)
+    if n < p["min_corners"]:
+        seen = 0 if m_ids is None else len(m_ids)
+        raise ImageError("", "not_found",
+                         f"target not found ({t.describe()}: {n} corners from {seen} markers, "
+                         f"{p['min_corners']} needed)")
+    ids = ch_ids.ravel()
+    obj = np.asarray(board.getChessboardCorners(), dtype=np.float64)[ids]
+    pts = ch_corners.reshape(-1, 2).astype(np.float64)
+    # corners on one line (a single row or column seen) fix no pose
+    centred = obj[:, :2] - obj[:, :2].mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    if sv[1] < 1e-6 * max(sv[0], 1e-12):
+        raise ImageError("", "not_found", f"target not found ({t.describe()}: the {n} corners "
+                                          "seen are on one line)")
+    # CharucoDetector's corners are interpolated from the markers' homographies: biased by
+    # up to a few tenths of a pixel (measured: 0.5 mm at 0.5 m). cornerSubPix corrects
+    # them if its window keeps clear of the markers, which begin (square - marker) / 2
+    # from each corner along both axes.
+    gap_px = _px_per_m(pts, obj) * (p["square_m"] - p["marker_m"]) / 2.0
+    pts = _subpix(gray, pts, GAP_FRACTION * gap_px)
+    return pts, obj
+
+
+def _px_per_m(pts: np.ndarray, obj: np.ndarray) -> float:
+    """The smallest image scale of the board, pixels a metre, from its point pairs."""
+    d_img = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
+    d_obj = np.linalg.norm(obj[:, None, :2] - obj[None, :, :2], axis=2)
+    mask = d_obj > 0
+    return float(np.min(d_img[mask] / d_obj[mask])) if mask.any() else 0.0
+
+
+def _marker(gray: np.ndarray, t: Target) -> Tuple[np.ndarray, np.ndarray]:
+    cv2 = _cv2()
+    p = t.params
+    params = cv2.aruco.DetectorParameters()
+    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    det = cv2.aruco.ArucoDetector(_dictionary(p["dictionary"]), params)
+    corners, ids, _rejected = det.detectMarkers(gray)
+    seen = [] if ids is None else [int(i) for i in ids.ravel()]
+    want = p.get("id")
+    if want is None:
+        if len(seen) != 1:
+            if not seen:
+                raise _not_found(t)
+            raise ImageError("", "not_found", f"target not found: {len(seen)} markers seen "
+                                              f"(ids {', '.join(map(str, sorted(seen)))}); give "
+                                              "the target's \"id\"")
+        k = 0
+    else:
+        hits = [i for i, s in enumerate(seen) if s == want]
+        if len(hits) != 1:
+            what = "not seen" if not hits else f"seen {len(hits)} times"
+            others = f" (ids seen: {', '.join(map(str, sorted(seen)))})" if seen else ""
+            raise ImageError("", "not_found", f"target not found ({t.describe()}: id {want} "
+                                              f"{what}{others})")
+        k = hits[0]
+    h = p["size_m"] / 2.0
+    # IPPE_SQUARE's order, the marker's own corner order (top-left, clockwise)
+    obj = np.array([[-h, h, 0.0], [h, h, 0.0], [h, -h, 0.0], [-h, -h, 0.0]])
+    return corners[k].reshape(4, 2).astype(np.float64), obj
+
+
+def _not_found(t: Target) -> ImageError:
+    return ImageError("", "not_found", f"target not found ({t.describe()})")
+
+
+def find_points(image: Any, target: Target) -> Tuple[np.ndarray, np.ndarray]:
+    """The target's points in an image: (image points N x 2 in pixels, object points
+    N x 3 in metres in the target frame). Raises ImageError "not_found"."""
+    gray = _as_gray(image)
+    if target.type == "chessboard":
+        return _chessboard(gray, target)
+    if target.type == "charuco":
+        return _charuco(gray, target)
+    return _marker(gray, target)
+
+
+def _rms(obj: np.ndarray, pts: np.ndarray, rvec: np.ndarray, tvec: np.ndarray,
+         camera: Camera) -> float:
+    cv2 = _cv2()
+    proj, _ = cv2.projectPoints(obj, rvec, tvec, camera.K, camera.dist)
+    return float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - pts) ** 2, axis=1))))
+
+
+def solve_planar(image_points: np.ndarray, object_points: np.ndarray, camera: Camera, *,
+                 square: bool = False) -> List[Tuple[float, np.ndarray, np.ndarray]]:
+    """The planar PnP solutions, refined, best first: [(rms_px, rvec, tvec), ...], one or
+    two of them (two refined solutions within 1e-3 rad of each other count as one).
+    square: the four corners of one marker in IPPE_SQUARE's order."""
+    cv2 = _cv2()
+    obj = np.ascontiguousarray(object_points, dtype=np.float64).reshape(-1, 1, 3)
+    pts = np.ascontiguousarray(image_points, dtype=np.float64).reshape(-1, 1, 2)
+    flag = cv2.SOLVEPNP_IPPE_SQUARE if square else cv2.SOLVEPNP_IPPE
+    try:
+        n, rvecs, tvecs, _errs = cv2.solvePnPGeneric(obj, pts, camera.K, camera.dist,
+                                                     flags=flag)
+    except cv2.error:
+        return []
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 200, 1e-12)
+    sols: List[Tuple[float, np.ndarray, np.ndarray]] = []
+    p2 = pts.reshape(-1, 2)
+    for rv, tv in zip(rvecs[:n], tvecs[:n]):
+        rv = np.array(rv, dtype=np.float64).reshape(3, 1)
+        tv = np.array(tv, dtype=np.float64).reshape(3, 1)
+        rv, tv = cv2.solvePnPRefineLM(obj, pts, camera.K, camera.dist, rv, tv, crit)
+        if not (np.isfinite(rv).all() and np.isfinite(tv).all()) or tv[2, 0] <= 0:
+            continue
+        sols.append((_rms(obj, p2, rv, tv, camera), rv.ravel().copy(), tv.ravel().copy()))
+    sols.sort(key=lambda s: s[0])
+    if len(sols) == 2:
+        Ra = cv2.Rodrigues(sols[0][1])[0]
+        Rb = cv2.Rodrigues(sols[1][1])[0]
+        c = (np.trace(Ra.T @ Rb) - 1.0) / 2.0
+        if math.acos(max(-1.0, min(1.0, c))) < _SAME_POSE_RAD:
+            sols = sols[:1]
+    return sols
+
+
+def detect_target(image: Any, camera: Camera, target: Target, *,
+                  ambiguity_ratio: float = AMBIGUITY_RATIO,
+                  ambiguity_px: float = AMBIGUITY_PX,
+                  max_rms_px: Optional[float] = None) -> TargetPose:
+    """T_camera_target of the target in one image (an ndarray, grey or BGR, or a path).
+
+    Raises ImageError: "no_image"/"unreadable" (a path that gives no image),
+    "size_mismatch" (the camera's width x height is known and differs), "not_found",
+    and "over_threshold" when max_rms_px is given and the RMS is over it."""
+    cv2 = _cv2()
+    name = ""
+    if isinstance(image, (str, os.PathLike)):
+        name = os.fspath(image)
+        image = read_gray(name)
+    gray = _as_gray(image)
+    h, w = gray.shape
+    if camera.width is not None and camera.height is not None and \
+            (w, h) != (camera.width, camera.height):
+        raise ImageError(name, "size_mismatch", f"image is {w}x{h}, the camera's intrinsics "
+                                                f"are for {camera.width}x{camera.height}")
+    try:
+        pts, obj = find_points(gray, target)
+    except ImageError as e:
+        raise ImageError(name, e.kind, e.reason) from None
+    sols = solve_planar(pts, obj, camera, square=target.type in ("aruco", "apriltag"))
+    if not sols:
+        raise ImageError(name, "not_found", "target found but no pose fits its points")
+    rms, rv, tv = sols[0]
+    alt = sols[1][0] if len(sols) > 1 else None
+    if max_rms_px is not None and not rms <= max_rms_px:
+        raise ImageError(name, "over_threshold", f"reprojection RMS {rms:.3f} px is over the "
+                                                 f"limit of {max_rms_px:g} px")
+    T = np.eye(4)
+    T[:3, :3] = cv2.Rodrigues(rv)[0]
+    T[:3, 3] = tv
+    t, q = to_quat(T)
+    T = from_quat(t, q)
+    ambiguous = alt is not None and alt < max(ambiguity_ratio * rms, ambiguity_px)
+    pts.flags.writeable = False
+    T.flags.writeable = False
+    pose = tuple(float(v) for v in t) + tuple(float(v) for v in q)
+    return TargetPose(T, rms, alt, ambiguous, pts, np.asarray(obj, dtype=np.float64), pose)

@@ -1,0 +1,606 @@
+"""axxb.detect: from images of a calibration target to the pose stream of build/axxb.
+
+The command `axxb-detect --camera CAMERA --target TARGET --robot ROBOT [IMAGE|DIR]...`
+and the functions below do the same thing: for each line "image-name x y z qx qy qz qw"
+of ROBOT (the robot's T_base_gripper when the image was taken), find the target in the
+image, solve its pose T_camera_target, and write the sample line
+
+    t  x y z qx qy qz qw  x y z qx qy qz qw  # image=NAME rms_px=R alt_rms_px=A points=N
+       T_base_gripper     T_camera_target
+
+of DESIGN.md section 5 (its default layout), in ROBOT's order. t is the last number in
+the image's file name (image-12.png -> 12), so that no line depends on which other lines
+were skipped; for names without digits, or with time="index", it is the robot line's
+index among ROBOT's pose lines.
+
+Notebook use:
+
+    import axxb
+    dets = axxb.detect_poses("robot.txt", camera="camera.json", target="target.json")
+    est = dets.calibrate(mount="eye-in-hand")   # = axxb-detect ... | axxb, bit for bit
+    dets.write("poses.txt")                    # the stream axxb-detect prints
+
+Entry points: detect_poses, iter_detections (the same, one event at a time),
+detect_target (one image), load_camera, load_target, read_robot, write_stream, main (the
+command). Inputs: see axxb._detect_inputs (formats) and TARGET_SCHEMA; method: see
+axxb._detect_pose. Errors derive from axxb.Error: DetectError, InputFileError,
+ImageError; skipped images are DetectWarning warnings by default.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import time as _time
+import warnings
+from dataclasses import dataclass
+from typing import (IO, Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional,
+                    Sequence, Tuple, Union)
+
+import numpy as np
+
+from ._detect_errors import (PROG, SKIP_KINDS, DetectError, DetectWarning, ImageError,
+                             InputFileError)
+from ._detect_inputs import (TARGET_SCHEMA, TARGET_TYPES, Camera, RobotLine, Target,
+                             load_camera, load_target, read_robot)
+from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, detect_target,
+                           find_points, read_gray)
+from ._errors import ConfigError
+
+__all__ = [
+    "Camera", "Target", "RobotLine", "TargetPose", "Detection", "Skipped", "Detections",
+    "detect_poses", "iter_detections", "detect_target", "find_points", "load_camera",
+    "load_target", "read_robot", "read_gray", "write_stream", "stream_header", "main",
+    "DetectError", "InputFileError", "ImageError", "DetectWarning",
+    "TARGET_SCHEMA", "TARGET_TYPES", "SKIP_KINDS", "AMBIGUITY_RATIO", "AMBIGUITY_PX",
+    "DEFAULT_MAX_RMS_PX",
+    "IMAGE_EXTENSIONS",
+]
+
+#: Default reprojection RMS over which an image is rejected, pixels. The real folders'
+#: images come at 0.08 to 0.93 px (docs/detect.md): 2 px leaves room for softer
+#: lenses and rejects a mis-detection or a wrong intrinsics file.
+DEFAULT_MAX_RMS_PX = 2.0
+#: Files taken from a folder given on the command line (case does not matter).
+IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm",
+                    ".pnm", ".webp", ".jp2")
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One sample of the stream: the robot line and the pose found in its image."""
+
+    name: str                   # the image's name as ROBOT writes it
+    path: str                   # the image file read
+    t: float                    # the stream's time stamp (see the module docstring)
+    robot_line: int             # 1-based line in ROBOT
+    T_base_gripper: np.ndarray  # 4x4, as build/axxb reads it from the line
+    T_camera_target: np.ndarray  # 4x4, likewise
+    robot_pose: Tuple[float, ...]   # x y z qx qy qz qw written for T_base_gripper
+    camera_pose: Tuple[float, ...]  # x y z qx qy qz qw written for T_camera_target
+    rms_px: float
+    alt_rms_px: Optional[float]
+    ambiguous: bool
+    n_points: int
+
+    def line(self) -> str:
+        """The stream line (no line end)."""
+        nums = " ".join([_time_text(self.t)] + [_num(v) for v in self.robot_pose
+                                                 + self.camera_pose])
+        alt = "none" if self.alt_rms_px is None else f"{self.alt_rms_px:.3f}"
+        flag = " ambiguous" if self.ambiguous else ""
+        return (f"{nums}  # image={self.name} rms_px={self.rms_px:.3f} alt_rms_px={alt} "
+                f"points={self.n_points}{flag}")
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """An image or robot line that gave no sample: name (the image, or "ROBOT:LINE"),
+    kind (one of SKIP_KINDS), reason, robot_line (the ROBOT line concerned, None for an
+    image that no line names) and message (the command's stderr line)."""
+
+    name: str
+    kind: str
+    reason: str
+    robot_line: Optional[int] = None
+
+    @property
+    def message(self) -> str:
+        return f"{PROG}: {self.name}: {self.reason}"
+
+
+class Detections(List[Detection]):
+    """The samples of detect_poses, in ROBOT's order (a list of Detection), with what was
+    skipped (.skipped, a list of Skipped) and the arrays for axxb.calibrate."""
+
+    def __init__(self, items: Iterable[Detection] = (), skipped: Iterable[Skipped] = (),
+                 header: Sequence[str] = (), mount: Optional[str] = None) -> None:
+        super().__init__(items)
+        self.skipped: List[Skipped] = list(skipped)
+        self.header: List[str] = list(header)
+        #: the mount given to detect_poses (the stream's '# mount:' header), or None
+        self.mount = mount
+
+    @property
+    def T_base_gripper(self) -> np.ndarray:
+        """(N, 4, 4)."""
+        return np.array([d.T_base_gripper for d in self]).reshape(-1, 4, 4)
+
+    @property
+    def T_camera_target(self) -> np.ndarray:
+        """(N, 4, 4)."""
+        return np.array([d.T_camera_target for d in self]).reshape(-1, 4, 4)
+
+    @property
+    def t(self) -> np.ndarray:
+        return np.array([d.t for d in self], dtype=np.float64)
+
+    def lines(self) -> List[str]:
+        """The stream's lines, header first (no line ends)."""
+        return self.header + [d.line() for d in self]
+
+    def write(self, file: Union[PathLike, IO[str]]) -> None:
+        """Write the stream (the command's standard output) to a path or a text file."""
+        write_stream(self, file)
+
+    def calibrate(self, **config: Any) -> Any:
+        """axxb.calibrate on these samples (config: mount, mode, ...): the estimate that
+        build/axxb makes of the written stream. The mount defaults to the one given to
+        detect_poses, as build/axxb takes it from the stream's header."""
+        from ._core import calibrate
+
+        if self.mount is not None:
+            config.setdefault("mount", self.mount)
+        return calibrate(self.T_base_gripper, self.T_camera_target, t=self.t, **config)
+
+
+def _num(v: float) -> str:
+    # repr is the shortest text that reads back to the same double (strtod in the CLI)
+    return repr(float(v))
+
+
+def _time_text(t: float) -> str:
+    return str(int(t)) if t.is_integer() and abs(t) < 2.0 ** 53 else repr(t)
+
+
+_LAST_NUMBER = re.compile(r"(\d+)(?!.*\d)")
+
+
+def _time_of(r: RobotLine, how: str) -> float:
+    if how == "name":
+        stem = os.path.splitext(os.path.basename(r.name))[0]
+        m = _LAST_NUMBER.search(stem)
+        if m:
+            return float(int(m.group(1)))
+    return float(r.index)
+
+
+def stream_header(camera: Camera, target: Target, mount: Optional[str] = None) -> List[str]:
+    """The comment lines that begin the stream (and its '# mount:' line when mount is
+    given, which build/axxb's --mount auto takes)."""
+    K = camera.K
+    lines = [
+        f"# {PROG}: t  T_base_gripper (x y z qx qy qz qw)  T_camera_target "
+        "(x y z qx qy qz qw); metres",
+        f"# camera {camera.source}: fx {K[0, 0]:.6g} fy {K[1, 1]:.6g} cx {K[0, 2]:.6g} "
+        f"cy {K[1, 2]:.6g}, {camera.dist.size} distortion terms; target: {target.describe()}",
+    ]
+    if mount is not None:
+        lines.append(f"# mount: {mount}")
+    return lines
+
+
+def _is_image_file(p: str) -> bool:
+    return os.path.splitext(p)[1].lower() in IMAGE_EXTENSIONS
+
+
+def _expand(images: Iterable[PathLike]) -> List[str]:
+    out: List[str] = []
+    for im in images:
+        p = os.fspath(im)
+        if os.path.isdir(p):
+            out += sorted(os.path.join(p, f) for f in os.listdir(p)
+                          if _is_image_file(f) and os.path.isfile(os.path.join(p, f)))
+        else:
+            out.append(p)
+    return out
+
+
+class _Matcher:
+    """Robot names -> given image files: by path (relative to ROBOT's folder or as
+    given), else by file name when one given image has it."""
+
+    def __init__(self, images: List[str], robot_dir: str) -> None:
+        self.images = images
+        self.robot_dir = robot_dir
+        self.by_path: Dict[str, int] = {}
+        self.by_base: Dict[str, List[int]] = {}
+        for i, p in enumerate(images):
+            self.by_path.setdefault(os.path.normcase(os.path.abspath(p)), i)
+            self.by_base.setdefault(os.path.basename(p), []).append(i)
+
+    def find(self, name: str) -> Optional[int]:
+        for cand in (os.path.join(self.robot_dir, name), name):
+            i = self.by_path.get(os.path.normcase(os.path.abspath(cand)))
+            if i is not None:
+                return i
+        hits = self.by_base.get(os.path.basename(name), [])
+        return hits[0] if len(hits) == 1 else None
+
+
+Event = Union[Detection, Skipped]
+
+
+def _check_options(max_rms_px: Optional[float], ambiguity_ratio: float, ambiguity_px: float,
+                   time_from: str) -> None:
+    if max_rms_px is not None and not (isinstance(max_rms_px, (int, float))
+                                       and max_rms_px > 0):
+        raise ConfigError(f"max_rms_px={max_rms_px!r}: expected a number of pixels > 0, or "
+                          "None", argument="max_rms_px")
+    if not (isinstance(ambiguity_ratio, (int, float)) and ambiguity_ratio >= 1.0):
+        raise ConfigError(f"ambiguity_ratio={ambiguity_ratio!r}: expected a number >= 1",
+                          argument="ambiguity_ratio")
+    if not (isinstance(ambiguity_px, (int, float)) and ambiguity_px >= 0.0):
+        raise ConfigError(f"ambiguity_px={ambiguity_px!r}: expected a number of pixels >= 0",
+                          argument="ambiguity_px")
+    if time_from not in ("name", "index"):
+        raise ConfigError(f"time={time_from!r}: expected 'name' or 'index'", argument="time")
+
+
+def iter_detections(robot: PathLike, camera: Union[Camera, PathLike],
+                    target: Union[Target, PathLike, Mapping[str, Any]],
+                    images: Optional[Iterable[PathLike]] = None, *,
+                    max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
+                    ambiguity_ratio: float = AMBIGUITY_RATIO,
+                    ambiguity_px: float = AMBIGUITY_PX, reject_ambiguous: bool = False,
+                    time: str = "name", quat_tol: float = 1e-3) -> Iterator[Event]:
+    """The events of detect_poses as they happen: a Detection for each sample, a Skipped
+    for each image or robot line that gives none. Images that no robot line names come
+    first, then ROBOT's bad lines, then ROBOT's lines in order."""
+    _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, time)
+    cam = camera if isinstance(camera, Camera) else load_camera(camera)
+    tgt = load_target(target)
+    rpath = os.fspath(robot)
+    bad: List[Skipped] = []
+    lines = read_robot(rpath, quat_tol=quat_tol,
+                       on_bad_line=lambda no, why: bad.append(
+                           Skipped(f"{rpath}:{no}", "bad_robot_line", f"{why}; line skipped",
+                                   no)))
+    robot_dir = os.path.dirname(rpath)
+    matcher: Optional[_Matcher] = None
+    if images is not None:
+        matcher = _Matcher(_expand(images), robot_dir)
+        wanted = {matcher.find(r.name) for r in lines}
+        for i, p in enumerate(matcher.images):
+            if i in wanted:
+                continue
+            if os.path.exists(p):
+                yield Skipped(p, "no_robot_line", f"no line of {rpath} names this image; "
+                                                  "skipped")
+            else:
+                yield Skipped(p, "no_image", "no such file or folder; skipped")
+    yield from bad
+    first: Dict[str, int] = {}
+    for r in lines:
+        where = f"{rpath}:{r.line}"
+        if matcher is not None:
+            i = matcher.find(r.name)
+            if i is None:
+                yield Skipped(where, "no_image", f"{r.name}: not among the images given; "
+                                                 "line skipped", r.line)
+                continue
+            path = matcher.images[i]
+        else:
+            path = r.name if os.path.isabs(r.name) else os.path.join(robot_dir, r.name)
+        key = os.path.normcase(os.path.abspath(path))
+        if key in first:
+            yield Skipped(where, "duplicate", f"{r.name}: named again (first on line "
+                                              f"{first[key]}); line skipped", r.line)
+            continue
+        first[key] = r.line
+        if not os.path.isfile(path):
+            yield Skipped(where, "no_image", f"{r.name}: no such image file ({path}); "
+                                             "line skipped", r.line)
+            continue
+        try:
+            pose = detect_target(path, cam, tgt, ambiguity_ratio=ambiguity_ratio,
+                                 ambiguity_px=ambiguity_px, max_rms_px=max_rms_px)
+        except ImageError as e:
+            yield Skipped(path, e.kind, e.reason + "; skipped", r.line)
+            continue
+        if pose.ambiguous and reject_ambiguous:
+            yield Skipped(path, "ambiguous", _ambiguity(pose) + "; skipped", r.line)
+            continue
+        yield Detection(r.name, path, _time_of(r, time), r.line, r.T_base_gripper,
+                        pose.T_camera_target, r.pose, pose.pose, pose.rms_px,
+                        pose.alt_rms_px, pose.ambiguous, pose.n_points)
+
+
+def _ambiguity(p: Any) -> str:
+    return (f"ambiguous pose: the other planar solution fits with {p.alt_rms_px:.3f} px "
+            f"against {p.rms_px:.3f} px")
+
+
+OnSkip = Union[str, Callable[[Skipped], Any]]
+
+
+def _skip_handler(on_skip: OnSkip) -> Callable[[Skipped], None]:
+    if callable(on_skip):
+        return on_skip
+    if on_skip == "warn":
+        return lambda s: warnings.warn(DetectWarning(s.name, s.kind, s.reason), stacklevel=4)
+    if on_skip == "skip":
+        return lambda s: None
+    if on_skip == "raise":
+        def fail(s: Skipped) -> None:
+            raise ImageError(s.name, s.kind, s.reason)
+        return fail
+    raise ConfigError(f"on_skip={on_skip!r}: expected 'warn', 'skip', 'raise' or a callable",
+                      argument="on_skip")
+
+
+def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
+                 target: Union[Target, PathLike, Mapping[str, Any]],
+                 images: Optional[Iterable[PathLike]] = None, *,
+                 max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
+                 ambiguity_ratio: float = AMBIGUITY_RATIO, ambiguity_px: float = AMBIGUITY_PX,
+                 reject_ambiguous: bool = False, time: str = "name", quat_tol: float = 1e-3,
+                 mount: Optional[str] = None,
+                 on_skip: OnSkip = "warn") -> Detections:
+    """The samples of a folder of target images, as axxb-detect writes them.
+
+    robot: the robot log ("image-name x y z qx qy qz qw" lines). camera: a Camera or an
+    intrinsics file (load_camera). target: a Target, a target JSON file, JSON text or a
+    mapping (load_target). images: image files or folders; None (default) reads each
+    robot line's image from ROBOT's folder.
+
+    max_rms_px: images whose reprojection RMS is over it are skipped (None: none).
+    ambiguity_ratio, ambiguity_px: a pose whose other planar solution's RMS is under
+    ambiguity_ratio times the best one's, or under ambiguity_px, is flagged
+    (Detection.ambiguous); reject_ambiguous skips such images instead.
+    time: "name" (the last number in the image's file name) or "index" (the robot
+    line's index among ROBOT's pose lines) for the stream's t. quat_tol: accepted
+    | |q| - 1 | of the robot's quaternions (they are normalised). mount: written as the
+    stream's '# mount:' header (Detections.header), for build/axxb's --mount auto.
+    on_skip: for each image or robot line skipped, "warn" (DetectWarning, default),
+    "skip", "raise" (ImageError) or a callable f(Skipped); Detections.skipped lists them
+    all in any case.
+
+    Raises InputFileError when ROBOT, the camera or the target file cannot be used.
+    """
+    if mount not in (None, "eye-in-hand", "eye-to-hand"):
+        raise ConfigError(f"mount={mount!r}: expected 'eye-in-hand', 'eye-to-hand' or None",
+                          argument="mount")
+    handle = _skip_handler(on_skip)
+    cam = camera if isinstance(camera, Camera) else load_camera(camera)
+    tgt = load_target(target)
+    out = Detections(header=stream_header(cam, tgt, mount), mount=mount)
+    for ev in iter_detections(robot, cam, tgt, images, max_rms_px=max_rms_px,
+                              ambiguity_ratio=ambiguity_ratio, ambiguity_px=ambiguity_px,
+                              reject_ambiguous=reject_ambiguous, time=time, quat_tol=quat_tol):
+        if isinstance(ev, Skipped):
+            out.skipped.append(ev)
+            handle(ev)
+        else:
+            out.append(ev)
+    return out
+
+
+def write_stream(detections: Union[Detections, Iterable[Detection]],
+                 file: Union[PathLike, IO[str]]) -> None:
+    """Write samples as the pose stream (with Detections' header lines, if any)."""
+    header = detections.header if isinstance(detections, Detections) else []
+    text = "".join(h + "\n" for h in header) + "".join(d.line() + "\n" for d in detections)
+    if isinstance(file, (str, os.PathLike)):
+        with open(file, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+    else:
+        file.write(text)
+
+
+# ---------------------------------------------------------------------------------------
+# The command
+
+EXIT_OK, EXIT_NONE, EXIT_USAGE = 0, 1, 2
+
+_DESCRIPTION = """\
+Find a calibration target in each image, solve its pose T_camera_target, and write
+the pose stream of build/axxb on standard output: for each line of ROBOT, in ROBOT's
+order, "t  T_base_gripper  T_camera_target" (x y z qx qy qz qw each, metres), with
+the image's reprojection RMS as a trailing comment. The whole calibration is
+
+  axxb-detect --camera CAMERA --target TARGET --robot ROBOT | axxb
+
+ROBOT has one line an image: "image-name x y z qx qy qz qw", the robot's
+T_base_gripper (flange in base) when the image was taken; images are looked up in
+ROBOT's folder unless IMAGEs (files or folders) are given, then matched by path or
+file name. CAMERA: axxb's camera.json, OpenCV FileStorage YAML/XML (camera_matrix,
+distortion_coefficients) or ROS camera_info YAML. TARGET: a JSON file (or text):
+
+  {"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.025}
+  {"type": "charuco", "squares": [7, 5], "square_m": 0.04, "marker_m": 0.03,
+   "dictionary": "DICT_5X5_100"}
+  {"type": "aruco", "dictionary": "DICT_4X4_50", "id": 7, "size_m": 0.05}
+  {"type": "apriltag", "family": "36h11", "size_m": 0.048}
+
+(docs/detect.md has the whole schema and the target frames.)
+
+An image that cannot be read, where the target is not found, whose RMS is over
+--max-rms, a ROBOT line that is malformed or names no image, an IMAGE that no ROBOT
+line names: each is reported on stderr as "axxb-detect: NAME: reason" and skipped;
+the other lines are exactly what they are without it. A pose whose two planar
+solutions fit about equally is written with "ambiguous" in its comment and noted
+on stderr (--reject-ambiguous skips it instead).
+"""
+
+_EPILOG = """\
+examples:
+  axxb-detect --camera camera.json --target target.json --robot robot.txt | axxb
+  axxb-detect --camera ost.yaml --target board.json --robot poses.txt shots/ > s.txt
+  axxb-detect --mount eye-to-hand --camera camera.json \\
+      --target '{"type":"apriltag","family":"36h11","size_m":0.048}' \\
+      --robot robot.txt | axxb --format text
+
+exit status: 0 at least one sample was written, 1 none was (every image skipped, or
+the output could not be written), 2 usage error (bad option; CAMERA, TARGET or
+ROBOT missing or invalid), 130 interrupted.
+"""
+
+
+def _number(least: float, strict: bool) -> Callable[[str], float]:
+    """An argparse type: a float >= least (> least when strict)."""
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not (v > least if strict else v >= least) or v != v or v == float("inf"):
+            raise argparse.ArgumentTypeError(f"{text} is not {'>' if strict else '>='} "
+                                             f"{least:g}")
+        return v
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> Any:  # argparse's own exit status is 2 as well
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"{PROG}: {message}\n")
+        sys.exit(EXIT_USAGE)
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = _Parser(prog=PROG, description=_DESCRIPTION, epilog=_EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("images", nargs="*", metavar="IMAGE",
+                   help="image files or folders (default: the images ROBOT names, in its "
+                        "folder)")
+    p.add_argument("--camera", required=True, metavar="CAMERA", help="intrinsics file")
+    p.add_argument("--target", required=True, metavar="TARGET",
+                   help="target JSON file, or JSON text beginning with '{'")
+    p.add_argument("--robot", required=True, metavar="ROBOT",
+                   help="robot log: 'image-name x y z qx qy qz qw' lines")
+    p.add_argument("--mount", choices=("eye-in-hand", "eye-to-hand"),
+                   help="write a '# mount: ...' header, which axxb's --mount auto takes")
+    p.add_argument("--max-rms", type=_number(0.0, True), default=DEFAULT_MAX_RMS_PX, metavar="PX",
+                   help="reject images whose reprojection RMS is over PX pixels, > 0 "
+                        f"(default {DEFAULT_MAX_RMS_PX:g})")
+    p.add_argument("--ambiguity-ratio", type=_number(1.0, False), default=AMBIGUITY_RATIO, metavar="R",
+                   help="flag a pose whose other planar solution's RMS is under R times "
+                        f"the best one's, >= 1 (default {AMBIGUITY_RATIO:g})")
+    p.add_argument("--ambiguity-px", type=_number(0.0, False), default=AMBIGUITY_PX, metavar="PX",
+                   help="flag it too when the other solution's RMS is under PX pixels, "
+                        f">= 0 (default {AMBIGUITY_PX:g}; matters for single markers)")
+    p.add_argument("--reject-ambiguous", action="store_true",
+                   help="skip flagged poses instead of writing them")
+    p.add_argument("--time", choices=("name", "index"), default="name",
+                   help="t of each line: the last number in the image's file name (default; "
+                        "the robot line's index for names without one) or the index")
+    p.add_argument("--quat-tol", type=_number(0.0, False), default=1e-3, metavar="TOL",
+                   help="largest | |q| - 1 | of ROBOT's quaternions, which are then "
+                        "normalised, >= 0 (default 0.001)")
+    p.add_argument("--progress", action="store_true",
+                   help="a live status line on stderr (images done, samples, skipped, rate)")
+    p.add_argument("--version", action="version", version=f"{PROG} (axxb {__version__})")
+    return p
+
+
+class _Progress:
+    """The --progress line: redrawn in place at most five times a second, broken before
+    any other message so the two never share a line."""
+
+    def __init__(self, enabled: bool, total: int, err: IO[str]) -> None:
+        self.enabled = enabled
+        self.total = total
+        self.err = err
+        self.start = self.last = _time.monotonic()
+        self.dirty = False
+        self.done = self.written = self.skipped = 0
+
+    def tick(self, force: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = _time.monotonic()
+        if not force and now - self.last < 0.2:
+            return
+        rate = self.done / (now - self.start) if now > self.start else 0.0
+        self.err.write(f"\r{PROG}: {self.done}/{self.total} robot lines, {self.written} "
+                       f"samples, {self.skipped} skipped, {rate:.1f} images/s   ")
+        self.err.flush()
+        self.last = now
+        self.dirty = True
+
+    def brk(self) -> None:
+        if self.dirty:
+            self.err.write("\n")
+            self.dirty = False
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The axxb-detect command; returns its exit status (see --help)."""
+    args = _parser().parse_args(argv)
+    out, err = sys.stdout, sys.stderr
+    try:
+        cam = load_camera(args.camera)
+        tgt = load_target(args.target)
+        # the robot file is read twice (here for the count); a bad one fails before output
+        total = len(read_robot(args.robot, quat_tol=args.quat_tol, on_bad_line=lambda *a: None))
+    except InputFileError as e:
+        err.write(f"{PROG}: {e}\n")
+        return EXIT_USAGE
+    prog = _Progress(args.progress, total, err)
+    written = skipped = 0
+    try:
+        for line in stream_header(cam, tgt, args.mount):
+            out.write(line + "\n")
+        events = iter_detections(args.robot, cam, tgt, args.images or None,
+                                 max_rms_px=args.max_rms, ambiguity_ratio=args.ambiguity_ratio,
+                                 ambiguity_px=args.ambiguity_px,
+                                 reject_ambiguous=args.reject_ambiguous, time=args.time,
+                                 quat_tol=args.quat_tol)
+        for ev in events:
+            if isinstance(ev, Skipped):
+                prog.brk()
+                err.write(ev.message + "\n")
+                err.flush()
+                skipped += 1
+                if ev.robot_line is not None and ev.kind != "bad_robot_line":
+                    prog.done += 1
+            else:
+                if ev.ambiguous:
+                    prog.brk()
+                    err.write(f"{PROG}: {ev.path}: {_ambiguity(ev)}; kept (flagged in its "
+                              "comment)\n")
+                out.write(ev.line() + "\n")
+                out.flush()  # axxb-detect | axxb calibrates as the images come
+                written += 1
+                prog.done += 1
+            prog.skipped = skipped
+            prog.written = written
+            prog.tick()
+        prog.tick(force=True)
+        prog.brk()
+        out.flush()
+    except BrokenPipeError:
+        # the reader went away: nothing more to say, and the interpreter's flush of
+        # stdout at exit must not fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_NONE
+    except KeyboardInterrupt:
+        prog.brk()
+        return 130
+    if skipped:
+        err.write(f"{PROG}: {written} samples written, {skipped} skipped\n")
+    if written == 0:
+        err.write(f"{PROG}: no sample written\n")
+        return EXIT_NONE
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

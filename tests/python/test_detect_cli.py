@@ -1,0 +1,331 @@
+"""axxb-detect, the command: a synthetic eye-in-hand folder (images rendered from known
+poses, a robot log consistent with a known X) through tools/axxb-detect, each bad input
+reported by name and skipped with the other lines unchanged, and the stream through
+build/axxb."""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+cv2 = pytest.importorskip("cv2")
+
+import axxb  # noqa: E402
+from axxb import detect  # noqa: E402
+from conftest import CLI, REPO  # noqa: E402
+
+import detect_render as dr  # noqa: E402
+from synthetic import inv, tf  # noqa: E402
+
+LAUNCHER = REPO / "tools" / "axxb-detect"
+N_IMAGES = 8
+TARGET = {"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.025}
+OUTLINE = dr.outline_of(-0.025, -0.025, 0.25, 0.175)
+
+
+# The truth of the synthetic folder: X = T_gripper_camera, the board fixed in the base.
+X_TRUE = tf(dr.rot([0.3, -0.2, 1.0], 1.2), [0.04, -0.06, 0.09])
+T_BASE_TARGET = tf(dr.rot([0, 0, 1], 0.4), [0.6, 0.1, -0.05])
+
+
+def in_view_pose(rng):
+    """A board pose turned by a wide angle about the optical axis too (so that motions
+    between views rotate enough for the paper's rules), the board wholly in view."""
+    while True:
+        T_ct = dr.board_pose(rng, OUTLINE, min_tilt_deg=15, max_tilt_deg=40)
+        T_ct = tf(dr.rot([0, 0, 1], rng.uniform(-math.pi, math.pi)), [0, 0, 0]) @ T_ct
+        p = dr._project(T_ct, OUTLINE)
+        if p is not None and p.min() > 15 and (p[:, 0] < dr.W - 16).all() and \
+                (p[:, 1] < dr.H - 16).all():
+            return T_ct
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    """camera.json, target.json, robot.txt and image-1..8.png; returns (path, poses)."""
+    d = tmp_path_factory.mktemp("detect-folder")
+    rng = np.random.default_rng(20240609)
+    tex = dr.chessboard_texture(9, 6, 0.025)
+    (d / "camera.json").write_text(json.dumps({
+        "model": "pinhole", "width": dr.W, "height": dr.H, "fx": dr.FX, "fy": dr.FY,
+        "cx": dr.CX, "cy": dr.CY, "dist": [0, 0, 0, 0, 0]}))
+    (d / "target.json").write_text(json.dumps(TARGET))
+    lines = ["# image  T_base_gripper (x y z qx qy qz qw)"]
+    truth = {}
+    for i in range(1, N_IMAGES + 1):
+        T_ct = in_view_pose(rng)
+        # eye-in-hand: T_base_gripper X T_camera_target = T_base_target
+        T_bg = T_BASE_TARGET @ inv(T_ct) @ inv(X_TRUE)
+        t, q = axxb.to_quat(T_bg)
+        name = f"image-{i}.png"
+        lines.append(name + "  " + " ".join(repr(float(v)) for v in list(t) + list(q)))
+        cv2.imwrite(str(d / name), dr.render(tex, T_ct, rng=rng))
+        truth[name] = T_ct
+    (d / "robot.txt").write_text("\n".join(lines) + "\n")
+    return d, truth
+
+
+def run(folder_path, *args, robot=None, camera=None, target=None, check_rc=None):
+    """tools/axxb-detect in folder_path, with this interpreter; (rc, stdout, stderr)."""
+    argv = [str(LAUNCHER), "--camera", camera or "camera.json", "--target",
+            target or "target.json", "--robot", robot or "robot.txt", *map(str, args)]
+    env = dict(os.environ, AXXB_PYTHON=sys.executable)
+    p = subprocess.run(argv, cwd=folder_path, capture_output=True, text=True, env=env,
+                       timeout=120)
+    if check_rc is not None:
+        assert p.returncode == check_rc, p.stderr
+    return p.returncode, p.stdout, p.stderr
+
+
+@pytest.fixture(scope="module")
+def baseline(folder):
+    d, _ = folder
+    rc, out, err = run(d, check_rc=0)
+    assert err == ""
+    return out
+
+
+def without(stream, image):
+    return "".join(line for line in stream.splitlines(keepends=True)
+                   if f"# image={image} " not in line)
+
+
+def sample_lines(stream):
+    return [line for line in stream.splitlines() if line and not line.startswith("#")]
+
+
+def test_every_image_gives_its_true_pose(folder, baseline):
+    _, truth = folder
+    lines = sample_lines(baseline)
+    assert len(lines) == N_IMAGES
+    for i, line in enumerate(lines, 1):
+        nums, comment = line.split("#", 1)
+        v = [float(x) for x in nums.split()]
+        assert len(v) == 15 and v[0] == i
+        assert f"image=image-{i}.png " in comment and "points=54" in comment
+        T = axxb.from_quat(v[8:11], v[11:15])
+        r, t = dr.pose_error(truth[f"image-{i}.png"], T)
+        assert r < 0.1 and t < 1.0, (i, r, t)
+        rms = float(comment.split("rms_px=")[1].split()[0])
+        assert 0 < rms < 0.2
+
+
+@pytest.mark.parametrize("mode", ["paper", "default"])
+def test_the_stream_is_what_build_axxb_reads(folder, baseline, mode):
+    """No bad-line report (the trailing comments are comments), an estimate near the
+    truth, and the Python API's estimate is build/axxb's, bit for bit (when both are
+    built from the same sources, as make test-python does)."""
+    if not os.access(CLI, os.X_OK):
+        pytest.skip("build/axxb is not built (make)")
+    d, _ = folder
+    args = [str(CLI)] + (["--mode", mode] if mode != "default" else [])
+    p = subprocess.run(args, input=baseline, capture_output=True, text=True, timeout=60)
+    assert p.stderr == "", p.stderr
+    summary = json.loads(p.stdout.splitlines()[-1])
+    assert summary["event"] == "summary" and summary["status"] == "ok", summary
+    X = np.array(summary["X"])
+    r, t = dr.pose_error(X_TRUE, X)
+    print(f"{summary['mode']}: X within {r:.4f} deg, {t:.4f} mm of the truth")
+    assert r < 0.1 and t < 1.0
+    dets = detect.detect_poses(d / "robot.txt", d / "camera.json", d / "target.json",
+                               on_skip="raise")
+    est = dets.calibrate(mount="eye-in-hand", mode=summary["mode"])
+    assert est.X.tolist() == summary["X"]
+
+
+def test_api_writes_the_commands_stream(folder, baseline, tmp_path):
+    d, _ = folder
+    dets = detect.detect_poses(str(d / "robot.txt"), str(d / "camera.json"),
+                               str(d / "target.json"))
+    out = tmp_path / "s.txt"
+    dets.write(out)
+    # the header names the camera file as given: compare the sample lines
+    assert sample_lines(out.read_text()) == sample_lines(baseline)
+    assert dets.skipped == [] and len(dets) == N_IMAGES
+    assert dets.T_camera_target.shape == (N_IMAGES, 4, 4)
+
+
+def test_images_given_as_a_folder_or_files(folder, baseline):
+    d, _ = folder
+    assert run(d, ".", check_rc=0)[1] == baseline
+    files = sorted(p.name for p in d.glob("*.png"))[::-1]  # order of ROBOT, not of args
+    assert run(d, *files, check_rc=0)[1] == baseline
+
+
+def test_unreadable_image(folder, baseline, tmp_path):
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    (work / "image-3.png").write_bytes(b"\x89PNG\r\n\x1a\n but not really")
+    rc, out, err = run(work, check_rc=0)
+    assert out == without(baseline, "image-3.png")
+    assert "image-3.png: cannot read the image" in err and "skipped" in err
+
+
+def test_target_not_found(folder, baseline, tmp_path):
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    cv2.imwrite(str(work / "image-5.png"), np.full((dr.H, dr.W), 90, np.uint8))
+    rc, out, err = run(work, check_rc=0)
+    assert out == without(baseline, "image-5.png")
+    assert "image-5.png: target not found (chessboard 9x6 inner corners" in err
+
+
+def test_robot_line_with_no_image(folder, baseline, tmp_path):
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    robot = (d / "robot.txt").read_text().splitlines(keepends=True)
+    robot.insert(4, "image-99.png 0.1 0.2 0.3 0 0 0 1\n")  # a line with no image file
+    (work / "robot.txt").write_text("".join(robot))
+    rc, out, err = run(work, check_rc=0)
+    assert out == baseline  # exactly the run without that line
+    assert "robot.txt:5: image-99.png: no such image file (image-99.png); line skipped" in err
+
+
+def test_robot_line_whose_image_is_not_given(folder, baseline):
+    d, _ = folder
+    files = [f"image-{i}.png" for i in range(1, N_IMAGES + 1) if i != 2]
+    rc, out, err = run(d, *files, check_rc=0)
+    assert out == without(baseline, "image-2.png")
+    assert "robot.txt:3: image-2.png: not among the images given; line skipped" in err
+
+
+def test_image_with_no_robot_line(folder, baseline, tmp_path):
+    d, _ = folder
+    extra = tmp_path / "extra.png"
+    shutil.copy(d / "image-1.png", extra)
+    rc, out, err = run(d, ".", extra, check_rc=0)
+    assert out == baseline
+    assert f"{extra}: no line of robot.txt names this image; skipped" in err
+
+
+def test_bad_robot_lines(folder, baseline, tmp_path):
+    d, _ = folder
+    robot = (d / "robot.txt").read_text().splitlines(keepends=True)
+    robot.insert(2, "image-1.png 0.1 0.2 0.3 0 0 1\n")           # a number short
+    robot.insert(3, "image-7.png 0.1 0.2 zero 0 0 0 1\n")         # not a number
+    robot.insert(4, "image-7.png 0.1 0.2 0.3 0 0 0 1.5\n")        # not a unit quaternion
+    robot.append(robot[1])                                         # image-1.png again
+    work = copy_folder(d, tmp_path)
+    (work / "robot.txt").write_text("".join(robot))
+    rc, out, err = run(work, check_rc=0)
+    assert out == baseline
+    r = "robot.txt"
+    assert f"{r}:3: expected 8 fields (an image name, then x y z qx qy qz qw), found 7; " \
+           "line skipped" in err
+    assert f"{r}:4: field 4 is not a number: 'zero'; line skipped" in err
+    assert f"{r}:5: quaternion norm 1.5 is not 1" in err
+    assert f"{r}:{len(robot)}: image-1.png: named again (first on line 2); line skipped" in err
+
+
+def test_over_the_reprojection_threshold(folder, baseline):
+    d, _ = folder
+    rms = {line.split("image=")[1].split()[0]: float(line.split("rms_px=")[1].split()[0])
+           for line in sample_lines(baseline)}
+    # between two of the values (as printed): about half the images are over it
+    v = sorted(set(round(x, 3) for x in rms.values()))
+    limit = (v[len(v) // 2 - 1] + v[len(v) // 2]) / 2
+    rc, out, err = run(d, "--max-rms", limit, check_rc=0)
+    expect = baseline
+    for name, v in rms.items():
+        if round(v, 3) > limit:
+            expect = without(expect, name)
+            assert f"{name}: reprojection RMS {v:.3f} px is over the limit of {limit:g} px" \
+                in err
+    assert out == expect and out != baseline
+
+
+def test_no_sample_exits_1(folder, tmp_path):
+    d, _ = folder
+    (tmp_path / "robot.txt").write_text("image-1.png 0 0 0 0 0 0 1\n")
+    rc, out, err = run(d, "--max-rms", "1e-9", robot=tmp_path / "robot.txt", check_rc=1)
+    assert "no sample written" in err and sample_lines(out) == []
+
+
+@pytest.mark.parametrize("which,content,words", [
+    ("camera", None, "cannot read the camera file"),
+    ("camera", '{"fx": 1}', "missing key"),
+    ("target", '{"type": "chessboard"}', "'inner_corners' is missing"),
+    ("robot", None, "cannot read the robot file"),
+])
+def test_usage_errors_exit_2(folder, tmp_path, which, content, words):
+    d, _ = folder
+    p = tmp_path / f"{which}.json"
+    if content is not None:
+        p.write_text(content)
+    rc, out, err = run(d, check_rc=2, **{which: p})
+    assert words in err and out == ""
+
+
+def test_bad_option_value_exits_2(folder):
+    d, _ = folder
+    rc, out, err = run(d, "--max-rms", "-1", check_rc=2)
+    assert "argument --max-rms: -1 is not > 0" in err and out == ""
+
+
+def test_help_version_and_progress(folder, baseline):
+    d, _ = folder
+    rc, out, err = run(d, "--help", check_rc=0)
+    assert "examples:" in out and "exit status:" in out and "| axxb" in out
+    rc, out, _ = run(d, "--version", check_rc=0)
+    assert out.startswith("axxb-detect (axxb ")
+    rc, out, err = run(d, "--progress", check_rc=0)
+    assert out == baseline
+    assert f"axxb-detect: {N_IMAGES}/{N_IMAGES} robot lines, {N_IMAGES} samples, 0 skipped" \
+        in err and err.endswith("\n")
+    rc, out, err = run(d, "--mount", "eye-to-hand", check_rc=0)
+    assert "\n# mount: eye-to-hand\n" in out
+
+
+def test_installed_command(folder, baseline):
+    exe = Path(sys.executable).parent / "axxb-detect"
+    if not exe.exists():
+        pytest.skip("axxb-detect is not installed with this interpreter (make venv)")
+    d, _ = folder
+    p = subprocess.run([str(exe), "--camera", "camera.json", "--target", "target.json",
+                        "--robot", "robot.txt"], cwd=d, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0 and p.stdout == baseline
+
+
+def copy_folder(src, dst):
+    for p in src.iterdir():
+        shutil.copy(p, dst / p.name)
+    return dst
+
+
+def test_time_stamps_come_from_the_names(folder, tmp_path):
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    shutil.copy(work / "image-1.png", work / "left.png")
+    robot = (d / "robot.txt").read_text().splitlines()
+    (work / "r.txt").write_text(robot[1].replace("image-1.png", "left.png") + "\n"
+                                + robot[7] + "\n")
+    dets = detect.detect_poses(work / "r.txt", work / "camera.json", work / "target.json")
+    assert [x.t for x in dets] == [1.0, 7.0]  # no digits: the robot line's index
+    dets = detect.detect_poses(work / "r.txt", work / "camera.json", work / "target.json",
+                               time="index")
+    assert [x.t for x in dets] == [1.0, 2.0]
+
+
+def test_api_skips_warn_raise_or_call(folder, tmp_path):
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    (work / "image-2.png").write_bytes(b"junk")
+    args = (work / "robot.txt", work / "camera.json", work / "target.json")
+    with pytest.warns(detect.DetectWarning, match=r"image-2.png: cannot read the image"):
+        dets = detect.detect_poses(*args)
+    assert len(dets) == N_IMAGES - 1
+    assert [(s.kind, s.robot_line) for s in dets.skipped] == [("unreadable", 3)]
+    seen = []
+    detect.detect_poses(*args, on_skip=seen.append)
+    assert seen == dets.skipped
+    with pytest.raises(detect.ImageError) as e:
+        detect.detect_poses(*args, on_skip="raise")
+    assert e.value.kind == "unreadable" and isinstance(e.value, axxb.Error)
+    with pytest.raises(axxb.ConfigError):
+        detect.detect_poses(*args, on_skip="ignore")

@@ -1,0 +1,279 @@
+"""axxb.detect's readers: intrinsics (axxb JSON, OpenCV FileStorage, ROS camera_info),
+targets (the JSON schema) and the robot log."""
+import json
+
+import numpy as np
+import pytest
+
+cv2 = pytest.importorskip("cv2")
+
+import axxb  # noqa: E402
+from axxb import detect  # noqa: E402
+from axxb._detect_inputs import parse_robot_line, parse_yaml  # noqa: E402
+
+K = np.array([[605.1, 0.0, 325.5], [0.0, 604.8, 244.9], [0.0, 0.0, 1.0]])
+D5 = [0.1, -0.2, 0.001, 0.002, 0.0]
+
+
+def check(cam, dist=D5, size=(640, 480)):
+    np.testing.assert_array_equal(cam.K, K)
+    np.testing.assert_array_equal(cam.dist, np.array(dist, dtype=float))
+    assert (cam.width, cam.height) == size
+
+
+def write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_axxb_json(tmp_path):
+    p = write(tmp_path, "camera.json", json.dumps({
+        "model": "pinhole", "width": 640, "height": 480, "fx": 605.1, "fy": 604.8,
+        "cx": 325.5, "cy": 244.9, "dist": D5}))
+    check(detect.load_camera(p))
+    # dist, size and model are optional
+    q = write(tmp_path, "c2.json", '{"fx": 605.1, "fy": 604.8, "cx": 325.5, "cy": 244.9}')
+    check(detect.load_camera(q), dist=[], size=(None, None))
+
+
+@pytest.mark.parametrize("ext", ["yaml", "xml", "json"])
+def test_opencv_filestorage(tmp_path, ext):
+    """As OpenCV's calibration sample writes it (cv2.FileStorage itself writes here)."""
+    path = str(tmp_path / f"calib.{ext}")
+    fs = cv2.FileStorage(path, cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", K)
+    fs.write("distortion_coefficients", np.array(D5).reshape(5, 1))
+    fs.write("avg_reprojection_error", 0.3)
+    fs.release()
+    check(detect.load_camera(path))
+
+
+ROS_CALIBRATION = """\
+image_width: 640
+image_height: 480
+camera_name: narrow_stereo
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [605.1, 0, 325.5,
+         0, 604.8, 244.9,
+         0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [0.1, -0.2, 0.001, 0.002, 0]
+rectification_matrix:
+  rows: 3
+  cols: 3
+  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]
+projection_matrix:
+  rows: 3
+  cols: 4
+  data: [600, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0]
+"""
+
+ROS1_ECHO = """\
+header:
+  seq: 0
+  stamp:
+    secs: 0
+    nsecs: 0
+  frame_id: "camera_color_optical_frame"   # a comment
+height: 480
+width: 640
+distortion_model: "plumb_bob"
+D: [0.1, -0.2, 0.001, 0.002, 0.0]
+K: [605.1, 0.0, 325.5, 0.0, 604.8, 244.9, 0.0, 0.0, 1.0]
+R: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+P: [600.0, 0.0, 320.0, 0.0, 0.0, 600.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+binning_x: 0
+binning_y: 0
+roi:
+  x_offset: 0
+  y_offset: 0
+  height: 0
+  width: 0
+  do_rectify: False
+---
+"""
+
+ROS2_ECHO = """\
+header:
+  stamp:
+    sec: 1700000000
+    nanosec: 12
+  frame_id: camera
+height: 480
+width: 640
+distortion_model: plumb_bob
+d:
+- 0.1
+- -0.2
+- 0.001
+- 0.002
+- 0.0
+k:
+- 605.1
+- 0.0
+- 325.5
+- 0.0
+- 604.8
+- 244.9
+- 0.0
+- 0.0
+- 1.0
+r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+binning_x: 0
+roi:
+  x_offset: 0
+  do_rectify: false
+---
+"""
+
+
+@pytest.mark.parametrize("text", [ROS_CALIBRATION, ROS1_ECHO, ROS2_ECHO],
+                         ids=["calibration-file", "ros1-echo", "ros2-echo"])
+def test_ros_camera_info(tmp_path, text):
+    check(detect.load_camera(write(tmp_path, "camera_info.yaml", text)))
+
+
+def test_ros_rational_polynomial_has_eight_terms(tmp_path):
+    text = ROS1_ECHO.replace('"plumb_bob"', "rational_polynomial").replace(
+        "D: [0.1, -0.2, 0.001, 0.002, 0.0]", "D: [0.1, -0.2, 0.001, 0.002, 0.0, 0.01, 0.0, 0.0]")
+    cam = detect.load_camera(write(tmp_path, "c.yaml", text))
+    assert cam.dist.size == 8
+
+
+@pytest.mark.parametrize("text,words", [
+    (ROS1_ECHO.replace('"plumb_bob"', "equidistant"), "fisheye"),
+    (ROS1_ECHO.replace("D: [0.1, -0.2, 0.001, 0.002, 0.0]", "D: [0.1, 0.2, 0.3]"),
+     "3 distortion coefficients"),
+    (ROS1_ECHO.replace("K: [605.1", "K: [-605.1"), "fx and fy must be > 0"),
+    (ROS1_ECHO.replace("K: [605.1, 0.0,", "K: [605.1,"), "8 numbers, expected 9"),
+    ("focal: 600\n", "no intrinsics found"),
+    ("a: [1, 2\n", "unclosed"),
+    ('{"fx": 600, "fy": 600, "cx": 320}', "missing key 'cy'"),
+    ('{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "model": "fisheye"}', "not supported"),
+    ('{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "dist": [NaN]}', "NaN"),
+    ('{"fx": 600, ', "invalid JSON"),
+])
+def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
+    p = write(tmp_path, "bad.yaml", text)
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    assert str(p) in str(e.value) and words in str(e.value)
+    assert isinstance(e.value, axxb.Error) and isinstance(e.value, ValueError)
+
+
+def test_missing_camera_file(tmp_path):
+    with pytest.raises(detect.InputFileError, match="cannot read the camera file"):
+        detect.load_camera(tmp_path / "nope.json")
+
+
+def test_yaml_subset():
+    assert parse_yaml("a: 1\nb:\n  c: [1, 2.5, 'x']\n  d: {e: 3, f: [4]}\ng:\n- 1\n- 2\n") == \
+        {"a": 1, "b": {"c": [1, 2.5, "x"], "d": {"e": 3, "f": [4]}}, "g": [1, 2]}
+    assert parse_yaml("%YAML:1.0\n---\nm: !!opencv-matrix\n  rows: 1\n  data: [1., 2.]\n") == \
+        {"m": {"rows": 1, "data": [1.0, 2.0]}}
+    assert parse_yaml("a: 'x # not a comment'  # a comment\nb: ~\nc: true\n") == \
+        {"a": "x # not a comment", "b": None, "c": True}
+
+
+TARGETS = [
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.0262},
+     "chessboard 9x6 inner corners, 0.0262 m squares"),
+    ({"type": "charuco", "squares": [7, 5], "square_m": 0.04, "marker_m": 0.03,
+      "dictionary": "5x5_100"}, "ChArUco 7x5 squares, 0.04 m squares, 0.03 m markers, "
+                                "DICT_5X5_100"),
+    ({"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.05, "id": 7},
+     "DICT_4X4_50 marker id 7, 0.05 m"),
+    ({"type": "apriltag", "family": "tag36h11", "size_m": 0.048},
+     "AprilTag 36h11 marker, 0.048 m"),
+]
+
+
+@pytest.mark.parametrize("d,described", TARGETS, ids=[t[0]["type"] for t in TARGETS])
+def test_targets(tmp_path, d, described):
+    p = write(tmp_path, "target.json", json.dumps(d))
+    for src in (p, str(p), json.dumps(d), d):
+        t = detect.load_target(src)
+        assert t.type == d["type"] and t.describe() == described
+
+
+def test_chessboard_object_points():
+    t = detect.load_target({"type": "chessboard", "inner_corners": [3, 2], "square_m": 0.5})
+    np.testing.assert_array_equal(t.object_points, [[0, 0, 0], [0.5, 0, 0], [1, 0, 0],
+                                                    [0, 0.5, 0], [0.5, 0.5, 0], [1, 0.5, 0]])
+
+
+@pytest.mark.parametrize("d,words", [
+    ({"type": "circles"}, "type 'circles'"),
+    ({"type": "chessboard", "inner_corners": [9, 6]}, "'square_m' is missing"),
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02, "square_size": 2},
+     "unknown key 'square_size'"),
+    ({"type": "chessboard", "inner_corners": [9], "square_m": 0.02}, "[COLS, ROWS]"),
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": -1}, "> 0"),
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02, "detector": "x"},
+     "detector"),
+    ({"type": "charuco", "squares": [7, 5], "square_m": 0.04, "marker_m": 0.05,
+      "dictionary": "DICT_5X5_100"}, "smaller than square_m"),
+    ({"type": "aruco", "dictionary": "DICT_9X9_1", "size_m": 0.05}, "unknown dictionary"),
+    ({"type": "apriltag", "family": "41h12", "size_m": 0.05}, "family"),
+    ({"type": "apriltag", "family": "36h11", "size_m": 0.05, "id": -2}, "id -2"),
+])
+def test_bad_targets(tmp_path, d, words):
+    p = write(tmp_path, "target.json", json.dumps(d))
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_target(p)
+    assert str(p) in str(e.value) and words in str(e.value)
+
+
+def test_robot_lines():
+    assert parse_robot_line("# a comment") is None and parse_robot_line("   ") is None
+    name, pose = parse_robot_line("img-1.png  0.1 0.2 0.3  0 0 0 1  # trailing")
+    assert name == "img-1.png" and pose == (0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0)
+    _, pose = parse_robot_line("a.png,1,2,3,0,0,0.7071,0.7071")  # 4 decimals: normalised
+    assert abs(np.linalg.norm(pose[3:]) - 1) < 1e-15 and pose[5] == pose[6]
+    _, pose = parse_robot_line("a.png 1 2 3 0 0 0.70710678 0.70710678")  # kept as written
+    assert pose[5] == 0.70710678
+    for line, words in [("a.png 1 2 3 0 0 0", r"found 7\Z"),
+                        ("a.png 1 2 x 0 0 0 1", "field 4 is not a number"),
+                        ("a.png 1 2 3 0 0 0 inf", "not finite"),
+                        ("a.png 1 2 3 0 0 0 2", "quaternion norm 2")]:
+        with pytest.raises(ValueError, match=words):
+            parse_robot_line(line)
+
+
+def test_read_robot(tmp_path):
+    p = write(tmp_path, "robot.txt", "# header\nimage-1.png 0 0 0 0 0 0 1\n\n"
+                                     "bad line\nimage-2.png 1 0 0 1 0 0 0\n")
+    bad = []
+    lines = detect.read_robot(p, on_bad_line=lambda no, why: bad.append((no, why)))
+    assert [(r.name, r.line, r.index) for r in lines] == [("image-1.png", 2, 1),
+                                                           ("image-2.png", 5, 2)]
+    np.testing.assert_array_equal(lines[1].T_base_gripper, axxb.from_quat([1, 0, 0],
+                                                                           [1, 0, 0, 0]))
+    assert bad == [(4, "expected 8 fields (an image name, then x y z qx qy qz qw), found 2")]
+    with pytest.raises(detect.InputFileError, match=r"robot.txt:4: expected 8 fields"):
+        detect.read_robot(p)
+
+
+def test_exported_at_the_top_and_loaded_lazily():
+    import subprocess
+    import sys
+
+    code = ("import sys, axxb\n"
+            "assert 'cv2' not in sys.modules and 'axxb.detect' not in sys.modules\n"
+            "from axxb import detect_poses, DetectWarning\n"
+            "assert detect_poses is axxb.detect.detect_poses\n"
+            "assert issubclass(axxb.ImageError, axxb.Error)\n"
+            "assert 'detect_poses' in dir(axxb) and 'detect_poses' in axxb.__all__\n"
+            "assert 'cv2' not in sys.modules  # only a detection imports OpenCV\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    with pytest.raises(AttributeError):
+        axxb.no_such_name  # noqa: B018

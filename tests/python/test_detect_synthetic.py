@@ -1,0 +1,220 @@
+"""axxb.detect on synthetic images rendered from known poses (detect_render.py): the
+detected T_camera_target against the pose the image was drawn at.
+
+The bound of issue 9 is 0.1 deg and 1 mm for boards filling a third of a 640x480 view,
+with blur and noise. Each case prints its worst errors (pytest -s shows them)."""
+import math
+
+import numpy as np
+import pytest
+
+cv2 = pytest.importorskip("cv2")
+
+import axxb  # noqa: E402
+from axxb import detect  # noqa: E402
+
+import detect_render as dr  # noqa: E402
+
+CAMERA = detect.Camera.from_matrix(dr.K, [], dr.W, dr.H)
+
+CHESS = {"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.025}
+CHESS_OUTLINE = dr.outline_of(-0.025, -0.025, 0.25, 0.175)  # the outer squares' edge
+CHARUCO = {"type": "charuco", "squares": [7, 5], "square_m": 0.04, "marker_m": 0.03,
+           "dictionary": "DICT_5X5_100"}
+CHARUCO_OUTLINE = dr.outline_of(0.0, 0.0, 0.28, 0.20)
+
+
+def charuco_board():
+    d = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_5X5_100)
+    return cv2.aruco.CharucoBoard((7, 5), 0.04, 0.03, d)
+
+
+def marker_pose(T):
+    """A board pose turned to a marker's frame (z out of the marker, y up)."""
+    out = T.copy()
+    out[:3, :3] = T[:3, :3] @ dr.rot([1, 0, 0], math.pi)
+    return out
+
+
+def errors_over(rng, tex, outline, target, n, *, marker=False, blur=0.8, noise=2.0, **kw):
+    worst_r = worst_t = 0.0
+    for _ in range(n):
+        T = dr.board_pose(rng, outline, **kw)
+        if marker:
+            T = marker_pose(T)
+        img = dr.render(tex, T, blur_sigma=blur, noise_sigma=noise, rng=rng)
+        p = detect.detect_target(img, CAMERA, target)
+        r, t = dr.pose_error(T, p.T_camera_target)
+        assert not p.ambiguous
+        worst_r, worst_t = max(worst_r, r), max(worst_t, t)
+    print(f"worst of {n}: {worst_r:.4f} deg, {worst_t:.4f} mm")
+    return worst_r, worst_t
+
+
+@pytest.mark.parametrize("blur,noise", [(0.8, 2.0), (1.5, 5.0)])
+def test_chessboard_a_third_of_the_view(rng, blur, noise):
+    tgt = detect.load_target(CHESS)
+    r, t = errors_over(rng, dr.chessboard_texture(9, 6, 0.025), CHESS_OUTLINE, tgt, 6,
+                       blur=blur, noise=noise)
+    assert r < 0.1 and t < 1.0
+
+
+def test_chessboard_a_third_of_the_width(rng):
+    # a ninth of the area: farther away, the harder reading of "a third of the view"
+    tgt = detect.load_target(CHESS)
+    r, t = errors_over(rng, dr.chessboard_texture(9, 6, 0.025), CHESS_OUTLINE, tgt, 4,
+                       area_fraction=1 / 9)
+    assert r < 0.1 and t < 1.0
+
+
+def test_chessboard_detector_sb(rng):
+    tgt = detect.load_target(dict(CHESS, detector="sb"))
+    r, t = errors_over(rng, dr.chessboard_texture(9, 6, 0.025), CHESS_OUTLINE, tgt, 3)
+    assert r < 0.1 and t < 1.0
+
+
+@pytest.mark.parametrize("blur,noise", [(0.8, 2.0), (1.5, 5.0)])
+def test_charuco_a_third_of_the_view(rng, blur, noise):
+    tgt = detect.load_target(CHARUCO)
+    r, t = errors_over(rng, dr.charuco_texture(charuco_board()), CHARUCO_OUTLINE, tgt, 6,
+                       blur=blur, noise=noise)
+    assert r < 0.1 and t < 1.0
+
+
+def test_charuco_partly_out_of_view(rng):
+    """A board cut by the image edge: the corners seen give the pose."""
+    tgt = detect.load_target(CHARUCO)
+    T = dr.board_pose(rng, CHARUCO_OUTLINE)
+    c = T[:3, :3] @ CHARUCO_OUTLINE.mean(axis=0) + T[:3, 3]
+    u = dr.FX * c[0] / c[2] + dr.CX
+    T[0, 3] += (dr.W - 60 - u) * c[2] / dr.FX  # its centre 60 px from the right edge
+    img = dr.render(dr.charuco_texture(charuco_board()), T, rng=rng)
+    p = detect.detect_target(img, CAMERA, tgt)
+    assert 6 <= p.n_points < 24
+    r, t = dr.pose_error(T, p.T_camera_target)
+    print(f"{p.n_points} corners: {r:.4f} deg, {t:.4f} mm")
+    assert r < 0.1 and t < 1.0
+
+
+@pytest.mark.parametrize("target", [
+    {"type": "apriltag", "family": "36h11", "size_m": 0.1, "id": 3},
+    {"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.1},
+], ids=["apriltag", "aruco"])
+def test_single_marker_a_third_of_the_view(rng, target):
+    # four corners only: the issue's bound is for boards; measured here, it holds too
+    tgt = detect.load_target(target)
+    d = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, tgt.params["dictionary"]))
+    tex = dr.marker_texture(d, 3, 0.1)
+    r, t = errors_over(rng, tex, dr.outline_of(-0.05, -0.05, 0.05, 0.05), tgt, 4,
+                       marker=True)
+    assert r < 0.1 and t < 1.0
+
+
+def test_chessboard_frame_does_not_turn_with_the_image(rng):
+    """The same board seen upside down: the detector starts at the other end of the grid,
+    the frame must not (a half turn of the target between images would break every
+    motion through them)."""
+    tgt = detect.load_target(CHESS)
+    tex = dr.chessboard_texture(9, 6, 0.025)
+    T = dr.board_pose(rng, CHESS_OUTLINE, max_tilt_deg=20)
+    flip = np.eye(4)
+    flip[:3, :3] = dr.rot([0, 0, 1], math.pi)  # the camera rolled by half a turn
+    for T_true in (T, flip @ T):
+        p = detect.detect_target(dr.render(tex, T_true, rng=rng), CAMERA, tgt)
+        r, t = dr.pose_error(T_true, p.T_camera_target)
+        assert r < 0.1 and t < 1.0
+
+
+def test_mirrored_corner_order_is_undone():
+    """A grid whose rows come bottom-up (a mirror of the usual order) is put back, so
+    the frame stays right-handed with z into the board."""
+    from axxb import _detect_pose
+
+    g = np.stack(np.meshgrid(np.arange(9) * 20.0 + 100, np.arange(6) * 20.0 + 100),
+                 axis=-1)  # rows top-down: the frame's order
+    gray = np.full((dr.H, dr.W), 128, np.uint8)  # no colour cue: only handedness acts
+    mirrored = g[::-1].reshape(-1, 2)
+    out = _detect_pose._orient_chessboard(gray, mirrored, 9, 6).reshape(6, 9, 2)
+    ex, ey = out[0, 1] - out[0, 0], out[1, 0] - out[0, 0]
+    assert ex[0] * ey[1] - ex[1] * ey[0] > 0
+
+
+def test_reported_rms_is_the_reprojection_rms(rng):
+    tgt = detect.load_target(CHESS)
+    T = dr.board_pose(rng, CHESS_OUTLINE)
+    p = detect.detect_target(dr.render(dr.chessboard_texture(9, 6, 0.025), T, rng=rng),
+                             CAMERA, tgt)
+    rv = cv2.Rodrigues(p.T_camera_target[:3, :3])[0]
+    proj, _ = cv2.projectPoints(p.object_points, rv, p.T_camera_target[:3, 3], dr.K, None)
+    rms = math.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - p.image_points) ** 2, axis=1)))
+    assert p.rms_px == pytest.approx(rms, rel=1e-6, abs=1e-9)
+    assert p.n_points == 54 and 0.0 < p.rms_px < 0.2
+    assert p.alt_rms_px is None or p.alt_rms_px > 5 * p.rms_px
+
+
+def test_distortion_is_applied(rng):
+    """Points moved by a known distortion: with the coefficients the pose is exact, and
+    the pose without them is off (so they are not ignored)."""
+    tgt = detect.load_target(CHESS)
+    T = dr.board_pose(rng, CHESS_OUTLINE)
+    dist = np.array([-0.25, 0.1, 0.001, -0.0005, 0.0])
+    obj = tgt.object_points
+    rv = cv2.Rodrigues(T[:3, :3])[0]
+    img, _ = cv2.projectPoints(obj, rv, T[:3, 3], dr.K, dist)
+    cam = detect.Camera.from_matrix(dr.K, dist, dr.W, dr.H)
+    best = axxb._detect_pose.solve_planar(img.reshape(-1, 2), obj, cam)[0]
+    R = cv2.Rodrigues(best[1])[0]
+    assert dr.rotation_angle_deg(R, T[:3, :3]) < 1e-6 and best[0] < 1e-6
+    plain = axxb._detect_pose.solve_planar(img.reshape(-1, 2), obj, CAMERA)[0]
+    assert plain[0] > 0.5
+
+
+def test_small_marker_seen_far_away_is_flagged_ambiguous():
+    """Measured (docs/detect.md): a tag 18-32 px wide, tilted, often has two poses that
+    fit its four corners; those must come out flagged, and reject_ambiguous drops them."""
+    rng = np.random.default_rng(11)
+    tgt = detect.load_target({"type": "apriltag", "family": "36h11", "size_m": 0.1, "id": 3})
+    tex = dr.marker_texture(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_APRILTAG_36h11),
+                            3, 0.1, texels=16)
+    flagged = wrong_unflagged = 0
+    n = 16
+    for _ in range(n):
+        T = marker_pose(dr.board_pose(rng, dr.outline_of(-0.05, -0.05, 0.05, 0.05),
+                                      area_fraction=1 / 400, min_tilt_deg=15,
+                                      max_tilt_deg=45))
+        try:
+            p = detect.detect_target(dr.render(tex, T, rng=rng), CAMERA, tgt)
+        except detect.ImageError:
+            continue
+        r, _ = dr.pose_error(T, p.T_camera_target)
+        flagged += p.ambiguous
+        wrong_unflagged += (r > 20 and not p.ambiguous)  # a flip, not noise
+    print(f"{flagged} of {n} flagged, {wrong_unflagged} wrong flips unflagged")
+    assert flagged >= 2 and wrong_unflagged == 0
+    # the flag follows the thresholds
+    T = marker_pose(dr.board_pose(np.random.default_rng(3), dr.outline_of(
+        -0.05, -0.05, 0.05, 0.05), area_fraction=1 / 3))
+    img = dr.render(tex, T, rng=rng)
+    assert not detect.detect_target(img, CAMERA, tgt).ambiguous
+    p = detect.detect_target(img, CAMERA, tgt)
+    if p.alt_rms_px is not None:
+        assert detect.detect_target(img, CAMERA, tgt,
+                                    ambiguity_px=p.alt_rms_px * 1.01).ambiguous
+
+
+def test_not_found_and_over_threshold_raise(rng):
+    tgt = detect.load_target(CHESS)
+    blank = np.full((dr.H, dr.W), 128, np.uint8)
+    with pytest.raises(detect.ImageError) as e:
+        detect.detect_target(blank, CAMERA, tgt)
+    assert e.value.kind == "not_found" and "chessboard 9x6" in str(e.value)
+    img = dr.render(dr.chessboard_texture(9, 6, 0.025), dr.board_pose(rng, CHESS_OUTLINE),
+                    rng=rng)
+    with pytest.raises(detect.ImageError) as e:
+        detect.detect_target(img, CAMERA, tgt, max_rms_px=1e-4)
+    assert e.value.kind == "over_threshold"
+    small = detect.Camera.from_matrix(dr.K, [], 320, 240)
+    with pytest.raises(detect.ImageError) as e:
+        detect.detect_target(img, small, tgt)
+    assert e.value.kind == "size_mismatch"
+    assert isinstance(e.value, axxb.Error)
