@@ -332,7 +332,7 @@ typedef struct {
     uint64_t samples_accepted;
     uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
-    uint64_t keyframes_evicted;  /* keyframes later samples voted out (pass rate < 3/4) */
+    uint64_t keyframes_evicted;  /* keyframes later samples voted out (most tests failed) */
     uint64_t pending_dropped;    /* pending samples pushed out of the ring unverified */
 } axxb_estimate;
 

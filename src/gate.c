@@ -18,7 +18,9 @@
  * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
  * regardless of spacing, and enters the statistics once three screw tests from later
  * accepted samples have voted on it with a pass rate of at least 3/4 (and it passes
- * the residual test); a keyframe voted below 3/4 is evicted. Accepting untestable
+ * the residual test); a keyframe whose tests failed more often than not is evicted
+ * (below 3/4, as the study had it, a single unlucky test among the first three
+ * evicted a good sample in a third of 25-pose batches). Accepting untestable
  * samples outright let one or two outliers a run leak in during warm-up (study,
  * Finding 3); dropping them lost the first ~14 good samples of every stream.
  *
@@ -242,7 +244,7 @@ static uint32_t tend_keyframes(axxb_gate *g, const axxb__gate_rules *rules,
             if (k->tests < UINT32_MAX) k->tests++;
             if (vote[j] == PASSED && k->passes < UINT32_MAX) k->passes++;
         }
-        if (k->tests >= VERIFY_TESTS && 4u * (uint64_t)k->passes < 3u * (uint64_t)k->tests) {
+        if (k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests) {
             if (k->in_stats) {
                 axxb__rt_inv(&Tct, &k->P);
                 axxb__fuse_remove(f, &k->Q, &Tct);
