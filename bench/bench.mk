@@ -9,12 +9,19 @@
 #                     and docs/figures/*.png. About 5 minutes on 2 cores (limit: 20).
 #   make bench-quick  the same at small sizes, into build/bench/quick/ (RESULTS.md and
 #                     figures/ there; docs/ is left alone), in well under a minute
+#   make bench-fused  the fused mode against OpenCV's five methods (bench/fused_bench.py,
+#                     issue 3): output in build/bench/fused/, tables in docs/FUSED.md.
+#                     Apart from make bench, which it would take past 20 minutes: the
+#                     first run costs ~30 minutes on 2 cores (OpenCV on 200 streams of
+#                     200 samples, all pairs), later ones a few seconds, since OpenCV's
+#                     results are cached in build/bench/opencv-cache.json (keyed by the
+#                     exact inputs). make bench-quick runs it at its --quick size.
 #
 # BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS and BENCH_SEEDS override the sizes.
 # OpenCV's methods take O(N^2) time: at N = 1600 the five of them need about 20 minutes
 # here, so by default they stop at N = 400 (BATCH_OPENCV_MAX_N= runs them all).
 
-.PHONY: bench bench-quick bench-deps
+.PHONY: bench bench-quick bench-fused bench-deps
 
 BENCH_OUT   := $(BUILD)/bench/paper
 BENCH_PY    ?= .venv/bin/python
@@ -24,6 +31,9 @@ BATCH_OPENCV_MAX_N ?= 400
 BATCH_CV2_SECONDS ?= 2
 BENCH_SEEDS ?= 50
 PUSH_REPS   ?= 301
+# bench/fused_bench.py's seeds per mount, and where it keeps OpenCV's results.
+FUSED_SEEDS ?= 50
+FUSED_CACHE ?= $(BUILD)/bench/opencv-cache.json
 
 # .venv (python/python.mk) plus matplotlib, which only the figures need.
 bench-deps: venv
@@ -33,6 +43,19 @@ bench-deps: venv
 $(BUILD)/bench/push_cost: bench/paper/push_cost.c $(BUILD)/libaxxb.a include/axxb.h
 	@mkdir -p $(@D)
 	$(CC) $(ALLCFLAGS) $< -o $@ $(BUILD)/libaxxb.a $(LAPACK_LIBS) -lm
+
+# bench/fused_bench.py: $(1) output folder, $(2) folder of FUSED.md, $(3) quick flag or
+# empty. Its exit status is kept in fused.rc, as the batch benchmark's is, so that a
+# failing run still leaves the other benchmarks' output.
+define run_fused
+	@echo "== fused against OpenCV (bench/fused_bench.py)"
+	@if $(BENCH_PY) -c "import axxb, cv2" 2>/dev/null; then \
+	  $(BENCH_PY) bench/fused_bench.py $(if $(3),$(3),--seeds $(FUSED_SEEDS)) \
+	    --cache $(FUSED_CACHE) --markdown $(2)/FUSED.md > $(1)/fused.txt 2>&1; \
+	  echo $$? > $(1)/fused.rc; cat $(1)/fused.txt; \
+	else echo "skipped: .venv has no axxb package or cv2" | tee $(1)/fused.txt; \
+	  echo skipped > $(1)/fused.rc; fi
+endef
 
 # One recipe for both: $(1) output folder, $(2) docs folder, $(3) quick flag or empty.
 # The timing benchmarks run one after another, before the experiments (which use both
@@ -63,6 +86,7 @@ define run_bench
 	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/real.py $(3)
 	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/convergence.py $(3)
 	BUILD=$(BUILD) BENCH_OUT=$(1) BENCH_DOCS=$(2) $(BENCH_PY) bench/paper/report.py $(3)
+	$(if $(3),$(call run_fused,$(1),$(2),$(3)))
 endef
 
 bench: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
@@ -71,3 +95,7 @@ bench: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
 
 bench-quick: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
 	$(call run_bench,$(BUILD)/bench/quick,$(BUILD)/bench/quick,--quick)
+
+bench-fused: venv
+	rm -rf $(BUILD)/bench/fused && mkdir -p $(BUILD)/bench/fused
+	$(call run_fused,$(BUILD)/bench/fused,docs,)
