@@ -42,7 +42,7 @@
  *   axxb_push                         axxb_tf_inv
  *   axxb_estimate_get                 axxb_tf_apply
  *   axxb_reset                        axxb_tf_check
- *                                     axxb_tf_from_quat / axxb_tf_to_quat
+ *   axxb_chain_break                  axxb_tf_from_quat / axxb_tf_to_quat
  * Status                              axxb_tf_from_rvec / axxb_tf_to_rvec
  *   axxb_strerror                     axxb_tf_rotation_angle
  *   axxb_status_name                  axxb_tf_distance
@@ -119,8 +119,14 @@ typedef enum {
                                        rotation about it and translation along it */
     AXXB_ERR_NO_ROTATION = -13,     /* pure translations: the rotation is determined,
                                        the translation is not */
-    AXXB_ERR_NO_MOTION = -14        /* no rotation and translations along one line at
+    AXXB_ERR_NO_MOTION = -14,       /* no rotation and translations along one line at
                                        most: nothing is determined */
+    /* unknown_scale: what the camera translations do not determine */
+    AXXB_ERR_NO_SCALE = -15         /* the camera translations never excite the scale
+                                       (pure rotations about the camera centre, or
+                                       translations a change of scale would not
+                                       change): X's rotation is determined, X's
+                                       translation and the scale are not */
 } axxb_status;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
@@ -217,6 +223,27 @@ typedef enum {
     AXXB_MODE_FUSED = 2
 } axxb_mode;
 
+/* What the T_camera_target argument of axxb_push holds. */
+typedef enum {
+    /* The default: the camera's absolute pose of sample k, T_camera_target(k). */
+    AXXB_CAMERA_POSES = 0,
+    /* The camera motion from sample k-1 to sample k, B_k = T_camera(k-1)_camera(k)
+     * = P_{k-1}^-1 P_k (P = T_camera_target^-1), as a visual-odometry front end reports
+     * it; the first sample's is ignored. The calibrator composes them into camera
+     * poses, P_k = P_{k-1} B_k from P_1 = I (the seed's motion synthesis; the target
+     * frame is then the first sample's camera frame), and everything downstream is as
+     * with poses. A chain of motions breaks at a sample axxb_push refuses: the motion
+     * into the next valid sample starts from a pose never seen, so that sample starts a
+     * new chain, as the first one does (its motion ignored), and
+     * axxb_estimate.chain_restarts counts it. paper and traditional: the selection's
+     * search restarts from that sample (the last selected motion is kept: motions do
+     * not depend on the chain's frame). fused: the statistics hold one target frame
+     * (and a visual odometry that lost track comes back with a new scale too), so the
+     * statistics and the gate start again; the estimate made before stays until the
+     * new chain makes one. */
+    AXXB_CAMERA_MOTIONS = 1
+} axxb_camera_input;
+
 typedef struct {
     axxb_mount mount;          /* default AXXB_EYE_IN_HAND */
     axxb_mode mode;            /* default AXXB_MODE_FUSED */
@@ -263,6 +290,19 @@ typedef struct {
      * separable solution. Default 1: it is the exact joint optimum, and on the
      * benchmark it lowers the median rotation error (docs/FUSED.md). */
     int fused_refine;
+    /* Camera input form, default AXXB_CAMERA_POSES (see axxb_camera_input). */
+    axxb_camera_input camera_input;
+    /* Nonzero: the camera translations are known only up to one unknown global scale
+     * (structure from motion, monocular visual odometry), estimated with X as
+     * axxb_estimate.scale. Rotations are unaffected. paper and traditional: each pair
+     * by the seed's Algorithm II (rotation from the rotation rows of Eq. (7) alone,
+     * then (tx, scale) by least squares). fused: the scale is one more unknown of the
+     * translation solve, the joint refinement and the covariance; the gate's screw test
+     * compares rotation angles only (a pitch k . t in camera units cannot be compared
+     * with the robot's before the scale is known, and comparing it at the current
+     * estimate would let an early wrong scale confirm itself); translation outliers
+     * are left to the residual test, which uses the estimated scale. Default 0. */
+    int unknown_scale;
 } axxb_config;
 
 /* What one valid sample did. */
@@ -300,7 +340,15 @@ typedef struct {
                                  otherwise why not: AXXB_ERR_TOO_FEW_MOTIONS (X is the
                                  identity placeholder, not an estimate), or in fused
                                  mode AXXB_ERR_PARALLEL_AXES / _NO_ROTATION (X holds
-                                 the determined part, see there) / _NO_MOTION */
+                                 the determined part, see there) / _NO_MOTION, or
+                                 with unknown_scale AXXB_ERR_NO_SCALE (X holds the
+                                 rotation, its translation is 0; paper and
+                                 traditional report it only before their first
+                                 calibration, after which a pair that leaves the
+                                 scale free is only a degenerate outcome).
+                                 With unknown_scale, AXXB_ERR_PARALLEL_AXES's X holds
+                                 the rotation's determined part only (translation 0):
+                                 the scale is not solved for then */
     axxb_tf X;                /* T_gripper_camera or T_base_camera, by mount */
     uint64_t sample;          /* 1-based index of the valid sample that made it */
     uint64_t calibrations;    /* calibrations made since init/reset */
@@ -334,6 +382,16 @@ typedef struct {
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
     uint64_t keyframes_evicted;  /* keyframes later samples voted out (most tests failed) */
     uint64_t pending_dropped;    /* pending samples pushed out of the ring unverified */
+    /* unknown_scale: the camera's length unit per metre, camera translations = scale x
+     * metric translations (divide the camera's by it to get metres): a stream made by
+     * axxb-sim --scale L has scale L. 0 unless status is AXXB_OK; then 1 when the
+     * scale is known. sigma_scale: its 1-sigma, from the covariance (fused mode; first order
+     * in 1/scale, which is the unknown the solve is linear in); 0 in the other modes
+     * and when the scale is known. */
+    double scale;
+    double sigma_scale;
+    uint64_t chain_restarts;     /* AXXB_CAMERA_MOTIONS: chains broken by a refused
+                                    sample (see axxb_camera_input) */
 } axxb_estimate;
 
 typedef struct {
@@ -439,6 +497,9 @@ typedef struct {
     axxb_lsq_ws ws;
     axxb_fuse_stats fuse;
     axxb_rt Y;        /* fused mode: the eliminated Y of the last solve (gate.c) */
+    double rho;       /* fused mode: metres per camera unit of the last solve (1/scale) */
+    axxb_rt P_chain;  /* AXXB_CAMERA_MOTIONS: the last valid sample's composed P */
+    uint32_t chain;   /* AXXB_CAMERA_MOTIONS: nonzero while a chain runs */
     axxb_estimate est;
 } axxb_calib;
 
@@ -457,9 +518,18 @@ void axxb_reset(axxb_calib *c);
 /* Push one sample. On AXXB_OK, *result says what the sample did and carries the
  * current estimate. On an error (bad data: see axxb_tf_check with cfg.orthonormal_tol)
  * nothing in c changes and *result is untouched: the stream goes on as if the sample
- * had never been pushed. result may be NULL. */
+ * had never been pushed -- except with AXXB_CAMERA_MOTIONS, where the chain of camera
+ * motions breaks (see axxb_camera_input). result may be NULL. T_camera_target is the
+ * camera motion B_k with AXXB_CAMERA_MOTIONS. */
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
                       const axxb_tf *T_camera_target, axxb_result *result);
+
+/* AXXB_CAMERA_MOTIONS: a sample was lost before it reached the calibrator (a line
+ * that did not parse, a frame the odometry dropped), so the next sample's camera
+ * motion does not start at the last sample pushed: the chain breaks, exactly as at a
+ * sample axxb_push refuses (see axxb_camera_input). Does nothing while no chain runs,
+ * or with AXXB_CAMERA_POSES. Cannot fail. */
+void axxb_chain_break(axxb_calib *c);
 
 /* *est <- the current estimate. Returns est->status: AXXB_OK once a calibration has
  * been made, AXXB_ERR_TOO_FEW_MOTIONS before. */

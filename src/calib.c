@@ -15,6 +15,9 @@
 
 #define DEG (AXXB_PI / 180.0)
 
+/* AXXB_CAMERA_MOTIONS: the chain of composed camera poses. */
+enum { CHAIN_NONE = 0, CHAIN_RUNNING = 1, CHAIN_BROKEN = 2 };
+
 void axxb_config_default(axxb_config *cfg) {
     AXXB_ASSERT(cfg != NULL);
     cfg->mount = AXXB_EYE_IN_HAND;
@@ -29,6 +32,8 @@ void axxb_config_default(axxb_config *cfg) {
     cfg->fused_min_rotation_rad = 10.0 * DEG;
     cfg->fused_gate_sigmas = 4.0;
     cfg->fused_refine = 1;
+    cfg->camera_input = AXXB_CAMERA_POSES;
+    cfg->unknown_scale = 0;
 }
 
 /* Every comparison is written so that NaN fails it. */
@@ -45,7 +50,9 @@ static int config_ok(const axxb_config *cfg) {
            cfg->fused_keyframe_rotation_rad <= AXXB_PI && cfg->fused_min_rotation_rad >= 0.0 &&
            cfg->fused_min_rotation_rad <= AXXB_PI &&
            (cfg->fused_gate_sigmas == 0.0 ||
-            (cfg->fused_gate_sigmas >= 1.0 && cfg->fused_gate_sigmas <= 100.0));
+            (cfg->fused_gate_sigmas >= 1.0 && cfg->fused_gate_sigmas <= 100.0)) &&
+           (cfg->camera_input == AXXB_CAMERA_POSES || cfg->camera_input == AXXB_CAMERA_MOTIONS) &&
+           (cfg->unknown_scale == 0 || cfg->unknown_scale == 1);
 }
 
 static void placeholder_estimate(axxb_estimate *est) {
@@ -77,6 +84,8 @@ void axxb_reset(axxb_calib *c) {
     axxb__select_reset(&c->sel);
     axxb__gate_clear(&c->gate);
     axxb__fuse_clear(&c->fuse);
+    c->rho = 1.0;
+    c->chain = CHAIN_NONE;
     placeholder_estimate(&c->est);
 }
 
@@ -97,6 +106,21 @@ static axxb_status to_motion_frames(const axxb_calib *c, const axxb_tf *T_base_g
     axxb__so3_polish(Q->R);
     axxb__so3_polish(Tct->R);
     if (c->cfg.mount == AXXB_EYE_TO_HAND) axxb__rt_inv(Q, Q);
+    if (c->cfg.camera_input == AXXB_CAMERA_MOTIONS) {
+        /* motion synthesis: P_k = P_{k-1} B_k; a chain starts at P = I. The product of
+         * rotations drifts from orthonormal by an ulp or so a step: polished, as
+         * inputs are, so that a chain of millions stays a rotation. */
+        if (c->chain == CHAIN_RUNNING) {
+            axxb__rt_mul(P, &c->P_chain, Tct);
+            axxb__so3_polish(P->R);
+        } else {
+            axxb_tf I;
+            axxb_tf_identity(&I);
+            axxb__rt_from_tf(P, &I);
+        }
+        axxb__rt_inv(Tct, P);
+        return AXXB_OK;
+    }
     axxb__rt_inv(P, Tct);
     return AXXB_OK;
 }
@@ -120,6 +144,7 @@ static void rules_of(const axxb_config *cfg, axxb__rules *rules) {
 static void record_calibration(axxb_calib *c, const axxb__pair_solution *sol) {
     axxb__rt_to_tf(&c->est.X, &sol->X);
     c->est.status = AXXB_OK;
+    c->est.scale = 1.0 / sol->rho;
     c->est.sample = c->samples;
     c->est.calibrations++;
     c->est.residual_rot_rad = sol->residual_rot_rad;
@@ -135,6 +160,7 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
     case AXXB__FUSE_PARALLEL_AXES: return AXXB_ERR_PARALLEL_AXES;
     case AXXB__FUSE_NO_ROTATION: return AXXB_ERR_NO_ROTATION;
     case AXXB__FUSE_NO_MOTION: return AXXB_ERR_NO_MOTION;
+    case AXXB__FUSE_NO_SCALE: return AXXB_ERR_NO_SCALE;
     }
     return AXXB_ERR_SOLVER;
 }
@@ -146,7 +172,14 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     axxb__rt_to_tf(&c->est.X, &sol->X);
     c->Y = sol->Y;
     c->est.sample = c->samples;
-    if (c->est.status == AXXB_OK) c->est.calibrations++;
+    c->est.scale = c->est.sigma_scale = 0.0;
+    if (c->est.status == AXXB_OK) {
+        c->est.calibrations++;
+        c->rho = sol->rho;
+        /* scale = 1 / rho: first order, sigma_scale = sigma_rho / rho^2 */
+        c->est.scale = 1.0 / sol->rho;
+        if (c->cfg.unknown_scale) c->est.sigma_scale = sqrt(sol->var_rho) / (sol->rho * sol->rho);
+    }
     c->est.residual_rot_rad = sol->residual_rot_rad;
     c->est.residual_trans_m = sol->residual_trans_m;
     c->est.pair_conditioning = 0.0;
@@ -155,7 +188,7 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     c->est.sigma_rot_rad = sol->sigma_rot_rad;
     c->est.sigma_trans_m = sol->sigma_trans_m;
     for (i = 0; i < 3; i++) c->est.unobservable_axis[i] = sol->unobservable_axis[i];
-    axxb__gate_consistency(&c->gate, &sol->X, &c->est.consistency_rot_rad,
+    axxb__gate_consistency(&c->gate, &sol->X, sol->rho, &c->est.consistency_rot_rad,
                            &c->est.consistency_trans_m);
 }
 
@@ -164,6 +197,7 @@ static void gate_rules_of(const axxb_config *cfg, axxb__gate_rules *rules) {
     rules->max_translation_m = cfg->max_translation_m;
     rules->keyframe_rotation_rad = cfg->fused_keyframe_rotation_rad;
     rules->sigmas = cfg->fused_gate_sigmas;
+    rules->pitch = !cfg->unknown_scale;
 }
 
 static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
@@ -191,6 +225,7 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     if (determined) {
         axxb__rt_from_tf(&model.X, &c->est.X);
         model.Y = c->Y;
+        model.rho = c->rho;
     }
     gate_rules_of(&c->cfg, &rules);
     v = axxb__gate_push(&c->gate, &rules, determined ? &model : NULL, &c->fuse, Q, P, Tct,
@@ -204,8 +239,8 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     c->est.keyframes_evicted = c->gate.keyframes_evicted;
     c->est.pending_dropped = c->gate.pending_dropped;
     if (changed == 0) return;
-    *solve_st = axxb__fuse_solve(&c->fuse, &c->ws, determined ? &model.X : NULL,
-                                 c->cfg.fused_refine, &sol);
+    *solve_st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &model.X : NULL,
+                                        c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
     if (*solve_st == AXXB_ERR_TOO_FEW_MOTIONS) *solve_st = AXXB_OK;
     if (*solve_st != AXXB_OK) {
         if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;
@@ -222,26 +257,53 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
     axxb__selection sel;
     axxb__pair_solution sol;
     axxb_status st, solve_st = AXXB_OK;
+    int rebase = 0;
 
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
     AXXB_ASSERT(T_base_gripper != NULL && T_camera_target != NULL);
     st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P, &Tct);
-    if (st != AXXB_OK) return st;
+    if (st != AXXB_OK) {
+        axxb_chain_break(c);
+        return st;
+    }
 
     c->samples++;
+    if (c->cfg.camera_input == AXXB_CAMERA_MOTIONS) {
+        rebase = c->chain == CHAIN_BROKEN;
+        if (rebase) c->est.chain_restarts++;
+        c->P_chain = P;
+        c->chain = CHAIN_RUNNING;
+    }
     if (c->cfg.mode == AXXB_MODE_FUSED) {
+        if (rebase) { /* a new chain, a new target frame (axxb_camera_input) */
+            axxb__gate_clear(&c->gate);
+            axxb__fuse_clear(&c->fuse);
+        }
         fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
+    } else if (rebase) {
+        axxb__select_rebase(&c->sel, &Q, &P, &sel);
     } else {
         rules_of(&c->cfg, &rules);
         axxb__select_step(&c->sel, &rules, &Q, &P, &sel);
     }
     if (c->cfg.mode != AXXB_MODE_FUSED && sel.outcome == AXXB_OUTCOME_CALIBRATED) {
-        solve_st = axxb__pair_solve(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
-                                    c->cfg.min_pair_conditioning, &sol);
-        if (solve_st == AXXB_OK)
-            record_calibration(c, &sol);
+        if (c->cfg.unknown_scale)
+            solve_st = axxb__pair_solve_scaled(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
+                                               c->cfg.min_pair_conditioning, &sol);
         else
+            solve_st = axxb__pair_solve(&c->ws, &sel.A1, &sel.B1, &sel.A2, &sel.B2,
+                                        c->cfg.min_pair_conditioning, &sol);
+        if (solve_st == AXXB_OK) {
+            record_calibration(c, &sol);
+        } else {
             sel.outcome = AXXB_OUTCOME_DEGENERATE;
+            /* before any calibration, the rotation is what the data determine */
+            if (solve_st == AXXB_ERR_NO_SCALE && c->est.status != AXXB_OK) {
+                axxb__rt_to_tf(&c->est.X, &sol.X);
+                c->est.status = AXXB_ERR_NO_SCALE;
+                c->est.sample = c->samples;
+            }
+        }
     }
 
     if (result != NULL) {
@@ -256,6 +318,12 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
         result->estimate = c->est;
     }
     return AXXB_OK;
+}
+
+void axxb_chain_break(axxb_calib *c) {
+    AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
+    if (c->cfg.camera_input == AXXB_CAMERA_MOTIONS && c->chain == CHAIN_RUNNING)
+        c->chain = CHAIN_BROKEN;
 }
 
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est) {

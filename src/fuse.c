@@ -56,8 +56,8 @@
 #define STAGE static
 #endif
 
-/* AXXB__C3 for the 9 x 9 matrices */
-#define C9(M) ((const double(*)[9])(M))
+/* The joint system's largest size: (phi, tx, ty') and, with an unknown scale, rho. */
+#define JN 10
 
 /* ---- small helpers ---------------------------------------------------------------- */
 
@@ -105,46 +105,50 @@ static axxb_status solve_small(axxb_lsq_ws *ws, const double *M, int ld, const d
 
 /* ---- 9 x 9 Cholesky (see the head of the file for why it is here) ---------------- */
 
+/* The n x n matrix at A, row-major with leading dimension ld (n <= ld). */
+#define EL(A, ld, r, c) ((A)[(size_t)(r) * (size_t)(ld) + (size_t)(c)])
+
 /* A <- L, lower triangle, A = L L^T. -1 when A is not positive definite to rounding
  * (a pivot not > 0, a NaN included). */
-static int cholesky9(double A[9][9]) {
+static int cholesky(double *A, int ld, int n) {
     int i, j, k;
-    for (j = 0; j < 9; j++) {
-        double d = A[j][j];
-        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
+    for (j = 0; j < n; j++) {
+        double d = EL(A, ld, j, j);
+        for (k = 0; k < j; k++) d -= EL(A, ld, j, k) * EL(A, ld, j, k);
         if (!(d > 0.0)) return -1;
         d = sqrt(d);
-        A[j][j] = d;
-        for (i = j + 1; i < 9; i++) {
-            double s = A[i][j];
-            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
-            A[i][j] = s / d;
+        EL(A, ld, j, j) = d;
+        for (i = j + 1; i < n; i++) {
+            double s = EL(A, ld, i, j);
+            for (k = 0; k < j; k++) s -= EL(A, ld, i, k) * EL(A, ld, j, k);
+            EL(A, ld, i, j) = s / d;
         }
     }
     return 0;
 }
 
 /* x <- (L L^T)^-1 x */
-static void cholesky9_solve(const double L[9][9], double x[9]) {
+static void cholesky_solve(const double *L, int ld, int n, double x[]) {
     int i, k;
-    for (i = 0; i < 9; i++) {
-        for (k = 0; k < i; k++) x[i] -= L[i][k] * x[k];
-        x[i] /= L[i][i];
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < i; k++) x[i] -= EL(L, ld, i, k) * x[k];
+        x[i] /= EL(L, ld, i, i);
     }
-    for (i = 8; i >= 0; i--) {
-        for (k = i + 1; k < 9; k++) x[i] -= L[k][i] * x[k];
-        x[i] /= L[i][i];
+    for (i = n - 1; i >= 0; i--) {
+        for (k = i + 1; k < n; k++) x[i] -= EL(L, ld, k, i) * x[k];
+        x[i] /= EL(L, ld, i, i);
     }
 }
 
 /* d[i] <- a power of two near 1 / sqrt(A[i][i]), so that d_i d_j A_ij has a unit-size
  * diagonal: exact scaling that takes the units out of the joint system. -1 when a
  * diagonal entry is not positive and finite. */
-static int equilibrate9(const double A[9][9], double d[9]) {
+static int equilibrate(const double *A, int ld, int n, double d[]) {
     int i, e;
-    for (i = 0; i < 9; i++) {
-        if (!(A[i][i] > 0.0 && A[i][i] <= DBL_MAX)) return -1;
-        (void)frexp(A[i][i], &e);
+    for (i = 0; i < n; i++) {
+        double a = EL(A, ld, i, i);
+        if (!(a > 0.0 && a <= DBL_MAX)) return -1;
+        (void)frexp(a, &e);
         d[i] = ldexp(1.0, -(e / 2));
     }
     return 0;
@@ -262,24 +266,33 @@ static void rot_model(const axxb__fuse_stats *f, const double R[3][3], double s[
 
 /* ---- translation terms -------------------------------------------------------------- */
 
-/* The sums the translation residual needs at R (ps_trans), in the shifted frame:
- *   w   = sum R tct_i                  sc  = sum c_i,  c_i = R tct_i + Rq_i^T tq_i'
- *   src = sum Rq_i c_i                 scc = sum |c_i|^2 */
+/* The sums the translation residual needs at R (ps_trans), in the shifted frame, with
+ * the camera translations taken times rho, the metres per camera unit (1 when the
+ * scale is known; multiplying by 1 is exact, so the known-scale sums are unchanged):
+ *   w   = rho sum R tct_i              sc  = sum c_i,  c_i = rho R tct_i + Rq_i^T tq_i'
+ *   src = sum Rq_i c_i                 scc = sum |c_i|^2
+ * and, for the derivatives in rho, rs = sum R tct_i, gr = sum Rq_i R tct_i,
+ * xr = sum (Rq_i^T tq_i') . (R tct_i). */
 typedef struct {
     double w[3], sc[3], src[3], scc;
+    double rs[3], gr[3], xr;
 } trans_sums;
 
-static void trans_terms(const axxb__fuse_stats *f, const double R[3][3], trans_sums *t) {
+static void trans_terms(const axxb__fuse_stats *f, const double R[3][3], double rho,
+                        trans_sums *t) {
     int a, b, c;
-    axxb__mat3_vec(t->w, R, f->Stc);
+    axxb__mat3_vec(t->rs, R, f->Stc);
     for (a = 0; a < 3; a++) {
         double v = 0.0;
         for (b = 0; b < 3; b++)
             for (c = 0; c < 3; c++) v += f->G[a][b][c] * R[b][c];
+        t->w[a] = rho * t->rs[a];
+        t->gr[a] = v;
         t->sc[a] = t->w[a] + f->Srtq[a];
-        t->src[a] = v + f->Stq[a];
+        t->src[a] = rho * v + f->Stq[a];
     }
-    t->scc = f->Ttc + f->Ttq + 2.0 * frob(R, AXXB__C3(f->Xct));
+    t->xr = frob(R, AXXB__C3(f->Xct));
+    t->scc = rho * rho * f->Ttc + f->Ttq + 2.0 * rho * t->xr;
 }
 
 /* sum |c_i + tx - Rq_i^T ty'|^2 (ps_rss) */
@@ -302,7 +315,7 @@ double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][
     trans_sums t;
     double tys[3];
     AXXB_ASSERT(f != NULL && Rx != NULL && tx != NULL && ty != NULL);
-    trans_terms(f, Rx, &t);
+    trans_terms(f, Rx, 1.0, &t);
     shift_ty(tys, f, ty);
     return rss_shifted(f, &t, tx, tys);
 }
@@ -325,14 +338,16 @@ static void trans_normal(const axxb__fuse_stats *f, const trans_sums *t, double 
 
 /* ---- residual scales ---------------------------------------------------------------- */
 
-/* s2r = cost / (6 (n - 1)), s2t = rss / max(3n - 9, 1), clamped at 0 (study). Exact
+/* s2r = cost / (6 (n - 1)), s2t = rss / max(3n - 9 - nu, 1), clamped at 0 (study;
+ * nu = 1 with an unknown scale, its one more unknown). Exact
  * data leave only rounding, and the joint weights 1/s2 must stay finite: s2r is kept
  * at or above DBL_EPSILON (the rounding of 3 - |Zbar|^2) and s2t at or above
  * DBL_EPSILON times the mean square of the terms rss is summed from, a length^2 of
  * the data's own (Finding 5). -1 when that scale is 0 (every translation zero). */
-static int residual_scales(const axxb__fuse_stats *f, double cost, double rss, double scale_t,
-                           double *s2r, double *s2t) {
-    double dof_t = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
+static int residual_scales(const axxb__fuse_stats *f, int nu, double cost, double rss,
+                           double scale_t, double *s2r, double *s2t) {
+    double fit = 9.0 + (double)nu;
+    double dof_t = 3.0 * f->n - fit > 1.0 ? 3.0 * f->n - fit : 1.0;
     double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
     double t = (rss > 0.0 ? rss : 0.0) / dof_t;
     double t_floor = DBL_EPSILON * scale_t / f->n;
@@ -347,35 +362,38 @@ static int residual_scales(const axxb__fuse_stats *f, double cost, double rss, d
  * ps_joint's system on (phi, tx, ty') at (R, tx, ty'). Rotation: the chordal model
  * above, weighed 1/(4 s2r) (|Z_i - Zbar|^2 ~ 2 |delta_i - dbar|^2, delta 3-dof with
  * variance s2r a component), so it adds H / (2 s2r) to the information.
- * Translation: r_i = w_i + Rq^T tq' + tx - Rq^T ty', w_i = R tct_i, with Jacobian
+ * Translation: r_i = w_i + Rq^T tq' + tx - Rq^T ty', w_i = rho R tct_i, with Jacobian
  * J_i = [-[w_i]x, I, -Rq_i^T] (exp([phi]x) w = w - [w]x phi), weighed 1/(2 s2t).
+ * With nu = 1 (an unknown scale) rho is the tenth unknown, J_i gains the column
+ * R tct_i = w_i / rho, and its coupling to phi vanishes: (w/rho)^T [w]x = 0. With
+ * nu = 0, rho = 1 and every rho factor below is an exact multiplication by 1.
  */
 static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const double tx[3],
-                        const double tys[3], double L[9][9], double b[9], double *s2r,
-                        double *s2t) {
+                        const double tys[3], double rho, int nu, double L[JN][JN],
+                        double b[JN], double *s2r, double *s2t) {
     double s[9], H[3][3], g[3], Wx[3][3], RT[3][3], M[3][3], P[3][3], v[3], u[3], srt[3];
-    double cost, rss, scale_t, wr, wt;
+    double cost, rss, scale_t, wr, wt, rho2 = rho * rho;
     trans_sums t;
     int a, c, e, k;
 
     rot_model(f, R, s, H, g);
     cost = cost_from(f, s);
-    trans_terms(f, R, &t);
+    trans_terms(f, R, rho, &t);
     rss = rss_shifted(f, &t, tx, tys);
     scale_t = t.scc + f->n * (axxb__dot3(tx, tx) + axxb__dot3(tys, tys));
-    if (residual_scales(f, cost, rss, scale_t, s2r, s2t) != 0) return -1;
+    if (residual_scales(f, nu, cost, rss, scale_t, s2r, s2t) != 0) return -1;
     wr = 1.0 / *s2r;
     wt = 1.0 / *s2t;
 
-    for (a = 0; a < 9; a++)
-        for (c = 0; c < 9; c++) L[a][c] = 0.0;
+    for (a = 0; a < JN; a++)
+        for (c = 0; c < JN; c++) L[a][c] = 0.0;
 
     /* phi phi: rotation H / (2 s2r); translation sum [w]x^T [w]x = Ttc I - R Tcc R^T */
     axxb__mat3_mul(RT, R, AXXB__C3(f->Tcc));
     for (a = 0; a < 3; a++)
         for (c = 0; c < 3; c++) {
             double rtr = RT[a][0] * R[c][0] + RT[a][1] * R[c][1] + RT[a][2] * R[c][2];
-            L[a][c] = 0.5 * H[a][c] * wr + ((a == c ? f->Ttc : 0.0) - rtr) * wt;
+            L[a][c] = 0.5 * H[a][c] * wr + rho2 * ((a == c ? f->Ttc : 0.0) - rtr) * wt;
         }
     /* phi tx: sum (-[w]x)^T I = [sum w]x */
     skew(Wx, t.w);
@@ -394,7 +412,7 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
     for (a = 0; a < 3; a++)
         for (c = 0; c < 3; c++) {
             L[a][3 + c] = L[3 + c][a] = Wx[a][c] * wt;
-            L[a][6 + c] = L[6 + c][a] = M[a][c] * wt;
+            L[a][6 + c] = L[6 + c][a] = rho * M[a][c] * wt;
             L[3 + a][3 + c] = L[6 + a][6 + c] = (a == c ? f->n : 0.0) * wt;
             L[3 + a][6 + c] = L[6 + c][3 + a] = -f->SRq[c][a] * wt;
         }
@@ -409,7 +427,7 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
             P[a][e] = R[a][0] * f->Xct[e][0] + R[a][1] * f->Xct[e][1] + R[a][2] * f->Xct[e][2];
     cross_of_outer(v, AXXB__C3(P));
     cross3(u, t.w, tx);
-    for (a = 0; a < 3; a++) v[a] += u[a];
+    for (a = 0; a < 3; a++) v[a] = rho * v[a] + u[a];
     /* sum w_i (Rq_i^T ty')^T: P[a][e] = sum_c ty'_c sum_i w_i[a] Rq_i[c][e] */
     for (a = 0; a < 3; a++)
         for (e = 0; e < 3; e++) {
@@ -422,9 +440,19 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
     axxb__mat3_vec(srt, f->SRq, tx);
     for (a = 0; a < 3; a++) {
         double rq_t = f->SRq[0][a] * tys[0] + f->SRq[1][a] * tys[1] + f->SRq[2][a] * tys[2];
-        b[a] = 0.5 * g[a] * wr - (v[a] - u[a]) * wt;
+        b[a] = 0.5 * g[a] * wr - (v[a] - rho * u[a]) * wt;
         b[3 + a] = -(t.sc[a] + f->n * tx[a] - rq_t) * wt;
         b[6 + a] = (t.src[a] + srt[a] - f->n * tys[a]) * wt;
+    }
+    if (nu) {
+        /* the rho row: J_rho^T J = (0, rs^T, -gr^T, Ttc); J_rho^T r = rho Ttc + xr
+         * + rs . tx - gr . ty' */
+        for (a = 0; a < 3; a++) {
+            L[9][3 + a] = L[3 + a][9] = t.rs[a] * wt;
+            L[9][6 + a] = L[6 + a][9] = -t.gr[a] * wt;
+        }
+        L[9][9] = f->Ttc * wt;
+        b[9] = -(rho * f->Ttc + t.xr + axxb__dot3(t.rs, tx) - axxb__dot3(t.gr, tys)) * wt;
     }
     return 0;
 }
@@ -432,38 +460,46 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
 axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
                                    const double ty[3], double info[9][9], double neg_grad[9],
                                    double *s2r, double *s2t) {
-    double tys[3];
+    double tys[3], L[JN][JN], b[JN];
+    int i, j;
     AXXB_ASSERT(f != NULL && X != NULL && ty != NULL && info != NULL && neg_grad != NULL &&
                 s2r != NULL && s2t != NULL);
     if (!(f->n >= 3.0) || !axxb__all_finite(&f->n, (int)(sizeof *f / sizeof(double))))
         return AXXB_ERR_SOLVER;
     shift_ty(tys, f, ty);
-    if (joint_system(f, X->R, X->t, tys, info, neg_grad, s2r, s2t) != 0) return AXXB_ERR_SOLVER;
+    if (joint_system(f, X->R, X->t, tys, 1.0, 0, L, b, s2r, s2t) != 0) return AXXB_ERR_SOLVER;
+    for (i = 0; i < 9; i++) {
+        for (j = 0; j < 9; j++) info[i][j] = L[i][j];
+        neg_grad[i] = b[i];
+    }
     return AXXB_OK;
 }
 
-/* One equilibrated joint step through the back end. */
+/* One equilibrated joint step through the back end; rho NULL: the scale is known. */
 STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
-                              double tx[3], double tys[3]) {
-    double L[9][9], b[9], d[9], y[9], dR[3][3], s2r, s2t, rcond;
-    int r, c;
+                              double tx[3], double tys[3], double *rho) {
+    double L[JN][JN], b[JN], d[JN], y[JN], dR[3][3], s2r, s2t, rcond;
+    int r, c, nu = rho != NULL, n = 9 + nu;
     axxb_status st;
-    if (joint_system(f, AXXB__C3(R), tx, tys, L, b, &s2r, &s2t) != 0 || equilibrate9(C9(L), d) != 0)
+    if (joint_system(f, AXXB__C3(R), tx, tys, rho != NULL ? *rho : 1.0, nu, L, b, &s2r, &s2t) !=
+            0 ||
+        equilibrate(&L[0][0], JN, n, d) != 0)
         return AXXB_ERR_SOLVER;
-    for (r = 0; r < 9; r++) {
-        for (c = 0; c < 9; c++) AT(ws->a, 9, r, c) = d[r] * L[r][c] * d[c];
+    for (r = 0; r < n; r++) {
+        for (c = 0; c < n; c++) AT(ws->a, n, r, c) = d[r] * L[r][c] * d[c];
         ws->b[r] = d[r] * b[r];
     }
-    st = axxb__lsq_solve(ws, 9, 9, y, &rcond);
+    st = axxb__lsq_solve(ws, n, n, y, &rcond);
     if (st != AXXB_OK) return st;
     if (!(rcond >= STEP_RCOND_MIN)) return AXXB_ERR_SOLVER;
-    for (r = 0; r < 9; r++) y[r] *= d[r];
+    for (r = 0; r < n; r++) y[r] *= d[r];
     axxb__rot_from_rvec(dR, y);
     axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
     for (r = 0; r < 3; r++) {
         tx[r] += y[3 + r];
         tys[r] += y[6 + r];
     }
+    if (rho != NULL) *rho += y[9];
     return AXXB_OK;
 }
 
@@ -479,7 +515,7 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
     x = *X;
     shift_ty(tys, f, ty);
     for (k = 0; k < steps; k++) {
-        st = joint_step(f, ws, x.R, x.t, tys);
+        st = joint_step(f, ws, x.R, x.t, tys, NULL);
         if (st != AXXB_OK) return st;
     }
     *X = x;
@@ -487,21 +523,28 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
     return AXXB_OK;
 }
 
-/* cov <- the top-left 6 x 6 of the inverse joint information (Finding 4). */
+/* cov <- the top-left 6 x 6 of the inverse joint information (Finding 4); with rho
+ * (an unknown scale, rho not NULL) also *var_rho <- its rho entry. */
 STAGE axxb_status joint_covariance(const axxb__fuse_stats *f, const double R[3][3],
-                                    const double tx[3], const double tys[3], double cov[6][6],
-                                    double *s2r, double *s2t) {
-    double L[9][9], b[9], d[9], x[9];
-    int i, j;
-    if (joint_system(f, R, tx, tys, L, b, s2r, s2t) != 0 || equilibrate9(C9(L), d) != 0)
+                                    const double tx[3], const double tys[3], const double *rho,
+                                    double cov[6][6], double *var_rho, double *s2r,
+                                    double *s2t) {
+    double L[JN][JN], b[JN], d[JN], x[JN];
+    int i, j, nu = rho != NULL, n = 9 + nu;
+    if (joint_system(f, R, tx, tys, rho != NULL ? *rho : 1.0, nu, L, b, s2r, s2t) != 0 ||
+        equilibrate(&L[0][0], JN, n, d) != 0)
         return AXXB_ERR_SOLVER;
-    for (i = 0; i < 9; i++)
-        for (j = 0; j < 9; j++) L[i][j] *= d[i] * d[j];
-    if (cholesky9(L) != 0) return AXXB_ERR_SOLVER;
-    for (j = 0; j < 6; j++) {
-        for (i = 0; i < 9; i++) x[i] = (i == j) ? 1.0 : 0.0;
-        cholesky9_solve(C9(L), x);
-        for (i = 0; i < 6; i++) cov[i][j] = d[i] * x[i] * d[j];
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) L[i][j] *= d[i] * d[j];
+    if (cholesky(&L[0][0], JN, n) != 0) return AXXB_ERR_SOLVER;
+    for (j = 0; j < 6 + 4 * nu; j++) {
+        if (j >= 6 && j < 9) continue;
+        for (i = 0; i < n; i++) x[i] = (i == j) ? 1.0 : 0.0;
+        cholesky_solve(&L[0][0], JN, n, x);
+        if (j == 9)
+            *var_rho = d[9] * x[9] * d[9];
+        else
+            for (i = 0; i < 6; i++) cov[i][j] = d[i] * x[i] * d[j];
     }
     return AXXB_OK;
 }
@@ -539,14 +582,14 @@ STAGE axxb_status k_spectrum(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
     for (i = 0; i < 9; i++)
         for (j = 0; j < 9; j++) M[i][j] = (i == j ? mu : 0.0) - M[i][j];
     for (i = 0; i < 9; i++) best[i] = 0.0;
-    if (cholesky9(M) == 0) {
+    if (cholesky(&M[0][0], 9, 9) == 0) {
         for (j = 0; j < 9; j++) {
             for (i = 0; i < 9; i++) x[i] = (i == j) ? 1.0 : 0.0;
-            cholesky9_solve(C9(M), x);
+            cholesky_solve(&M[0][0], 9, 9, x);
             if (x[j] > bestd)
                 for (bestd = x[j], i = 0; i < 9; i++) best[i] = x[i];
         }
-        cholesky9_solve(C9(M), best);
+        cholesky_solve(&M[0][0], 9, 9, best);
     }
     for (i = 0; i < 9; i++) V[i / 3][i % 3] = best[i];
     /* the eigenvector's sign is free; vec(Rx) is the one with det > 0 */
@@ -620,7 +663,7 @@ STAGE axxb_status trans_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const 
     double N[6][6], rhs[6], x[6], Z[6][5], A5[5][5], b5[5], y[5], rcond, keep;
     int r, c, k, l;
     axxb_status st;
-    trans_terms(f, R, &t);
+    trans_terms(f, R, 1.0, &t);
     trans_normal(f, &t, N, rhs);
     if (axis == NULL) {
         st = solve_small(ws, &N[0][0], 6, rhs, 6, x, &rcond);
@@ -650,6 +693,50 @@ STAGE axxb_status trans_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const 
         tys[r] = x[3 + r];
     }
     return AXXB_OK;
+}
+
+/* (tx, ty', rho) at fixed R with an unknown scale: r_i is linear in them. The normal
+ * equations are the known-scale ones taken at rho = 0 (which leaves the camera
+ * translations out of their right-hand side), bordered by the rho row (rs, -gr, Ttc;
+ * right-hand side -xr). rho's column is in camera units and the others are unit-free,
+ * so they are equilibrated by powers of two, as the joint system is, and solved by
+ * Cholesky, whose factor also gives the scale's excitation: *s_rho <- the Schur
+ * complement of rho, 1 / (N^-1)_rho,rho, the sum of squares of the camera
+ * translations that tx and ty' cannot explain (camera units^2). 0, and the unknowns
+ * untouched, when nothing excites the scale to rounding (the factorisation fails). */
+STAGE void trans_solve_scaled(const axxb__fuse_stats *f, const double R[3][3], double tx[3],
+                              double tys[3], double *rho, double *s_rho) {
+    trans_sums t;
+    double N6[6][6], rhs6[6], N[7][7], x[7], e[7], d[7];
+    int r, c;
+    trans_terms(f, R, 0.0, &t);
+    trans_normal(f, &t, N6, rhs6);
+    for (r = 0; r < 6; r++) {
+        for (c = 0; c < 6; c++) N[r][c] = N6[r][c];
+        x[r] = rhs6[r];
+    }
+    for (r = 0; r < 3; r++) {
+        N[6][r] = N[r][6] = t.rs[r];
+        N[6][3 + r] = N[3 + r][6] = -t.gr[r];
+    }
+    N[6][6] = f->Ttc;
+    x[6] = -t.xr;
+    *s_rho = 0.0;
+    if (equilibrate(&N[0][0], 7, 7, d) != 0) return;
+    for (r = 0; r < 7; r++) {
+        for (c = 0; c < 7; c++) N[r][c] *= d[r] * d[c];
+        x[r] *= d[r];
+        e[r] = r == 6 ? 1.0 : 0.0;
+    }
+    if (cholesky(&N[0][0], 7, 7) != 0) return;
+    cholesky_solve(&N[0][0], 7, 7, x);
+    cholesky_solve(&N[0][0], 7, 7, e);
+    for (r = 0; r < 3; r++) {
+        tx[r] = d[r] * x[r];
+        tys[r] = d[3 + r] * x[3 + r];
+    }
+    *rho = d[6] * x[6];
+    *s_rho = 1.0 / (d[6] * d[6] * e[6]);
 }
 
 /* ---- degeneracy ----------------------------------------------------------------------- */
@@ -692,9 +779,9 @@ static void null_vector3(double v[3], const double A[3][3], double lam) {
  * rounding, relative to the first). tx is unobservable.
  */
 STAGE axxb_status pure_translation(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
-                                    const axxb_rt *X_prev, axxb__fuse_solution *sol,
-                                    double tys[3]) {
-    double C[3][3], mC[3][3], S[3][3], Rx[3][3], rss, s2t, dof, e1, e2;
+                                    const axxb_rt *X_prev, int unknown_scale,
+                                    axxb__fuse_solution *sol, double tys[3]) {
+    double C[3][3], mC[3][3], S[3][3], Rx[3][3], rss, s2t, dof, fit, e1, e2, scc, cr, rho = 1.0;
     int a, b;
     trans_sums t;
     axxb_status st;
@@ -710,9 +797,21 @@ STAGE axxb_status pure_translation(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     e2 = ws->s[1];
     sol->outcome = AXXB__FUSE_NO_MOTION;
     if (axxb__so3_project(Rx, AXXB__C3(mC)) != 0) return AXXB_OK;
-    rss = (f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n) +
-          (f->Ttq - axxb__dot3(f->Srtq, f->Srtq) / f->n) + 2.0 * frob(AXXB__C3(Rx), AXXB__C3(C));
-    dof = 3.0 * f->n - 6.0 > 1.0 ? 3.0 * f->n - 6.0 : 1.0;
+    /* rss(rho) = rho^2 Scc + Sqq + 2 rho <Rx, C>, and Rx does not depend on rho > 0.
+     * An unknown scale takes its minimum, and the camera scatter e1, e2 to metres by
+     * rho^2 so that the test compares like with like; rho <= 0 is translations that
+     * contradict. rho = 1 otherwise: every product with it is exact. */
+    scc = f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n;
+    cr = frob(AXXB__C3(Rx), AXXB__C3(C));
+    if (unknown_scale) {
+        if (!(scc > 0.0 && -cr > 0.0)) return AXXB_OK;
+        rho = -cr / scc;
+    }
+    rss = rho * rho * scc + (f->Ttq - axxb__dot3(f->Srtq, f->Srtq) / f->n) + 2.0 * rho * cr;
+    fit = 6.0 + (double)unknown_scale;
+    dof = 3.0 * f->n - fit > 1.0 ? 3.0 * f->n - fit : 1.0;
+    e1 *= rho * rho;
+    e2 *= rho * rho;
     s2t = (rss > 0.0 ? rss : 0.0) / dof;
     if (!(e2 >= KAPPA * s2t && e2 >= SPREAD_FLOOR * e1)) return AXXB_OK;
 
@@ -722,7 +821,7 @@ STAGE axxb_status pure_translation(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
         sol->X.t[a] = X_prev != NULL ? X_prev->t[a] : 0.0;
     }
     /* ty' from the second block row of the normal equations at this tx */
-    trans_terms(f, AXXB__C3(Rx), &t);
+    trans_terms(f, AXXB__C3(Rx), rho, &t);
     axxb__mat3_vec(tys, f->SRq, sol->X.t);
     for (a = 0; a < 3; a++) tys[a] = (t.src[a] + tys[a]) / f->n;
     sol->residual_trans_m = sqrt(s2t);
@@ -749,8 +848,44 @@ static void finish(const axxb__fuse_stats *f, axxb__fuse_solution *sol, const do
     for (i = 0; i < 3; i++) sol->Y.t[i] = tys[i] + f->tq0[i];
 }
 
+/* With an unknown scale and a rotation solved (OK so far): rho with the translation,
+ * and the scale test. The scale is determined when rho > 0 (a scale is positive; a
+ * negative one is translations that contradict the rotations), its excitation is
+ * above rounding (s_rho against SPREAD_FLOOR of the camera translations' own sum of
+ * squares, unit-free), and above noise: rho^2 s_rho >= KAPPA s2t, i.e. its relative
+ * 1-sigma, sqrt(s2t / (rho^2 s_rho)), is at most 1 / sqrt(KAPPA) = 10%. Otherwise
+ * AXXB__FUSE_NO_SCALE, with tx kept from tx_keep. */
+static void solve_scale(const axxb__fuse_stats *f, axxb__fuse_solution *s,
+                        const double tx_keep[3], double tys[3]) {
+    trans_sums t;
+    double rho = 0.0, s_rho, rss, s2r, s2t, tx[3] = {0.0, 0.0, 0.0};
+    int i;
+    trans_solve_scaled(f, AXXB__C3(s->X.R), tx, tys, &rho, &s_rho);
+    trans_terms(f, AXXB__C3(s->X.R), rho, &t);
+    rss = rss_shifted(f, &t, tx, tys);
+    if (s_rho > 0.0 && rho > 0.0 && s_rho >= SPREAD_FLOOR * f->Ttc &&
+        residual_scales(f, 1, 0.0, rss, t.scc + f->n * (axxb__dot3(tx, tx) + axxb__dot3(tys, tys)),
+                        &s2r, &s2t) == 0 &&
+        rho * rho * s_rho >= KAPPA * s2t) {
+        for (i = 0; i < 3; i++) s->X.t[i] = tx[i];
+        s->rho = rho;
+        return;
+    }
+    s->outcome = AXXB__FUSE_NO_SCALE;
+    for (i = 0; i < 3; i++) {
+        s->X.t[i] = tx_keep[i];
+        tys[i] = 0.0;
+    }
+}
+
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
                              int refine, axxb__fuse_solution *sol) {
+    return axxb__fuse_solve_scaled(f, ws, X_prev, refine, 0, sol);
+}
+
+axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
+                                    const axxb_rt *X_prev, int refine, int unknown_scale,
+                                    axxb__fuse_solution *sol) {
     axxb__fuse_solution s;
     axxb_rt prev;
     double Rb[3][3], Gr[3][3], tys[3] = {0.0, 0.0, 0.0}, lam1, s2r0, s2r, s2t, thr;
@@ -768,6 +903,7 @@ axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const a
     set_identity_rt(&s.Y);
     s.sigma_rot_rad = s.sigma_trans_m = INFINITY;
     s.residual_rot_rad = s.residual_trans_m = INFINITY;
+    s.rho = unknown_scale ? 0.0 : 1.0;
     if (!(f->n >= 3.0)) {
         s.outcome = AXXB__FUSE_TOO_FEW;
         *sol = s;
@@ -793,7 +929,7 @@ axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const a
     s.spread_threshold = thr;
 
     if (!(s.rotation_spread[1] >= thr)) {
-        st = pure_translation(f, ws, X_prev, &s, tys);
+        st = pure_translation(f, ws, X_prev, unknown_scale, &s, tys);
         if (st != AXXB_OK) return st;
         if (s.outcome == AXXB__FUSE_NO_MOTION) {
             *sol = s;
@@ -812,16 +948,24 @@ axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const a
             if (st != AXXB_OK) return st;
         }
         st = rot_newton(f, ws, s.X.R, axis);
-        if (st == AXXB_OK) st = trans_solve(f, ws, AXXB__C3(s.X.R), axis, prev.t, s.X.t, tys);
+        if (st != AXXB_OK) return st;
+        if (!unknown_scale)
+            st = trans_solve(f, ws, AXXB__C3(s.X.R), axis, prev.t, s.X.t, tys);
+        else if (axis == NULL)
+            solve_scale(f, &s, prev.t, tys);
+        else /* parallel axes: the rotation's determined part only (axxb.h) */
+            for (i = 0; i < 3; i++) s.X.t[i] = prev.t[i];
         if (st != AXXB_OK) return st;
     }
 
     if (s.outcome == AXXB__FUSE_OK) {
+        double *rho = unknown_scale ? &s.rho : NULL;
         for (i = 0; refine && i < JOINT_STEPS; i++) {
-            st = joint_step(f, ws, s.X.R, s.X.t, tys);
+            st = joint_step(f, ws, s.X.R, s.X.t, tys, rho);
             if (st != AXXB_OK) return st;
         }
-        st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, s.cov, &s2r, &s2t);
+        st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, rho, s.cov, &s.var_rho, &s2r,
+                              &s2t);
         if (st != AXXB_OK) return st;
         s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
         s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
@@ -831,10 +975,10 @@ axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const a
         double cost = axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R));
         double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
         s.residual_rot_rad = sqrt(r);
-        if (s.outcome == AXXB__FUSE_PARALLEL_AXES) {
+        if (s.outcome == AXXB__FUSE_PARALLEL_AXES && !unknown_scale) {
             trans_sums t;
             double rss, dof = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
-            trans_terms(f, AXXB__C3(s.X.R), &t);
+            trans_terms(f, AXXB__C3(s.X.R), 1.0, &t);
             rss = rss_shifted(f, &t, s.X.t, tys);
             s.residual_trans_m = sqrt((rss > 0.0 ? rss : 0.0) / dof);
         }

@@ -160,6 +160,10 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
         kind = screw_gaps(rules, &A, &B, angle_only, &ea[i], &ep[i], &ep_floor);
         if (kind == NOT_TESTABLE) continue;
         if (kind == SCREW) g->rotated = 1;
+        if (kind == SCREW && !rules->pitch) { /* unknown scale: see axxb_config */
+            kind = ANGLE_ONLY;
+            ep[i] = -1.0;
+        }
         vote[i] = UNJUDGED;
         if (!trusted) continue;
         vote[i] = (ea[i] <= lim_angle &&
@@ -183,24 +187,28 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
 }
 
 /* The sample's residual of A X = Y B in the statistics' form (fuse.c):
- * rotation angle(Y_R^T Rq Rx Rct), translation |Rx tct + tx - Rq^T (ty - tq)|. */
+ * rotation angle(Y_R^T Rq Rx Rct), translation |Rx (rho tct) + tx - Rq^T (ty - tq)|
+ * (rho = 1 when the scale is known: an exact product). */
 static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt *Tct,
                       double *rot, double *trans, double *trans_floor) {
-    double M[3][3], N[3][3], d[3], r[3];
+    double M[3][3], N[3][3], d[3], r[3], tc[3];
     int i, j;
     axxb__mat3_mul(M, AXXB__C3(Q->R), AXXB__C3(m->X.R));
     axxb__mat3_mul(N, AXXB__C3(M), AXXB__C3(Tct->R));
     axxb__mat3_mul_tn(M, AXXB__C3(m->Y.R), AXXB__C3(N));
     *rot = axxb__rot_angle(AXXB__C3(M));
-    for (i = 0; i < 3; i++) d[i] = m->Y.t[i] - Q->t[i];
-    axxb__mat3_vec(r, AXXB__C3(m->X.R), Tct->t);
+    for (i = 0; i < 3; i++) {
+        d[i] = m->Y.t[i] - Q->t[i];
+        tc[i] = m->rho * Tct->t[i];
+    }
+    axxb__mat3_vec(r, AXXB__C3(m->X.R), tc);
     for (i = 0; i < 3; i++) {
         double rq_t_d = 0.0; /* (Rq^T d)_i */
         for (j = 0; j < 3; j++) rq_t_d += Q->R[j][i] * d[j];
         r[i] += m->X.t[i] - rq_t_d;
     }
     *trans = axxb__norm3(r);
-    *trans_floor = ROUNDING_FLOOR * (axxb__norm3(Tct->t) + axxb__norm3(d) + axxb__norm3(m->X.t));
+    *trans_floor = ROUNDING_FLOOR * (axxb__norm3(tc) + axxb__norm3(d) + axxb__norm3(m->X.t));
 }
 
 /* Does the sample agree with the estimate? Always, while there is no trusted estimate
@@ -315,7 +323,7 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
     return v;
 }
 
-void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double *rot_rad,
+void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, double *rot_rad,
                             double *trans_m) {
     double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP];
     uint32_t i, n = 0, newest = g->ring.size;
@@ -332,6 +340,7 @@ void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double *rot_ra
         if (!k->in_stats) continue;
         axxb__rt_between(&A, &k->Q, &g->ring.kf[newest].Q);
         axxb__rt_between(&B, &k->P, &g->ring.kf[newest].P);
+        B.t[0] *= rho, B.t[1] *= rho, B.t[2] *= rho; /* to metres; exact for rho = 1 */
         axxb__rt_mul(&AX, &A, X);
         axxb__rt_mul(&XB, X, &B);
         axxb__rt_between(&E, &AX, &XB);

@@ -104,6 +104,11 @@ typedef struct {
 void axxb__select_reset(axxb_selector *sel);
 void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_rt *Q,
                        const axxb_rt *P, axxb__selection *out);
+/* The search starts again from (Q, P) as its reference (outcome REFERENCE;
+ * search_restarted set unless it is the first sample), A' kept: for a camera chain
+ * that broke (axxb_camera_input), whose poses before and after are in two frames. */
+void axxb__select_rebase(axxb_selector *sel, const axxb_rt *Q, const axxb_rt *P,
+                         axxb__selection *out);
 
 /* ---- solve.c: the least-squares back end (one interface, one file per back end) - */
 
@@ -132,7 +137,9 @@ typedef struct {
     axxb_rt X;
     double conditioning;     /* sigma_8 / (2 sqrt 2) of the 18 x 9 rotation block */
     double residual_rot_rad; /* max over both motions of the angle of (AX)^-1 XB */
-    double residual_trans_m; /* max over both motions of its translation norm */
+    double residual_trans_m; /* max over both motions of its translation norm (camera
+                                translations taken times rho) */
+    double rho;              /* metres per camera unit: 1, or Algorithm II's estimate */
 } axxb__pair_solution;
 
 /* Solve A1 X = X B1, A2 X = X B2 by the seed's Eq. (7). AXXB_OK, AXXB_ERR_DEGENERATE_PAIR,
@@ -141,6 +148,13 @@ typedef struct {
 axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
                              const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
                              axxb__pair_solution *sol);
+/* The seed's Algorithm II for camera translations up to one unknown scale: Rx from
+ * the rotation rows of Eq. (7) alone, then (rho, tx) by least squares, rho the metres
+ * per camera unit (sol->rho). AXXB_OK, AXXB_ERR_DEGENERATE_PAIR, AXXB_ERR_NO_SCALE
+ * (sol->X holds Rx and a zero translation; sol->rho is 0) or AXXB_ERR_SOLVER. */
+axxb_status axxb__pair_solve_scaled(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                                    const axxb_rt *A2, const axxb_rt *B2,
+                                    double min_conditioning, axxb__pair_solution *sol);
 
 /* ---- fuse.c: per-sample sufficient statistics and their joint solve ------------- */
 
@@ -173,8 +187,10 @@ typedef enum {
                                      the rest is solved, no joint step, no covariance */
     AXXB__FUSE_NO_ROTATION = 3,   /* pure translations: Rx from the translation
                                      directions; tx not determined (X_prev's, or 0) */
-    AXXB__FUSE_NO_MOTION = 4      /* no rotation and translations along a line at most:
+    AXXB__FUSE_NO_MOTION = 4,     /* no rotation and translations along a line at most:
                                      nothing determined (X_prev, or the identity) */
+    AXXB__FUSE_NO_SCALE = 5       /* unknown scale not excited (solve_scale in fuse.c):
+                                     Rx solved; tx X_prev's, or 0 */
 } axxb__fuse_outcome;
 
 typedef struct {
@@ -204,6 +220,11 @@ typedef struct {
      * frame of X's rotation output (gripper for eye-in-hand, base for eye-to-hand);
      * 0 otherwise. */
     double unobservable_axis[3];
+    /* Unknown scale: rho, metres per camera length unit (camera translations times
+     * rho are metric), and its variance from the joint information; rho is 0 unless
+     * outcome is AXXB__FUSE_OK. Known scale: rho = 1, var_rho = 0. */
+    double rho;
+    double var_rho;
 } axxb__fuse_solution;
 
 /* f <- no samples. */
@@ -255,6 +276,14 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
  * X_prev may alias &sol->X. */
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
                              int refine, axxb__fuse_solution *sol);
+/* The same with the camera translations known up to one scale when unknown_scale is
+ * nonzero: r_i = Rx (rho tct) + tx - Rq^T (ty - tq), rho one more unknown of the
+ * translation solve, the joint steps and the covariance (sol->rho, sol->var_rho);
+ * the outcome AXXB__FUSE_NO_SCALE when the data do not excite it. With unknown_scale
+ * 0 it is axxb__fuse_solve, bit for bit. */
+axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
+                                    const axxb_rt *X_prev, int refine, int unknown_scale,
+                                    axxb__fuse_solution *sol);
 
 /* ---- gate.c: the fused mode's outlier gate --------------------------------------- */
 
@@ -270,6 +299,8 @@ typedef struct {
     double max_translation_m;     /* rule 3 for the motions tested */
     double keyframe_rotation_rad; /* spacing of keyframes */
     double sigmas;                /* test width; 0 switches the gate off */
+    int pitch;                    /* nonzero: the screw test compares pitches too (0
+                                     with an unknown scale: angles only) */
 } axxb__gate_rules;
 
 typedef enum {
@@ -282,6 +313,7 @@ typedef enum {
 /* The estimate the residual test judges by: X, and the Y of the same solve. */
 typedef struct {
     axxb_rt X, Y;
+    double rho; /* metres per camera unit (1 when the scale is known) */
 } axxb__gate_model;
 
 void axxb__gate_clear(axxb_gate *g);
@@ -298,8 +330,9 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
                                    uint32_t *changed);
 
 /* The consistency residual of X (axxb_estimate.consistency_rot_rad, _trans_m): medians
- * over the motions from the newest keyframe in the statistics to each other one. */
-void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double *rot_rad,
+ * over the motions from the newest keyframe in the statistics to each other one, the
+ * camera translations taken times rho (metres per camera unit). */
+void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, double *rot_rad,
                             double *trans_m);
 
 #endif /* AXXB_INTERNAL_H */

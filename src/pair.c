@@ -150,10 +150,98 @@ static void motion_residual(const axxb_rt *A, const axxb_rt *B, const axxb_rt *X
     *trans = axxb__norm3(E.t);
 }
 
-axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
-                             const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
-                             axxb__pair_solution *sol) {
-    double M[3][3], Rx[3][3], tx[3], rot1, rot2, tr1, tr2;
+/* ---- Algorithm II: camera translations up to one unknown scale ---------------------- */
+
+/*
+ * With camera translations known only up to scale, t_a = rho Rx t_b + (I - Ra) tx
+ * (rho: metres per camera unit). In Eq. (7) rho would multiply vec(Rx) in the
+ * translation rows, so the joint solve's vec(Rx) would come back as rho Rx (Andreff's
+ * absorbed scale) and its projection would be right only on exact data. The seed's
+ * Algorithm II solves the rotation from the rotation rows alone and then the
+ * translation and the scale, linear in (rho, tx) once Rx is known.
+ */
+
+/* Rx from the 18 x 9 rotation rows alone. Their null vector is fixed up to scale; the
+ * scale is fixed by pinning one entry of Rx's first row to 1 (a unit row has an entry
+ * of magnitude >= 1/sqrt 3) and solving the other eight in least squares. Each of
+ * the three is tried, and the one whose pinned entry is the largest of its row wins:
+ * pinning an entry near 0 blows the others up. The normalised, sign-fixed (det > 0)
+ * vector is projected onto SO(3). */
+static axxb_status rotation_from_rows(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                                      const axxb_rt *A2, const axxb_rt *B2, double Rx[3][3]) {
+    double x[8], best[9], M[3][3], rcond, best_row = 0.0;
+    int j, r, c, found = 0;
+    axxb_status st;
+    for (j = 0; j < 3; j++) {
+        double v[9], row;
+        put_rotation_rows(ws->a, 18, 0, A1, B1);
+        put_rotation_rows(ws->a, 18, 9, A2, B2);
+        for (r = 0; r < 18; r++) ws->b[r] = -AT(ws->a, 18, r, j);
+        for (c = j; c < 8; c++)
+            for (r = 0; r < 18; r++) AT(ws->a, 18, r, c) = AT(ws->a, 18, r, c + 1);
+        st = axxb__lsq_solve(ws, 18, 8, x, &rcond);
+        if (st != AXXB_OK) return st;
+        if (!(rcond > JOINT_RANK_TOL)) continue;
+        for (c = 0, r = 0; c < 9; c++) v[c] = c == j ? 1.0 : x[r++];
+        row = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+        if (!found || row < best_row)
+            for (found = 1, best_row = row, c = 0; c < 9; c++) best[c] = v[c];
+    }
+    if (!found) return AXXB_ERR_DEGENERATE_PAIR;
+    for (r = 0; r < 9; r++) M[r / 3][r % 3] = best[r];
+    if (axxb__mat3_det(AXXB__C3(M)) < 0.0)
+        for (r = 0; r < 9; r++) M[r / 3][r % 3] = -M[r / 3][r % 3];
+    if (axxb__so3_project(Rx, AXXB__C3(M)) != 0) return AXXB_ERR_DEGENERATE_PAIR;
+    return AXXB_OK;
+}
+
+/* (rho, tx) from [Rx tb_k | I - Ra_k] (rho, tx) = ta_k, k = 1, 2 (6 x 4). The rho
+ * column is in camera units: it is normalised to unit length, so that the back end's
+ * conditioning reads the angle between it and the span of the tx columns, whatever
+ * the camera's unit. Not determined (AXXB_ERR_NO_SCALE): no camera translation, a
+ * rho column within that span (when the (I - Ra) block alone is well conditioned;
+ * otherwise it is the axes, AXXB_ERR_DEGENERATE_PAIR), rho <= 0 (a scale is
+ * positive), or a camera part rho Rx tb that explains less than min_cond of ta: on
+ * pure rotations about the camera centre t_b is rounding, and so is what it explains. */
+static axxb_status scale_translation(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                                     const axxb_rt *A2, const axxb_rt *B2, const double Rx[3][3],
+                                     double min_cond, double *rho, double tx[3]) {
+    const axxb_rt *As[2], *Bs[2];
+    double col[6], x[4], norm, ta, rcond;
+    int k, i, c;
+    axxb_status st;
+    As[0] = A1, As[1] = A2, Bs[0] = B1, Bs[1] = B2;
+    for (k = 0; k < 2; k++) axxb__mat3_vec(col + 3 * k, Rx, Bs[k]->t);
+    norm = sqrt(axxb__dot3(col, col) + axxb__dot3(col + 3, col + 3));
+    ta = sqrt(axxb__dot3(A1->t, A1->t) + axxb__dot3(A2->t, A2->t));
+    if (!(norm > 0.0)) return AXXB_ERR_NO_SCALE;
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < 3; i++) {
+            AT(ws->a, 6, 3 * k + i, 0) = col[3 * k + i] / norm;
+            for (c = 0; c < 3; c++)
+                AT(ws->a, 6, 3 * k + i, 1 + c) = (i == c ? 1.0 : 0.0) - As[k]->R[i][c];
+            ws->b[3 * k + i] = As[k]->t[i];
+        }
+    st = axxb__lsq_solve(ws, 6, 4, x, &rcond);
+    if (st != AXXB_OK) return st;
+    if (!(rcond >= min_cond)) {
+        st = translation_step(ws, A1, B1, A2, B2, Rx, min_cond, x + 1);
+        return st == AXXB_OK ? AXXB_ERR_NO_SCALE : st;
+    }
+    if (!(x[0] > 0.0) || !(x[0] >= min_cond * ta)) return AXXB_ERR_NO_SCALE;
+    *rho = x[0] / norm;
+    for (i = 0; i < 3; i++) tx[i] = x[1 + i];
+    return AXXB_OK;
+}
+
+/* Both: Algorithm I's Eq. (7) (scaled 0) or Algorithm II (scaled 1), then the
+ * residuals of both motions, with the camera translations in metres (times rho; 1
+ * for Eq. (7), an exact product). */
+static axxb_status solve_pair(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                              const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
+                              int scaled, axxb__pair_solution *sol) {
+    double M[3][3], Rx[3][3], tx[3], rho = 1.0, rot1, rot2, tr1, tr2;
+    axxb_rt B1m = *B1, B2m = *B2;
     int i, j;
     axxb_status st;
 
@@ -161,22 +249,46 @@ axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *
     st = rotation_conditioning(ws, A1, B1, A2, B2, &sol->conditioning);
     if (st != AXXB_OK) return st;
     if (!(sol->conditioning >= min_conditioning)) return AXXB_ERR_DEGENERATE_PAIR;
-    st = joint_solve(ws, A1, B1, A2, B2, M);
-    if (st != AXXB_OK) return st;
-    /* vec(Rx) came back as c Rx plus noise, with c fixed by the translations. A c <= 0
-     * means the translations contradict the rotations: no rotation is near M. */
-    if (!(axxb__mat3_det(AXXB__C3(M)) > 0.0) || axxb__so3_project(Rx, AXXB__C3(M)) != 0)
-        return AXXB_ERR_NO_TRANSLATION;
-    st = translation_step(ws, A1, B1, A2, B2, AXXB__C3(Rx), min_conditioning, tx);
-    if (st != AXXB_OK) return st;
-
+    if (!scaled) {
+        st = joint_solve(ws, A1, B1, A2, B2, M);
+        if (st != AXXB_OK) return st;
+        /* vec(Rx) came back as c Rx plus noise, with c fixed by the translations. A
+         * c <= 0 means the translations contradict the rotations: no rotation is near
+         * M. */
+        if (!(axxb__mat3_det(AXXB__C3(M)) > 0.0) || axxb__so3_project(Rx, AXXB__C3(M)) != 0)
+            return AXXB_ERR_NO_TRANSLATION;
+        st = translation_step(ws, A1, B1, A2, B2, AXXB__C3(Rx), min_conditioning, tx);
+    } else {
+        st = rotation_from_rows(ws, A1, B1, A2, B2, Rx);
+        if (st != AXXB_OK) return st;
+        st = scale_translation(ws, A1, B1, A2, B2, AXXB__C3(Rx), min_conditioning, &rho, tx);
+    }
+    if (st != AXXB_OK && st != AXXB_ERR_NO_SCALE) return st;
     for (i = 0; i < 3; i++) {
         for (j = 0; j < 3; j++) sol->X.R[i][j] = Rx[i][j];
-        sol->X.t[i] = tx[i];
+        sol->X.t[i] = st == AXXB_OK ? tx[i] : 0.0;
     }
-    motion_residual(A1, B1, &sol->X, &rot1, &tr1);
-    motion_residual(A2, B2, &sol->X, &rot2, &tr2);
+    sol->rho = st == AXXB_OK ? rho : 0.0;
+    if (st != AXXB_OK) return st;
+    for (i = 0; i < 3; i++) {
+        B1m.t[i] *= rho;
+        B2m.t[i] *= rho;
+    }
+    motion_residual(A1, &B1m, &sol->X, &rot1, &tr1);
+    motion_residual(A2, &B2m, &sol->X, &rot2, &tr2);
     sol->residual_rot_rad = rot1 > rot2 ? rot1 : rot2;
     sol->residual_trans_m = tr1 > tr2 ? tr1 : tr2;
     return AXXB_OK;
+}
+
+axxb_status axxb__pair_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                             const axxb_rt *A2, const axxb_rt *B2, double min_conditioning,
+                             axxb__pair_solution *sol) {
+    return solve_pair(ws, A1, B1, A2, B2, min_conditioning, 0, sol);
+}
+
+axxb_status axxb__pair_solve_scaled(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
+                                    const axxb_rt *A2, const axxb_rt *B2,
+                                    double min_conditioning, axxb__pair_solution *sol) {
+    return solve_pair(ws, A1, B1, A2, B2, min_conditioning, 1, sol);
 }

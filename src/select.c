@@ -50,6 +50,15 @@ static void set_reference(axxb_selector *sel, const axxb_rt *Q, const axxb_rt *P
     sel->searched = 0;
 }
 
+void axxb__select_rebase(axxb_selector *sel, const axxb_rt *Q, const axxb_rt *P,
+                         axxb__selection *out) {
+    out->rotation_rad = out->translation_m = out->axis_angle_rad = 0.0;
+    out->search_restarted = sel->state != NO_REFERENCE;
+    out->outcome = AXXB_OUTCOME_REFERENCE;
+    set_reference(sel, Q, P);
+    if (sel->state == NO_REFERENCE) sel->state = SEEK_FIRST;
+}
+
 void axxb__select_step(axxb_selector *sel, const axxb__rules *rules, const axxb_rt *Q,
                        const axxb_rt *P, axxb__selection *out) {
     axxb_rt A, B;

@@ -27,6 +27,9 @@ const char *axxb_strerror(axxb_status s) {
     case AXXB_ERR_NO_ROTATION:
         return "pure translations: X's rotation is determined, its translation is not";
     case AXXB_ERR_NO_MOTION: return "no rotation and no spread of translations: X is not determined";
+    case AXXB_ERR_NO_SCALE:
+        return "camera translations never excite the unknown scale: X's rotation is "
+               "determined, its translation and the scale are not";
     }
     return "unknown status";
 }
@@ -48,6 +51,7 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_PARALLEL_AXES: return "parallel_axes";
     case AXXB_ERR_NO_ROTATION: return "no_rotation";
     case AXXB_ERR_NO_MOTION: return "no_motion";
+    case AXXB_ERR_NO_SCALE: return "no_scale";
     }
     return "unknown";
 }

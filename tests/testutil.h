@@ -83,5 +83,6 @@ Suite *fuse_suite(void);
 Suite *gate_suite(void);
 Suite *calib_suite(void);
 Suite *status_suite(void);
+Suite *scale_suite(void);
 
 #endif
