@@ -92,6 +92,8 @@ static void progress_break(run *R) {
 /* `axxb: <file>:<line>: <reason>`; the line is skipped. */
 static void bad_line(run *R, uint64_t line_no, const char *fmt, ...) {
     va_list ap;
+    /* a camera motion lost on the way breaks the chain (axxb_camera_input) */
+    if (R->started) axxb_chain_break(&R->calib);
     R->samples_read++;
     R->lines_skipped++;
     progress_break(R);
@@ -134,6 +136,11 @@ static void print_help(void) {
         "the determined part when status is parallel_axes, with \"unobservable_axis\", or\n"
         "no_rotation), \"status\" and the counts (fused: \"gate\"). Numbers are %%.17g.\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
+        "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
+        "translations are scale x metric ones; axxb-sim --scale L gives L) and\n"
+        "\"sigma_scale\" (its 1-sigma, fused mode; 0 in the others); status no_scale\n"
+        "when the camera translations never excite it (X then holds the rotation).\n"
+        "With --camera-input motions, the summary counts \"chain_restarts\".\n"
         "\n",
         STREAM_MAX_LINE);
     /* two calls: C99 promises string literals of 4095 bytes, no more */
@@ -171,6 +178,16 @@ static void print_help(void) {
         "                        deviations, in [1, 100], 0 for no gate (default %g)\n"
         "  --no-refine           fused: stop at the separable solution, without the\n"
         "                        joint Gauss-Newton refinement\n"
+        "  --unknown-scale       camera translations known up to one unknown scale\n"
+        "                        (structure from motion, monocular odometry): the\n"
+        "                        scale is estimated with X (paper, traditional: the\n"
+        "                        seed's Algorithm II)\n"
+        "  --camera-input poses|motions\n"
+        "                        the camera columns are T_camera_target (default) or\n"
+        "                        the camera motion from the previous sample,\n"
+        "                        T_camera(k-1)_camera(k) (first line's ignored); a bad\n"
+        "                        line breaks the chain of motions: the next good one\n"
+        "                        starts a new chain (fused: the estimate starts again)\n"
         "  --layout quat|rvec|matrix\n"
         "                        input layout (default quat)\n"
         "  --quat-tol TOL        largest | |q| - 1 | accepted, then q is normalised;\n"
@@ -264,6 +281,11 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
         o->cfg.fused_gate_sigmas = number_in("--gate-sigmas", v, 0, 100, 0, 0);
         if (o->cfg.fused_gate_sigmas > 0.0 && o->cfg.fused_gate_sigmas < 1.0)
             die_usage("--gate-sigmas: expected 0 or a number in [1, 100], got '%s'", v);
+    } else if (args_match(argc, argv, i, "--camera-input", &v)) {
+        need("--camera-input", v);
+        if (strcmp(v, "poses") != 0 && strcmp(v, "motions") != 0)
+            die_usage("--camera-input: expected poses or motions, got '%s'", v);
+        o->cfg.camera_input = strcmp(v, "motions") == 0 ? AXXB_CAMERA_MOTIONS : AXXB_CAMERA_POSES;
     } else if (args_match(argc, argv, i, "--quat-tol", &v)) {
         o->quat_tol = number_in("--quat-tol", v, 0, HUGE_VAL, 0, 0);
     } else if (args_match(argc, argv, i, "--layout", &v)) {
@@ -305,6 +327,8 @@ static void parse_options(options *o, int argc, char **argv) {
             o->progress = 1;
         } else if (strcmp(a, "--no-refine") == 0) {
             o->cfg.fused_refine = 0;
+        } else if (strcmp(a, "--unknown-scale") == 0) {
+            o->cfg.unknown_scale = 1;
         } else if (!parse_valued(o, argc, argv, &i)) {
             die_usage("unknown option '%s'", a);
         }
@@ -371,7 +395,13 @@ static void json_X(const axxb_tf *X) {
     putchar(']');
 }
 
-static void json_quality(const axxb_estimate *e) {
+static void json_quality(const axxb_config *cfg, const axxb_estimate *e) {
+    if (cfg->unknown_scale) {
+        fputs(",\"scale\":", stdout);
+        json_num(e->scale);
+        fputs(",\"sigma_scale\":", stdout);
+        json_num(e->sigma_scale);
+    }
     fputs(",\"residual_rot_rad\":", stdout);
     json_num(e->residual_rot_rad);
     fputs(",\"residual_trans_m\":", stdout);
@@ -395,27 +425,32 @@ static void json_quality(const axxb_estimate *e) {
 
 /* Fused mode: X holds the part the data determine (axxb.h, axxb_estimate.status). */
 static int partly_determined(const axxb_estimate *e) {
-    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_ROTATION;
+    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_ROTATION ||
+           e->status == AXXB_ERR_NO_SCALE;
 }
 
-static void text_header(void) {
-    printf("%8s %16s %5s %11s %11s  %10s %10s %10s  %10s %10s %10s %10s\n", "sample", "t",
+static void text_header(const axxb_config *cfg) {
+    printf("%8s %16s %5s %11s %11s  %10s %10s %10s  %10s %10s %10s %10s", "sample", "t",
            "calib", "res_rot_deg", "res_trans_m", "x", "y", "z", "qx", "qy", "qz", "qw");
+    if (cfg->unknown_scale) printf("  %12s %11s", "scale", "sigma_scale");
+    putchar('\n');
 }
 
-static void text_estimate(const axxb_estimate *e, double t) {
+static void text_estimate(const axxb_config *cfg, const axxb_estimate *e, double t) {
     double p[3], q[4];
     axxb_tf_to_quat(p, q, &e->X);
     printf("%8" PRIu64 " %16.6f %5" PRIu64 " %11.4g %11.4g  %10.6f %10.6f %10.6f  %10.6f "
-           "%10.6f %10.6f %10.6f\n",
+           "%10.6f %10.6f %10.6f",
            e->sample, t, e->calibrations, e->residual_rot_rad / DEG, e->residual_trans_m, p[0],
            p[1], p[2], q[0], q[1], q[2], q[3]);
+    if (cfg->unknown_scale) printf("  %12.6g %11.4g", e->scale, e->sigma_scale);
+    putchar('\n');
 }
 
 static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
     R->est_t = t;
     if (R->opt->text) {
-        text_estimate(e, t);
+        text_estimate(&R->cfg, e, t);
     } else {
         printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", e->sample);
         json_str(R->file);
@@ -424,7 +459,7 @@ static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t lin
         printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
                axxb_status_name(e->status), e->calibrations);
         json_X(&e->X);
-        json_quality(e);
+        json_quality(&R->cfg, e);
         fputs("}\n", stdout);
     }
     fflush(stdout);
@@ -475,7 +510,7 @@ static void json_summary(const run *R, const axxb_estimate *e) {
         fputs(",\"sample\":null,\"t\":null", stdout);
     }
     printf(",\"calibrations\":%" PRIu64, e->calibrations);
-    if (ok) json_quality(e);
+    if (ok) json_quality(&R->cfg, e);
     printf(",\"mount\":\"%s\",\"mode\":\"%s\",\"samples_read\":%" PRIu64
            ",\"samples_used\":%" PRIu64 ",\"lines_skipped\":%" PRIu64
            ",\"motions_accepted\":%" PRIu64 ",\"motions_rejected\":{",
@@ -492,6 +527,8 @@ static void json_summary(const run *R, const axxb_estimate *e) {
                ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64 "}",
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
+    if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
+        printf(",\"chain_restarts\":%" PRIu64, e->chain_restarts);
     fputs("}\n", stdout);
 }
 
@@ -521,7 +558,9 @@ static void text_summary(const run *R, const axxb_estimate *e) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
         if (!partly_determined(e)) return;
         printf("  the part the data determine (%s):\n",
-               e->status == AXXB_ERR_NO_ROTATION ? "the rotation" : "all but the axis");
+               e->status != AXXB_ERR_PARALLEL_AXES ? "the rotation"
+               : R->cfg.unknown_scale              ? "the rotation, but about the axis"
+                                                   : "all but the axis");
         for (r = 0; r < 4; r++)
             printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
                    e->X.m[r][2], e->X.m[r][3]);
@@ -535,6 +574,10 @@ static void text_summary(const run *R, const axxb_estimate *e) {
     for (r = 0; r < 4; r++)
         printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
                e->X.m[r][2], e->X.m[r][3]);
+    if (R->cfg.unknown_scale)
+        printf("  scale %.9g (camera units per metre), sigma %.4g\n", e->scale, e->sigma_scale);
+    if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
+        printf("  camera motion chain restarts %" PRIu64 "\n", e->chain_restarts);
     if (R->cfg.mode == AXXB_MODE_FUSED)
         printf("  sigma %.4g deg, %.4g m; consistency %.4g deg, %.4g m\n",
                e->sigma_rot_rad / DEG, e->sigma_trans_m, e->consistency_rot_rad / DEG,
@@ -745,7 +788,7 @@ int main(int argc, char **argv) {
     R.opt = &opt;
     R.status = AXXB_ERR_TOO_FEW_MOTIONS;
     R.t_start = R.t_last = opt.progress ? now_s() : 0.0;
-    if (opt.text) text_header();
+    if (opt.text) text_header(&opt.cfg);
 
     if (opt.nfiles == 0) {
         read_file(&R, "-");

@@ -93,7 +93,7 @@ run "$AXXB" --help
 check "--help exit 0" test "$rc" = 0
 for flag in --mount --mode --alpha-deg --beta-deg --max-translation --search-cap \
     --orthonormal-tol --min-conditioning --keyframe-deg --gate-beta-deg --gate-sigmas \
-    --no-refine --layout --quat-tol --format --progress --help \
+    --no-refine --unknown-scale --camera-input --layout --quat-tol --format --progress --help \
     --version; do
     check "--help lists $flag" grep -q -e "$flag" "$T/out"
 done
@@ -488,6 +488,81 @@ check "axxb-sim --camera-input motions: said in the header" grep -q 'camera moti
 "$SIM" --stations 3000 --substeps 30 --seed 9 >"$T/s8"
 run "$AXXB" "$T/s8"
 check "axxb-sim --substeps: a camera-rate stream calibrates" test "$rc" = 0
+
+# ---- unknown camera scale, camera motions (issue 4) -------------------------------------------
+# scale_near FILE L TOL: the summary's scale is L within TOL relative
+scale_near() {
+    awk -v s="$(summary_field "$1" scale)" -v l="$2" -v tol="$3" \
+        'BEGIN { d = s / l - 1; exit !(s != "" && d < tol && -d < tol) }'
+}
+usage_error --camera-input sideways
+usage_error --camera-input
+for ci in poses motions; do
+    "$SIM" --stations 200 --seed 31 --scale 10 --camera-input $ci --rot-noise 0 \
+        --trans-noise 0 --digits 17 >"$T/sc-$ci.txt"
+    for m in fused paper traditional; do
+        run "$AXXB" --unknown-scale --camera-input $ci --mode $m "$T/sc-$ci.txt"
+        check "unknown scale, $ci, $m: exit 0, ok" \
+            test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
+        check "unknown scale, $ci, $m: scale 10 to 1e-9" scale_near "$T/out" 10 1e-9
+        check "unknown scale, $ci, $m: X to rounding" \
+            "$SCORE" --max-rot-deg 1e-9 --max-trans-m 1e-11 "$T/sc-$ci.txt" "$T/out" >/dev/null
+        check "unknown scale, $ci, $m: scale with every estimate" \
+            test "$(grep -c '"event":"estimate"' "$T/out")" = \
+            "$(grep '"event":"estimate"' "$T/out" | grep -c '"scale":[0-9]')"
+    done
+done
+run "$AXXB" "$T/sc-poses.txt"
+check "scale 10 without --unknown-scale: no scale field" \
+    test -z "$(grep '"scale"' "$T/out")"
+"$SIM" --stations 300 --seed 32 --scale 0.1 --camera-input motions >"$T/sc-noisy.txt"
+run "$AXXB" --unknown-scale --camera-input motions <"$T/sc-noisy.txt"
+normalize "$T/out" >"$T/g7"
+golden "golden unknown scale, motions" $GOLDEN/sim-scale-motions.jsonl "$T/g7"
+check "unknown scale, noisy motions: scale 0.1 within 2%" scale_near "$T/out" 0.1 0.02
+check "unknown scale, motions: chain_restarts in the summary" \
+    test "$(summary_field "$T/out" chain_restarts)" = 0
+run "$AXXB" --unknown-scale --camera-input motions --format text <"$T/sc-noisy.txt"
+normalize "$T/out" >"$T/g8"
+golden "golden unknown scale, motions, text" $GOLDEN/sim-scale-motions.text "$T/g8"
+# a bad line in the middle of a motion stream breaks the chain: the next line starts a
+# new one, counted, and the estimate is made again from it
+awk '!/^#/ { n++ } !/^#/ && n == 150 { $3 = "nan" } { print }' "$T/sc-noisy.txt" >"$T/sc-break.txt"
+run "$AXXB" --unknown-scale --camera-input motions "$T/sc-break.txt"
+check "motions, a bad line: reported and skipped" grep -q 'sc-break.txt:[0-9]*: ' "$T/err"
+check "motions, a bad line: one chain restart" \
+    test "$(summary_field "$T/out" chain_restarts)" = 1
+check "motions, a bad line: still ok, scale within 3%" \
+    test "$(summary_field "$T/out" status)" = ok -a "$rc" = 0
+check "motions, a bad line: scale within 3%" scale_near "$T/out" 0.1 0.03
+awk '!/^#/ { n++ } !/^#/ && n == 150 { $4 = "x" } { print }' "$T/sc-noisy.txt" >"$T/sc-break2.txt"
+run "$AXXB" --unknown-scale --camera-input motions "$T/sc-break2.txt"
+check "motions, a line that does not parse: a chain restart too" \
+    test "$(summary_field "$T/out" chain_restarts)" = 1
+# the camera rotating about its own centre (X = I, the target frame the base, the
+# flange fixed at c and turning): T_camera_target = T_base_gripper^-1 = (R^T, -R^T c);
+# the scale is not determined, the rotation is
+awk 'BEGIN { srand(7); cx = 0.3; cy = -0.2; cz = 0.5;
+    for (i = 0; i < 40; i++) {
+        a = 2 * (rand() - 0.5); b = 2 * (rand() - 0.5); c = 2 * (rand() - 0.5);
+        n = sqrt(1 + a * a + b * b + c * c); x = a / n; y = b / n; z = c / n; w = 1 / n;
+        # R^T c: c rotated by the conjugate (u = -q.xyz): c + 2w (u x c) + 2 u x (u x c)
+        ux = -x; uy = -y; uz = -z;
+        kx = uy * cz - uz * cy; ky = uz * cx - ux * cz; kz = ux * cy - uy * cx;
+        mx = uy * kz - uz * ky; my = uz * kx - ux * kz; mz = ux * ky - uy * kx;
+        px = cx + 2 * w * kx + 2 * mx; py = cy + 2 * w * ky + 2 * my; pz = cz + 2 * w * kz + 2 * mz;
+        printf "%d %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f %.15f\n",
+            i, cx, cy, cz, x, y, z, w, -px, -py, -pz, -x, -y, -z, w } }' >"$T/rot-only.txt"
+for m in fused paper; do
+    run "$AXXB" --unknown-scale --mode $m "$T/rot-only.txt"
+    check "$m, camera rotating about its centre: status no_scale, exit 1" \
+        test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_scale
+    check "$m, camera rotating about its centre: the rotation (I) is reported" \
+        sh -c "echo '$(summary_X "$T/out")' | tr -d '[]' | awk -F, '{ for (i = 1; i <= 12; i++)
+            if ((\$i - (i % 5 == 1)) ^ 2 > 1e-18) exit 1 }'"
+done
+run "$AXXB" "$T/rot-only.txt"
+check "fused, camera rotating about its centre, scale known: ok" test "$rc" = 0
 
 # ---- streaming, progress, text ----------------------------------------------------------------
 # An estimate must reach stdout while the input is still open (tail -f log | axxb).
