@@ -152,7 +152,9 @@ def main(argv=None):
         if skip_cv2:
             print(f"{n:5d}  (OpenCV left out: --opencv-max-n {args.opencv_max_n})")
         if n == 400 and theirs:
-            name, dt, (er, et), _ = rows[0]
+            # the verdict is the default mode's: what axxb.calibrate gives without keywords
+            default = f"axxb.calibrate {axxb.DEFAULTS['mode']}"
+            name, dt, (er, et), _ = next(r for r in rows if r[0] == default)
             best_r = min(r[2][0] for r in theirs)
             best_t = min(r[2][1] for r in theirs)
             faster = fastest_cv2 / dt
