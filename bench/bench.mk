@@ -99,3 +99,12 @@ bench-quick: bench-deps lib tools $(BUILD)/parse_floor $(BUILD)/bench/push_cost
 bench-fused: venv
 	rm -rf $(BUILD)/bench/fused && mkdir -p $(BUILD)/bench/fused
 	$(call run_fused,$(BUILD)/bench/fused,docs,)
+
+# bench/scale_bench.py (issue 4): the unknown camera scale on VO-like streams beside OpenCV,
+# tables in docs/SCALE.md, output in build/bench/scale/. About 2 minutes on 2 cores.
+SCALE_SEEDS ?= 50
+.PHONY: bench-scale
+bench-scale: venv
+	rm -rf $(BUILD)/bench/scale && mkdir -p $(BUILD)/bench/scale
+	$(BENCH_PY) bench/scale_bench.py --seeds $(SCALE_SEEDS) --markdown docs/SCALE.md \
+	  > $(BUILD)/bench/scale/scale.txt 2>&1; rc=$$?; cat $(BUILD)/bench/scale/scale.txt; exit $$rc

@@ -342,13 +342,14 @@ typedef struct {
                                  mode AXXB_ERR_PARALLEL_AXES / _NO_ROTATION (X holds
                                  the determined part, see there) / _NO_MOTION, or
                                  with unknown_scale AXXB_ERR_NO_SCALE (X holds the
-                                 rotation, its translation is 0; paper and
+                                 rotation; its translation is not determined: the
+                                 last determined one, or 0; paper and
                                  traditional report it only before their first
                                  calibration, after which a pair that leaves the
                                  scale free is only a degenerate outcome).
                                  With unknown_scale, AXXB_ERR_PARALLEL_AXES's X holds
-                                 the rotation's determined part only (translation 0):
-                                 the scale is not solved for then */
+                                 the rotation's determined part only (translation as
+                                 for NO_SCALE): the scale is not solved for then */
     axxb_tf X;                /* T_gripper_camera or T_base_camera, by mount */
     uint64_t sample;          /* 1-based index of the valid sample that made it */
     uint64_t calibrations;    /* calibrations made since init/reset */

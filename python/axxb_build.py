@@ -49,6 +49,7 @@ typedef enum {
     AXXB_ERR_PARALLEL_AXES,
     AXXB_ERR_NO_ROTATION,
     AXXB_ERR_NO_MOTION,
+    AXXB_ERR_NO_SCALE,
     ...
 } axxb_status;
 
@@ -86,6 +87,12 @@ typedef enum {
     ...
 } axxb_mode;
 
+typedef enum {
+    AXXB_CAMERA_POSES,
+    AXXB_CAMERA_MOTIONS,
+    ...
+} axxb_camera_input;
+
 typedef struct {
     axxb_mount mount;
     axxb_mode mode;
@@ -99,6 +106,8 @@ typedef struct {
     double fused_min_rotation_rad;
     double fused_gate_sigmas;
     int fused_refine;
+    axxb_camera_input camera_input;
+    int unknown_scale;
     ...;
 } axxb_config;
 
@@ -138,6 +147,9 @@ typedef struct {
     uint64_t rejected_residual;
     uint64_t keyframes_evicted;
     uint64_t pending_dropped;
+    double scale;
+    double sigma_scale;
+    uint64_t chain_restarts;
     ...;
 } axxb_estimate;
 
@@ -162,6 +174,7 @@ void axxb_reset(axxb_calib *c);
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
                       const axxb_tf *T_camera_target, axxb_result *result);
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
+void axxb_chain_break(axxb_calib *c);
 
 /* Batch helpers of this extension (below), public API only. */
 int64_t axxbpy_push_many(axxb_calib *c, const double *T_base_gripper,
