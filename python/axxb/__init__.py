@@ -22,8 +22,9 @@ Entry points:
 
 config keywords: mount ("eye-in-hand" | "eye-to-hand"), mode ("fused", the default |
 "paper" | "traditional"), alpha_deg, beta_deg, max_translation (m), search_cap,
-orthonormal_tol, min_conditioning, and for fused mode keyframe_deg, gate_beta_deg,
-gate_sigmas, refine; defaults in axxb.DEFAULTS. Errors derive from axxb.Error (see
+orthonormal_tol, min_conditioning, for fused mode keyframe_deg, gate_beta_deg,
+gate_sigmas, refine, and for camera poses from odometry camera_input ("poses" |
+"motions") and unknown_scale; defaults in axxb.DEFAULTS. Errors derive from axxb.Error (see
 axxb.InvalidInputError, ConfigError, DegenerateError, SolverError, StreamError).
 
 The raw cffi layer is axxb._axxb (ffi, lib): the C API one to one.
@@ -35,7 +36,8 @@ by them, and `import axxb` does not load the module.
 """
 from ._axxb import ffi as _ffi
 from ._axxb import lib as _lib
-from ._core import DEFAULTS, MODES, MOUNTS, Calibrator, Estimate, PushResult, calibrate
+from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, Calibrator, Estimate, PushResult,
+                    calibrate)
 from ._errors import (ConfigError, DegenerateError, Error, InvalidInputError, SolverError,
                       StreamError, StreamWarning, status_name, strerror)
 from ._opencv import calibrate_hand_eye
@@ -80,6 +82,7 @@ __all__ = [
     "LAYOUTS",
     "MOUNTS",
     "MODES",
+    "CAMERA_INPUTS",
     "DEFAULTS",
     "DEFAULT_QUAT_TOL",
     "from_quat",

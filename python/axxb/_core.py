@@ -34,8 +34,15 @@ _MODE_VALUES: Dict[str, int] = {
     "traditional": lib.AXXB_MODE_TRADITIONAL,  # Eq. (7) on consecutive motions
     "fused": lib.AXXB_MODE_FUSED,  # gated samples, joint solve with covariance (default)
 }
+#: What T_camera_target holds (axxb_camera_input): absolute camera poses, or the camera
+#: motion from the previous sample (a visual-odometry front end's output).
+_CAMERA_INPUT_VALUES: Dict[str, int] = {
+    "poses": lib.AXXB_CAMERA_POSES,
+    "motions": lib.AXXB_CAMERA_MOTIONS,
+}
 MOUNTS = tuple(_MOUNT_VALUES)
 MODES = tuple(_MODE_VALUES)
+CAMERA_INPUTS = tuple(_CAMERA_INPUT_VALUES)
 
 
 def _c_default_config() -> Any:
@@ -76,6 +83,8 @@ DEFAULTS: Dict[str, Any] = {
     "gate_beta_deg": _nice_deg(_C_DEFAULT.fused_min_rotation_rad),
     "gate_sigmas": float(_C_DEFAULT.fused_gate_sigmas),
     "refine": bool(_C_DEFAULT.fused_refine),
+    "camera_input": _name_of(_CAMERA_INPUT_VALUES, _C_DEFAULT.camera_input),
+    "unknown_scale": bool(_C_DEFAULT.unknown_scale),
 }
 
 # keyword -> (C field, conversion to C units)
@@ -110,10 +119,15 @@ def _set_field(cfg: Any, key: str, value: Any) -> None:
             raise ConfigError(f"search_cap={value!r}: out of range (1 to 2**32 - 1)",
                               argument=key)
         cfg.search_cap = int(value)
-    elif key == "refine":
+    elif key in ("refine", "unknown_scale"):
         if not isinstance(value, (bool, np.bool_)):
-            raise ConfigError(f"refine={value!r}: expected True or False", argument=key)
-        cfg.fused_refine = 1 if value else 0
+            raise ConfigError(f"{key}={value!r}: expected True or False", argument=key)
+        setattr(cfg, "fused_refine" if key == "refine" else "unknown_scale", 1 if value else 0)
+    elif key == "camera_input":
+        if value not in _CAMERA_INPUT_VALUES:
+            raise ConfigError(f"camera_input={value!r}: expected one of "
+                              f"{', '.join(map(repr, CAMERA_INPUTS))}", argument=key)
+        cfg.camera_input = _CAMERA_INPUT_VALUES[value]
     elif key in _FLOAT_FIELDS:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ConfigError(f"{key}={value!r}: expected a real number", argument=key)
@@ -186,7 +200,10 @@ class Estimate:
     # outlier gate's counts (rejected_screw, rejected_residual: samples rejected by the
     # screw and by the residual test; keyframes_evicted; pending_dropped: samples
     # never verified).
-    # Reserved for issue 4 (camera translations up to a scale): scale, scale_sigma.
+    # unknown_scale=True only (None otherwise): scale, the camera's length unit per metre
+    # (camera translations = scale x metric ones; 0 unless ok), and scale_sigma, its
+    # 1-sigma (fused mode; 0 in the others). camera_input="motions" only:
+    # chain_restarts, the chains of camera motions broken by a refused or lost sample.
     covariance: Optional[np.ndarray] = field(default=None)
     sigma_rot_deg: Optional[float] = None
     sigma_trans_m: Optional[float] = None
@@ -199,6 +216,7 @@ class Estimate:
     pending_dropped: Optional[int] = None
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
+    chain_restarts: Optional[int] = None
 
     @property
     def ok(self) -> bool:
@@ -239,6 +257,8 @@ class Estimate:
                              f"sigma_trans_m={self.sigma_trans_m:.3g}, "
                              f"consistency_rot_deg={self.consistency_rot_deg:.3g}, "
                              f"consistency_trans_m={self.consistency_trans_m:.3g}")
+            if self.scale is not None:
+                lines.append(f"scale={self.scale:.6g}, scale_sigma={self.scale_sigma:.3g}")
             lines.append(f"samples_accepted={self.samples_accepted}, "
                          f"rejected_screw={self.rejected_screw}, "
                          f"rejected_residual={self.rejected_residual}")
@@ -299,6 +319,14 @@ class Calibrator:
                       nearer ones re-orthonormalised; [0, 0.1]
     min_conditioning  a motion pair whose rotation block has sigma_8 below this times its
                       largest possible value (2 sqrt 2) is degenerate; in [1e-7, 1)
+    camera_input      "poses" (T_camera_target, the default) or "motions" (the camera
+                      motion from the previous sample, T_camera(k-1)_camera(k), as visual
+                      odometry gives it; the first sample's is ignored; a refused sample
+                      breaks the chain: see chain_break)
+    unknown_scale     True: camera translations are known up to one global scale
+                      (structure from motion, monocular odometry), estimated as
+                      Estimate.scale (paper: the seed's Algorithm II; fused: one more
+                      unknown of the joint solve)
     keyframe_deg      fused: a sample becomes a keyframe of the gate when it has rotated
                       this far from the newest one, degrees in (0, 180]
     gate_beta_deg     fused: rule 2 for the motions the gate tests, degrees in [0, 180]
@@ -331,6 +359,8 @@ class Calibrator:
         gate_beta_deg: float = DEFAULTS["gate_beta_deg"],
         gate_sigmas: float = DEFAULTS["gate_sigmas"],
         refine: bool = DEFAULTS["refine"],
+        camera_input: str = DEFAULTS["camera_input"],
+        unknown_scale: bool = DEFAULTS["unknown_scale"],
     ) -> None:
         settings = dict(
             mount=mount,
@@ -345,6 +375,8 @@ class Calibrator:
             gate_beta_deg=gate_beta_deg,
             gate_sigmas=gate_sigmas,
             refine=refine,
+            camera_input=camera_input,
+            unknown_scale=unknown_scale,
         )
         self._cfg = _make_config(settings)
         self._settings = settings
@@ -403,6 +435,8 @@ class Calibrator:
         except InvalidInputError:
             self._last = None
             self._invalid += 1
+            # refused here rather than by axxb_push: the chain of motions breaks the same
+            lib.axxb_chain_break(self._c)
             raise
         pb = ffi.from_buffer("axxb_tf *", b)
         status = lib.axxb_push(self._c, pa, pb, self._result)
@@ -442,6 +476,7 @@ class Calibrator:
         except InvalidInputError:
             self._last = None
             self._invalid += 1
+            lib.axxb_chain_break(self._c)  # these samples are lost to a chain of motions
             raise
         last_cal = ffi.new("int64_t *")
         err = ffi.new("axxb_status *")
@@ -493,9 +528,14 @@ class Calibrator:
         )
 
     def _uncertainty(self, e: Any, ok: bool) -> Dict[str, Any]:
+        d: Dict[str, Any] = {}
+        if self._settings["unknown_scale"]:
+            d.update(scale=float(e.scale), scale_sigma=float(e.sigma_scale))
+        if self._settings["camera_input"] == "motions":
+            d.update(chain_restarts=int(e.chain_restarts))
         if self.mode != "fused":
-            return {}
-        d: Dict[str, Any] = dict(
+            return d
+        d.update(
             consistency_rot_deg=math.degrees(e.consistency_rot_rad),
             consistency_trans_m=float(e.consistency_trans_m),
             samples_accepted=int(e.samples_accepted),
@@ -538,6 +578,13 @@ class Calibrator:
         d = dict(zip(_OUTCOMES, self._counts))
         d["invalid"] = self._invalid
         return d
+
+    def chain_break(self) -> None:
+        """camera_input="motions": a sample was lost before it reached the calibrator
+        (a line that did not parse, a frame the odometry dropped), so the next camera
+        motion does not start at the last sample pushed; the next sample starts a new
+        chain, as after a refused push (axxb_chain_break). No effect with poses."""
+        lib.axxb_chain_break(self._c)
 
     def reset(self) -> None:
         """Forget every sample and estimate; keep the configuration."""

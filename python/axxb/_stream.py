@@ -282,6 +282,15 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         Calibrator(**config)
     reader = _Reader(source, layout, quat_tol, on_bad_line)
     cal: Optional[Calibrator] = None
+    report = reader.report
+
+    def lost(file: str, line: int, reason: str, code: Optional[int]) -> None:
+        # a skipped line is a sample lost to a chain of camera motions, as in the CLI
+        if cal is not None:
+            cal.chain_break()
+        report(file, line, reason, code)
+
+    reader.report = lost
     for lineno, (t, a, b) in reader:
         if cal is None:  # the mount is final at the first sample
             m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
@@ -290,7 +299,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
             why = str(e) if e.code is None else f"{e.argument}: {strerror(e.code)}"
-            reader.report(reader.name, lineno, why, e.code)
+            report(reader.name, lineno, why, e.code)  # the refused push broke the chain
     if cal is None:
         m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
         cal = Calibrator(mount=m, **config)
