@@ -5,14 +5,15 @@
  *
  * Loads a pose stream (the default layout: t, T_base_gripper x y z qx qy qz qw,
  * T_camera_target x y z qx qy qz qw; '#' comments; the mount from a '# mount:'
- * header) into memory, then for each mode (paper, traditional) replays it REPS times
+ * header) into memory, then for each mode (paper, traditional, fused) replays it REPS times
  * (default 301) through a fresh calibrator, timing every push on its own with
  * clock_gettime(CLOCK_MONOTONIC). The stream is deterministic, so sample k does the
  * same thing in every replay; its cost is the median of its REPS timings, less the
  * median cost of an empty timer pair. Printed per mode and outcome: the number of
  * samples with that outcome and the median (and 90th percentile) over them of their
- * per-sample medians. "calibration event" is outcome calibrated (a pair solved by
- * Eq. (7)); "no calibration event" is every other outcome pooled. A last row per mode
+ * per-sample medians. "calibration event" is outcome calibrated (paper, traditional: a
+ * pair solved by Eq. (7); fused: a sample accepted and the statistics solved again);
+ * "no calibration event" is every other outcome pooled. A last row per mode
  * gives the mean cost per sample of a whole untimed replay (best of REPS), which
  * includes no timer at all: a check on the per-push numbers.
  *
@@ -113,7 +114,9 @@ static void measure(axxb_mode mode, int reps, double overhead) {
     size_t k, m;
     int rep, o;
     double best = 0.0;
-    const char *mode_name = mode == AXXB_MODE_PAPER ? "paper" : "traditional";
+    const char *mode_name = mode == AXXB_MODE_PAPER         ? "paper"
+                            : mode == AXXB_MODE_TRADITIONAL ? "traditional"
+                                                            : "fused";
 
     if (t == NULL) t = malloc(sizeof(double) * (size_t)reps * n_samples);
     if (t == NULL) exit(3);
@@ -193,5 +196,6 @@ int main(int argc, char **argv) {
            "|---|---|---:|---:|---:|\n");
     measure(AXXB_MODE_PAPER, reps, overhead);
     measure(AXXB_MODE_TRADITIONAL, reps, overhead);
+    measure(AXXB_MODE_FUSED, reps, overhead);
     return 0;
 }
