@@ -41,6 +41,7 @@
  *   axxb_init                         axxb_tf_mul
  *   axxb_push                         axxb_tf_inv
  *   axxb_estimate_get                 axxb_tf_apply
+ *   axxb_refresh
  *   axxb_reset                        axxb_tf_check
  *   axxb_chain_break                  axxb_tf_from_quat / axxb_tf_to_quat
  * Status                              axxb_tf_from_rvec / axxb_tf_to_rvec
@@ -316,9 +317,10 @@ typedef enum {
     AXXB_OUTCOME_REJECT_TRANSLATION = 5, /* rule 3: |t_a| above d */
     AXXB_OUTCOME_REJECT_AXIS = 6,        /* rule 1: axis too close to the previous axis */
     AXXB_OUTCOME_ACCUMULATED = 7,        /* fused mode: the sample entered the statistics
-                                            and the estimate was solved again, but the
-                                            data do not determine all of X yet
-                                            (CALIBRATED when they do) */
+                                            but made no new calibration: the solve was
+                                            not due yet (see axxb_refresh), or the data
+                                            do not determine all of X yet (CALIBRATED:
+                                            solved again and determined) */
     AXXB_OUTCOME_PENDING = 8,            /* fused mode: no motion of the sample could be
                                             tested yet; it waits in the keyframe ring and
                                             enters the statistics once later samples
@@ -501,6 +503,8 @@ typedef struct {
     double rho;       /* fused mode: metres per camera unit of the last solve (1/scale) */
     axxb_rt P_chain;  /* AXXB_CAMERA_MOTIONS: the last valid sample's composed P */
     uint32_t chain;   /* AXXB_CAMERA_MOTIONS: nonzero while a chain runs */
+    uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
+                          solve */
     axxb_estimate est;
 } axxb_calib;
 
@@ -531,6 +535,17 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
  * sample axxb_push refuses (see axxb_camera_input). Does nothing while no chain runs,
  * or with AXXB_CAMERA_POSES. Cannot fail. */
 void axxb_chain_break(axxb_calib *c);
+
+/* Fused mode: solve the statistics now if samples entered or left them since the last
+ * solve. A push solves only when it is due: at once while X is not determined, then
+ * when the changes since the last solve reach 5% of the samples in the statistics, or
+ * 64 samples; so the estimate lags the statistics by at most that, and a camera-rate
+ * stream costs a solve (~40 us on a desktop core) every 64 samples instead of every
+ * one. Call it at the end of a stream, or whenever an estimate must include every
+ * sample pushed (calling it after every push gives a solve per sample). Returns the
+ * estimate's status, or AXXB_ERR_SOLVER (the estimate unchanged). No effect in the
+ * other modes, whose every push is up to date. */
+axxb_status axxb_refresh(axxb_calib *c);
 
 /* *est <- the current estimate. Returns est->status: AXXB_OK once a calibration has
  * been made, AXXB_ERR_TOO_FEW_MOTIONS before. */

@@ -174,6 +174,7 @@ void axxb_reset(axxb_calib *c);
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
                       const axxb_tf *T_camera_target, axxb_result *result);
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
+axxb_status axxb_refresh(axxb_calib *c);
 void axxb_chain_break(axxb_calib *c);
 
 /* Batch helpers of this extension (below), public API only. */

@@ -84,6 +84,7 @@ void axxb_reset(axxb_calib *c) {
     axxb__select_reset(&c->sel);
     axxb__gate_clear(&c->gate);
     axxb__fuse_clear(&c->fuse);
+    c->unsolved = 0;
     c->rho = 1.0;
     c->chain = CHAIN_NONE;
     placeholder_estimate(&c->est);
@@ -214,9 +215,41 @@ static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
  * the estimate is solved again, from the last determined X when there is one (a
  * rotation left arbitrary about an axis is no start for Newton's method, so not after
  * a degenerate one). */
+/* Fused mode solves its statistics again only when enough has changed since the last
+ * solve: at once while X is not determined, then whenever the changes reach 1/20 of the
+ * samples in them, and at least every SOLVE_AT_MOST_EVERY changes. A camera-rate stream
+ * adds a sample every few milliseconds that moves the optimum by a hair; solving each
+ * time made the filter 20x slower than its parser (a solve is ~40 us). The estimate lags
+ * by at most 5% of the data or 64 samples; axxb_refresh brings it up to date. */
+#define SOLVE_FRACTION 20u
+#define SOLVE_AT_MOST_EVERY 64u
+
+static int solve_due(const axxb_calib *c) {
+    if (c->unsolved == 0) return 0;
+    if (c->est.status != AXXB_OK) return 1;
+    return c->unsolved >= SOLVE_AT_MOST_EVERY ||
+           (uint64_t)c->unsolved * SOLVE_FRACTION >= (uint64_t)c->fuse.n;
+}
+
+/* Solve the fused statistics, from the last determined X when there is one. AXXB_OK
+ * (the estimate recorded, whatever the data determine) or the solver's failure. */
+static axxb_status fused_solve(axxb_calib *c) {
+    axxb__fuse_solution sol;
+    axxb_rt X_prev;
+    axxb_status st;
+    int determined = c->est.status == AXXB_OK;
+    if (determined) axxb__rt_from_tf(&X_prev, &c->est.X);
+    st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &X_prev : NULL,
+                                 c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
+    c->unsolved = 0;
+    if (st == AXXB_ERR_TOO_FEW_MOTIONS) return AXXB_OK;
+    if (st != AXXB_OK) return st;
+    record_fused(c, &sol);
+    return AXXB_OK;
+}
+
 static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
                        axxb__selection *sel, axxb_status *solve_st) {
-    axxb__fuse_solution sol;
     axxb__gate_rules rules;
     axxb__gate_model model;
     axxb__gate_verdict v;
@@ -238,16 +271,23 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     c->est.rejected_residual = c->gate.rejected_residual;
     c->est.keyframes_evicted = c->gate.keyframes_evicted;
     c->est.pending_dropped = c->gate.pending_dropped;
-    if (changed == 0) return;
-    *solve_st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &model.X : NULL,
-                                        c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
-    if (*solve_st == AXXB_ERR_TOO_FEW_MOTIONS) *solve_st = AXXB_OK;
+    c->unsolved += changed;
+    if (!solve_due(c)) return;
+    *solve_st = fused_solve(c);
     if (*solve_st != AXXB_OK) {
         if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;
         return;
     }
-    record_fused(c, &sol);
     if (v == AXXB__GATE_ACCEPT && c->est.status == AXXB_OK) sel->outcome = AXXB_OUTCOME_CALIBRATED;
+}
+
+axxb_status axxb_refresh(axxb_calib *c) {
+    AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
+    if (c->cfg.mode == AXXB_MODE_FUSED && c->unsolved > 0) {
+        axxb_status st = fused_solve(c);
+        if (st != AXXB_OK) return st;
+    }
+    return c->est.status;
 }
 
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
@@ -278,6 +318,7 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
         if (rebase) { /* a new chain, a new target frame (axxb_camera_input) */
             axxb__gate_clear(&c->gate);
             axxb__fuse_clear(&c->fuse);
+            c->unsolved = 0;
         }
         fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
     } else if (rebase) {

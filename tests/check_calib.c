@@ -83,7 +83,7 @@ START_TEST(test_fused_reports_covariance) {
     static stream s;
     static axxb_calib c;
     axxb_result r;
-    int i;
+    int i, made;
     make_stream(&s, AXXB_EYE_IN_HAND, 113);
     init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
     ck_assert_int_eq(axxb_push(&c, &s.T_bg[0], &s.T_ct[0], &r), AXXB_OK);
@@ -99,11 +99,24 @@ START_TEST(test_fused_reports_covariance) {
     ck_assert(r.estimate.sigma_rot_rad >= 0.0 && r.estimate.sigma_rot_rad < 1e-6);
     ck_assert(r.estimate.cov[0][0] >= 0.0 && r.estimate.cov[5][5] >= 0.0);
     ck_assert_double_eq(r.estimate.pair_conditioning, 0.0);
-    for (; i < N_SAMPLES; i++) {
+    /* then a solve when due (5% more samples), the others accumulated; axxb_refresh at
+     * the end makes the estimate count every sample */
+    for (made = 0; i < N_SAMPLES; i++) {
         ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
-        ck_assert_int_eq(r.outcome, AXXB_OUTCOME_CALIBRATED);
+        ck_assert(r.outcome == AXXB_OUTCOME_CALIBRATED || r.outcome == AXXB_OUTCOME_ACCUMULATED);
+        made += r.outcome == AXXB_OUTCOME_CALIBRATED;
     }
+    ck_assert_int_ge(made, 3);
+    ck_assert_int_eq(axxb_refresh(&c), AXXB_OK);
+    ck_assert_int_eq(axxb_estimate_get(&c, &r.estimate), AXXB_OK);
+    ck_assert_uint_eq(r.estimate.sample, N_SAMPLES);
     ck_assert_uint_eq(r.estimate.samples_accepted + r.estimate.pending_dropped, N_SAMPLES);
+    ck_assert_int_eq(axxb_refresh(&c), AXXB_OK); /* nothing new: no solve */
+    {
+        axxb_estimate again;
+        (void)axxb_estimate_get(&c, &again);
+        ck_assert_uint_eq(again.calibrations, r.estimate.calibrations);
+    }
 }
 END_TEST
 

@@ -2,6 +2,7 @@
  * streams, pending samples, the gate switched off, unit invariance with the gate. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "internal.h"
@@ -38,7 +39,8 @@ static void init_fused(axxb_calib *c, axxb_mount mount, double sigmas, double le
     ck_assert_int_eq(axxb_init(c, &cfg), AXXB_OK);
 }
 
-/* Outcome counts of a whole stream, and the last result. */
+/* Outcome counts of a whole stream, and the last result, its estimate brought up to
+ * date at the end of the stream (axxb_refresh), as a batch user does. */
 typedef struct {
     int count[AXXB_OUTCOME_COUNT];
     axxb_result last;
@@ -51,6 +53,8 @@ static void run(axxb_calib *c, const tu_stream *s, run_summary *sum) {
         ck_assert_int_eq(axxb_push(c, &s->T_bg[i], &s->T_ct[i], &sum->last), AXXB_OK);
         sum->count[sum->last.outcome]++;
     }
+    (void)axxb_refresh(c);
+    (void)axxb_estimate_get(c, &sum->last.estimate);
 }
 
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
@@ -162,6 +166,8 @@ START_TEST(test_gross_outliers_are_rejected) {
                 sum.count[sum.last.outcome]++;
             }
         }
+        (void)axxb_refresh(&c);
+        (void)axxb_estimate_get(&c, &sum.last.estimate);
         ck_assert_int_ge(sum.count[AXXB_OUTCOME_REJECT_SCREW] +
                              sum.count[AXXB_OUTCOME_REJECT_RESIDUAL], n_out - 2);
         ck_assert_uint_eq(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual >=
@@ -225,6 +231,46 @@ START_TEST(test_gate_is_unit_invariant) {
 }
 END_TEST
 
+/* Deferred solves (axxb_refresh): pushing with a refresh after every sample (a solve
+ * each time) and pushing with one refresh at the end accept the same samples and end
+ * at the same optimum (at a ring of 8 or more); the deferred run solves far less
+ * often. */
+START_TEST(test_deferred_solves_reach_the_same_estimate) {
+    static tu_stream s;
+    static axxb_calib every, deferred;
+    axxb_result r;
+    axxb_estimate a, b;
+    tu_rng g;
+    int i, solves_every = 0, solves_deferred = 0;
+    tu_rng_init(&g, 409);
+    tu_smooth_stream(&g, &s, AXXB_EYE_TO_HAND, N, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    init_fused(&every, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    init_fused(&deferred, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    for (i = 0; i < N; i++) {
+        ck_assert_int_eq(axxb_push(&every, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        (void)axxb_refresh(&every);
+        ck_assert_int_eq(axxb_push(&deferred, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        solves_deferred += r.outcome == AXXB_OUTCOME_CALIBRATED;
+    }
+    ck_assert_int_eq(axxb_refresh(&deferred), AXXB_OK);
+    (void)axxb_estimate_get(&every, &a);
+    (void)axxb_estimate_get(&deferred, &b);
+    solves_every = (int)a.calibrations;
+    printf("gate deferred solves: %d calibrations against %d with a solve a sample\n",
+           (int)b.calibrations, solves_every);
+    ck_assert_int_lt(solves_deferred, solves_every / 2);
+    if (AXXB_RING_CAP < 8) {
+        /* a vote of one or two motions: the residual test, judging by an estimate a
+         * few samples older, can turn one sample (measured: 1 of 200) */
+        ck_assert_int_le(llabs((long long)a.samples_accepted - (long long)b.samples_accepted), 2);
+        return;
+    }
+    ck_assert_uint_eq(a.samples_accepted, b.samples_accepted);
+    ck_assert_double_le(tu_tf_maxdiff(&a.X, &b.X), 1e-9);
+}
+END_TEST
+
 /* The reported sigmas are calibrated (issue 3): over 200 trials of the benchmark's
  * streams (100 a mount, 200 samples each, the gate on), the true error is within
  * 2 sigma in at least 90% of them and within 1 sigma in 55% to 80%, for rotation
@@ -273,6 +319,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_gate_off_accepts_every_sample);
     tcase_add_test(tc, test_gate_is_unit_invariant);
     tcase_add_test(tc, test_sigmas_are_calibrated);
+    tcase_add_test(tc, test_deferred_solves_reach_the_same_estimate);
     suite_add_tcase(s, tc);
     return s;
 }

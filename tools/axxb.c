@@ -73,6 +73,10 @@ typedef struct {
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
     double est_t; /* time of the sample that made the current estimate */
+    /* the last valid sample: where a final solve (axxb_refresh) is reported */
+    const char *last_file;
+    uint64_t last_line;
+    double last_t;
     /* progress */
     double t_start, t_last;
     int progress_dirty; /* a progress line is on stderr without its newline */
@@ -689,6 +693,9 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     }
     R->samples_read++;
     R->samples_used++;
+    R->last_file = R->file;
+    R->last_line = line_no;
+    R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
     R->status = res.estimate.status;
@@ -796,6 +803,18 @@ int main(int argc, char **argv) {
         for (i = 0; i < opt.nfiles; i++) read_file(&R, opt.files[i]);
     }
     if (!R.started) start(&R);
+    /* fused mode defers solves (axxb_refresh): the end of the input is where the last
+     * samples must count; a solve made here is a calibration like any other */
+    axxb_estimate_get(&R.calib, &est);
+    {
+        uint64_t before = est.calibrations;
+        (void)axxb_refresh(&R.calib); /* a failure leaves the estimate as it was */
+        R.status = axxb_estimate_get(&R.calib, &est);
+        if (est.calibrations > before) {
+            R.file = R.last_file;
+            emit_estimate(&R, &est, R.last_t, R.last_line);
+        }
+    }
 
     if (opt.progress) {
         progress_draw(&R, now_s());

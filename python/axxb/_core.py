@@ -390,6 +390,7 @@ class Calibrator:
     def _clear_python_state(self) -> None:
         self._last: Optional[PushResult] = None
         self._est_t: Optional[float] = None
+        self._push_t: Optional[float] = None  # time of the last sample pushed
         self._counts = [0] * lib.AXXB_OUTCOME_COUNT
         self._invalid = 0
 
@@ -447,6 +448,7 @@ class Calibrator:
         r = self._result
         self._counts[r.outcome] += 1
         self._last = _push_result(r)
+        self._push_t = None if t is None else float(t)
         if r.calibrated:
             self._est_t = None if t is None else float(t)
             return self._estimate_from(r.estimate)
@@ -488,6 +490,7 @@ class Calibrator:
             self._counts[i] += counts[i]
         if done > 0:
             self._last = _push_result(self._result)
+            self._push_t = None if ts is None else float(ts[done - 1])
         if err[0] != lib.AXXB_OK:
             self._last = None
             self._invalid += 1
@@ -551,8 +554,24 @@ class Calibrator:
 
     @property
     def estimate(self) -> Estimate:
-        """The current estimate (status "too_few_motions" until a calibration is made)."""
+        """The current estimate (status "too_few_motions" until a calibration is made).
+        In fused mode it lags the samples pushed by at most 5% of them or 64 (the solve
+        is deferred, axxb_refresh); refresh() brings it up to date."""
         lib.axxb_estimate_get(self._c, self._est)
+        return self._estimate_from(self._est[0])
+
+    def refresh(self) -> Estimate:
+        """Fused mode: solve the statistics now if samples entered them since the last
+        solve (axxb_refresh), and return the estimate; the batch functions (calibrate,
+        calibrate_file, calibrate_hand_eye) end with it. Other modes: the estimate."""
+        lib.axxb_estimate_get(self._c, self._est)
+        before = self._est[0].calibrations
+        status = lib.axxb_refresh(self._c)
+        if status == lib.AXXB_ERR_SOLVER:
+            raise from_status(status)
+        lib.axxb_estimate_get(self._c, self._est)
+        if self._est[0].calibrations > before:  # made now, at the last sample pushed
+            self._est_t = self._push_t
         return self._estimate_from(self._est[0])
 
     @property
@@ -620,4 +639,4 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     """
     c = Calibrator(**config)
     c.push_many(T_base_gripper, T_camera_target, t=t)
-    return c.estimate
+    return c.refresh()

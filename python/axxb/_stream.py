@@ -303,4 +303,4 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     if cal is None:
         m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
         cal = Calibrator(mount=m, **config)
-    return cal.estimate
+    return cal.refresh()

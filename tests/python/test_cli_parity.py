@@ -47,15 +47,23 @@ def python_run(path, **kw):
 
     r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
                 lambda f, n, why: reports.append(f"axxb: {f}:{n}: {why}"))
+    last = None
     for lineno, (t, a, b) in r:
         try:
             e = c.push(a, b, t=t)
         except axxb.InvalidInputError as err:
             reports.append(f"axxb: {r.name}:{lineno}: {err.argument}: {axxb.strerror(err.code)}")
             continue
+        last = lineno
         if e is not None:
             made.append((e, lineno))
-    return made, c.estimate, reports
+    # the end of the input: the CLI solves what fused mode deferred (axxb_refresh), and a
+    # solve made then is an estimate event at the last sample
+    before = c.estimate.calibrations
+    final = c.refresh()
+    if final.calibrations > before:
+        made.append((final, last))
+    return made, final, reports
 
 
 def check_same(events, made, final, mount):
