@@ -60,15 +60,49 @@ void axxb__median_push(axxb_median_buf *b, double v) {
     if (b->n < AXXB_GATE_BUF) b->n++;
 }
 
-/* Insertion sort: n is at most a few dozen, and it needs no scratch beyond v. */
-static double median_in_place(double *v, uint32_t n) {
-    uint32_t i, j;
-    for (i = 1; i < n; i++) {
-        double x = v[i];
-        for (j = i; j > 0 && v[j - 1] > x; j--) v[j] = v[j - 1];
-        v[j] = x;
+/* v[k] <- the k-th smallest of v[0..n-1] (0-based), the smaller ones before it and the
+ * larger after: Hoare's selection with a median-of-three pivot. Linear on average;
+ * four medians a sample by sorting cost a third of a camera-rate stream's time. */
+static double select_kth(double *v, uint32_t n, uint32_t k) {
+    uint32_t lo = 0, hi = n - 1u;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2u, i = lo, j = hi;
+        double a = v[lo], b = v[mid], c = v[hi], pivot;
+        pivot = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+        while (i <= j) {
+            while (v[i] < pivot) i++;
+            while (v[j] > pivot) j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i] = v[j];
+                v[j] = t;
+                i++;
+                if (j == 0) break;
+                j--;
+            }
+        }
+        if (k <= j && j != UINT32_MAX)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
     }
-    return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
+    return v[k];
+}
+
+/* The median of v[0..n-1], n >= 1 (the mean of the middle two for an even n); v is
+ * reordered. */
+static double median_in_place(double *v, uint32_t n) {
+    uint32_t i, k = n / 2u;
+    double upper = select_kth(v, n, k), lower;
+    if (n % 2u) return upper;
+    /* after the selection everything before k is no larger: the lower middle is their
+     * largest */
+    lower = v[0];
+    for (i = 1; i < k; i++)
+        if (v[i] > lower) lower = v[i];
+    return 0.5 * (lower + upper);
 }
 
 double axxb__median_of(const axxb_median_buf *b) {
@@ -122,6 +156,28 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
     return SCREW;
 }
 
+/* The tests' thresholds for one sample, from the values before it (+inf while a scale
+ * is untrusted): computed once a sample, since a median is most of a push's cost. */
+typedef struct {
+    double angle, pitch; /* screw test */
+    double rot, trans;   /* residual test */
+} limits;
+
+static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits *L) {
+    double k_screw = rules->sigmas * MAD_TO_SIGMA, k_resid = rules->sigmas / NORM3_MEDIAN;
+    L->angle = L->pitch = L->rot = L->trans = INFINITY;
+    if (g->angle_gap.n >= SCREW_TRUSTED) {
+        L->angle = k_screw * axxb__median_of(&g->angle_gap);
+        if (L->angle < ROUNDING_FLOOR) L->angle = ROUNDING_FLOOR;
+        /* after an angle-only start the pitch scale may still be learning */
+        if (g->pitch_gap.n >= SCREW_TRUSTED) L->pitch = k_screw * axxb__median_of(&g->pitch_gap);
+    }
+    if (g->resid_rot.n >= RESID_TRUSTED) {
+        L->rot = k_resid * axxb__median_of(&g->resid_rot);
+        L->trans = k_resid * axxb__median_of(&g->resid_trans);
+    }
+}
+
 /* Screw-test the sample (Q, P) against every keyframe: vote[i] <- UNTESTED,
  * UNJUDGED, PASSED or FAILED; returns the verdict on the sample, PENDING when nothing
  * could be tested. The thresholds come from the values before this sample, so that
@@ -135,22 +191,14 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
  * good; until the first such motion, the rotation angle, the one invariant that
  * needs no axis, is tested alone. */
 static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules,
-                                     const axxb_rt *Q, const axxb_rt *P,
+                                     const limits *L, const axxb_rt *Q, const axxb_rt *P,
                                      unsigned char vote[AXXB_RING_CAP]) {
-    double lim_angle = INFINITY, lim_pitch = INFINITY, ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
-    double ep_floor;
+    double ea[AXXB_RING_CAP], ep[AXXB_RING_CAP], ep_floor;
     int trusted = g->angle_gap.n >= SCREW_TRUSTED, kind;
     int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
     uint32_t i, tested = 0, passed = 0;
     axxb__gate_verdict v;
     axxb_rt A, B;
-    if (trusted) {
-        lim_angle = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->angle_gap);
-        /* after an angle-only start the pitch scale may still be learning */
-        if (g->pitch_gap.n >= SCREW_TRUSTED)
-            lim_pitch = rules->sigmas * MAD_TO_SIGMA * axxb__median_of(&g->pitch_gap);
-        if (lim_angle < ROUNDING_FLOOR) lim_angle = ROUNDING_FLOOR;
-    }
     for (i = 0; i < g->ring.size; i++) {
         const axxb_keyframe *k = &g->ring.kf[i];
         vote[i] = UNTESTED;
@@ -166,8 +214,8 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
         }
         vote[i] = UNJUDGED;
         if (!trusted) continue;
-        vote[i] = (ea[i] <= lim_angle &&
-                   (kind == ANGLE_ONLY || ep[i] <= lim_pitch || ep[i] <= ep_floor))
+        vote[i] = (ea[i] <= L->angle &&
+                   (kind == ANGLE_ONLY || ep[i] <= L->pitch || ep[i] <= ep_floor))
                       ? PASSED
                       : FAILED;
         tested++;
@@ -215,18 +263,14 @@ static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt
  * or too few residuals to judge by. With record, the residuals of a sample that
  * passes join the running scales (as for the screw test, rejected ones would drag
  * them up); a keyframe's second look does not record: it would count twice. */
-static int residual_ok(axxb_gate *g, const axxb__gate_rules *rules, const axxb__gate_model *m,
+static int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *m,
                        const axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *Tct,
                        int record) {
     double rr, rt, rt_floor;
     int ok = 1;
     if (m == NULL || !(f->n >= RESID_WARM)) return 1;
     residuals(m, Q, Tct, &rr, &rt, &rt_floor);
-    if (g->resid_rot.n >= RESID_TRUSTED) {
-        double k = rules->sigmas / NORM3_MEDIAN;
-        ok = (rr <= k * axxb__median_of(&g->resid_rot) || rr <= ROUNDING_FLOOR) &&
-             (rt <= k * axxb__median_of(&g->resid_trans) || rt <= rt_floor);
-    }
+    ok = (rr <= L->rot || rr <= ROUNDING_FLOOR) && (rt <= L->trans || rt <= rt_floor);
     if (record && ok) {
         axxb__median_push(&g->resid_rot, rr);
         axxb__median_push(&g->resid_trans, rt);
@@ -239,7 +283,7 @@ static int residual_ok(axxb_gate *g, const axxb__gate_rules *rules, const axxb__
  * again: the early samples, judged by scales from a handful of values, are the ones
  * an outlier slips in with, and they are all keyframes; later votes find it out.
  * Returns the number of samples added or taken out. */
-static uint32_t tend_keyframes(axxb_gate *g, const axxb__gate_rules *rules,
+static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
                                const axxb__gate_model *m, axxb__fuse_stats *f,
                                const unsigned char vote[AXXB_RING_CAP], int accepted) {
     uint32_t i = 0, j = 0, changed = 0, size = g->ring.size;
@@ -264,7 +308,7 @@ static uint32_t tend_keyframes(axxb_gate *g, const axxb__gate_rules *rules,
         }
         if (!k->in_stats && k->passes >= VERIFY_TESTS) {
             axxb__rt_inv(&Tct, &k->P);
-            if (residual_ok(g, rules, m, f, &k->Q, &Tct, 0)) {
+            if (residual_ok(g, L, m, f, &k->Q, &Tct, 0)) {
                 k->in_stats = 1;
                 axxb__fuse_add(f, &k->Q, &Tct);
                 changed++;
@@ -281,19 +325,21 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
                                    uint32_t *changed) {
     unsigned char vote[AXXB_RING_CAP];
     axxb__gate_verdict v;
+    limits L;
     int keyframe;
     if (rules->sigmas == 0.0) {
         v = AXXB__GATE_ACCEPT;
         *changed = 0;
     } else {
-        v = screw_test(g, rules, Q, P, vote);
+        limits_of(g, rules, &L);
+        v = screw_test(g, rules, &L, Q, P, vote);
         if (v != AXXB__GATE_REJECT_SCREW) {
-            if (!residual_ok(g, rules, model, f, Q, Tct, 1))
+            if (!residual_ok(g, &L, model, f, Q, Tct, 1))
                 v = AXXB__GATE_REJECT_RESIDUAL;
             else if (v == AXXB__GATE_PENDING && model != NULL && f->n >= RESID_WARM)
                 v = AXXB__GATE_ACCEPT; /* the residual test alone vouches for it */
         }
-        *changed = tend_keyframes(g, rules, model, f, vote, v == AXXB__GATE_ACCEPT);
+        *changed = tend_keyframes(g, &L, model, f, vote, v == AXXB__GATE_ACCEPT);
     }
     if (v == AXXB__GATE_REJECT_SCREW) g->rejected_screw++;
     if (v == AXXB__GATE_REJECT_RESIDUAL) g->rejected_residual++;

@@ -29,6 +29,38 @@ START_TEST(test_median_buffer) {
 }
 END_TEST
 
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The selection against a sort, on every fill level, with ties and sorted runs: the
+ * partition's index arithmetic is where a median goes wrong. */
+START_TEST(test_median_matches_a_sort) {
+    axxb_median_buf b;
+    double ref[AXXB_GATE_BUF];
+    tu_rng g;
+    int trial, n, i;
+    tu_rng_init(&g, 408);
+    for (trial = 0; trial < 400; trial++) {
+        int kind = trial % 4; /* random, few distinct values, ascending, descending */
+        axxb__median_clear(&b);
+        n = 1 + trial % AXXB_GATE_BUF;
+        for (i = 0; i < n; i++) {
+            double v = kind == 0   ? tu_uniform(&g, 0.0, 1.0)
+                       : kind == 1 ? (double)(int)tu_uniform(&g, 0.0, 3.0)
+                       : kind == 2 ? (double)i
+                                   : (double)(n - i);
+            axxb__median_push(&b, v);
+            ref[i] = (double)(float)v;
+        }
+        qsort(ref, (size_t)n, sizeof ref[0], cmp_double);
+        ck_assert_double_eq(axxb__median_of(&b),
+                            n % 2 ? ref[n / 2] : 0.5 * (ref[n / 2 - 1] + ref[n / 2]));
+    }
+}
+END_TEST
+
 static void init_fused(axxb_calib *c, axxb_mount mount, double sigmas, double length_unit) {
     axxb_config cfg;
     axxb_config_default(&cfg);
@@ -313,6 +345,7 @@ Suite *gate_suite(void) {
     TCase *tc = tcase_create("gate");
     tcase_set_timeout(tc, 300);
     tcase_add_test(tc, test_median_buffer);
+    tcase_add_test(tc, test_median_matches_a_sort);
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
