@@ -8,7 +8,8 @@
  *                  whatever X is, so the test needs no estimate. Thresholds are
  *                  sigmas x the robust standard deviation (1.4826 x median of the
  *                  absolute gaps: the gaps are differences of two noisy quantities
- *                  near zero) of the newest values, fed by every rule-passing motion.
+ *                  near zero) of the newest values, fed by the motions that passed
+ *                  (or, while untrusted, by every rule-passing motion).
  *                  The sample passes when at least one motion and at least half of
  *                  those tested pass: one bad keyframe must not veto a good sample.
  *   residual test  once enough samples make a trustworthy estimate, the sample's own
@@ -16,7 +17,7 @@
  *                  sigmas / 1.538 x its running median (the median of a 3-dof
  *                  Gaussian norm is 1.538 sigma).
  * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
- * regardless of spacing, and enters the statistics once three screw tests from later
+ * regardless of spacing (while the ring has room), and enters the statistics once three screw tests from later
  * accepted samples have voted on it with a pass rate of at least 3/4 (and it passes
  * the residual test); a keyframe whose tests failed more often than not is evicted
  * (below 3/4, as the study had it, a single unlucky test among the first three

@@ -34,19 +34,22 @@ def trace(mode, stream):
     mount, X, T_bg, T_ct = C.read_stream(stream)
     cal = axxb.Calibrator(mount=mount, mode=mode)
     rows = []
-    for k, (a, b) in enumerate(zip(T_bg, T_ct), start=1):
-        r = cal.push(a, b)
-        outcome = cal.last_outcome
-        est = cal.estimate
-        row = {"sample": k, "outcome": outcome}
+
+    def scored(row, est):
         if est.ok:
             R, t = est.X[:3, :3], est.X[:3, 3]
             row["err_rot_deg"] = float(np.degrees(C.rot_angle(R.T @ X[:3, :3])))
             row["err_trans_mm"] = float(1e3 * np.linalg.norm(t - X[:3, 3]))
             row["sigma_rot_deg"] = est.sigma_rot_deg
             row["sigma_trans_mm"] = None if est.sigma_trans_m is None else 1e3 * est.sigma_trans_m
-        rows.append(row)
-        del r
+        return row
+
+    for k, (a, b) in enumerate(zip(T_bg, T_ct), start=1):
+        cal.push(a, b)
+        # the estimate as an online user reads it (fused mode defers its solves)
+        rows.append(scored({"sample": k, "outcome": cal.last_outcome}, cal.estimate))
+    # the end of the stream: what the deferred solves left out counts now
+    rows[-1] = scored(rows[-1], cal.refresh())
     return rows
 
 
@@ -73,11 +76,15 @@ def draw(mode, rows, paper_rows, out_png):
         ax[i].set_ylabel(("rotation" if i == 0 else "translation") + f" error ({unit})")
         ax[i].grid(True, which="both", alpha=0.3)
         ax[i].legend(fontsize=8, loc="upper right")
-    groups = [("accepted", ("first_motion", "calibrated"), "C2"),
+    groups = [("accepted", ("first_motion", "calibrated", "accumulated"), "C2"),
+              ("pending (gate)", ("pending",), "C0"),
+              ("rejected: screw test", ("reject_screw",), "C6"),
+              ("rejected: residual test", ("reject_residual",), "C7"),
               ("degenerate pair", ("degenerate",), "C1"),
               ("rejected: rotation < beta", ("reject_rotation",), "C3"),
               ("rejected: axis within alpha", ("reject_axis",), "C4"),
               ("rejected: translation > d", ("reject_translation",), "C5")]
+    groups = [g for g in groups if any(r["outcome"] in g[1] for r in rows)]
     for j, (name, outs, color) in enumerate(groups):
         kk = [r["sample"] for r in rows if r["outcome"] in outs]
         ax[2].vlines(kk, j, j + 0.8, color=color, linewidth=0.5)
@@ -107,8 +114,11 @@ def main():
     out = (C.FIGURES if args.mode is None else C.WORK / "figures") / "convergence.png"
     draw(mode, rows, paper_rows, out)
     last = next((r for r in reversed(rows) if "err_rot_deg" in r), {})
+    counts = {}
+    for r in rows:
+        counts[r["outcome"]] = counts.get(r["outcome"], 0) + 1
     C.write_json("convergence.json", {"pending": False, "mode": mode, "stations": STATIONS,
-                                      "seed": SEED, "final": last,
+                                      "seed": SEED, "final": last, "outcomes": counts,
                                       "figure": str(out.relative_to(C.ROOT))
                                       if out.is_relative_to(C.ROOT) else str(out)})
     print(f"convergence: {mode}, final {last}")

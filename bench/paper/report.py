@@ -144,15 +144,16 @@ def convergence_section(cv, out):
         f"{f3(fin['err_rot_deg'])} deg and {f3(fin['err_trans_mm'])} mm against a reported "
         f"1-sigma of {f3(fin['sigma_rot_deg'])} deg and {f3(fin['sigma_trans_mm'])} mm. "
         "What it shows: the fused estimate improves on every single paper-mode calibration "
-        "by one to two orders of magnitude and keeps improving with the stream. Two things "
-        "to read honestly. The fused mode is a preview without its outlier gate, so every "
-        "sample is accepted and none is rejected (the strip shows only 'accepted'). And on "
-        "this protocol, whose noise is uniform on matrix entries rather than Gaussian on "
-        "the tangent space, the reported sigma runs below the true error late in the "
-        f"stream (here by a factor {f3(fin['err_rot_deg'] / fin['sigma_rot_deg'])} in "
-        f"rotation, {f3(fin['err_trans_mm'] / fin['sigma_trans_mm'])} in translation); the "
-        "calibration of sigma is tested on Gaussian noise (tests/check_fuse.c) and is still "
-        "to be checked on this protocol.\n")
+        "by one to two orders of magnitude and keeps improving with the stream. The strip "
+        "shows the outlier gate's decisions: "
+        + ", ".join(f"{n} {name}" for name, n in sorted(cv.get("outcomes", {}).items()))
+        + " (accumulated: accepted, with the solve deferred, axxb_refresh). To read "
+        "honestly: on this protocol, whose noise is uniform on matrix entries rather than "
+        "Gaussian on the tangent space, the reported sigma runs below the true error late "
+        f"in the stream (here by a factor {f3(fin['err_rot_deg'] / fin['sigma_rot_deg'])} "
+        f"in rotation, {f3(fin['err_trans_mm'] / fin['sigma_trans_mm'])} in translation); "
+        "the calibration of sigma is tested on Gaussian noise (tests/check_gate.c, "
+        "tests/check_fuse.c), where it holds.\n")
 
 
 def mustshow_section(ms, sw_ctx, out):
