@@ -8,22 +8,10 @@
 #define DEG (AXXB_PI / 180.0)
 #define N_SAMPLES 60
 
-typedef struct {
-    axxb_tf X, W;
-    axxb_tf T_bg[N_SAMPLES], T_ct[N_SAMPLES];
-} stream;
+typedef tu_stream stream;
 
-/* Robot poses scattered with large rotations: every consecutive motion is informative. */
 static void make_stream(stream *s, axxb_mount mount, uint64_t seed) {
-    tu_rng g;
-    int i;
-    tu_rng_init(&g, seed);
-    tu_random_tf(&g, &s->X, 0.2, 3.0, 0.2);
-    tu_random_tf(&g, &s->W, 0.0, AXXB_PI, 1.0);
-    for (i = 0; i < N_SAMPLES; i++) {
-        tu_random_tf(&g, &s->T_bg[i], 0.0, AXXB_PI, 0.4);
-        tu_camera_pose(&s->T_ct[i], mount, &s->X, &s->W, &s->T_bg[i]);
-    }
+    tu_scattered_stream(s, mount, N_SAMPLES, seed);
 }
 
 static void init_with(axxb_calib *c, axxb_mount mount, axxb_mode mode) {

@@ -9,24 +9,14 @@
 
 #define N_SAMPLES 60
 
-typedef struct {
-    axxb_tf X, W;
-    axxb_tf T_bg[N_SAMPLES], T_ct[N_SAMPLES];
-} stream;
+typedef tu_stream stream;
 
-/* Robot poses scattered with large rotations, exact camera poses, then every camera
- * translation times scale (axxb-sim --scale). */
+/* tu_scattered_stream with every camera translation times scale (axxb-sim --scale). */
 static void make_stream(stream *s, axxb_mount mount, uint64_t seed, double scale) {
-    tu_rng g;
     int i, k;
-    tu_rng_init(&g, seed);
-    tu_random_tf(&g, &s->X, 0.2, 3.0, 0.2);
-    tu_random_tf(&g, &s->W, 0.0, AXXB_PI, 1.0);
-    for (i = 0; i < N_SAMPLES; i++) {
-        tu_random_tf(&g, &s->T_bg[i], 0.0, AXXB_PI, 0.4);
-        tu_camera_pose(&s->T_ct[i], mount, &s->X, &s->W, &s->T_bg[i]);
+    tu_scattered_stream(s, mount, N_SAMPLES, seed);
+    for (i = 0; i < N_SAMPLES; i++)
         for (k = 0; k < 3; k++) s->T_ct[i].m[k][3] *= scale;
-    }
 }
 
 /* T_ct[i] <- the camera motion B_i = P_{i-1}^-1 P_i, P = T_ct^-1 (B_0 = identity). */

@@ -208,3 +208,18 @@ void tu_expect_unit_scaled(const axxb_estimate *m, const axxb_estimate *mm, doub
     ck_assert_double_eq_tol(mm->consistency_trans_m / unit, m->consistency_trans_m,
                             1e-9 * m->consistency_trans_m);
 }
+
+void tu_scattered_stream(tu_stream *s, axxb_mount mount, int n, uint64_t seed) {
+    tu_rng g;
+    int i;
+    ck_assert(n >= 1 && n <= TU_MAX_N);
+    tu_rng_init(&g, seed);
+    s->n = n;
+    s->mount = mount;
+    tu_random_tf(&g, &s->X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &s->W, 0.0, 3.14159265358979323846, 1.0);
+    for (i = 0; i < n; i++) {
+        tu_random_tf(&g, &s->T_bg[i], 0.0, 3.14159265358979323846, 0.4);
+        tu_camera_pose(&s->T_ct[i], mount, &s->X, &s->W, &s->T_bg[i]);
+    }
+}

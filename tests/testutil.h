@@ -51,6 +51,10 @@ typedef struct {
 } tu_stream;
 void tu_smooth_stream(tu_rng *g, tu_stream *s, axxb_mount mount, int n, double rot_amp,
                       double pos_amp);
+/* Robot poses scattered with large rotations (every consecutive motion informative)
+ * and exact camera poses, deterministic from seed: X a rotation of 0.2-3 rad with a
+ * translation in a 0.2 m cube, W anywhere in a 1 m cube, n <= TU_MAX_N samples. */
+void tu_scattered_stream(tu_stream *s, axxb_mount mount, int n, uint64_t seed);
 /* T <- T with its rotation right-multiplied by exp(N(0, sigma_rot^2 I)) and
  * N(0, sigma_trans^2 I) added to its translation. */
 void tu_perturb(tu_rng *g, axxb_tf *T, double sigma_rot, double sigma_trans);

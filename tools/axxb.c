@@ -399,30 +399,27 @@ static void json_X(const axxb_tf *X) {
     putchar(']');
 }
 
+/* ,"name":value */
+static void json_field(const char *name, double v) {
+    printf(",\"%s\":", name);
+    json_num(v);
+}
+
 static void json_quality(const axxb_config *cfg, const axxb_estimate *e) {
     if (cfg->unknown_scale) {
-        fputs(",\"scale\":", stdout);
-        json_num(e->scale);
-        fputs(",\"sigma_scale\":", stdout);
-        json_num(e->sigma_scale);
+        json_field("scale", e->scale);
+        json_field("sigma_scale", e->sigma_scale);
     }
-    fputs(",\"residual_rot_rad\":", stdout);
-    json_num(e->residual_rot_rad);
-    fputs(",\"residual_trans_m\":", stdout);
-    json_num(e->residual_trans_m);
-    fputs(",\"pair_conditioning\":", stdout);
-    json_num(e->pair_conditioning);
+    json_field("residual_rot_rad", e->residual_rot_rad);
+    json_field("residual_trans_m", e->residual_trans_m);
+    json_field("pair_conditioning", e->pair_conditioning);
     /* only the fused mode reports an uncertainty; the library leaves it 0 elsewhere, and
      * it is finite whenever the status is ok, which is when this is called */
     if (e->sigma_rot_rad > 0.0 || e->sigma_trans_m > 0.0) {
-        fputs(",\"sigma_rot_rad\":", stdout);
-        json_num(e->sigma_rot_rad);
-        fputs(",\"sigma_trans_m\":", stdout);
-        json_num(e->sigma_trans_m);
-        fputs(",\"consistency_rot_rad\":", stdout);
-        json_num(e->consistency_rot_rad);
-        fputs(",\"consistency_trans_m\":", stdout);
-        json_num(e->consistency_trans_m);
+        json_field("sigma_rot_rad", e->sigma_rot_rad);
+        json_field("sigma_trans_m", e->sigma_trans_m);
+        json_field("consistency_rot_rad", e->consistency_rot_rad);
+        json_field("consistency_trans_m", e->consistency_trans_m);
         printf(",\"samples_accepted\":%" PRIu64, e->samples_accepted);
     }
 }
@@ -536,9 +533,15 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     fputs("}\n", stdout);
 }
 
+static void text_X(const axxb_tf *X) {
+    int r;
+    for (r = 0; r < 4; r++)
+        printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", X->m[r][0], X->m[r][1], X->m[r][2],
+               X->m[r][3]);
+}
+
 static void text_summary(const run *R, const axxb_estimate *e) {
     size_t i;
-    int r;
     printf("summary: status %s, %" PRIu64 " calibrations (%s, %s)\n",
            axxb_status_name(e->status), e->calibrations, pose_mount_name(R->cfg.mount),
            mode_name(R->cfg.mode));
@@ -565,9 +568,7 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                e->status != AXXB_ERR_PARALLEL_AXES ? "the rotation"
                : R->cfg.unknown_scale              ? "the rotation, but about the axis"
                                                    : "all but the axis");
-        for (r = 0; r < 4; r++)
-            printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
-                   e->X.m[r][2], e->X.m[r][3]);
+        text_X(&e->X);
         if (e->status == AXXB_ERR_PARALLEL_AXES)
             printf("  unobservable: rotation about and translation along (%.6f %.6f %.6f)\n",
                    e->unobservable_axis[0], e->unobservable_axis[1], e->unobservable_axis[2]);
@@ -575,9 +576,7 @@ static void text_summary(const run *R, const axxb_estimate *e) {
     }
     printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
            e->sample, R->est_t);
-    for (r = 0; r < 4; r++)
-        printf("    [ %12.9f %12.9f %12.9f %12.9f ]\n", e->X.m[r][0], e->X.m[r][1],
-               e->X.m[r][2], e->X.m[r][3]);
+    text_X(&e->X);
     if (R->cfg.unknown_scale)
         printf("  scale %.9g (camera units per metre), sigma %.4g\n", e->scale, e->sigma_scale);
     if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
