@@ -2,7 +2,8 @@
  * fuzz_stream.c -- libFuzzer target for the line reader, the number parser and the
  * push path: bytes -> stream_next -> stream_parse -> pose_from_numbers -> axxb_push.
  *
- * Input: byte 0 picks the layout, mount and mode; byte 1 the size of the reads the
+ * Input: byte 0 picks the layout, mount, mode (paper, traditional, fused), the unknown
+ * scale and the camera input form; byte 1 the size of the reads the
  * reader gets (1..256 bytes), so that lines split across reads at every offset; the
  * rest is the stream. Built with a tiny STREAM_MAX_LINE (tools.mk) so that long
  * lines are reachable.
@@ -92,7 +93,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     chunk = (size_t)data[1] + 1;
     axxb_config_default(&cfg);
     cfg.mount = (data[0] & 4) ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND;
-    cfg.mode = (data[0] & 8) ? AXXB_MODE_TRADITIONAL : AXXB_MODE_PAPER;
+    cfg.mode = (axxb_mode)((data[0] >> 3) % 3); /* paper, traditional, fused */
+    cfg.unknown_scale = (data[0] & 32) != 0;
+    cfg.camera_input = (data[0] & 64) ? AXXB_CAMERA_MOTIONS : AXXB_CAMERA_POSES;
     if (axxb_init(&c, &cfg) != AXXB_OK) abort();
     if (run(data + 2, size - 2, chunk, layout, &c) !=
         run(data + 2, size - 2, (size_t)1 << 20, layout, NULL))
