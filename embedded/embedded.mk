@@ -96,7 +96,8 @@ ARM_FLAGS_cortex-m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d1
 ARM_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
 FW_CFLAGS := $(WARN) -ffp-contract=off -Os -fstack-usage -fcallgraph-info=su \
              -ffunction-sections -fdata-sections \
-             '-DAXXB_ASSERT(c)=((c) ? (void)0 : __builtin_trap())' -Iinclude -Isrc
+             '-DAXXB_ASSERT(c)=((c) ? (void)0 : __builtin_trap())' -DAXXB_NO_TEST_HOOKS \
+             -Iinclude -Isrc
 FW_SRC := $(CORE_SRC) src/solve_builtin.c
 
 .PHONY: arm-none-eabi-toolchain

@@ -305,6 +305,7 @@ static double rss_shifted(const axxb__fuse_stats *f, const trans_sums *t, const 
            2.0 * axxb__dot3(srt, tys);
 }
 
+#ifndef AXXB_NO_TEST_HOOKS
 static void shift_ty(double tys[3], const axxb__fuse_stats *f, const double ty[3]) {
     int a;
     for (a = 0; a < 3; a++) tys[a] = ty[a] - f->tq0[a];
@@ -319,6 +320,7 @@ double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][
     shift_ty(tys, f, ty);
     return rss_shifted(f, &t, tx, tys);
 }
+#endif
 
 /* The 6 x 6 normal equations of (tx, ty') at fixed R (ps_trans):
  * [[nI, -SRq^T], [-SRq, nI]] (tx, ty') = (-sum c, sum Rq c). */
@@ -457,6 +459,7 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
     return 0;
 }
 
+#ifndef AXXB_NO_TEST_HOOKS
 axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
                                    const double ty[3], double info[9][9], double neg_grad[9],
                                    double *s2r, double *s2t) {
@@ -474,6 +477,7 @@ axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
     }
     return AXXB_OK;
 }
+#endif
 
 /* One equilibrated joint step through the back end; rho NULL: the scale is known. */
 STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
@@ -503,6 +507,7 @@ STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
     return AXXB_OK;
 }
 
+#ifndef AXXB_NO_TEST_HOOKS
 axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_rt *X,
                               double ty[3], int steps) {
     axxb_rt x;
@@ -522,6 +527,7 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
     for (k = 0; k < 3; k++) ty[k] = tys[k] + f->tq0[k];
     return AXXB_OK;
 }
+#endif
 
 /* cov <- the top-left 6 x 6 of the inverse joint information (Finding 4); with rho
  * (an unknown scale, rho not NULL) also *var_rho <- its rho entry. */

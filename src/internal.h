@@ -244,6 +244,10 @@ void axxb__fuse_remove(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_c
  * slightly negative at a zero cost. */
 double axxb__fuse_rotation_cost(const axxb__fuse_stats *f, const double Rx[3][3]);
 
+/* Test hooks: the three functions below serve the tests only (finite differences,
+ * brute-force sums); a firmware build defines AXXB_NO_TEST_HOOKS and leaves them out
+ * (embedded/embedded.mk). */
+
 /* sum_i |r_i|^2 at (Rx, tx, ty). */
 double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][3],
                                   const double tx[3], const double ty[3]);
