@@ -76,6 +76,7 @@ int main(int argc, char **argv) {
                    trans);
         }
     }
+    (void)axxb_refresh(&calib); /* the end of the stream: count every sample */
     if (axxb_estimate_get(&calib, &res.estimate) != AXXB_OK) {
         printf("no calibration: %s\n", axxb_strerror(res.estimate.status));
         return 1;
