@@ -110,10 +110,11 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
     double ka[3], kb[3], tha, thb, pa, pb;
     axxb__rot_axis_angle(ka, &tha, AXXB__C3(A->R));
     if (!(axxb__norm3(A->t) <= rules->max_translation_m)) return NOT_TESTABLE;
+    if (!(tha >= rules->min_rotation_rad) && !angle_only) return NOT_TESTABLE;
     axxb__rot_axis_angle(kb, &thb, AXXB__C3(B->R));
     if (!(tha >= rules->min_rotation_rad)) {
         *angle_gap = fabs(tha - thb);
-        return angle_only ? ANGLE_ONLY : NOT_TESTABLE;
+        return ANGLE_ONLY;
     }
     pa = axxb__dot3(ka, A->t);
     pb = axxb__dot3(kb, B->t);
@@ -126,7 +127,8 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
 }
 
 /* The tests' thresholds for one sample, from the values before it (+inf while a scale
- * is untrusted): computed once a sample, since a median is most of a push's cost. */
+ * is untrusted): computed once a sample, since the medians are a quarter of a push's
+ * cost (perf, camera-rate stream). */
 typedef struct {
     double angle, pitch; /* screw test */
     double rot, trans;   /* residual test */

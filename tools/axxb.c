@@ -819,7 +819,6 @@ int main(int argc, char **argv) {
         progress_draw(&R, now_s());
         progress_break(&R);
     }
-    axxb_estimate_get(&R.calib, &est);
     if (opt.text)
         text_summary(&R, &est);
     else
