@@ -16,12 +16,15 @@
 #                     200 samples, all pairs), later ones a few seconds, since OpenCV's
 #                     results are cached in build/bench/opencv-cache.json (keyed by the
 #                     exact inputs). make bench-quick runs it at its --quick size.
+#   make bench-holdout  on each real image folder, how well each method's X predicts the
+#                     images it was not given (bench/detect_holdout.py; table in
+#                     docs/detect.md), a few seconds
 #
 # BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS and BENCH_SEEDS override the sizes.
 # OpenCV's methods take O(N^2) time: at N = 1600 the five of them need about 20 minutes
 # here, so by default they stop at N = 400 (BATCH_OPENCV_MAX_N= runs them all).
 
-.PHONY: bench bench-quick bench-fused bench-deps
+.PHONY: bench bench-quick bench-fused bench-holdout bench-deps
 
 BENCH_OUT   := $(BUILD)/bench/paper
 BENCH_PY    ?= .venv/bin/python
@@ -108,3 +111,6 @@ bench-scale: venv
 	rm -rf $(BUILD)/bench/scale && mkdir -p $(BUILD)/bench/scale
 	$(BENCH_PY) bench/scale_bench.py --seeds $(SCALE_SEEDS) --markdown docs/SCALE.md \
 	  > $(BUILD)/bench/scale/scale.txt 2>&1; rc=$$?; cat $(BUILD)/bench/scale/scale.txt; exit $$rc
+
+bench-holdout: venv
+	$(BENCH_PY) bench/detect_holdout.py

@@ -424,7 +424,7 @@ typedef struct {
 /* A keyframe of the fused mode: the sample (Q, P) and the gate's votes on it. */
 typedef struct {
     axxb_rt Q, P;
-    uint32_t tests;   /* screw tests from later accepted samples */
+    uint32_t tests;   /* screw tests from later accepted samples and keyframes */
     uint32_t passes;  /* of which passed */
     uint32_t in_stats; /* nonzero once its sample is in the statistics */
 } axxb_keyframe;
@@ -452,7 +452,8 @@ typedef struct {
     axxb_median_buf resid_rot;  /* a sample's rotation residual against the estimate */
     axxb_median_buf resid_trans; /* and its translation residual */
     uint64_t rejected_screw, rejected_residual, keyframes_evicted, pending_dropped;
-    uint32_t rotated; /* nonzero once a motion has passed rules 2 and 3 */
+    uint32_t rotated;    /* nonzero once a motion has passed rules 2 and 3 */
+    uint32_t retro_done; /* nonzero once the first keyframes were judged (gate.c) */
 } axxb_gate;
 
 /* Motion-selection state (Algorithm I). */

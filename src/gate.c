@@ -91,7 +91,7 @@ void axxb__gate_clear(axxb_gate *g) {
     axxb__median_clear(&g->resid_rot);
     axxb__median_clear(&g->resid_trans);
     g->rejected_screw = g->rejected_residual = g->keyframes_evicted = g->pending_dropped = 0;
-    g->rotated = 0;
+    g->rotated = g->retro_done = 0;
 }
 
 /* A motion's part in the screw test: rule 2 or 3 failed; rules passed but the scales
@@ -149,6 +149,31 @@ static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits 
     }
 }
 
+/* Judge the motion from keyframe (kQ, kP) to sample (Q, P): UNTESTED, UNJUDGED (rules
+ * passed, scales untrusted: L NULL), PASSED or FAILED, with its gaps in *ea and *ep
+ * (*ep < 0: angle only). */
+static int judge_motion(axxb_gate *g, const axxb__gate_rules *rules, const limits *L,
+                        int angle_only, const axxb_rt *kQ, const axxb_rt *kP, const axxb_rt *Q,
+                        const axxb_rt *P, double *ea, double *ep) {
+    double ep_floor;
+    int kind;
+    axxb_rt A, B;
+    axxb__rt_between(&A, kQ, Q);
+    axxb__rt_between(&B, kP, P);
+    *ep = -1.0; /* no pitch: an angle-only test */
+    kind = screw_gaps(rules, &A, &B, angle_only, ea, ep, &ep_floor);
+    if (kind == NOT_TESTABLE) return UNTESTED;
+    if (kind == SCREW) g->rotated = 1;
+    if (kind == SCREW && !rules->pitch) { /* unknown scale: see axxb_config */
+        kind = ANGLE_ONLY;
+        *ep = -1.0;
+    }
+    if (L == NULL) return UNJUDGED;
+    return (*ea <= L->angle && (kind == ANGLE_ONLY || *ep <= L->pitch || *ep <= ep_floor))
+               ? PASSED
+               : FAILED;
+}
+
 /* Screw-test the sample (Q, P) against every keyframe: vote[i] <- UNTESTED,
  * UNJUDGED, PASSED or FAILED; returns the verdict on the sample, PENDING when nothing
  * could be tested. The thresholds come from the values before this sample, so that
@@ -164,32 +189,16 @@ static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits 
 static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules,
                                      const limits *L, const axxb_rt *Q, const axxb_rt *P,
                                      unsigned char vote[AXXB_RING_CAP]) {
-    double ea[AXXB_RING_CAP], ep[AXXB_RING_CAP], ep_floor;
-    int trusted = g->angle_gap.n >= SCREW_TRUSTED, kind;
+    double ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
+    const limits *judge = g->angle_gap.n >= SCREW_TRUSTED ? L : NULL;
     int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
     uint32_t i, tested = 0, passed = 0;
     axxb__gate_verdict v;
-    axxb_rt A, B;
     for (i = 0; i < g->ring.size; i++) {
         const axxb_keyframe *k = &g->ring.kf[i];
-        vote[i] = UNTESTED;
-        axxb__rt_between(&A, &k->Q, Q);
-        axxb__rt_between(&B, &k->P, P);
-        ep[i] = -1.0; /* no pitch: an angle-only test */
-        kind = screw_gaps(rules, &A, &B, angle_only, &ea[i], &ep[i], &ep_floor);
-        if (kind == NOT_TESTABLE) continue;
-        if (kind == SCREW) g->rotated = 1;
-        if (kind == SCREW && !rules->pitch) { /* unknown scale: see axxb_config */
-            kind = ANGLE_ONLY;
-            ep[i] = -1.0;
-        }
-        vote[i] = UNJUDGED;
-        if (!trusted) continue;
-        vote[i] = (ea[i] <= L->angle &&
-                   (kind == ANGLE_ONLY || ep[i] <= L->pitch || ep[i] <= ep_floor))
-                      ? PASSED
-                      : FAILED;
-        tested++;
+        vote[i] = (unsigned char)judge_motion(g, rules, judge, angle_only, &k->Q, &k->P, Q, P,
+                                              &ea[i], &ep[i]);
+        tested += vote[i] == PASSED || vote[i] == FAILED;
         passed += vote[i] == PASSED;
     }
     if (tested == 0)
@@ -203,6 +212,28 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
                 if (ep[i] >= 0.0) axxb__median_push(&g->pitch_gap, ep[i]);
             }
     return v;
+}
+
+/* The keyframes that arrive before the scales are trusted are pending, and wait for
+ * three later samples to vote on them: a batch of seven poses ended with five of them
+ * pending, and too_few_motions. So once, at the first sample that finds the scales
+ * trusted and before it is tested, the motions between the keyframes held then are
+ * judged, each verdict a vote on both ends (one of them is at fault when the motion
+ * fails); tend_keyframes promotes or evicts them with the sample's own votes. Their
+ * gaps are in the scales already: they were fed in, unjudged, when the newer end
+ * arrived. */
+static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limits *L) {
+    int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
+    uint32_t i, j;
+    double ea, ep;
+    for (j = 1; j < g->ring.size; j++)
+        for (i = 0; i < j; i++) {
+            axxb_keyframe *a = &g->ring.kf[i], *b = &g->ring.kf[j];
+            int vote = judge_motion(g, rules, L, angle_only, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
+            if (vote != PASSED && vote != FAILED) continue;
+            a->tests++, b->tests++;
+            if (vote == PASSED) a->passes++, b->passes++;
+        }
 }
 
 /* The sample's residual of A X = Y B in the statistics' form (fuse.c):
@@ -303,6 +334,10 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
         *changed = 0;
     } else {
         limits_of(g, rules, &L);
+        if (!g->retro_done && g->angle_gap.n >= SCREW_TRUSTED) {
+            g->retro_done = 1;
+            retro_votes(g, rules, &L);
+        }
         v = screw_test(g, rules, &L, Q, P, vote);
         if (v != AXXB__GATE_REJECT_SCREW) {
             if (!residual_ok(g, &L, model, f, Q, Tct, 1))

@@ -218,6 +218,49 @@ START_TEST(test_gross_outliers_are_rejected) {
 }
 END_TEST
 
+/* A batch of a handful of poses, as taken by hand: every sample of 6 to 12 noisy ones
+ * is verified by the end of the stream (the first keyframes are judged against each
+ * other once the scales are trusted; before that, a batch of 7 ended with 5 samples
+ * pending and too_few_motions), and an outlier among 7 is kept out while the other 6
+ * calibrate. */
+START_TEST(test_small_batches_are_verified) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    double rot, trans;
+    tu_rng g;
+    int i, n, mount;
+    if (AXXB_RING_CAP < 12) { /* the batch must fit the ring to be judged whole */
+        printf("gate small batches: skipped at ring capacity %d (< 12)\n", AXXB_RING_CAP);
+        return;
+    }
+    for (mount = 0; mount < 2; mount++)
+        for (n = 6; n <= 12; n++) {
+            tu_scattered_stream(&s, (axxb_mount)mount, n, 430 + (uint64_t)n);
+            tu_rng_init(&g, 440 + (uint64_t)n);
+            for (i = 0; i < n; i++) {
+                tu_perturb(&g, &s.T_bg[i], 1e-3, 1e-3);
+                tu_perturb(&g, &s.T_ct[i], 2e-3, 2e-3);
+            }
+            init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+            run(&c, &s, &sum);
+            ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+            ck_assert_uint_eq(sum.last.estimate.samples_accepted, (uint64_t)n);
+            tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
+            ck_assert_double_le(rot, 0.02);
+            ck_assert_double_le(trans, 0.02);
+            if (n != 7) continue;
+            tu_random_tf(&g, &s.T_ct[3], 0.0, AXXB_PI, 0.5);
+            s.T_ct[3].m[2][3] += 0.7;
+            init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+            run(&c, &s, &sum);
+            ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+            ck_assert_uint_eq(sum.last.estimate.samples_accepted, 6);
+            ck_assert_uint_eq(sum.last.estimate.keyframes_evicted, 1);
+        }
+}
+END_TEST
+
 /* fused_gate_sigmas = 0: every sample goes straight into the statistics. */
 START_TEST(test_gate_off_accepts_every_sample) {
     static tu_stream s;
@@ -349,6 +392,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
+    tcase_add_test(tc, test_small_batches_are_verified);
     tcase_add_test(tc, test_gate_off_accepts_every_sample);
     tcase_add_test(tc, test_gate_is_unit_invariant);
     tcase_add_test(tc, test_sigmas_are_calibrated);

@@ -36,8 +36,7 @@ MISSES = {
     ("visp-apps-eye-in-hand", "paper"): "measured 0.522 deg, 4.48 mm",
     ("visp-2022-eye-in-hand", "traditional"): "measured 0.251 deg, 2.85 mm",
     ("visp-apps-eye-in-hand", "traditional"): "measured 0.690 deg, 3.35 mm",
-    ("visp-2022-eye-in-hand", "fused"): "measured 0.473 deg, 4.02 mm: the gate votes one of "
-                                        "the 8 samples out (0.209 deg, 1.93 mm with all 8)",
+    ("visp-2022-eye-in-hand", "fused"): "measured 0.209 deg, 1.93 mm (all 8 samples in)",
     ("visp-apps-eye-in-hand", "fused"): "measured 0.053 deg, 1.08 mm (1 mm is the bound)",
 }
 
