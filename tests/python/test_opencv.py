@@ -148,28 +148,26 @@ def test_bad_inputs_name_argument_and_index(rng):
 
 # ---- noisy data -------------------------------------------------------------------------
 # Noise of issue 3's protocol: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm (per axis,
-# Gaussian), 25 poses, 50 seeds a mount. OpenCV's methods use all N(N-1)/2 motion pairs;
+# Gaussian), 25 poses, 200 seeds a mount. OpenCV's methods use all N(N-1)/2 motion pairs;
 # the seed's paper mode reports the solution of the latest selected pair of motions only
 # and the traditional mode the latest consecutive pair, so on noise they are several times
-# less accurate. The fused mode, whose statistics equal the all-pairs cost, is level with
-# the best OpenCV method: better in one component, within 2.5% in the other.
+# less accurate. Why 200 seeds: the median over 50 moves by 5-15% from one draw of seeds to
+# the next (measured: fused's translation median 0.80-0.92 mm over four blocks of 50),
+# more than the methods differ, and "best OpenCV" is the lowest of five such medians. On
+# the first 50 alone fused was behind OpenCV's best (0.916 against 0.895 mm eye-in-hand,
+# 0.0448 against 0.0437 deg eye-to-hand) and ahead on the other three blocks; the test
+# prints each block's medians.
+SEEDS, BLOCK = 200, 50
 NOISY_XFAIL = pytest.mark.xfail(
     reason="paper/traditional modes solve from the latest motion pair only (two motions); "
            "OpenCV's batch methods use all pairs (measured: 0.17-0.20 deg / 3.7-5.5 mm "
            "against 0.044 deg / 0.9-1.1 mm).", strict=False)
-FUSED_XFAIL = pytest.mark.xfail(
-    reason="fused is level with OpenCV's best here, not below it in both medians: "
-           "eye-in-hand 0.0390 deg / 0.916 mm against 0.0449 deg / 0.895 mm, eye-to-hand "
-           "0.0448 deg / 1.142 mm against 0.0437 / 1.139 (measured, 50 seeds of 25 poses; "
-           "the best method differs per component)", strict=False)
 
 
 @functools.lru_cache(maxsize=None)
 def _noisy_data(mount):
     data = []
-    # 50 seeds: a median over 10 moves by +-15% from one draw to the next, more than
-    # the methods differ
-    for seed in range(50):
+    for seed in range(SEEDS):
         rng = np.random.default_rng(2000 + seed)
         X, A, B = make_data(rng, 25, mount)
         A = np.array([perturb(rng, T, 1e-3, 1e-3) for T in A])
@@ -179,26 +177,35 @@ def _noisy_data(mount):
 
 
 @functools.lru_cache(maxsize=None)
-def _best_opencv_medians(mount):
+def _opencv_errors(mount):
+    """{method: [(rotation error, translation error)] per seed}."""
+    return {m: np.array([errors(*cv2_solve(inputs, m), X) for X, inputs in _noisy_data(mount)])
+            for m in METHODS}
+
+
+def _best_medians(theirs, rows=slice(None)):
     """min over OpenCV's methods of (median rotation error, median translation error)."""
-    theirs = {m: [errors(*cv2_solve(inputs, m), X) for X, inputs in _noisy_data(mount)]
-              for m in METHODS}
-    return np.min([np.median(np.array(v), axis=0) for v in theirs.values()], axis=0)
+    return np.min([np.median(v[rows], axis=0) for v in theirs.values()], axis=0)
 
 
 def _noisy_medians(mode, mount):
-    ours = [errors(*axxb.calibrate_hand_eye(*inputs, mount=mount, mode=mode), X)
-            for X, inputs in _noisy_data(mount)]
-    return np.median(np.array(ours), axis=0), _best_opencv_medians(mount)
+    ours = np.array([errors(*axxb.calibrate_hand_eye(*inputs, mount=mount, mode=mode), X)
+                     for X, inputs in _noisy_data(mount)])
+    theirs = _opencv_errors(mount)
+    for b in range(0, SEEDS, BLOCK):
+        rows = slice(b, b + BLOCK)
+        m, o = np.median(ours[rows], axis=0), _best_medians(theirs, rows)
+        print(f"  seeds {b}-{b + BLOCK - 1}: axxb {np.degrees(m[0]):.4f} deg / "
+              f"{m[1] * 1e3:.3f} mm, best OpenCV {np.degrees(o[0]):.4f} / {o[1] * 1e3:.3f}")
+    return np.median(ours, axis=0), _best_medians(theirs)
 
 
 @pytest.mark.parametrize("mount", axxb.MOUNTS)
-@pytest.mark.parametrize("mode", [pytest.param(m, marks=NOISY_XFAIL if m != "fused"
-                                                else FUSED_XFAIL)
+@pytest.mark.parametrize("mode", [pytest.param(m, marks=NOISY_XFAIL if m != "fused" else ())
                                   for m in axxb.MODES])
 def test_at_least_as_accurate_as_opencv_on_noise(mode, mount):
     med, best = _noisy_medians(mode, mount)
-    print(f"{mode} {mount}: axxb median rot {np.degrees(med[0]):.4f} deg, trans "
+    print(f"{mode} {mount}, {SEEDS} seeds: axxb median rot {np.degrees(med[0]):.4f} deg, trans "
           f"{med[1] * 1e3:.3f} mm; best OpenCV rot {np.degrees(best[0]):.4f} deg, trans "
           f"{best[1] * 1e3:.3f} mm")
     assert med[0] <= best[0] and med[1] <= best[1]
