@@ -217,7 +217,10 @@ typedef enum {
      * keyframes (earlier samples at least fused_keyframe_rotation_rad apart) on the
      * screw invariants, and the sample against the current estimate, both against
      * robust running noise scales; samples it cannot test yet wait in the ring as
-     * pending until later samples verify them. Rule 2 (fused_min_rotation_rad) and
+     * pending until later samples verify them (the first few, which come before the
+     * noise scales can be trusted, are judged against each other once they can: a
+     * batch of 6 or more poses that rotate by fused_min_rotation_rad between them is
+     * verified whole at a ring of 12 or more). Rule 2 (fused_min_rotation_rad) and
      * rule 3 (max_translation_m) choose the motions the gate tests; rule 1 is replaced
      * by the degeneracy test on the accumulated rotations. min_axis_angle_rad,
      * min_rotation_rad and the search cap are ignored. */

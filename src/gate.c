@@ -47,6 +47,14 @@
  * so it carries no unit), far above double rounding and far below any sensor. */
 #define ROUNDING_FLOOR 1e-12
 
+/* residual_ok has two callers; inlined into both, its code would count twice against
+ * the Cortex-M4F's 32 KiB (embedded/budget.sh). */
+#if defined(__GNUC__)
+#define NOINLINE __attribute__((noinline)) static
+#else
+#define NOINLINE static
+#endif
+
 /* Axes near a half turn have an arbitrary sign (log R flips it as the noise carries
  * the angle across pi), which flips the pitch; within this of pi either sign counts. */
 #define HALF_TURN_MARGIN 0.25
@@ -61,17 +69,36 @@ void axxb__median_push(axxb_median_buf *b, double v) {
     if (b->n < AXXB_GATE_BUF) b->n++;
 }
 
-/* Insertion sort: at most 64 values, and the smallest code (the Cortex-M4F budget);
- * Hoare's selection was measured no faster here (the four medians a sample cost a
- * quarter of a camera-rate stream's time either way). */
-static double median_in_place(double *v, uint32_t n) {
-    uint32_t i, j;
-    for (i = 1; i < n; i++) {
-        double x = v[i];
-        for (j = i; j > 0 && v[j - 1] > x; j--) v[j] = v[j - 1];
-        v[j] = x;
+/* The k-th smallest of v[0..n-1] (0-based), by Hoare's selection (Wirth's form): v is
+ * reordered so that v[0..k-1] <= v[k] <= v[k+1..n-1]. The four medians of a sample were
+ * 40% of a camera-rate stream's time with an insertion sort of the 64 values (perf);
+ * selection needs a few n comparisons instead of ~n^2/4 (a quarter less time in all;
+ * Lomuto's partition, smaller, gained nothing). */
+static double select_in_place(double *v, int n, int k) {
+    int l = 0, m = n - 1;
+    while (l < m) {
+        double x = v[k];
+        int i = l, j = m;
+        do {
+            while (v[i] < x) i++;
+            while (x < v[j]) j--;
+            if (i <= j) {
+                double w = v[i];
+                v[i++] = v[j];
+                v[j--] = w;
+            }
+        } while (i <= j);
+        if (j < k) l = i;
+        if (k < i) m = j;
     }
-    return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
+    return v[k];
+}
+
+/* The mean of the two middle values, (n-1)/2 and n/2 (one and the same when n is odd:
+ * then x + x halved is x exactly). */
+static double median_in_place(double *v, uint32_t n) {
+    double lo = select_in_place(v, (int)n, (int)(n - 1u) / 2);
+    return 0.5 * (lo + select_in_place(v, (int)n, (int)n / 2));
 }
 
 double axxb__median_of(const axxb_median_buf *b) {
@@ -221,15 +248,15 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
  * judged, each verdict a vote on both ends (one of them is at fault when the motion
  * fails); tend_keyframes promotes or evicts them with the sample's own votes. Their
  * gaps are in the scales already: they were fed in, unjudged, when the newer end
- * arrived. */
+ * arrived. Screw tests only: a stream whose scales were learnt on rotation angles alone
+ * (a full ring that never rotated) has nothing to judge here, and waits as before. */
 static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limits *L) {
-    int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
     uint32_t i, j;
     double ea, ep;
     for (j = 1; j < g->ring.size; j++)
         for (i = 0; i < j; i++) {
             axxb_keyframe *a = &g->ring.kf[i], *b = &g->ring.kf[j];
-            int vote = judge_motion(g, rules, L, angle_only, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
+            int vote = judge_motion(g, rules, L, 0, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
             if (vote != PASSED && vote != FAILED) continue;
             a->tests++, b->tests++;
             if (vote == PASSED) a->passes++, b->passes++;
@@ -265,7 +292,7 @@ static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt
  * or too few residuals to judge by. With record, the residuals of a sample that
  * passes join the running scales (as for the screw test, rejected ones would drag
  * them up); a keyframe's second look does not record: it would count twice. */
-static int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *m,
+NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *m,
                        const axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *Tct,
                        int record) {
     double rr, rt, rt_floor;
