@@ -149,11 +149,16 @@ def calibrate_hand_eye(
     est = calibrate(T_bg, T_ct, **config)
     if not est.ok:
         code = status_code(est.status)
+        if est.mode == "fused" and est.status == "too_few_motions":
+            hint = ("the outlier gate judges poses against each other from about 6 on, "
+                    "and uses none it could not judge: add poses, or pass gate_sigmas=0 to "
+                    "use them untested")
+        else:
+            hint = ("too few poses, or no motion pair passing the selection rules; try more "
+                    "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
         raise DegenerateError(
             f"{strerror(code)}: no estimate from {T_bg.shape[0]} poses with mode="
-            f"{est.mode!r} (too few poses, or no motion pair passing the selection rules; "
-            "try more varied rotations, smaller alpha_deg/beta_deg, or mode='traditional')",
-            code=code)
+            f"{est.mode!r} ({hint})", code=code)
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()
 

@@ -111,6 +111,18 @@ def test_pure_translations_raise_degenerate(rng):
         axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
 
 
+def test_few_poses_name_the_gate_and_work_without_it(rng):
+    """Under ~6 poses the fused gate cannot judge the poses: the error says what to do,
+    and gate_sigmas=0 calibrates from them (exact data: OpenCV's X to 1e-9)."""
+    X, A, B = make_data(rng, 4)
+    inputs = opencv_inputs(A, B, "eye-in-hand")
+    with pytest.raises(axxb.DegenerateError, match="gate_sigmas=0"):
+        axxb.calibrate_hand_eye(*inputs)
+    R, t = axxb.calibrate_hand_eye(*inputs, gate_sigmas=0)
+    R_cv, t_cv = cv2_solve(inputs, "PARK")
+    assert np.max(np.abs(R - R_cv)) < 1e-9 and np.max(np.abs(t - t_cv)) < 1e-9
+
+
 def test_method_argument_is_refused():
     with pytest.raises(TypeError, match="no OpenCV method"):
         axxb.calibrate_hand_eye([], [], [], [], method=cv2.CALIB_HAND_EYE_PARK)
