@@ -563,6 +563,10 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
+        if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
+            e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
+            printf("  (the outlier gate judges samples against each other from about 6 on,"
+                   " and uses none it could not judge; --gate-sigmas 0 uses them untested)\n");
         if (!partly_determined(e)) return;
         printf("  the part the data determine (%s):\n",
                e->status != AXXB_ERR_PARALLEL_AXES ? "the rotation"

@@ -205,6 +205,14 @@ check "fused, translations only: status no_rotation, exit 1" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_rotation
 check "fused, translations only: the rotation is reported" \
     grep -q '"status":"no_rotation","X":\[\[1,' "$T/out"
+# a batch too short for the gate to judge: too_few_motions, with what to do about it;
+# with the gate off the same 4 samples calibrate
+"$SIM" --stations 4 --seed 3 >"$T/four.txt"
+run "$AXXB" --format text "$T/four.txt"
+check "fused, 4 samples: too_few_motions, exit 1" test "$rc" = 1
+check "fused, 4 samples: the summary names --gate-sigmas 0" grep -q -- "--gate-sigmas 0" "$T/out"
+run "$AXXB" --gate-sigmas 0 "$T/four.txt"
+check "fused, 4 samples, gate off: ok" test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
 run "$AXXB" $GOLDEN/bad-lines.txt
 check "golden bad lines: exit 0" test "$rc" = 0
 normalize "$T/out" >"$T/g4"
