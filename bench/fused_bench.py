@@ -21,6 +21,12 @@ status is 0 whatever the verdicts.
    without an ok estimate counts as not covered). Issue 3's bands, for reference: within
    1 sigma 55-80%, within 2 sigma >= 90%.
 
+2b. Sampling check (--extra-seeds, default 150): a 50-seed median moves by several percent
+   from one draw of seeds to the next, more than the methods differ on clean streams. The
+   clean comparison again on 150 more seeds of the same protocol (51-200) and on all 200,
+   with the efficient reference of bench/fused_oracle.py (maximum likelihood told the true
+   noise model) on each: how far the verdicts' seeds are from the average.
+
 3. Real streams (each *.txt of ../shared/data/real, read by bench/paper/common.py). The
    motion set of a file: every pair i < j of an evenly spaced subsample of at most 150 of
    its samples (all samples for the short files). The consistency residual of an X: the
@@ -36,7 +42,7 @@ the OpenCV version (default BUILD/bench/opencv-cache.json; --no-cache to recompu
 do not depend on axxb, and at 200 samples the five methods cost ~15 s a stream, most of
 the run. A cached result is the one OpenCV computed on the same bytes.
 
-    fused_bench.py [--quick] [--seeds N] [--markdown PATH] [--jobs N]
+    fused_bench.py [--quick] [--seeds N] [--extra-seeds N] [--markdown PATH] [--jobs N]
 
 Run with the project's environment: .venv/bin/python bench/fused_bench.py
 """
@@ -66,6 +72,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "paper"))
 import common as C  # noqa: E402
 import fused_streams as S  # noqa: E402
+import fused_oracle as oracle  # noqa: E402
 
 # axxb's rows: a name and its keywords. "fused" is the default configuration; the
 # separable variant (refine=False) shows what the joint refinement does.
@@ -313,6 +320,62 @@ def synthetic_tables(args, errs, cover, statuses):
     return tables
 
 
+# ---- 2b: the sampling check -------------------------------------------------------------
+def sampling_check(args, cv, errs):
+    """Clean streams only: {mount: {method: [(rot, trans)] over seeds 1..seeds+extra}},
+    the issue's seeds first (their errors from errs), then the extra seeds; "oracle" is
+    bench/fused_oracle.py's efficient reference, started from fused's X."""
+    runs = []
+    for mount in S.MOUNTS:
+        for seed in range(args.seeds + 1, args.seeds + args.extra_seeds + 1):
+            s = S.stream(seed, mount, n=args.samples)
+            inputs = opencv_inputs(mount, s["T_bg"], s["T_ct"])
+            keys = {m: cv.ask(m, inputs) for m in CV_METHODS}
+            fused = axxb.calibrate(s["T_bg"], s["T_ct"], mount=mount, **AXXB_CONFIGS["fused"])
+            runs.append((mount, s, fused, keys))
+    cv.run()
+    out = {}
+    for mount in S.MOUNTS:
+        e = out[mount] = {m: list(errs[(mount, "clean")][m]) for m in ("fused",) + CV_METHODS}
+        e["oracle"] = []
+        for seed in range(1, args.seeds + 1):
+            s = S.stream(seed, mount, n=args.samples)
+            X0 = axxb.calibrate(s["T_bg"], s["T_ct"], mount=mount, **AXXB_CONFIGS["fused"]).X
+            e["oracle"].append(error(oracle.estimate(mount, s["T_bg"], s["T_ct"], X0), s["X"]))
+    for mount, s, fused, keys in runs:
+        e = out[mount]
+        e["fused"].append(error(fused.X if fused.ok else None, s["X"]))
+        for m, k in keys.items():
+            e[m].append(error(cv.X(k), s["X"]))
+        e["oracle"].append(error(oracle.estimate(mount, s["T_bg"], s["T_ct"], fused.X), s["X"]))
+    return out
+
+
+def sampling_table(args, check):
+    n, total = args.seeds, args.seeds + args.extra_seeds
+    t = Table("Sampling check, clean streams: the verdicts' comparison on more seeds, and "
+              "the efficient reference",
+              ["mount", "seeds", "fused rot", "oracle rot", "best cv2 rot", "fused trans",
+               "oracle trans", "best cv2 trans", "fused <= best cv2"],
+              f"Medians, deg and mm, over seed sets of the same protocol: 1-{n} are the "
+              f"verdicts' seeds, {n + 1}-{total} more of them. Oracle: "
+              f"maximum likelihood told the true noise model (bench/fused_oracle.py), no "
+              f"method's competitor but the floor an unbiased estimator reaches on "
+              f"average; a method below it on a seed set is below it by that set's luck. "
+              f"Best cv2 is chosen per component and per seed set.")
+    sets = [(f"1-{n}", slice(0, n)), (f"{n + 1}-{total}", slice(n, total)),
+            (f"1-{total}", slice(0, total))]
+    for mount in S.MOUNTS:
+        e = {m: np.array(v) for m, v in check[mount].items()}
+        for label, sl in sets:
+            med = {m: np.median(v[sl], axis=0) for m, v in e.items()}
+            (mr, br), (mt, bt) = (best({m: med[m][i] for m in CV_METHODS}) for i in (0, 1))
+            fr, ft = med["fused"]
+            t.add(mount, label, deg(fr), deg(med["oracle"][0]), f"{deg(br)} {mr}", mm(ft),
+                  mm(med["oracle"][1]), f"{mm(bt)} {mt}", verdict(fr <= br and ft <= bt))
+    return t
+
+
 # ---- 3: real streams ------------------------------------------------------------------------
 def subsample(n, at_most):
     return np.unique(np.linspace(0, n - 1, min(n, at_most)).round().astype(int))
@@ -402,6 +465,8 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, help="samples a synthetic stream (default 200)")
     ap.add_argument("--outliers", type=float, default=0.10,
                     help="fraction of camera samples replaced by random poses")
+    ap.add_argument("--extra-seeds", type=int, help="more clean seeds a mount for the "
+                    "sampling check (default 150; 0 leaves it out)")
     ap.add_argument("--real-max", type=int, help="samples of a real stream given to OpenCV "
                     "and spanning its motion set (default 150)")
     ap.add_argument("--real-dir", default=str(C.REAL_DATA))
@@ -411,15 +476,19 @@ def main(argv=None):
     ap.add_argument("--cache", type=Path, default=C.BUILD / "bench" / "opencv-cache.json")
     ap.add_argument("--no-cache", action="store_true")
     args = ap.parse_args(argv)
-    for k, full, quick in (("seeds", 50, 2), ("samples", S.SAMPLES, 60), ("real_max", 150, 40)):
+    for k, full, quick in (("seeds", 50, 2), ("samples", S.SAMPLES, 60), ("real_max", 150, 40),
+                           ("extra_seeds", 150, 2)):
         if getattr(args, k) is None:
             setattr(args, k, quick if args.quick else full)
 
     t0 = time.perf_counter()
     cv = OpenCV(None if args.no_cache else args.cache, args.jobs)
     errs, cover, statuses = synthetic(args, cv)
+    tables = synthetic_tables(args, errs, cover, statuses)
+    if args.extra_seeds > 0:
+        tables.append(sampling_table(args, sampling_check(args, cv, errs)))
     rows = real(args, cv)
-    tables = synthetic_tables(args, errs, cover, statuses) + real_tables(args, rows)
+    tables += real_tables(args, rows)
     wall = time.perf_counter() - t0
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
