@@ -9,8 +9,12 @@ wall time of each solver over repeated runs and its error against the true X:
     cv2.calibrateHandEye(..., method=M) for each of OpenCV's five methods
 
 and, at N = 400, whether axxb is at least 100x faster than every OpenCV method with an
-error no worse than theirs (the "Must show" of issue 6). It is a benchmark, not a test:
-nothing is tuned to pass, and a "no" is printed as a no.
+error no worse than theirs (the "Must show" of issue 6). The speed is the timed
+recording's; the errors are medians over --error-seeds recordings (default 9: that one and
+8 more, untimed, in a process pool), since one draw's error moves by tens of percent from
+seed to seed, more than the methods differ. "OpenCV's best" is the lowest median of the
+five, per component. It is a benchmark, not a test: nothing is tuned to pass, and a "no"
+is printed as a no.
 
 Data: a robot at random poses in a 0.6 m box, orientations within 60 deg of a nominal
 one (about random axes), eye-in-hand (or --mount eye-to-hand) with a random X; noise per
@@ -27,6 +31,7 @@ import os
 import statistics
 import sys
 import time
+from multiprocessing import Pool
 
 import numpy as np
 
@@ -40,6 +45,8 @@ import axxb
 # the rigid-transform helpers the paper's scripts use too
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "paper"))
 from common import inv, tf  # noqa: E402
+
+import fused_oracle as oracle  # noqa: E402  (bench/, beside this script)
 
 METHODS = ["TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"]
 
@@ -100,6 +107,32 @@ def timed(fn, repeats):
     return statistics.median(times), out
 
 
+def oracle_error(mount, A, B, est, X):
+    """{"oracle": error} of bench/fused_oracle.py's maximum-likelihood reference (told
+    this recording's noise model, the same levels as bench/fused_streams.py's), started
+    from axxb's X; {} when axxb gave none."""
+    if not est.ok:
+        return {}
+    Xo = oracle.estimate(mount, A, B, est.X)
+    return {"oracle": error(Xo[:3, :3], Xo[:3, 3], X)}
+
+
+def recording_errors(task):
+    """Errors of the default mode and of each OpenCV method on one more recording (the
+    error verdict's extra draws; run in a process pool, untimed)."""
+    n, seed, mount = task
+    cv2.setNumThreads(1)
+    X, A, B = recording(n, seed, mount)
+    est = axxb.calibrate(A, B, mount=mount)
+    out = {"axxb": error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.inf, np.inf)}
+    out.update(oracle_error(mount, A, B, est, X))
+    inputs = cv2_inputs(A, B, mount)
+    for m in METHODS:
+        R, t = cv2.calibrateHandEye(*inputs, method=getattr(cv2, "CALIB_HAND_EYE_" + m))
+        out[m] = error(R, t, X)
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[25, 100, 400, 1600])
@@ -110,6 +143,12 @@ def main(argv=None):
                     help="repeat an OpenCV method while its runs total under this (min 1 run)")
     ap.add_argument("--opencv-max-n", type=int, default=None,
                     help="leave OpenCV out above this N (it is O(N^2): minutes at 1600)")
+    ap.add_argument("--error-seeds", type=int, default=9,
+                    help="recordings at N = 400 whose median errors the verdict compares "
+                         "(the timed one and more, untimed; one draw's error moves by tens "
+                         "of percent from seed to seed)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help="processes for the verdict's extra recordings")
     args = ap.parse_args(argv)
 
     print(f"axxb {axxb.__version__}, OpenCV {cv2.__version__}, numpy {np.__version__}; "
@@ -154,16 +193,34 @@ def main(argv=None):
         if n == 400 and theirs:
             # the verdict is the default mode's: what axxb.calibrate gives without keywords
             default = f"axxb.calibrate {axxb.DEFAULTS['mode']}"
-            name, dt, (er, et), _ = next(r for r in rows if r[0] == default)
-            best_r = min(r[2][0] for r in theirs)
-            best_t = min(r[2][1] for r in theirs)
+            name, dt, first_err, _ = next(r for r in rows if r[0] == default)
+            draws = [dict({"axxb": first_err}, **{r[0][4:]: r[2] for r in theirs},
+                          **oracle_error(args.mount, A, B, axxb.calibrate(A, B, mount=args.mount),
+                                         X))]
+            extra = [(n, args.seed + n + k, args.mount) for k in range(1, args.error_seeds)]
+            if extra:
+                with Pool(min(args.jobs, len(extra))) as pool:
+                    draws += pool.map(recording_errors, extra)
+            med = {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
+            (er, et) = med["axxb"]
+            best_r = min(METHODS, key=lambda m: med[m][0])
+            best_t = min(METHODS, key=lambda m: med[m][1])
             faster = fastest_cv2 / dt
+            print(f"{n:5d}  median errors over {len(draws)} recordings (seeds {args.seed + n}"
+                  f"-{args.seed + n + len(draws) - 1}), deg / mm: axxb {er:.4f} / {et:.3f}; "
+                  + "; ".join(f"cv2 {m} {med[m][0]:.4f} / {med[m][1]:.3f}" for m in METHODS))
+            if "oracle" in med:
+                print(f"{n:5d}  the efficient reference (bench/fused_oracle.py: maximum "
+                      f"likelihood told the noise model; no competitor, the floor an "
+                      f"unbiased method reaches on average): {med['oracle'][0]:.4f} / "
+                      f"{med['oracle'][1]:.3f}")
             verdicts.append(
                 f"N=400: {name} is {faster:.0f}x faster than the fastest OpenCV method "
-                f"({'>= 100x: yes' if faster >= 100 else '>= 100x: NO'}); its error "
-                f"{er:.4f} deg / {et:.3f} mm against OpenCV's best {best_r:.4f} deg / "
-                f"{best_t:.3f} mm: no worse: "
-                f"{'yes' if er <= best_r and et <= best_t else 'NO'}")
+                f"({'>= 100x: yes' if faster >= 100 else '>= 100x: NO'}); its median error "
+                f"over {len(draws)} recordings {er:.4f} deg / {et:.3f} mm against OpenCV's "
+                f"best {med[best_r][0]:.4f} deg ({best_r}) / {med[best_t][1]:.3f} mm "
+                f"({best_t}): no worse: "
+                f"{'yes' if er <= med[best_r][0] and et <= med[best_t][1] else 'NO'}")
     print()
     for v in verdicts:
         print(v)
