@@ -10,9 +10,10 @@ wall time of each solver over repeated runs and its error against the true X:
 
 and, at N = 400, whether axxb is at least 100x faster than every OpenCV method with an
 error no worse than theirs (the "Must show" of issue 6). The speed is the timed
-recording's; the errors are medians over --error-seeds recordings (default 9: that one and
-8 more, untimed, in a process pool), since one draw's error moves by tens of percent from
-seed to seed, more than the methods differ. "OpenCV's best" is the lowest median of the
+recording's; the errors are medians over --error-seeds recordings (default 25: that one
+and 24 more, untimed; OpenCV's results on those are cached as bench/fused_bench.py caches
+its own), since one draw's error moves by tens of percent from seed to seed, more than
+the methods differ. "OpenCV's best" is the lowest median of the
 five, per component. It is a benchmark, not a test: nothing is tuned to pass, and a "no"
 is printed as a no.
 
@@ -31,7 +32,7 @@ import os
 import statistics
 import sys
 import time
-from multiprocessing import Pool
+from pathlib import Path
 
 import numpy as np
 
@@ -46,7 +47,8 @@ import axxb
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "paper"))
 from common import inv, tf  # noqa: E402
 
-import fused_oracle as oracle  # noqa: E402  (bench/, beside this script)
+import fused_bench as FB  # noqa: E402  (bench/, beside this script: its OpenCV cache)
+import fused_oracle as oracle  # noqa: E402
 
 METHODS = ["TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"]
 
@@ -117,19 +119,25 @@ def oracle_error(mount, A, B, est, X):
     return {"oracle": error(Xo[:3, :3], Xo[:3, 3], X)}
 
 
-def recording_errors(task):
-    """Errors of the default mode and of each OpenCV method on one more recording (the
-    error verdict's extra draws; run in a process pool, untimed)."""
-    n, seed, mount = task
-    cv2.setNumThreads(1)
-    X, A, B = recording(n, seed, mount)
-    est = axxb.calibrate(A, B, mount=mount)
-    out = {"axxb": error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.inf, np.inf)}
-    out.update(oracle_error(mount, A, B, est, X))
-    inputs = cv2_inputs(A, B, mount)
-    for m in METHODS:
-        R, t = cv2.calibrateHandEye(*inputs, method=getattr(cv2, "CALIB_HAND_EYE_" + m))
-        out[m] = error(R, t, X)
+def extra_errors(args, n, cache):
+    """Errors on the verdict's extra recordings, untimed: {method: (rot, trans)} per
+    recording, for the default mode, the efficient reference and OpenCV's five methods.
+    OpenCV's results go through bench/fused_bench.py's cache (keyed by the exact inputs,
+    in a process pool): at N = 400 the five cost about a minute a recording, so a cold
+    run pays it once and make bench reruns in seconds."""
+    recs = [recording(n, args.seed + n + k, args.mount) for k in range(1, args.error_seeds)]
+    keys = [{m: cache.ask(m, FB.opencv_inputs(args.mount, A, B)) for m in METHODS}
+            for _, A, B in recs]
+    cache.run()
+    out = []
+    for (X, A, B), ks in zip(recs, keys):
+        est = axxb.calibrate(A, B, mount=args.mount)
+        d = {"axxb": error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.inf, np.inf)}
+        d.update(oracle_error(args.mount, A, B, est, X))
+        for m, k in ks.items():
+            Xc = cache.X(k)
+            d[m] = (np.inf, np.inf) if Xc is None else error(Xc[:3, :3], Xc[:3, 3], X)
+        out.append(d)
     return out
 
 
@@ -143,10 +151,13 @@ def main(argv=None):
                     help="repeat an OpenCV method while its runs total under this (min 1 run)")
     ap.add_argument("--opencv-max-n", type=int, default=None,
                     help="leave OpenCV out above this N (it is O(N^2): minutes at 1600)")
-    ap.add_argument("--error-seeds", type=int, default=9,
+    ap.add_argument("--cache", type=Path, default=FB.C.BUILD / "bench" / "opencv-cache.json",
+                    help="OpenCV's results on the extra recordings (bench/fused_bench.py's)")
+    ap.add_argument("--no-cache", action="store_true")
+    ap.add_argument("--error-seeds", type=int, default=25,
                     help="recordings at N = 400 whose median errors the verdict compares "
                          "(the timed one and more, untimed; one draw's error moves by tens "
-                         "of percent from seed to seed)")
+                         "of percent from seed to seed, and a median of 9 by ~15%%)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="processes for the verdict's extra recordings")
     args = ap.parse_args(argv)
@@ -197,10 +208,8 @@ def main(argv=None):
             draws = [dict({"axxb": first_err}, **{r[0][4:]: r[2] for r in theirs},
                           **oracle_error(args.mount, A, B, axxb.calibrate(A, B, mount=args.mount),
                                          X))]
-            extra = [(n, args.seed + n + k, args.mount) for k in range(1, args.error_seeds)]
-            if extra:
-                with Pool(min(args.jobs, len(extra))) as pool:
-                    draws += pool.map(recording_errors, extra)
+            draws += extra_errors(args, n, FB.OpenCV(None if args.no_cache else args.cache,
+                                                     args.jobs))
             med = {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
             (er, et) = med["axxb"]
             best_r = min(METHODS, key=lambda m: med[m][0])
