@@ -4,7 +4,9 @@
 #
 #   make bench        from scratch: the CLI throughput (make bench-cli), the cost of one
 #                     push (bench/paper/push_cost.c), batch calibration against OpenCV
-#                     (bench/python_batch.py), Figures 2 and 3 and the real-experiment
+#                     (bench/python_batch.py; its N = 400 verdict's 24 extra recordings
+#                     cost OpenCV ~12 minutes once, then come from the cache that
+#                     bench-fused uses), Figures 2 and 3 and the real-experiment
 #                     table of the seed paper (bench/paper/*.py); writes docs/RESULTS.md
 #                     and docs/figures/*.png. About 5 minutes on 2 cores (limit: 20).
 #   make bench-quick  the same at small sizes, into build/bench/quick/ (RESULTS.md and
