@@ -115,8 +115,7 @@ def oracle_error(mount, A, B, est, X):
     from axxb's X; {} when axxb gave none."""
     if not est.ok:
         return {}
-    Xo = oracle.estimate(mount, A, B, est.X)
-    return {"oracle": error(Xo[:3, :3], Xo[:3, 3], X)}
+    return {"oracle": FB.error(oracle.estimate(mount, A, B, est.X), X)}
 
 
 def extra_errors(args, n, cache):
@@ -132,11 +131,9 @@ def extra_errors(args, n, cache):
     out = []
     for (X, A, B), ks in zip(recs, keys):
         est = axxb.calibrate(A, B, mount=args.mount)
-        d = {"axxb": error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.inf, np.inf)}
+        d = {"axxb": FB.error(est.X if est.ok else None, X)}
         d.update(oracle_error(args.mount, A, B, est, X))
-        for m, k in ks.items():
-            Xc = cache.X(k)
-            d[m] = (np.inf, np.inf) if Xc is None else error(Xc[:3, :3], Xc[:3, 3], X)
+        d.update({m: FB.error(cache.X(k), X) for m, k in ks.items()})
         out.append(d)
     return out
 
@@ -171,12 +168,13 @@ def main(argv=None):
     for n in args.sizes:
         X, A, B = recording(n, args.seed + n, args.mount)
         inputs = cv2_inputs(A, B, args.mount)
-        rows = []
+        rows, ests = [], {}
         for mode in axxb.MODES:
             dt, est = timed(lambda: axxb.calibrate(A, B, mount=args.mount, mode=mode),
                             args.repeats)
             err = error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.nan, np.nan)
             rows.append((f"axxb.calibrate {mode}", dt, err, est.status))
+            ests[mode] = est
         dt, (R, t) = timed(lambda: axxb.calibrate_hand_eye(*inputs, mount=args.mount),
                            args.repeats)
         rows.append(("axxb.calibrate_hand_eye", dt, error(R, t, X), "ok"))
@@ -206,8 +204,7 @@ def main(argv=None):
             default = f"axxb.calibrate {axxb.DEFAULTS['mode']}"
             name, dt, first_err, _ = next(r for r in rows if r[0] == default)
             draws = [dict({"axxb": first_err}, **{r[0][4:]: r[2] for r in theirs},
-                          **oracle_error(args.mount, A, B, axxb.calibrate(A, B, mount=args.mount),
-                                         X))]
+                          **oracle_error(args.mount, A, B, ests[axxb.DEFAULTS["mode"]], X))]
             draws += extra_errors(args, n, FB.OpenCV(None if args.no_cache else args.cache,
                                                      args.jobs))
             med = {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
