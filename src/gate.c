@@ -69,36 +69,57 @@ void axxb__median_push(axxb_median_buf *b, double v) {
     if (b->n < AXXB_GATE_BUF) b->n++;
 }
 
-/* The k-th smallest of v[0..n-1] (0-based), by Hoare's selection (Wirth's form): v is
- * reordered so that v[0..k-1] <= v[k] <= v[k+1..n-1]. The four medians of a sample were
- * 40% of a camera-rate stream's time with an insertion sort of the 64 values (perf);
- * selection needs a few n comparisons instead of ~n^2/4 (a quarter less time in all;
- * Lomuto's partition, smaller, gained nothing). */
+/* The k-th smallest of v[0..n-1] (0-based), by selection with Lomuto's partition in
+ * its branch-free form: v is reordered so that v[0..k-1] <= v[k] <= v[k+1..n-1]. The
+ * four medians of a sample were 40% of a camera-rate stream's time with an insertion
+ * sort of the 64 values, and still 29% with Hoare's partition, whose data-dependent
+ * branches the processor mispredicts about half the time on values in random order;
+ * here each step of a pass does the same work whatever the comparison says (perf:
+ * the medians fall to 13%). Every pass is bounded by n, NaN included. */
 static double select_in_place(double *v, int n, int k) {
     int l = 0, m = n - 1;
     while (l < m) {
-        double x = v[k];
-        int i = l, j = m;
-        do {
-            while (v[i] < x) i++;
-            while (x < v[j]) j--;
-            if (i <= j) {
-                double w = v[i];
-                v[i++] = v[j];
-                v[j--] = w;
+        double p = v[k], t;
+        int i = l, j;
+        v[k] = v[m];
+        v[m] = p;
+        for (j = l; j < m; j++) {
+            t = v[j];
+            v[j] = v[i];
+            v[i] = t;
+            i += t < p;
+        }
+        v[m] = v[i];
+        v[i] = p;
+        if (i == k) break;
+        if (k < i) {
+            m = i - 1;
+        } else if (i > l) {
+            l = i + 1;
+        } else {
+            /* nothing below the pivot: gather its equals, or values all alike (the
+             * gaps of exact data) would cost a pass per value */
+            int e = i + 1;
+            for (j = i + 1; j <= m; j++) {
+                t = v[j];
+                v[j] = v[e];
+                v[e] = t;
+                e += t == p;
             }
-        } while (i <= j);
-        if (j < k) l = i;
-        if (k < i) m = j;
+            if (k < e) break;
+            l = e;
+        }
     }
     return v[k];
 }
 
 /* The mean of the two middle values, (n-1)/2 and n/2 (one and the same when n is odd:
- * then x + x halved is x exactly). */
+ * then x + x halved is x exactly); the upper one is the least of the values the first
+ * selection left above the lower one. */
 static double median_in_place(double *v, uint32_t n) {
-    double lo = select_in_place(v, (int)n, (int)(n - 1u) / 2);
-    return 0.5 * (lo + select_in_place(v, (int)n, (int)n / 2));
+    int k = (int)(n - 1u) / 2;
+    double lo = select_in_place(v, (int)n, k);
+    return 0.5 * (lo + (n % 2u ? lo : select_in_place(v + k + 1, (int)n - k - 1, 0)));
 }
 
 double axxb__median_of(const axxb_median_buf *b) {
@@ -241,6 +262,15 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
     return v;
 }
 
+/* A verdict of a motion through keyframe k, as a vote on k (saturating: a keyframe can
+ * outlive 2^32 samples). Out of line: it has three call sites, and the Cortex-M4F's
+ * 32 KiB (embedded/budget.sh) has no room for three copies. */
+NOINLINE void count_vote(axxb_keyframe *k, int vote) {
+    if (vote != PASSED && vote != FAILED) return;
+    if (k->tests < UINT32_MAX) k->tests++;
+    if (vote == PASSED && k->passes < UINT32_MAX) k->passes++;
+}
+
 /* The keyframes that arrive before the scales are trusted are pending, and wait for
  * three later samples to vote on them: a batch of seven poses ended with five of them
  * pending, and too_few_motions. So once, at the first sample that finds the scales
@@ -257,9 +287,8 @@ static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limit
         for (i = 0; i < j; i++) {
             axxb_keyframe *a = &g->ring.kf[i], *b = &g->ring.kf[j];
             int vote = judge_motion(g, rules, L, 0, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
-            if (vote != PASSED && vote != FAILED) continue;
-            a->tests++, b->tests++;
-            if (vote == PASSED) a->passes++, b->passes++;
+            count_vote(a, vote);
+            count_vote(b, vote);
         }
 }
 
@@ -321,10 +350,7 @@ static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
      * evictions shift it. */
     for (j = 0; j < size; j++) {
         axxb_keyframe *k = &g->ring.kf[i];
-        if (accepted && (vote[j] == PASSED || vote[j] == FAILED)) {
-            if (k->tests < UINT32_MAX) k->tests++;
-            if (vote[j] == PASSED && k->passes < UINT32_MAX) k->passes++;
-        }
+        if (accepted) count_vote(k, vote[j]);
         if (k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests) {
             if (k->in_stats) {
                 axxb__rt_inv(&Tct, &k->P);

@@ -43,14 +43,16 @@ START_TEST(test_median_matches_a_sort) {
     int trial, n, i;
     tu_rng_init(&g, 408);
     for (trial = 0; trial < 400; trial++) {
-        int kind = trial % 4; /* random, few distinct values, ascending, descending */
+        int kind = trial % 5; /* random, few distinct values, ascending, descending,
+                                 all alike */
         axxb__median_clear(&b);
         n = 1 + trial % AXXB_GATE_BUF;
         for (i = 0; i < n; i++) {
             double v = kind == 0   ? tu_uniform(&g, 0.0, 1.0)
                        : kind == 1 ? (double)(int)tu_uniform(&g, 0.0, 3.0)
                        : kind == 2 ? (double)i
-                                   : (double)(n - i);
+                       : kind == 3 ? (double)(n - i)
+                                   : 7.0;
             axxb__median_push(&b, v);
             ref[i] = (double)(float)v;
         }
