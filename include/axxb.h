@@ -287,7 +287,10 @@ typedef struct {
     /* Fused mode: a test fails beyond this many robust standard deviations of its
      * running noise scale, in [1, 100], or 0 to switch the gate off (every sample is
      * accepted at once, as a batch solver would). Default 4: 3 costs accuracy on clean
-     * streams (design study, Finding 3). */
+     * streams (design study, Finding 3). The price on clean data, measured on
+     * docs/FUSED.md's Gaussian streams (50 a mount): at 4, 0.3-0.4% of the samples are
+     * rejected (the residual test's two 3-dof norms each pass 4 sigma in 0.1% of
+     * samples); at 3, 6-7%; at 5, 0-0.02%. */
     double fused_gate_sigmas;
     /* Fused mode: nonzero runs the joint Gauss-Newton refinement on (rotation, tx,
      * ty) after the separable solve (three steps, fixed work); 0 stops at the
