@@ -66,6 +66,7 @@ typedef struct {
     int started;             /* axxb_init done with the final mount */
     int header_seen;         /* a "# mount:" header was read before the first sample */
     axxb_mount header_mount; /* what it said */
+    uint64_t header_line;    /* and where */
     const char *file;        /* display name of the input being read */
     uint64_t samples_read;   /* sample lines: used + skipped */
     uint64_t samples_used;   /* pushed into the calibrator */
@@ -94,18 +95,31 @@ static void progress_break(run *R) {
 #define die_usage(...) args_die_usage("axxb", __VA_ARGS__)
 
 /* `axxb: <file>:<line>: <reason>`; the line is skipped. */
+/* "axxb: FILE:LINE: " and the message, on stderr, clear of the progress line. */
+static void report(run *R, uint64_t line_no, const char *fmt, va_list ap) {
+    progress_break(R);
+    fprintf(stderr, "axxb: %s:%" PRIu64 ": ", R->file, line_no);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+}
+
 static void bad_line(run *R, uint64_t line_no, const char *fmt, ...) {
     va_list ap;
     /* a camera motion lost on the way breaks the chain (axxb_camera_input) */
     if (R->started) axxb_chain_break(&R->calib);
     R->samples_read++;
     R->lines_skipped++;
-    progress_break(R);
-    fprintf(stderr, "axxb: %s:%" PRIu64 ": ", R->file, line_no);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    report(R, line_no, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
+}
+
+/* A line that is used, with something the user should know ("warning: " is in fmt). */
+static void warn_line(run *R, uint64_t line_no, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    report(R, line_no, fmt, ap);
+    va_end(ap);
 }
 
 /* ---- help ------------------------------------------------------------------------ */
@@ -152,8 +166,8 @@ static void print_help(void) {
         "Options:\n"
         "  --mount auto|eye-in-hand|eye-to-hand\n"
         "                        camera on the gripper or fixed in the cell; auto (the\n"
-        "                        default) takes it from a '# mount: ...' header before\n"
-        "                        the first sample, else eye-in-hand\n"
+        "                        default) takes it from the last '# mount: ...' header\n"
+        "                        before the first valid sample, else eye-in-hand\n"
         "  --mode fused|paper|traditional\n"
         "                        fused (the default): every sample that passes the\n"
         "                        outlier gate in one joint solve, with its uncertainty;\n"
@@ -644,31 +658,53 @@ static void start(run *R) {
     R->started = 1;
 }
 
-/* A "# mount: eye-to-hand ..." header: remembered before the first sample, checked
- * against the mount in use after it. */
+/* A "# mount: eye-to-hand ..." header: remembered before the first sample (the last
+ * one counts), checked against the mount in use after it. The value is the word after
+ * "mount:"; a word that names no mount is reported, not passed over: a typo there
+ * would otherwise calibrate the wrong mount without a word. */
 static void header_line(run *R, const char *line, size_t len, uint64_t line_no) {
-    const char *v;
+    const char *v, *end = line + len;
+    char word[16], q[4 * 24 + 8];
+    size_t n = 0;
     axxb_mount m;
     axxb_mount in_use;
     if (!stream_comment_value(line, len, "mount:", &v)) return;
-    if (strncmp(v, "eye-in-hand", 11) == 0)
-        m = AXXB_EYE_IN_HAND;
-    else if (strncmp(v, "eye-to-hand", 11) == 0)
-        m = AXXB_EYE_TO_HAND;
-    else
+    while (v + n < end && v[n] != ' ' && v[n] != '\t') n++;
+    if (n < sizeof word) {
+        memcpy(word, v, n);
+        word[n] = '\0';
+    }
+    if (n >= sizeof word || !pose_mount_parse(word, &m)) {
+        warn_line(R, line_no,
+                  "warning: unknown mount '%s' in the header (expected eye-in-hand or "
+                  "eye-to-hand); ignored",
+                  stream_quote(q, v, n, 24));
         return;
+    }
     if (!R->started && R->opt->mount_auto) {
+        if (R->header_seen && m != R->header_mount)
+            warn_line(R, line_no,
+                      "warning: the stream said %s (line %" PRIu64
+                      "), this header says %s; the later one counts",
+                      pose_mount_name(R->header_mount), R->header_line, pose_mount_name(m));
         R->header_seen = 1;
         R->header_mount = m;
+        R->header_line = line_no;
         return;
     }
     in_use = R->started ? R->cfg.mount : R->opt->cfg.mount;
-    if (m != in_use) {
-        progress_break(R);
-        fprintf(stderr,
-                "axxb: %s:%" PRIu64 ": warning: the stream says %s, the calibration runs %s\n",
-                R->file, line_no, pose_mount_name(m), pose_mount_name(in_use));
-    }
+    if (m != in_use)
+        warn_line(R, line_no, "warning: the stream says %s, the calibration runs %s",
+                  pose_mount_name(m), pose_mount_name(in_use));
+}
+
+/* Which pose of a sample the library refuses, and why (axxb_push applies this check). */
+static axxb_status check_poses(const run *R, const axxb_tf *T_bg, const axxb_tf *T_ct,
+                               pose_which *which) {
+    double tol = R->opt->cfg.orthonormal_tol;
+    axxb_status st = axxb_tf_check(T_bg, tol);
+    *which = st != AXXB_OK ? POSE_ROBOT : POSE_CAMERA;
+    return st != AXXB_OK ? st : axxb_tf_check(T_ct, tol);
 }
 
 static void push_sample(run *R, const double *v, uint64_t line_no) {
@@ -677,18 +713,19 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     pose_which which;
     double t;
     axxb_status st;
-    if (!R->started) start(R);
     if (!isfinite(v[0])) {
         bad_line(R, line_no, "time t is not finite");
         return;
     }
     st = pose_from_numbers(R->opt->layout, v, R->opt->quat_tol, &t, &T_bg, &T_ct, &which);
+    /* A refused line before the first sample must not end the header: the mount is
+     * fixed by the first sample the library takes. */
+    if (st == AXXB_OK && !R->started) st = check_poses(R, &T_bg, &T_ct, &which);
     if (st == AXXB_OK) {
+        if (!R->started) start(R);
         st = axxb_push(&R->calib, &T_bg, &T_ct, &res);
         /* push does not say which pose it refused: ask the same check again */
-        if (st != AXXB_OK)
-            which = axxb_tf_check(&T_bg, R->cfg.orthonormal_tol) != AXXB_OK ? POSE_ROBOT
-                                                                             : POSE_CAMERA;
+        if (st != AXXB_OK) (void)check_poses(R, &T_bg, &T_ct, &which);
     }
     if (st != AXXB_OK) {
         bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));

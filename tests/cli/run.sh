@@ -456,6 +456,42 @@ check "an explicit --mount against the header: warned" \
 check "an explicit --mount wins" test "$(summary_field "$T/out" mount)" = eye-in-hand
 run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
 check "a matching --mount: silent" test ! -s "$T/err"
+# A line refused before the first sample does not end the header: the mount, and X,
+# are what they are without it (a NaN, a non-unit quaternion, a non-rigid matrix).
+e2h_X=$(summary_X "$T/e2h.jsonl")
+for bad in "0 0.1 0.2 nan 0 0 0 1 $good_q" "0 $good_q 0.1 0.2 0.3 0 0 0 2" "nan $good_q $good_q"; do
+    { echo "$bad"; cat "$T/e2h.txt"; } >"$T/e2h-bad.txt"
+    run "$AXXB" --mode paper "$T/e2h-bad.txt"
+    "$AXXB" --mode paper "$T/e2h.txt" >"$T/e2h-paper.jsonl" 2>/dev/null
+    check "a bad first line ($bad): the header still gives the mount" \
+        test "$(summary_field "$T/out" mount)" = eye-to-hand
+    check "a bad first line ($bad): X as without it" \
+        test "$(summary_X "$T/out")" = "$(summary_X "$T/e2h-paper.jsonl")"
+    check "a bad first line ($bad): reported, no mount warning" \
+        test "$(wc -l <"$T/err")" -eq 1
+done
+{ echo "0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24"; \
+  "$SIM" --stations 400 --seed 5 --mount eye-to-hand --layout matrix; } >"$T/e2h-m.txt"
+run "$AXXB" --layout matrix "$T/e2h-m.txt"
+check "a non-rigid first matrix: refused, the header still gives the mount" \
+    test "$(summary_field "$T/out" mount)" = eye-to-hand
+check "a non-rigid first matrix: reported" grep -q "e2h-m.txt:1: T_base_gripper: " "$T/err"
+sed 's/^# mount: eye-to-hand/# mount: eye_to_hand/' "$T/e2h.txt" >"$T/e2h-typo.txt"
+run "$AXXB" "$T/e2h-typo.txt"
+check "a misspelt mount header: warned, by name and line" grep -q \
+    "e2h-typo.txt:4: warning: unknown mount 'eye_to_hand' in the header (expected eye-in-hand or eye-to-hand); ignored" \
+    "$T/err"
+sed 's/^# mount: eye-to-hand/# mount: eye-to-handX/' "$T/e2h.txt" >"$T/e2h-typo.txt"
+run "$AXXB" "$T/e2h-typo.txt"
+check "a mount header word with more letters is unknown" grep -q "unknown mount 'eye-to-handX'" "$T/err"
+check "an unknown mount header: the default mount" test "$(summary_field "$T/out" mount)" = eye-in-hand
+{ echo "# mount: eye-in-hand"; cat "$T/e2h.txt"; } >"$T/e2h-two.txt"
+run "$AXXB" "$T/e2h-two.txt"
+check "two headers that disagree: warned" grep -q \
+    "e2h-two.txt:5: warning: the stream said eye-in-hand (line 1), this header says eye-to-hand; the later one counts" \
+    "$T/err"
+check "two headers that disagree: the later one counts" \
+    test "$(summary_field "$T/out" mount)" = eye-to-hand
 run "$AXXB" --mode traditional $BASE
 used=$(summary_field "$T/out" samples_used)
 cal=$(summary_field "$T/out" calibrations)
