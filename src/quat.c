@@ -28,48 +28,30 @@ axxb_status axxb_tf_from_quat(axxb_tf *T, const double t[3], const double q[4],
 }
 
 /*
- * Shepperd's method. Each of 4w^2, 4x^2, 4y^2, 4z^2 is a sum of diagonal entries
- * (1 + trace, 1 + 2 R_ii - trace); the largest is >= 1 (the four add to 4), so its
- * square root is far from 0 and the other three components come from off-diagonal
- * sums and differences divided by it, without cancellation. The direct formula
+ * Shepperd's method, on M = 4 q q^T written in R's entries: its diagonal is 4w^2, 4x^2,
+ * 4y^2, 4z^2 (sums of diagonal entries, 1 + trace and 1 + 2 R_ii - trace) and its row
+ * i is 4 q_i q (off-diagonal sums and differences). The largest diagonal entry is
+ * >= 1 (the four add to 4), so its square root is far from 0 and its row, divided by
+ * it, gives the other three components without cancellation. The direct formula
  * w = sqrt(1 + trace) / 2 alone loses everything near a half turn.
  */
 static void quat_from_rot(double q[4], const double R[3][3]) {
-    double d[4], s;
+    double M[4][4], s;
     int i, best = 3;
-    d[0] = 1.0 + R[0][0] - R[1][1] - R[2][2];
-    d[1] = 1.0 - R[0][0] + R[1][1] - R[2][2];
-    d[2] = 1.0 - R[0][0] - R[1][1] + R[2][2];
-    d[3] = 1.0 + R[0][0] + R[1][1] + R[2][2];
+    M[0][0] = 1.0 + R[0][0] - R[1][1] - R[2][2];
+    M[1][1] = 1.0 - R[0][0] + R[1][1] - R[2][2];
+    M[2][2] = 1.0 - R[0][0] - R[1][1] + R[2][2];
+    M[3][3] = 1.0 + R[0][0] + R[1][1] + R[2][2];
+    M[0][1] = M[1][0] = R[0][1] + R[1][0];
+    M[0][2] = M[2][0] = R[0][2] + R[2][0];
+    M[1][2] = M[2][1] = R[1][2] + R[2][1];
+    M[0][3] = M[3][0] = R[2][1] - R[1][2];
+    M[1][3] = M[3][1] = R[0][2] - R[2][0];
+    M[2][3] = M[3][2] = R[1][0] - R[0][1];
     for (i = 0; i < 3; i++)
-        if (d[i] > d[best]) best = i;
-    s = 0.5 * sqrt(d[best]); /* the component picked; the others are (.)/(4 s) */
-    switch (best) {
-    case 0:
-        q[0] = s;
-        q[1] = (R[0][1] + R[1][0]) / (4.0 * s);
-        q[2] = (R[0][2] + R[2][0]) / (4.0 * s);
-        q[3] = (R[2][1] - R[1][2]) / (4.0 * s);
-        break;
-    case 1:
-        q[0] = (R[0][1] + R[1][0]) / (4.0 * s);
-        q[1] = s;
-        q[2] = (R[1][2] + R[2][1]) / (4.0 * s);
-        q[3] = (R[0][2] - R[2][0]) / (4.0 * s);
-        break;
-    case 2:
-        q[0] = (R[0][2] + R[2][0]) / (4.0 * s);
-        q[1] = (R[1][2] + R[2][1]) / (4.0 * s);
-        q[2] = s;
-        q[3] = (R[1][0] - R[0][1]) / (4.0 * s);
-        break;
-    default:
-        q[0] = (R[2][1] - R[1][2]) / (4.0 * s);
-        q[1] = (R[0][2] - R[2][0]) / (4.0 * s);
-        q[2] = (R[1][0] - R[0][1]) / (4.0 * s);
-        q[3] = s;
-        break;
-    }
+        if (M[i][i] > M[best][best]) best = i;
+    s = 0.5 * sqrt(M[best][best]); /* the component picked; the others are (.)/(4 s) */
+    for (i = 0; i < 4; i++) q[i] = i == best ? s : M[best][i] / (4.0 * s);
 }
 
 /*
