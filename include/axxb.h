@@ -123,11 +123,14 @@ typedef enum {
     AXXB_ERR_NO_MOTION = -14,       /* no rotation and translations along one line at
                                        most: nothing is determined */
     /* unknown_scale: what the camera translations do not determine */
-    AXXB_ERR_NO_SCALE = -15         /* the camera translations never excite the scale
+    AXXB_ERR_NO_SCALE = -15,        /* the camera translations never excite the scale
                                        (pure rotations about the camera centre, or
                                        translations a change of scale would not
                                        change): X's rotation is determined, X's
                                        translation and the scale are not */
+    /* bad input data, as -1 to -6 (added after them) */
+    AXXB_ERR_TOO_LARGE = -16        /* a translation coordinate beyond AXXB_MAX_COORDINATE
+                                       in magnitude */
 } axxb_status;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
@@ -161,8 +164,15 @@ void axxb_tf_inv(axxb_tf *T_b_a, const axxb_tf *T_a_b);
 /* p_a[3] <- T_a_b * p_b[3] (a point, so the translation applies). */
 void axxb_tf_apply(double p_a[3], const axxb_tf *T_a_b, const double p_b[3]);
 
+/* The largest translation coordinate accepted, in magnitude, in any unit: the
+ * estimators keep sums of squares of translations, and a coordinate beyond this
+ * would overflow them (one sample at 1e155 made every later solve of a stream fail). No
+ * length in any unit comes near it: 1e100 nanometres is 1e91 metres. */
+#define AXXB_MAX_COORDINATE 1e100
+
 /* Is T a rigid transform? Checks, in this order: every entry finite
- * (AXXB_ERR_NONFINITE); bottom row exactly 0 0 0 1 (AXXB_ERR_NOT_RIGID); rotation
+ * (AXXB_ERR_NONFINITE); translation coordinates within +-AXXB_MAX_COORDINATE
+ * (AXXB_ERR_TOO_LARGE); bottom row exactly 0 0 0 1 (AXXB_ERR_NOT_RIGID); rotation
  * block not ~0, Frobenius norm below 1e-3 (AXXB_ERR_ZERO_ROTATION); every entry of
  * R^T R - I within orthonormal_tol (AXXB_ERR_NOT_ORTHONORMAL); det R > 0
  * (AXXB_ERR_REFLECTION). orthonormal_tol must be in [0, 0.1]. */

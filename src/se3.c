@@ -395,6 +395,8 @@ axxb_status axxb_tf_check(const axxb_tf *T, double orthonormal_tol) {
     AXXB_ASSERT(T != NULL);
     AXXB_ASSERT(orthonormal_tol >= 0.0 && orthonormal_tol <= 0.1);
     if (!axxb__all_finite(&T->m[0][0], 16)) return AXXB_ERR_NONFINITE;
+    for (i = 0; i < 3; i++)
+        if (!(fabs(T->m[i][3]) <= AXXB_MAX_COORDINATE)) return AXXB_ERR_TOO_LARGE;
     if (!(T->m[3][0] == 0.0 && T->m[3][1] == 0.0 && T->m[3][2] == 0.0 && T->m[3][3] == 1.0))
         return AXXB_ERR_NOT_RIGID;
     axxb__rt_from_tf(&r, T);

@@ -30,6 +30,7 @@ const char *axxb_strerror(axxb_status s) {
     case AXXB_ERR_NO_SCALE:
         return "camera translations never excite the unknown scale: X's rotation is "
                "determined, its translation and the scale are not";
+    case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e100";
     }
     return "unknown status";
 }
@@ -52,6 +53,7 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_NO_ROTATION: return "no_rotation";
     case AXXB_ERR_NO_MOTION: return "no_motion";
     case AXXB_ERR_NO_SCALE: return "no_scale";
+    case AXXB_ERR_TOO_LARGE: return "too_large";
     }
     return "unknown";
 }

@@ -318,7 +318,8 @@ START_TEST(test_bad_samples_leave_state_unchanged) {
         {0, 0, NAN, AXXB_ERR_NONFINITE},        {1, 3, INFINITY, AXXB_ERR_NONFINITE},
         {2, 1, -INFINITY, AXXB_ERR_NONFINITE},  {3, 0, 0.5, AXXB_ERR_NOT_RIGID},
         {3, 3, 2.0, AXXB_ERR_NOT_RIGID},        {0, 1, 1e-3, AXXB_ERR_NOT_ORTHONORMAL},
-        {1, 1, 1e300, AXXB_ERR_NOT_ORTHONORMAL},
+        {1, 1, 1e300, AXXB_ERR_NOT_ORTHONORMAL}, {0, 3, 1e155, AXXB_ERR_TOO_LARGE},
+        {2, 3, -1.1e100, AXXB_ERR_TOO_LARGE},
     };
     int i, k, which;
     make_stream(&s, AXXB_EYE_IN_HAND, 107);
@@ -372,6 +373,41 @@ START_TEST(test_bad_samples_are_as_if_absent) {
         ck_assert_int_eq(rc.outcome, rd.outcome);
         ck_assert(memcmp(&rc.estimate.X, &rd.estimate.X, sizeof rc.estimate.X) == 0);
     }
+}
+END_TEST
+
+/* A finite sample too large for the sums (one at 1e155 overflowed them, and every later
+ * solve of the stream failed) is refused, in the mode that takes every sample at face
+ * value: fused with the gate off. The stream's estimates are those without it. */
+START_TEST(test_huge_sample_is_refused) {
+    static stream s;
+    static axxb_calib clean, dirty;
+    axxb_config cfg;
+    axxb_result rc, rd;
+    axxb_tf huge;
+    int i;
+    make_stream(&s, AXXB_EYE_IN_HAND, 109);
+    axxb_config_default(&cfg);
+    cfg.fused_gate_sigmas = 0.0;
+    ck_assert_int_eq(axxb_init(&clean, &cfg), AXXB_OK);
+    ck_assert_int_eq(axxb_init(&dirty, &cfg), AXXB_OK);
+    for (i = 0; i < N_SAMPLES; i++) {
+        if (i == 0 || i == 12) {
+            huge = s.T_bg[i];
+            huge.m[0][3] = 1e155;
+            ck_assert_int_eq(axxb_push(&dirty, &huge, &s.T_ct[i], &rd), AXXB_ERR_TOO_LARGE);
+            huge = s.T_ct[i];
+            huge.m[2][3] = -1e155;
+            ck_assert_int_eq(axxb_push(&dirty, &s.T_bg[i], &huge, &rd), AXXB_ERR_TOO_LARGE);
+        }
+        ck_assert_int_eq(axxb_push(&clean, &s.T_bg[i], &s.T_ct[i], &rc), AXXB_OK);
+        ck_assert_int_eq(axxb_push(&dirty, &s.T_bg[i], &s.T_ct[i], &rd), AXXB_OK);
+        ck_assert_int_eq(rc.outcome, rd.outcome);
+        ck_assert_int_eq(rc.estimate.status, rd.estimate.status);
+        ck_assert_uint_eq(rc.estimate.calibrations, rd.estimate.calibrations);
+        ck_assert(memcmp(&rc.estimate.X, &rd.estimate.X, sizeof rc.estimate.X) == 0);
+    }
+    ck_assert_int_eq(rc.estimate.status, AXXB_OK);
 }
 END_TEST
 
@@ -530,6 +566,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_fused_two_samples_are_too_few);
     tcase_add_test(tc, test_no_estimate_before_calibration);
     tcase_add_test(tc, test_bad_samples_leave_state_unchanged);
+    tcase_add_test(tc, test_huge_sample_is_refused);
     tcase_add_test(tc, test_bad_samples_are_as_if_absent);
     tcase_add_test(tc, test_deterministic_reset_and_poisoned_init);
     tcase_add_test(tc, test_aliasing);

@@ -504,6 +504,23 @@ START_TEST(test_tf_check_statuses) {
     U.m[3][0] = NAN;
     ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_ERR_NONFINITE);
 
+    /* translations up to AXXB_MAX_COORDINATE, both signs; beyond: too large, before
+     * the bottom row is looked at */
+    U = T;
+    U.m[2][3] = AXXB_MAX_COORDINATE;
+    ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_OK);
+    U.m[2][3] = -AXXB_MAX_COORDINATE;
+    ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_OK);
+    U.m[1][3] = nextafter(AXXB_MAX_COORDINATE, INFINITY);
+    ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_ERR_TOO_LARGE);
+    U = T;
+    U.m[0][3] = -1e155;
+    U.m[3][3] = 2.0;
+    ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_ERR_TOO_LARGE);
+    U = T;
+    U.m[0][0] = 1e155; /* rotation entries are the orthonormality test's */
+    ck_assert_int_eq(axxb_tf_check(&U, 1e-6), AXXB_ERR_NOT_ORTHONORMAL);
+
     /* bottom row, exactly */
     U = T;
     U.m[3][3] = 1.0 + DBL_EPSILON;

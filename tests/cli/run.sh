@@ -273,6 +273,8 @@ bad_cases() { # BIN
     bad_case "$1" overflow 'field 2 is out of the range of a double: "1e309"'
     printf '5 %s 0.1 0.2 1%0400d 0 0 0 1\n' "$good_q" 0 >"$T/line"
     bad_case "$1" overflow-digits 'field 11 is out of the range of a double: "1[0]{23}\.\.\."'
+    printf '5 1e155 0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
+    bad_case "$1" too-large 'T_base_gripper: translation coordinate beyond 1e100'
     printf '5 0.1 0.2 0.3 0 0 0 1.1 %s\n' "$good_q" >"$T/line"
     bad_case "$1" quat-norm 'T_base_gripper: quaternion is not of unit norm within tolerance'
     printf '5 %s 0.1 0.2 0.3 0 0 0 1.000002\n' "$good_q" >"$T/line"
