@@ -129,8 +129,19 @@ typedef enum {
                                        change): X's rotation is determined, X's
                                        translation and the scale are not */
     /* bad input data, as -1 to -6 (added after them) */
-    AXXB_ERR_TOO_LARGE = -16        /* a translation coordinate beyond AXXB_MAX_COORDINATE
+    AXXB_ERR_TOO_LARGE = -16,       /* a translation coordinate beyond AXXB_MAX_COORDINATE
                                        in magnitude */
+    /* fused mode: the data contradict A X = X B */
+    AXXB_ERR_INCONSISTENT = -17     /* the rotations disagree, at the best X, by more
+                                       than any sensor's noise (residual_rot_rad, the
+                                       residual's RMS a component, over 0.07 rad): the
+                                       wrong mount, or a transform inverted (T_target_
+                                       camera for T_camera_target, T_gripper_base for
+                                       T_base_gripper). Nothing is determined.
+                                       Also while the gate has rejected more
+                                       samples than it accepted: the accepted ones
+                                       make an X the bulk of the data contradict
+                                       (X holds it; not to be trusted) */
 } axxb_status;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;

@@ -5,6 +5,7 @@
  */
 #include <float.h>
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "internal.h"
@@ -36,19 +37,34 @@ void axxb_config_default(axxb_config *cfg) {
     cfg->unknown_scale = 0;
 }
 
+/* The double fields' ranges, closed: an open end is the adjacent double (0x1p-1074,
+ * the least positive one, for "> 0"; 1 - 2^-53 for "< 1"), so one test serves all.
+ * A table: fourteen soft-float comparisons written out cost the Cortex-M4F more code
+ * than this loop and its 168 bytes. */
+static const struct {
+    size_t offset;
+    double lo, hi;
+} config_ranges[] = {
+    {offsetof(axxb_config, min_axis_angle_rad), 0.0, AXXB_PI / 2.0},
+    {offsetof(axxb_config, min_rotation_rad), 0.0, AXXB_PI},
+    {offsetof(axxb_config, max_translation_m), 0x1p-1074, DBL_MAX},
+    {offsetof(axxb_config, orthonormal_tol), 0.0, 0.1},
+    {offsetof(axxb_config, min_pair_conditioning), 1e-7, 0x1.fffffffffffffp-1},
+    {offsetof(axxb_config, fused_keyframe_rotation_rad), 0x1p-1074, AXXB_PI},
+    {offsetof(axxb_config, fused_min_rotation_rad), 0.0, AXXB_PI},
+};
+
 /* Every comparison is written so that NaN fails it. */
 static int config_ok(const axxb_config *cfg) {
+    size_t i;
+    for (i = 0; i < sizeof config_ranges / sizeof config_ranges[0]; i++) {
+        double v = *(const double *)(const void *)((const char *)cfg + config_ranges[i].offset);
+        if (!(v >= config_ranges[i].lo && v <= config_ranges[i].hi)) return 0;
+    }
     return (cfg->mount == AXXB_EYE_IN_HAND || cfg->mount == AXXB_EYE_TO_HAND) &&
            (cfg->mode == AXXB_MODE_PAPER || cfg->mode == AXXB_MODE_TRADITIONAL ||
             cfg->mode == AXXB_MODE_FUSED) &&
-           cfg->min_axis_angle_rad >= 0.0 && cfg->min_axis_angle_rad <= AXXB_PI / 2.0 &&
-           cfg->min_rotation_rad >= 0.0 && cfg->min_rotation_rad <= AXXB_PI &&
-           cfg->max_translation_m > 0.0 && cfg->max_translation_m <= DBL_MAX &&
-           cfg->search_cap >= 1 && cfg->orthonormal_tol >= 0.0 &&
-           cfg->orthonormal_tol <= 0.1 && cfg->min_pair_conditioning >= 1e-7 &&
-           cfg->min_pair_conditioning < 1.0 && cfg->fused_keyframe_rotation_rad > 0.0 &&
-           cfg->fused_keyframe_rotation_rad <= AXXB_PI && cfg->fused_min_rotation_rad >= 0.0 &&
-           cfg->fused_min_rotation_rad <= AXXB_PI &&
+           cfg->search_cap >= 1 &&
            (cfg->fused_gate_sigmas == 0.0 ||
             (cfg->fused_gate_sigmas >= 1.0 && cfg->fused_gate_sigmas <= 100.0)) &&
            (cfg->camera_input == AXXB_CAMERA_POSES || cfg->camera_input == AXXB_CAMERA_MOTIONS) &&
@@ -162,6 +178,7 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
     case AXXB__FUSE_NO_ROTATION: return AXXB_ERR_NO_ROTATION;
     case AXXB__FUSE_NO_MOTION: return AXXB_ERR_NO_MOTION;
     case AXXB__FUSE_NO_SCALE: return AXXB_ERR_NO_SCALE;
+    case AXXB__FUSE_INCONSISTENT: return AXXB_ERR_INCONSISTENT;
     }
     return AXXB_ERR_SOLVER;
 }
@@ -281,13 +298,25 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     if (v == AXXB__GATE_ACCEPT && c->est.status == AXXB_OK) sel->outcome = AXXB_OUTCOME_CALIBRATED;
 }
 
+/* The status as reported: the solve's, unless the gate has rejected more samples than
+ * it accepted. The accepted ones then make an X that the bulk of the data contradict
+ * (a wrong mount lets a run of neighbouring samples agree, and the gate judges the
+ * rest by their X), and it is not claimed. Only the report changes: the gate goes on
+ * judging by that X, so the status returns to ok if acceptances overtake. */
+static axxb_status reported_status(const axxb_calib *c) {
+    if (c->est.status == AXXB_OK &&
+        c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
+        return AXXB_ERR_INCONSISTENT;
+    return c->est.status;
+}
+
 axxb_status axxb_refresh(axxb_calib *c) {
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
     if (c->cfg.mode == AXXB_MODE_FUSED && c->unsolved > 0) {
         axxb_status st = fused_solve(c);
         if (st != AXXB_OK) return st;
     }
-    return c->est.status;
+    return reported_status(c);
 }
 
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
@@ -357,6 +386,7 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
         result->translation_m = sel.translation_m;
         result->axis_angle_rad = sel.axis_angle_rad;
         result->estimate = c->est;
+        result->estimate.status = reported_status(c);
     }
     return AXXB_OK;
 }
@@ -370,5 +400,6 @@ void axxb_chain_break(axxb_calib *c) {
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est) {
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC && est != NULL);
     *est = c->est;
+    est->status = reported_status(c);
     return est->status;
 }

@@ -42,6 +42,13 @@
  * enough above its ~1e-16 error that the shifted matrix stays positive definite,
  * small enough that one solve already damps every other direction by ~1e-8 / gap. */
 #define SHIFT_REL 1e-8
+/* The rotation residual's RMS a component beyond which no X explains the data: 0.07
+ * rad (4 deg a component, 7 deg of angle) is past any pose sensor's noise (the real
+ * streams of ../shared/data/real fit to 0.001-0.022 rad) and short of what a wrong
+ * mount or an inverted transform leaves (0.13-0.30 rad on the same streams; the
+ * rotations of such data still spread, so the spread test alone called them
+ * no_motion). */
+#define INCONSISTENT_RMS 0.07
 /* An equilibrated joint system with a smaller reciprocal condition number is
  * singular to rounding: its step would be noise. */
 #define STEP_RCOND_MIN 1e-12
@@ -923,6 +930,12 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     st = k_spectrum(f, ws, &lam1, NULL);
     if (st != AXXB_OK) return st;
     s2r0 = (lam1 < 1.0 ? 3.0 * f->n * (1.0 - lam1) : 0.0) / (6.0 * (f->n - 1.0));
+    if (!(s2r0 <= INCONSISTENT_RMS * INCONSISTENT_RMS)) {
+        s.outcome = AXXB__FUSE_INCONSISTENT;
+        s.residual_rot_rad = sqrt(s2r0);
+        *sol = s;
+        return AXXB_OK;
+    }
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++) Rb[i][j] = f->SRq[i][j] / f->n;
     axxb__mat3_mul_tn(Gr, AXXB__C3(Rb), AXXB__C3(Rb));

@@ -189,8 +189,10 @@ typedef enum {
                                      directions; tx not determined (X_prev's, or 0) */
     AXXB__FUSE_NO_MOTION = 4,     /* no rotation and translations along a line at most:
                                      nothing determined (X_prev, or the identity) */
-    AXXB__FUSE_NO_SCALE = 5       /* unknown scale not excited (solve_scale in fuse.c):
+    AXXB__FUSE_NO_SCALE = 5,      /* unknown scale not excited (solve_scale in fuse.c):
                                      Rx solved; tx X_prev's, or 0 */
+    AXXB__FUSE_INCONSISTENT = 6   /* rotations that no X makes agree within any
+                                     sensor's noise: nothing (X_prev, or the identity) */
 } axxb__fuse_outcome;
 
 typedef struct {

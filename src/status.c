@@ -25,12 +25,15 @@ const char *axxb_strerror(axxb_status s) {
         return "all rotation axes parallel: rotation about the axis and translation along "
                "it are not determined";
     case AXXB_ERR_NO_ROTATION:
-        return "pure translations: X's rotation is determined, its translation is not";
+        return "pure translations: only X's rotation is determined";
     case AXXB_ERR_NO_MOTION: return "no rotation and no spread of translations: X is not determined";
     case AXXB_ERR_NO_SCALE:
-        return "camera translations never excite the unknown scale: X's rotation is "
-               "determined, its translation and the scale are not";
+        return "camera translations never excite the unknown scale: only X's rotation is "
+               "determined";
     case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e100";
+    case AXXB_ERR_INCONSISTENT:
+        return "rotations disagree beyond any sensor's noise: wrong mount, or a transform "
+               "inverted?";
     }
     return "unknown status";
 }
@@ -54,6 +57,7 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_NO_MOTION: return "no_motion";
     case AXXB_ERR_NO_SCALE: return "no_scale";
     case AXXB_ERR_TOO_LARGE: return "too_large";
+    case AXXB_ERR_INCONSISTENT: return "inconsistent";
     }
     return "unknown";
 }

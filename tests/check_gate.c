@@ -91,6 +91,49 @@ static void run(axxb_calib *c, const tu_stream *s, run_summary *sum) {
     (void)axxb_estimate_get(c, &sum->last.estimate);
 }
 
+/* Data that contradict A X = X B (the wrong mount, a transform inverted) are a status of
+ * their own, not no_motion: their rotations spread as any others, but no X makes them
+ * agree. Consistent data at ten times the benchmark's rotation noise are not. */
+START_TEST(test_contradicting_data_are_inconsistent) {
+    static tu_stream s, t;
+    static axxb_calib c;
+    run_summary sum;
+    tu_rng g;
+    int i;
+    tu_rng_init(&g, 409);
+    tu_smooth_stream(&g, &s, AXXB_EYE_TO_HAND, N, 0.5, 0.15);
+    t = s;
+    tu_add_benchmark_noise(&g, &s);
+    init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+    /* the wrong mount: with the gate off every sample is in the solve, whose
+     * rotation residual says it; with the gate on, a run of samples agrees and the gate
+     * rejects the rest against their X, and the count of rejections says it */
+    init_fused(&c, AXXB_EYE_IN_HAND, 0.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_double_gt(sum.last.estimate.residual_rot_rad, 0.07);
+    init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_uint_gt(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual,
+                      sum.last.estimate.samples_accepted);
+    for (i = 0; i < s.n; i++) axxb_tf_inv(&s.T_ct[i], &s.T_ct[i]); /* T_target_camera */
+    init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    run(&c, &s, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+    for (i = 0; i < t.n; i++) { /* 0.02 rad a component on each pose */
+        tu_perturb(&g, &t.T_bg[i], 0.02, 0.002);
+        tu_perturb(&g, &t.T_ct[i], 0.02, 0.002);
+    }
+    init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    run(&c, &t, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+    ck_assert_double_lt(sum.last.estimate.residual_rot_rad, 0.07);
+}
+END_TEST
+
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
  * verified in the end, or counted as dropped (a ring too small to hold them all:
  * none at the default capacity); X is exact. */
@@ -392,6 +435,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_median_buffer);
     tcase_add_test(tc, test_median_matches_a_sort);
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
+    tcase_add_test(tc, test_contradicting_data_are_inconsistent);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
     tcase_add_test(tc, test_small_batches_are_verified);

@@ -456,6 +456,12 @@ run "$AXXB" --mount eye-in-hand "$T/e2h.txt"
 check "an explicit --mount against the header: warned" \
     grep -q "e2h.txt:4: warning: the stream says eye-to-hand, the calibration runs eye-in-hand" "$T/err"
 check "an explicit --mount wins" test "$(summary_field "$T/out" mount)" = eye-in-hand
+check "the wrong mount: status inconsistent, not a degenerate motion" \
+    test "$(summary_field "$T/out" status)" = inconsistent
+check "the wrong mount: exit 1 (no estimate)" test "$rc" = 1
+run "$AXXB" --mount eye-in-hand --format text "$T/e2h.txt"
+check "the wrong mount: the text summary says what to check" \
+    grep -q "no estimate: rotations disagree beyond any sensor's noise: wrong mount, or a transform inverted?" "$T/out"
 run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
 check "a matching --mount: silent" test ! -s "$T/err"
 # A line refused before the first sample does not end the header: the mount, and X,
