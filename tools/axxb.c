@@ -579,8 +579,12 @@ static void text_summary(const run *R, const axxb_estimate *e) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
             e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
-            printf("  (the outlier gate judges samples against each other from about 6 on,"
-                   " and uses none it could not judge; --gate-sigmas 0 uses them untested)\n");
+            printf("  (the outlier gate tests a sample on its motions from earlier ones that"
+                   " rotate by\n   --gate-beta-deg (%g deg) or more, from about 6 samples on, or"
+                   " on rotation angles alone\n   once %d samples none of which rotates so"
+                   " have come; it uses no sample it could not\n   test: --gate-sigmas 0 uses"
+                   " them untested)\n",
+                   R->cfg.fused_min_rotation_rad / DEG, AXXB_RING_CAP);
         if (!partly_determined(e)) return;
         printf("  the part the data determine (%s):\n",
                e->status != AXXB_ERR_PARALLEL_AXES ? "the rotation"

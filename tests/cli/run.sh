@@ -205,6 +205,17 @@ check "fused, translations only: status no_rotation, exit 1" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_rotation
 check "fused, translations only: the rotation is reported" \
     grep -q '"status":"no_rotation","X":\[\[1,' "$T/out"
+# fewer translations than the ring holds: none can be tested (nothing rotates), and the
+# summary says so, and what to do
+head -n 20 "$T/pure.txt" >"$T/pure20.txt"
+run "$AXXB" --format text "$T/pure20.txt"
+check "fused, 20 translations: too_few_motions, and why: nothing rotates by the gate's beta" \
+    grep -q -- "--gate-beta-deg (10 deg) or more" "$T/out"
+check "fused, 20 translations: the ring's size and --gate-sigmas 0 named" \
+    sh -c "grep -q 'once 32 samples none' '$T/out' && grep -q -- '--gate-sigmas 0' '$T/out'"
+run "$AXXB" --gate-sigmas 0 "$T/pure20.txt"
+check "fused, 20 translations, gate off: no_rotation" \
+    test "$(summary_field "$T/out" status)" = no_rotation
 # a batch too short for the gate to judge: too_few_motions, with what to do about it;
 # with the gate off the same 4 samples calibrate
 "$SIM" --stations 4 --seed 3 >"$T/four.txt"
