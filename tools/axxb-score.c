@@ -125,19 +125,36 @@ static void print_pose(const char *label, const axxb_tf *T) {
            t[0], t[1], t[2], q[0], q[1], q[2], q[3]);
 }
 
+#define USAGE "usage: axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]"
+#define HELP                                                                                \
+    "Compares axxb's final estimate (the summary of its JSON Lines in OUTPUT, standard\n"  \
+    "input when absent or '-') with the X that STREAM's '# reference ...' header names,\n" \
+    "and prints both and the difference.\n"                                                \
+    "  --max-rot-deg D   exit 1 when the rotation error is above D degrees\n"             \
+    "  --max-trans-m M   exit 1 when the translation error is above M metres\n"           \
+    "Exit status: 0 within the bounds given (or none given), 1 over one or no estimate,\n" \
+    "2 usage error or no reference in STREAM.\n"
+
 int main(int argc, char **argv) {
     static char summary[1 << 16];
     const char *stream = NULL, *output = "-", *v;
     double max_rot_deg = -1.0, max_trans = -1.0, rot, trans;
     axxb_tf X_ref, X;
     char name[64], status[32], calibs[32];
-    int i, files = 0;
+    int i, files = 0, over;
 
     for (i = 1; i < argc; i++) {
-        if (args_match(argc, argv, &i, "--max-rot-deg", &v)) {
-            if (v == NULL || !args_double(v, &max_rot_deg)) die(2, "--max-rot-deg: a number");
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            printf("%s\n%s", USAGE, HELP);
+            return 0;
+        } else if (args_match(argc, argv, &i, "--max-rot-deg", &v)) {
+            if (v == NULL || !args_double(v, &max_rot_deg) || max_rot_deg < 0.0)
+                die(2, "--max-rot-deg: a number of degrees >= 0");
         } else if (args_match(argc, argv, &i, "--max-trans-m", &v)) {
-            if (v == NULL || !args_double(v, &max_trans)) die(2, "--max-trans-m: a number");
+            if (v == NULL || !args_double(v, &max_trans) || max_trans < 0.0)
+                die(2, "--max-trans-m: a number of metres >= 0");
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            die(2, "unknown option '%s'\n%s", argv[i], USAGE);
         } else if (files == 0) {
             stream = argv[i];
             files++;
@@ -145,11 +162,10 @@ int main(int argc, char **argv) {
             output = argv[i];
             files++;
         } else {
-            die(2, "usage: axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]");
+            die(2, "%s", USAGE);
         }
     }
-    if (stream == NULL)
-        die(2, "usage: axxb-score [--max-rot-deg D] [--max-trans-m M] STREAM [OUTPUT]");
+    if (stream == NULL) die(2, "%s", USAGE);
     if (!read_reference(stream, &X_ref, name)) die(2, "%s: no '# reference' header", stream);
     if (!read_summary(output, summary, sizeof summary)) die(1, "no summary in axxb's output");
     field(summary, "\"status\":", status, sizeof status);
@@ -164,10 +180,14 @@ int main(int argc, char **argv) {
     print_pose("reference", &X_ref);
     printf("  error      rotation %.4g deg, translation %.4g mm\n", rot * 180.0 / PI,
            trans * 1000.0);
-    if ((max_rot_deg >= 0.0 && !(rot * 180.0 / PI <= max_rot_deg)) ||
-        (max_trans >= 0.0 && !(trans <= max_trans))) {
-        printf("  over the bounds (%g deg, %g m)\n", max_rot_deg, max_trans);
-        return 1;
+    over = 0;
+    if (max_rot_deg >= 0.0 && !(rot * 180.0 / PI <= max_rot_deg)) {
+        printf("  over the bound: rotation error above %g deg\n", max_rot_deg);
+        over = 1;
     }
-    return 0;
+    if (max_trans >= 0.0 && !(trans <= max_trans)) {
+        printf("  over the bound: translation error above %g m\n", max_trans);
+        over = 1;
+    }
+    return over;
 }

@@ -236,10 +236,11 @@ static double number_in(const char *flag, const char *value, double lo, double h
                         int open_lo, int open_hi) {
     double v;
     need(flag, value);
+    open_hi |= isinf(hi); /* args_double takes finite numbers only */
     if (!args_double(value, &v) || v < lo || v > hi || (open_lo && v == lo) ||
         (open_hi && v == hi))
-        die_usage("%s: expected a number in %c%g, %g%c, got '%s'", flag, open_lo ? '(' : '[',
-                  lo, hi, open_hi ? ')' : ']', value);
+        die_usage("%s: expected a finite number in %c%g, %g%c, got '%s'", flag,
+                  open_lo ? '(' : '[', lo, hi, open_hi ? ')' : ']', value);
     return v;
 }
 
@@ -290,7 +291,7 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
     } else if (args_match(argc, argv, i, "--orthonormal-tol", &v)) {
         o->cfg.orthonormal_tol = number_in("--orthonormal-tol", v, 0, 0.1, 0, 0);
     } else if (args_match(argc, argv, i, "--min-conditioning", &v)) {
-        o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 0, 1, 1, 1);
+        o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 1e-7, 1, 0, 1);
     } else if (args_match(argc, argv, i, "--keyframe-deg", &v)) {
         o->cfg.fused_keyframe_rotation_rad = number_in("--keyframe-deg", v, 0, 180, 1, 0) * DEG;
     } else if (args_match(argc, argv, i, "--gate-beta-deg", &v)) {

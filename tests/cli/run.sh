@@ -123,6 +123,13 @@ usage_error --beta-deg -1
 usage_error --max-translation 0
 usage_error --max-translation 1e999
 usage_error --search-cap 0
+# a value the library would refuse is refused by the flag, with its range
+usage_error --min-conditioning 1e-8
+check "--min-conditioning below the library's 1e-7: the range is named" \
+    grep -q "^axxb: --min-conditioning: expected a finite number in \[1e-07, 1), got '1e-8'" "$T/err"
+usage_error --max-translation inf
+check "--max-translation inf: the message does not offer inf" \
+    grep -q "expected a finite number in (0, inf), got 'inf'" "$T/err"
 usage_error --search-cap 4294967296
 usage_error --search-cap -1
 usage_error --orthonormal-tol 0.2
@@ -463,6 +470,13 @@ done
 check "eye-to-hand from the header (auto)" test "$(summary_field "$T/e2h.jsonl" mount)" = eye-to-hand
 check "eye-to-hand with the protocol's noise: within 2 deg, 2 cm" \
     "$SCORE" --max-rot-deg 2 --max-trans-m 0.02 "$T/e2h.txt" "$T/e2h.jsonl" >/dev/null
+run "$SCORE" --help
+check "axxb-score --help: the usage, exit 0" sh -c "[ $rc = 0 ] && grep -q '^usage: axxb-score' '$T/out'"
+run "$SCORE" --bogus "$T/e2h.txt"
+check "axxb-score: an unknown option is a usage error" sh -c "[ $rc = 2 ] && grep -q \"unknown option '--bogus'\" '$T/err'"
+run "$SCORE" --max-rot-deg 1e-9 "$T/e2h.txt" "$T/e2h.jsonl"
+check "axxb-score: over a bound, exit 1, naming that bound only" \
+    sh -c "[ $rc = 1 ] && grep -q 'over the bound: rotation error above 1e-09 deg' '$T/out' && ! grep -q translation.error.above '$T/out'"
 run "$AXXB" --mount eye-in-hand "$T/e2h.txt"
 check "an explicit --mount against the header: warned" \
     grep -q "e2h.txt:4: warning: the stream says eye-to-hand, the calibration runs eye-in-hand" "$T/err"
