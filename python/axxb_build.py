@@ -50,6 +50,8 @@ typedef enum {
     AXXB_ERR_NO_ROTATION,
     AXXB_ERR_NO_MOTION,
     AXXB_ERR_NO_SCALE,
+    AXXB_ERR_TOO_LARGE,
+    AXXB_ERR_INCONSISTENT,
     ...
 } axxb_status;
 

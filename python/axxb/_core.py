@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Any, Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -166,9 +166,29 @@ class Estimate:
     """One estimate of the hand-eye transform X, as the C library reports it.
 
     X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand), a 4x4 float64
-    ndarray (row-major, metres), a copy owned by this object. It is an estimate only when
-    status == "ok" (the property ok); otherwise status names why not (e.g.
-    "too_few_motions") and X is the identity placeholder.
+    ndarray (row-major, metres), a copy owned by this object. It is fully determined by
+    the data only when status == "ok" (the property ok); otherwise status names why not,
+    and X holds what the data do determine (include/axxb.h, axxb_estimate.status):
+
+    too_few_motions  no calibration yet: X is the identity placeholder, not an estimate
+    parallel_axes    (fused) every rotation is about one axis, unobservable_axis: X is
+                     determined but for the rotation about that axis and the translation
+                     along it (with unknown_scale, only X's rotation but about the axis;
+                     its translation as for no_scale)
+    no_rotation      (fused) pure translations: X's rotation is determined, its
+                     translation is not
+    no_motion        (fused) no rotation and translations along one line at most:
+                     nothing is determined (X is what it held before, the identity at
+                     first)
+    no_scale         (unknown_scale) the camera translations never excite the scale:
+                     X's rotation is determined; its translation is not (the last
+                     determined one, or 0), nor the scale. paper and traditional report
+                     it only before their first calibration
+    inconsistent     (fused) the data contradict A X = X B: rotation residuals beyond any
+                     sensor's noise (residual_rot_rad over 0.07 rad), or a gate that has
+                     rejected more samples than it accepted (X then holds the estimate of
+                     the accepted ones, not to be trusted). The usual causes: the wrong
+                     mount, or a transform inverted (T_target_camera for T_camera_target)
     """
 
     X: np.ndarray
@@ -217,6 +237,11 @@ class Estimate:
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
     chain_restarts: Optional[int] = None
+    #: status "parallel_axes" only (None otherwise): the unit axis every rotation is
+    #: about, shape (3,), in the frame X maps into (gripper eye-in-hand, base
+    #: eye-to-hand; axxb.h: "the frame of X's rotation output"); rotation about it and
+    #: translation along it are not determined.
+    unobservable_axis: Optional[np.ndarray] = None
 
     @property
     def ok(self) -> bool:
@@ -262,6 +287,10 @@ class Estimate:
             lines.append(f"samples_accepted={self.samples_accepted}, "
                          f"rejected_screw={self.rejected_screw}, "
                          f"rejected_residual={self.rejected_residual}")
+        if self.unobservable_axis is not None:
+            axis = np.array2string(self.unobservable_axis, precision=6, suppress_small=True,
+                                   separator=", ")
+            lines.append(f"unobservable_axis={axis}")
         lines.append("X=" + X)
         return "Estimate(" + ",\n         ".join(lines) + ")"
 
@@ -337,9 +366,10 @@ class Calibrator:
 
     Defaults are the C library's (axxb.DEFAULTS). Out-of-range values raise ConfigError.
 
-    Bad data: push() raises InvalidInputError (a ValueError) with the C library's message
-    and changes nothing: the calibrator goes on as if the sample had never been pushed, so
-    a loop may catch the error and continue.
+    Bad data (a pose, or a time stamp that is not a finite real number): push() raises
+    InvalidInputError (a ValueError) with the C library's message and changes nothing:
+    the calibrator goes on as if the sample had never been pushed, so a loop may catch
+    the error and continue.
 
     Not thread-safe: use one Calibrator per thread, or a lock.
     """
@@ -417,68 +447,73 @@ class Calibrator:
              t: Optional[float] = None) -> Optional[Estimate]:
         """Push one sample: T_base_gripper (flange in robot base) and T_camera_target
         (target in the camera, as solvePnP gives it), 4x4 rigid transforms in metres.
-        t is an optional time stamp, carried on the estimate it makes.
+        t is an optional time stamp (a finite real number), carried on the estimate it
+        makes.
 
         Returns the new Estimate when this sample made a calibration, else None (see
         last_outcome for what it did). Raises InvalidInputError on bad data (shape,
-        dtype, NaN/Inf, not rigid or not orthonormal within orthonormal_tol, reflection);
-        the calibrator is then unchanged and last_result is None.
+        dtype, NaN/Inf, not rigid or not orthonormal within orthonormal_tol, reflection;
+        a t that is not a finite real number: argument "t"); the calibrator is then
+        unchanged (but for outcome_counts["invalid"], and the chain of camera motions
+        breaking as for any refused sample) and last_result is None.
         """
         try:
-            # In the library's order: the first pose fully (finite in Python, rigid in C),
-            # then the second; so the error named is the one axxb_push and the CLI name.
-            a = as_pose("T_base_gripper", T_base_gripper)
-            pa = ffi.from_buffer("axxb_tf *", a)
-            status = lib.axxb_tf_check(pa, self._cfg.orthonormal_tol)
-            if status != lib.AXXB_OK:
-                raise from_status(status, argument="T_base_gripper")
-            b = as_pose("T_camera_target", T_camera_target)
+            a, b, t_value = self._check_sample(T_base_gripper, T_camera_target, t)
         except InvalidInputError:
-            self._last = None
-            self._invalid += 1
-            # refused here rather than by axxb_push: the chain of motions breaks the same
-            lib.axxb_chain_break(self._c)
+            self._refused()
             raise
+        pa = ffi.from_buffer("axxb_tf *", a)
         pb = ffi.from_buffer("axxb_tf *", b)
         status = lib.axxb_push(self._c, pa, pb, self._result)
-        if status != lib.AXXB_OK:
+        if status != lib.AXXB_OK:  # pragma: no cover - _check_sample made C's checks
             self._last = None
             self._invalid += 1
             raise self._push_error(status, pa, pb, None)
         r = self._result
         self._counts[r.outcome] += 1
         self._last = _push_result(r)
-        self._push_t = None if t is None else float(t)
+        self._push_t = t_value
         if r.calibrated:
-            self._est_t = None if t is None else float(t)
+            self._est_t = t_value
             return self._estimate_from(r.estimate)
         return None
+
+    def _check_sample(self, T_base_gripper: Any, T_camera_target: Any,
+                      t: Any = None) -> Tuple[np.ndarray, np.ndarray, Optional[float]]:
+        """(a, b, t) as push hands them to C, after every check axxb_push makes;
+        InvalidInputError naming the argument at fault. Changes nothing: calibrate_file
+        asks it before the calibrator (and so the mount) is made."""
+        t_value = _time(t)  # first, as the CLI checks a line's t before its poses
+        # In the library's order: the first pose fully (finite in Python, rigid in C),
+        # then the second; so the error named is the one axxb_push and the CLI name.
+        tol = self._cfg.orthonormal_tol
+        return _rigid("T_base_gripper", T_base_gripper, tol), \
+            _rigid("T_camera_target", T_camera_target, tol), t_value
+
+    def _refused(self) -> None:
+        self._last = None
+        self._invalid += 1
+        # refused here rather than by axxb_push: the chain of motions breaks the same
+        lib.axxb_chain_break(self._c)
 
     def push_many(self, T_base_gripper: Any, T_camera_target: Any,
                   t: Optional[Sequence[float]] = None) -> Optional[Estimate]:
         """Push N samples at once, in order: arrays of shape (N, 4, 4) (and t, if given,
-        of N time stamps). Exactly the same as N calls of push(), in one C loop.
+        of N finite time stamps). Exactly the same as N calls of push(), in one C loop.
 
         Returns the estimate of the last calibration made in this batch, or None when the
         batch made none. Arrays are checked whole before anything is pushed (shape, dtype,
-        NaN/Inf: InvalidInputError naming the index). A sample the C library rejects
-        (not rigid, not orthonormal, ...) raises InvalidInputError with .index set: the
-        samples before it have been pushed, it and the ones after it have not.
+        NaN/Inf, and t: InvalidInputError naming the index). A sample the C library
+        rejects (not rigid, not orthonormal, ...) raises InvalidInputError with .index
+        set: the samples before it have been pushed, it and the ones after it have not.
         """
         try:
             a = as_poses("T_base_gripper", T_base_gripper)
             n = a.shape[0]
             b = as_poses("T_camera_target", T_camera_target, n)
-            ts = None
-            if t is not None:
-                ts = as_real_array("t", t)
-                if ts.shape != (n,):
-                    raise InvalidInputError(f"t: expected {n} time stamps, got shape "
-                                            f"{ts.shape}", argument="t")
+            ts = _times(t, n)
         except InvalidInputError:
-            self._last = None
-            self._invalid += 1
-            lib.axxb_chain_break(self._c)  # these samples are lost to a chain of motions
+            self._refused()  # these samples are lost to a chain of motions
             raise
         last_cal = ffi.new("int64_t *")
         err = ffi.new("axxb_status *")
@@ -527,6 +562,7 @@ class Calibrator:
             mount=self.mount,
             mode=self.mode,
             t=self._est_t if ok else None,
+            unobservable_axis=_unobservable_axis(e),
             **self._uncertainty(e, ok),
         )
 
@@ -611,6 +647,58 @@ class Calibrator:
         self._clear_python_state()
 
 
+def _time(t: Any) -> Optional[float]:
+    """A time stamp as push keeps it: None, or a finite real number. A string is refused
+    rather than parsed, and a non-finite t as the CLI refuses its line."""
+    if isinstance(t, np.ndarray) and t.shape == () and t.dtype.kind in "iuf":
+        t = t.item()
+    if t is None:
+        return None
+    if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real):
+        raise InvalidInputError(f"t={t!r}: expected a real number (the time stamp) or None",
+                                argument="t")
+    try:
+        value = float(t)
+    except OverflowError:  # an int beyond the doubles
+        value = math.inf
+    if not math.isfinite(value):
+        raise InvalidInputError(f"t={t!r}: time t is not finite", code=lib.AXXB_ERR_NONFINITE,
+                                argument="t")
+    return value
+
+
+def _times(t: Any, n: int) -> Optional[np.ndarray]:
+    """N time stamps for push_many, as _time checks one, or None."""
+    if t is None:
+        return None
+    ts = as_real_array("t", t)
+    if ts.shape != (n,):
+        raise InvalidInputError(f"t: expected {n} time stamps, got shape {ts.shape}",
+                                argument="t")
+    bad = np.flatnonzero(~np.isfinite(ts))
+    if bad.size:
+        i = int(bad[0])
+        raise InvalidInputError(f"t[{i}]={float(ts[i])!r}: time t is not finite",
+                                code=lib.AXXB_ERR_NONFINITE, argument="t", index=i)
+    return ts
+
+
+def _rigid(name: str, T: Any, orthonormal_tol: float) -> np.ndarray:
+    """T checked as axxb_push checks a pose (finite here, axxb_tf_check in C)."""
+    a = as_pose(name, T)
+    status = lib.axxb_tf_check(ffi.from_buffer("axxb_tf *", a), orthonormal_tol)
+    if status != lib.AXXB_OK:
+        raise from_status(status, argument=name)
+    return a
+
+
+def _unobservable_axis(e: Any) -> Optional[np.ndarray]:
+    # the C field is 0 for every other status: None says "does not apply" instead
+    if e.status != lib.AXXB_ERR_PARALLEL_AXES:
+        return None
+    return np.array([float(v) for v in e.unobservable_axis])
+
+
 def _push_result(r: Any) -> PushResult:
     return PushResult(
         sample=int(r.sample),
@@ -627,11 +715,13 @@ def _push_result(r: Any) -> PushResult:
 def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
               t: Optional[Sequence[float]] = None, **config: Any) -> Estimate:
     """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
-    (N, 4, 4); config: the keywords of Calibrator (mount, mode, alpha_deg, ...).
+    (N, 4, 4), t (optional) N finite time stamps; config: the keywords of Calibrator
+    (mount, mode, alpha_deg, ...).
 
     Returns the final estimate of the stream (the one a Calibrator fed the same samples
-    would hold at the end). When the data determine no X its status says why (e.g.
-    "too_few_motions") and X is the identity placeholder: check est.ok.
+    would hold at the end). When the data do not determine all of X its status says why
+    (e.g. "too_few_motions", X the identity placeholder; "parallel_axes", X the part
+    that is determined: see Estimate): check est.ok.
 
     Bad samples are not skipped: any invalid pose raises InvalidInputError naming the
     argument and index (a batch with bad poses in it is most likely a bug upstream; to

@@ -3,7 +3,8 @@
     Error                          root of everything axxb raises on purpose
     +-- InvalidInputError          (also ValueError) bad poses: NaN/Inf, wrong shape or
     |                              dtype, not rigid, not orthonormal, reflection,
-    |                              non-unit quaternion
+    |                              non-unit quaternion, a coordinate beyond 1e100; a
+    |                              time stamp that is not a finite number
     +-- ConfigError                (also ValueError) a keyword out of range or unknown
     +-- StreamError                (also ValueError) a bad line, when asked to raise
     +-- DegenerateError            the data cannot determine the result asked for
@@ -47,20 +48,23 @@ def status_name(code: int) -> str:
     return ffi.string(lib.axxb_status_name(code)).decode("ascii")
 
 
-_ALL_CODES = (
-    lib.AXXB_OK, lib.AXXB_ERR_NONFINITE, lib.AXXB_ERR_NOT_RIGID, lib.AXXB_ERR_ZERO_ROTATION,
-    lib.AXXB_ERR_NOT_ORTHONORMAL, lib.AXXB_ERR_REFLECTION, lib.AXXB_ERR_NOT_UNIT_QUATERNION,
-    lib.AXXB_ERR_BAD_CONFIG, lib.AXXB_ERR_DEGENERATE_PAIR, lib.AXXB_ERR_NO_TRANSLATION,
-    lib.AXXB_ERR_SOLVER, lib.AXXB_ERR_TOO_FEW_MOTIONS,
-)
+def _status_codes() -> Dict[str, int]:
+    """token -> C value for every status the library names. Read from the library itself
+    (the enum's values and axxb_status_name, which says "unknown" for a value that is no
+    status) rather than listed here, so that a status added to axxb.h cannot be missing."""
+    declared = ffi.typeof("axxb_status").relements.values()
+    candidates = set(declared) | set(range(min(declared) - 64, 1))
+    table = {status_name(c): c for c in sorted(candidates, reverse=True)}
+    table.pop("unknown", None)
+    return table
+
+
+_STATUS_CODES = _status_codes()
 
 
 def status_code(name: str) -> int:
     """The C status value of a token from status_name() (KeyError if unknown)."""
-    for c in _ALL_CODES:
-        if status_name(c) == name:
-            return c
-    raise KeyError(name)
+    return _STATUS_CODES[name]
 
 
 class Error(Exception):
@@ -93,8 +97,10 @@ def _rebuild(cls: Type[Error], message: str, state: Dict[str, Any]) -> Error:
 
 class InvalidInputError(Error, ValueError):
     """A pose (or a batch of poses) that is not valid input: wrong shape or dtype, NaN or
-    infinity, not a rigid transform, not orthonormal within tolerance, a reflection, or a
-    quaternion that is not of unit norm. Nothing was changed by the call that raised it."""
+    infinity, a translation coordinate beyond AXXB_MAX_COORDINATE (1e100), not a rigid
+    transform, not orthonormal within tolerance, a reflection, or a quaternion that is not
+    of unit norm; or a time stamp that is not a finite real number. Nothing was changed by
+    the call that raised it."""
 
 
 class ConfigError(Error, ValueError):
@@ -115,8 +121,9 @@ class StreamError(Error, ValueError):
 
 class DegenerateError(Error):
     """The data do not determine the result asked for: too few motions, every motion pair
-    degenerate (parallel rotation axes, rotations too small), or camera translations that
-    do not fix the scale of the rotation."""
+    degenerate (parallel rotation axes, rotations too small), pure translations, no
+    motion, camera translations that do not fix the scale, or data that contradict
+    A X = X B (status "inconsistent": the wrong mount, or a transform inverted)."""
 
 
 class SolverError(Error):
@@ -141,6 +148,7 @@ _INPUT = (
     lib.AXXB_ERR_NOT_ORTHONORMAL,
     lib.AXXB_ERR_REFLECTION,
     lib.AXXB_ERR_NOT_UNIT_QUATERNION,
+    lib.AXXB_ERR_TOO_LARGE,
 )
 _DEGENERATE = (
     lib.AXXB_ERR_DEGENERATE_PAIR,
@@ -150,6 +158,7 @@ _DEGENERATE = (
     lib.AXXB_ERR_NO_ROTATION,
     lib.AXXB_ERR_NO_MOTION,
     lib.AXXB_ERR_NO_SCALE,
+    lib.AXXB_ERR_INCONSISTENT,
 )
 
 

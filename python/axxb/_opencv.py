@@ -13,7 +13,7 @@ import numpy as np
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
-from ._core import MODES, calibrate
+from ._core import MODES, Estimate, calibrate
 from ._errors import DegenerateError, InvalidInputError, from_status, status_code, strerror
 
 __all__ = ["calibrate_hand_eye"]
@@ -54,7 +54,7 @@ def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
     return np.ascontiguousarray(np.stack(items)), False
 
 
-def _translations(name: str, t: Any, n: int) -> np.ndarray:
+def _translations(name: str, t: Any) -> np.ndarray:
     try:
         arr = as_real_array(name, t)
     except InvalidInputError:
@@ -64,17 +64,26 @@ def _translations(name: str, t: Any, n: int) -> np.ndarray:
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise InvalidInputError(f"{name}: expected a list of 3-vectors (3 or 3x1), got an array "
                                 f"of shape {arr.shape}", argument=name)
-    if arr.shape[0] != n:
-        raise InvalidInputError(f"{name}: {arr.shape[0]} translations for {n} rotations",
-                                argument=name)
     return np.ascontiguousarray(arr)
+
+
+def _check_counts(name: str, n: int, what: str, other_name: str, m: int, other_what: str) -> None:
+    """InvalidInputError unless n == m. The shorter list is blamed: a pose missing from
+    one list is likelier than one too many in the other."""
+    if n == m:
+        return
+    if n > m:
+        name, n, what, other_name, m, other_what = other_name, m, other_what, name, n, what
+    raise InvalidInputError(f"{name}: {n} {what} for {m} {other_what} in {other_name}",
+                            argument=name)
 
 
 def _poses(R_name: str, R: Any, t_name: str, t: Any) -> np.ndarray:
     """(N, 4, 4) transforms from OpenCV-style rotations and translations."""
     rot, is_rvec = _rotations(R_name, R)
     n = rot.shape[0]
-    tr = _translations(t_name, t, n)
+    tr = _translations(t_name, t)
+    _check_counts(R_name, n, "rotations", t_name, tr.shape[0], "translations")
     check_finite(R_name, rot, batch=True)
     check_finite(t_name, tr, batch=True)
     T = np.zeros((n, 4, 4))
@@ -101,12 +110,65 @@ def _rigid_inverse(T: np.ndarray) -> np.ndarray:
     return out
 
 
+#: axxb's name of each pose -> the cv2 arguments it was made from (rotation, translation).
+_CV2_NAMES = {
+    "T_base_gripper": ("R_gripper2base", "t_gripper2base"),
+    "T_camera_target": ("R_target2cam", "t_target2cam"),
+}
+
+_TRANSLATION_FAULTS = (lib.AXXB_ERR_NONFINITE, lib.AXXB_ERR_TOO_LARGE)
+
+#: What to try, by the status of a DegenerateError (the rest: _SELECTION_HINT).
+_HINTS = {
+    "parallel_axes": "every rotation is about one axis, {axis}: rotate about at least two "
+                     "different axes",
+    "no_rotation": "the robot only translates between the poses: rotate it too",
+    "no_motion": "the poses hardly move: rotate and translate the robot between them",
+    "no_scale": "with unknown_scale=True the camera must translate, not only turn about its "
+                "centre",
+    "inconsistent": "the poses contradict AX = XB: check the mount (eye-in-hand: "
+                    "R_gripper2base, R_target2cam as OpenCV defines them) and that no "
+                    "transform is inverted",
+}
+_GATE_HINT = ("the outlier gate judged none of the poses (it judges them against each other "
+              "from about 6 on, by their motions of gate_beta_deg or more) and uses none it "
+              "could not judge: add poses, or pass gate_sigmas=0 to use them untested")
+_SELECTION_HINT = ("too few poses, or no motion pair passing the selection rules; try more "
+                   "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
+
+
+def _user_names(e: InvalidInputError) -> InvalidInputError:
+    """e (raised by calibrate on the poses made here) in the names of the cv2 arguments:
+    a translation too large blames the t_ argument (so does a non-finite entry: after
+    the check of the inputs, only the inverted translation of eye-to-hand overflowing),
+    the checks of the rotation block the R_ argument."""
+    if e.argument not in _CV2_NAMES or e.code is None:
+        return e
+    R_name, t_name = _CV2_NAMES[e.argument]
+    name = t_name if e.code in _TRANSLATION_FAULTS else R_name
+    return from_status(e.code, argument=name, index=e.index)
+
+
+def _degenerate(est: Estimate, n: int) -> DegenerateError:
+    code = status_code(est.status)
+    if n < 3:
+        hint = "at least three poses are needed"
+    elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted:
+        hint = _GATE_HINT
+    else:
+        axis = "" if est.unobservable_axis is None else \
+            "({:.6f} {:.6f} {:.6f})".format(*est.unobservable_axis)
+        hint = _HINTS.get(est.status, _SELECTION_HINT).format(axis=axis)
+    return DegenerateError(f"{strerror(code)}: no estimate from {n} poses with mode="
+                           f"{est.mode!r}, status {est.status} ({hint})", code=code)
+
+
 def calibrate_hand_eye(
     R_gripper2base: Sequence[Any],
     t_gripper2base: Sequence[Any],
     R_target2cam: Sequence[Any],
     t_target2cam: Sequence[Any],
-    *,
+    *opencv_args: Any,
     method: Optional[int] = None,
     **config: Any,
 ) -> Tuple[np.ndarray, np.ndarray]:
@@ -125,40 +187,46 @@ def calibrate_hand_eye(
     not what you pass.
 
     config: the keywords of axxb.Calibrator (mode, alpha_deg, beta_deg, ...). There is no
-    OpenCV method: passing method= raises TypeError.
+    OpenCV method: passing it, as method= or as a fifth positional argument, raises
+    TypeError.
 
-    Raises InvalidInputError (a ValueError) for bad input, naming the argument and index,
-    and DegenerateError when the data determine no estimate (fewer than three poses, or no
-    pair of motions passing the selection rules and the degeneracy test) rather than
-    returning an arbitrary matrix as OpenCV may.
+    Raises InvalidInputError (a ValueError) for bad input, naming the argument as passed
+    here (R_gripper2base, t_gripper2base, R_target2cam, t_target2cam) and the index, in
+    the message and in .argument and .index. Raises DegenerateError, with .status saying
+    why, when the data determine no estimate, rather than returning an arbitrary matrix
+    as OpenCV may:
+
+    - too_few_motions: fewer than three poses; in the default mode (fused) also 3 to 5
+      exact poses, because its outlier gate judges poses against each other from about 6
+      on and uses none it could not judge (gate_sigmas=0 switches the gate off and
+      calibrates from 3 poses); in paper and traditional mode, no pair of motions passing
+      the selection rules and the degeneracy test;
+    - parallel_axes: every rotation is about one axis (fused mode);
+    - no_rotation: pure translations; no_motion: no rotation and hardly any translation
+      (fused mode);
+    - no_scale: with unknown_scale=True, camera translations that do not fix the scale;
+    - inconsistent: poses that contradict AX = XB, usually the wrong mount or an inverted
+      transform (fused mode).
     """
-    if method is not None:
+    if opencv_args or method is not None:
+        given = "a fifth positional argument" if opencv_args else "method="
         raise TypeError(
-            "axxb.calibrate_hand_eye has no OpenCV method argument: drop it; axxb's solver is "
-            "chosen with mode= (" + ", ".join(repr(m) for m in MODES) + ")")
+            f"axxb.calibrate_hand_eye takes no OpenCV method argument (got {given}): drop "
+            "it; axxb's solver is chosen with mode= (" + ", ".join(repr(m) for m in MODES)
+            + ")")
     mount = config.get("mount", "eye-in-hand")
     T_passed = _poses("R_gripper2base", R_gripper2base, "t_gripper2base", t_gripper2base)
     T_ct = _poses("R_target2cam", R_target2cam, "t_target2cam", t_target2cam)
-    if T_ct.shape[0] != T_passed.shape[0]:
-        raise InvalidInputError(
-            f"R_target2cam: {T_ct.shape[0]} camera poses for {T_passed.shape[0]} robot poses",
-            argument="R_target2cam")
+    _check_counts("R_gripper2base", T_passed.shape[0], "robot poses", "R_target2cam",
+                  T_ct.shape[0], "camera poses")
     # Eye-to-hand, OpenCV recipe: what was passed is T_gripper_base; axxb wants
     # T_base_gripper.
     T_bg = _rigid_inverse(T_passed) if mount == "eye-to-hand" else T_passed
-    est = calibrate(T_bg, T_ct, **config)
+    try:
+        est = calibrate(T_bg, T_ct, **config)
+    except InvalidInputError as e:
+        raise _user_names(e) from None
     if not est.ok:
-        code = status_code(est.status)
-        if est.mode == "fused" and est.status == "too_few_motions":
-            hint = ("the outlier gate judges poses against each other from about 6 on, "
-                    "and uses none it could not judge: add poses, or pass gate_sigmas=0 to "
-                    "use them untested")
-        else:
-            hint = ("too few poses, or no motion pair passing the selection rules; try more "
-                    "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
-        raise DegenerateError(
-            f"{strerror(code)}: no estimate from {T_bg.shape[0]} poses with mode="
-            f"{est.mode!r} ({hint})", code=code)
+        raise _degenerate(est, T_bg.shape[0])
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()
-

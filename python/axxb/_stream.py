@@ -22,6 +22,9 @@ Bad lines never stop a stream. By default each is skipped with a StreamWarning (
 UserWarning of the warnings module) whose text is the CLI's report,
 "axxb: <file>:<line>: <reason>"; on_bad_line="skip" skips silently, "raise" raises
 StreamError, and a callable f(file, line, reason) is called instead (to collect them).
+
+A "# mount: eye-in-hand" or "# mount: eye-to-hand" comment line before the first sample
+names the stream's mount; calibrate_file reads it (see there), read_stream ignores it.
 """
 from __future__ import annotations
 
@@ -54,7 +57,10 @@ _DECIMAL = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
 _HEX = re.compile(rb"[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?\Z")
 _INF = re.compile(rb"[+-]?(?:inf|infinity)\Z", re.IGNORECASE)
 _NAN = re.compile(rb"[+-]?nan(?:\([0-9A-Za-z_]*\))?\Z", re.IGNORECASE)
-_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*mount:[ \t]*(eye-in-hand|eye-to-hand)")
+# A "# mount: VALUE" comment line (stream_comment_value in tools/stream.c); VALUE is the
+# word after it, up to the first space or tab.
+_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*mount:[ \t]*([^ \t]*)")
+_MOUNTS = ("eye-in-hand", "eye-to-hand")
 
 
 class Sample(NamedTuple):
@@ -191,21 +197,24 @@ def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]]
                       "callable", argument="on_bad_line")
 
 
+_HeaderHook = Callable[[str, int, bytes], None]
+
+
 class _Reader:
-    """Lines -> samples, with the header's mount remembered (for mount="auto")."""
+    """Lines -> samples. Lines with no numbers (comments, blank lines) go to
+    on_header(file, line, text), when given, in their place among the samples."""
 
     def __init__(self, source: Source, layout: str, quat_tol: Any,
-                 on_bad_line: OnBadLine) -> None:
+                 on_bad_line: OnBadLine, on_header: Optional[_HeaderHook] = None) -> None:
         if layout not in LAYOUTS:
             raise ConfigError(f"layout={layout!r}: expected one of "
                               f"{', '.join(map(repr, LAYOUTS))}", argument="layout")
         self.layout = layout
         self.tol = check_quat_tol(quat_tol)
         self.report = _reporter(on_bad_line)
+        self.on_header = on_header
         self.source = source
         self.name = "<stream>"
-        self.header_mount: Optional[str] = None
-        self.started = False
 
     def __iter__(self) -> Iterator[Tuple[int, Sample]]:
         lines, self.name, to_close = _open(self.source)
@@ -219,9 +228,9 @@ class _Reader:
                 try:
                     values = _numbers(line, self.layout)
                     if values is None:
-                        self._header(line)
+                        if self.on_header is not None:
+                            self.on_header(self.name, lineno, line)
                         continue
-                    self.started = True  # as the CLI: a sample line ends the header
                     sample = _sample(values, self.layout, self.tol)
                 except _BadLine as e:
                     self.report(self.name, lineno, e.reason, e.code)
@@ -231,10 +240,51 @@ class _Reader:
             if to_close is not None:
                 to_close.close()
 
-    def _header(self, line: bytes) -> None:
-        m = _HEADER_MOUNT.match(line)
-        if m and not self.started:  # the last one before the first sample line counts
-            self.header_mount = m.group(1).decode("ascii")
+
+def _header_warning(file: str, line: int, text: str) -> None:
+    # not a bad line (nothing is skipped), so on_bad_line does not apply; stacklevel:
+    # the caller of calibrate_file
+    warnings.warn(StreamWarning(file, line, "warning: " + text), stacklevel=5)
+
+
+class _MountChooser:
+    """calibrate_file's mount, chosen as build/axxb chooses it: mount= when given; else
+    the last "# mount:" header before the first sample the calibrator accepts (a line
+    reported and skipped does not end the header), else eye-in-hand. A header naming no
+    known mount, or contradicting the one chosen, gives a StreamWarning."""
+
+    def __init__(self, requested: str) -> None:
+        self.requested = requested  # "auto" or a mount
+        self.header: Optional[Tuple[str, int]] = None  # (mount, line) of the one that counts
+        self.in_use: Optional[str] = None  # final at the first accepted sample
+
+    def header_line(self, file: str, line: int, text: bytes) -> None:
+        m = _HEADER_MOUNT.match(text)
+        if m is None:
+            return
+        word = m.group(1)
+        mount = word.decode("ascii", errors="replace")
+        if mount not in _MOUNTS:
+            _header_warning(file, line, f"unknown mount '{_quote(word)}' in the header "
+                            "(expected eye-in-hand or eye-to-hand); ignored")
+        elif self.in_use is None and self.requested == "auto":
+            if self.header is not None and self.header[0] != mount:
+                _header_warning(file, line, f"the stream said {self.header[0]} (line "
+                                f"{self.header[1]}), this header says {mount}; the later "
+                                "one counts")
+            self.header = (mount, line)
+        elif mount != (self.in_use or self.requested):
+            _header_warning(file, line, f"the stream says {mount}, the calibration runs "
+                            f"{self.in_use or self.requested}")
+
+    def final(self) -> str:
+        """The mount, from now on."""
+        if self.in_use is None:
+            if self.requested != "auto":
+                self.in_use = self.requested
+            else:
+                self.in_use = self.header[0] if self.header is not None else "eye-in-hand"
+        return self.in_use
 
 
 def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAULT_QUAT_TOL,
@@ -249,9 +299,9 @@ def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAU
     on_bad_line: "warn" (default: StreamWarning "axxb: <file>:<line>: <reason>", then
     skip), "skip", "raise" (StreamError) or a callable f(file, line, reason).
 
-    Only the format is checked here; whether a matrix of the matrix layout is a rigid
-    transform is checked when the sample is pushed (calibrate_file reports such lines
-    the same way).
+    Comment lines, "# mount:" headers included, are skipped. Only the format is checked
+    here; whether a matrix of the matrix layout is a rigid transform is checked when the
+    sample is pushed (calibrate_file reports such lines the same way).
     """
     for _lineno, sample in _Reader(source, layout, quat_tol, on_bad_line):
         yield sample
@@ -264,23 +314,32 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     estimate (check .ok: a stream with too few motions gives a placeholder).
 
     mount: "eye-in-hand", "eye-to-hand", or "auto" (default, as the CLI): the mount named
-    by a "# mount: ..." header line before the first sample, else eye-in-hand. config:
-    the other keywords of Calibrator (mode, alpha_deg, ...). layout, quat_tol and
-    on_bad_line: as for read_stream.
+    by the last "# mount: eye-in-hand" or "# mount: eye-to-hand" header line before the
+    first sample the calibrator accepts (bad lines before it do not end the header), else
+    eye-in-hand. config: the other keywords of Calibrator (mode, alpha_deg, ...). layout,
+    quat_tol and on_bad_line: as for read_stream.
 
     Lines that cannot be parsed, and samples that the calibrator rejects as bad data (a
     matrix that is not rigid, not orthonormal, ...), are reported through on_bad_line
     with their line number and skipped. The calibrator is unchanged by them, so a file
     with bad lines mixed in gives the same X, bit for bit, as the file without them.
+
+    Mount headers that are not used give a StreamWarning, whatever on_bad_line says
+    (they are no bad lines), worded as the CLI words them on stderr,
+    "axxb: <file>:<line>: warning: ...": a value that is not exactly eye-in-hand or
+    eye-to-hand (ignored); with mount="auto", a header before the first sample that
+    names another mount than an earlier one (the later one counts); and a header that
+    contradicts the mount in use (after the first sample, or any header when mount= is
+    given).
     """
-    if mount not in ("auto", "eye-in-hand", "eye-to-hand"):
+    if mount not in ("auto", *_MOUNTS):
         raise ConfigError(f"mount={mount!r}: expected 'auto', 'eye-in-hand' or 'eye-to-hand'",
                           argument="mount")
-    if mount != "auto":
-        Calibrator(mount=mount, **config)  # a bad keyword fails before any reading
-    else:
-        Calibrator(**config)
-    reader = _Reader(source, layout, quat_tol, on_bad_line)
+    # A bad keyword fails before any reading; the probe also checks the samples that come
+    # before the mount is final, as the calibrator will (the mount does not change that).
+    probe = Calibrator(mount=_MOUNTS[0] if mount == "auto" else mount, **config)
+    chooser = _MountChooser(mount)
+    reader = _Reader(source, layout, quat_tol, on_bad_line, chooser.header_line)
     cal: Optional[Calibrator] = None
     report = reader.report
 
@@ -292,15 +351,14 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
 
     reader.report = lost
     for lineno, (t, a, b) in reader:
-        if cal is None:  # the mount is final at the first sample
-            m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
-            cal = Calibrator(mount=m, **config)
         try:
+            if cal is None:  # the mount is final at the first sample accepted
+                probe._check_sample(a, b, t)
+                cal = Calibrator(mount=chooser.final(), **config)
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
             why = str(e) if e.code is None else f"{e.argument}: {strerror(e.code)}"
             report(reader.name, lineno, why, e.code)  # the refused push broke the chain
     if cal is None:
-        m = mount if mount != "auto" else (reader.header_mount or "eye-in-hand")
-        cal = Calibrator(mount=m, **config)
+        cal = Calibrator(mount=chooser.final(), **config)
     return cal.refresh()

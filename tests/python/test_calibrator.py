@@ -170,8 +170,11 @@ def _bad_poses():
     skew[0, 1] = 1e-3
     refl = good.copy()
     refl[:3, :3] = np.diag([1.0, 1.0, -1.0])
+    far = good.copy()
+    far[2, 3] = -1e101  # beyond AXXB_MAX_COORDINATE
     return [("nonfinite", nan), ("nonfinite", inf), ("not_rigid", nonrigid),
-            ("zero_rotation", zero), ("not_orthonormal", skew), ("reflection", refl)]
+            ("zero_rotation", zero), ("not_orthonormal", skew), ("reflection", refl),
+            ("too_large", far)]
 
 
 @pytest.mark.parametrize("status, bad", _bad_poses(), ids=[s for s, _ in _bad_poses()])
@@ -317,3 +320,125 @@ def test_degenerate_parallel_axes_traditional(rng):
     assert not c.estimate.ok
     assert c.outcome_counts["degenerate"] >= 1
     assert c.last_result.solve_status == "degenerate_pair"
+
+
+# ---- time stamps: checked before anything is pushed -----------------------------------
+BAD_TIMES = ["x", "1.5", b"1", np.nan, np.inf, -np.inf, float("nan"), 10 ** 400, True, [1.0],
+             np.array([1.0]), complex(1, 0)]
+
+
+def _state(c):
+    """What a refused push must not change: the outcomes (but "invalid"), the samples,
+    the estimate and what the next push will say."""
+    e = c.estimate
+    counts = {k: v for k, v in c.outcome_counts.items() if k != "invalid"}
+    return counts, c.samples, e.status, bits(e.X).tobytes(), e.sample, e.calibrations, e.t
+
+
+@pytest.mark.parametrize("t", BAD_TIMES, ids=[repr(t)[:16] for t in BAD_TIMES])
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_bad_time_stamp_raises_and_changes_nothing(rng, mode, t):
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    c = axxb.Calibrator(mount="eye-to-hand", mode=mode)
+    c.push_many(A[:7], B[:7], t=np.arange(7.0))
+    before = _state(c)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push(A[7], B[7], t=t)
+    e = ei.value
+    assert e.argument == "t" and str(e).startswith("t=")
+    if isinstance(t, float) or type(t) is int:  # numbers, but not finite doubles
+        assert e.status == "nonfinite" and "time t is not finite" in str(e)
+    assert _state(c) == before
+    assert c.outcome_counts["invalid"] == 1 and c.last_result is None
+    # the stream goes on as if the sample had never been pushed
+    for i in range(7, 20):
+        c.push(A[i], B[i], t=float(i))
+    clean = axxb.Calibrator(mount="eye-to-hand", mode=mode)
+    clean.push_many(A, B, t=np.arange(20.0))
+    assert np.array_equal(bits(c.refresh().X), bits(clean.refresh().X))
+    assert c.estimate.t == clean.estimate.t
+
+
+def test_bad_time_stamp_of_the_review():
+    c = axxb.Calibrator(mount="eye-to-hand")
+    c.push(np.eye(4), np.eye(4))
+    assert c.outcome_counts["pending"] == 1
+    with pytest.raises(axxb.InvalidInputError, match=r"^t='x': expected a real number"):
+        c.push(np.eye(4), np.eye(4), t="x")
+    assert c.outcome_counts["pending"] == 1 and c.samples == 1
+
+
+def test_good_time_stamps_of_every_real_type(rng):
+    X, A, B = make_data(rng, 12)
+    for t in (3, 3.0, np.float32(3.0), np.int64(3), np.float64(3.0), np.array(3.0)):
+        c = axxb.Calibrator(mode="traditional")  # calibrates at every motion after the first
+        c.push_many(A[:-1], B[:-1])
+        e = c.push(A[-1], B[-1], t=t)
+        assert e is not None and e.t == 3.0 and type(e.t) is float
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_push_many_and_calibrate_refuse_non_finite_time_stamps(rng, bad):
+    X, A, B = make_data(rng, 12)
+    t = np.arange(12.0)
+    t[5] = bad
+    c = axxb.Calibrator()
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push_many(A, B, t=t)
+    e = ei.value
+    assert (e.argument, e.index, e.status) == ("t", 5, "nonfinite")
+    assert str(e) == f"t[5]={bad!r}: time t is not finite"
+    assert c.samples == 0 and not c.estimate.ok  # checked whole before anything was pushed
+    with pytest.raises(axxb.InvalidInputError, match=r"^t\[5\]="):
+        axxb.calibrate(A, B, t=t)
+    with pytest.raises(axxb.InvalidInputError, match="^t: expected real numbers"):
+        axxb.calibrate(A, B, t=["x"] * 12)
+
+
+# ---- partly determined estimates ------------------------------------------------------
+def _about_base_z(rng, mount, n=30):
+    """Exact samples whose robot rotations all turn about the base z axis."""
+    from synthetic import rot_from_rvec
+
+    X, _, _ = make_data(rng, 2, mount)
+    other = tf(np.eye(3), [1.0, 0.0, 0.0] if mount == "eye-in-hand" else [0.0, 0.0, 0.1])
+    A, B = [], []
+    for i in range(n):
+        T = tf(rot_from_rvec(np.array([0.0, 0.0, 0.3 * i])), [0.5, 0.01 * i, 0.3 + 0.02 * (i % 3)])
+        A.append(T)
+        B.append(inv(X) @ (inv(T) if mount == "eye-in-hand" else T) @ other)
+    return X, np.array(A), np.array(B)
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_parallel_axes_carry_the_unobservable_axis_and_the_partial_X(rng, mount):
+    X, A, B = _about_base_z(rng, mount)
+    e = axxb.calibrate(A, B, mount=mount)
+    assert e.status == "parallel_axes"
+    axis = e.unobservable_axis
+    assert isinstance(axis, np.ndarray) and axis.shape == (3,) and axis.dtype == np.float64
+    # the robot's axis (base z; gripper z, the same line here), in the frame X maps into
+    np.testing.assert_allclose(np.abs(axis), [0.0, 0.0, 1.0], atol=1e-9)
+    assert abs(X[:3, :3].T @ axis)[2] < 0.99  # not the camera frame's
+    # X holds the determined part, not the identity placeholder
+    assert np.abs(e.X - np.eye(4)).max() > 1e-3
+    s = repr(e)
+    assert "unobservable_axis=[" in s
+    # it is copied out, and None where it does not apply
+    axis[:] = 7.0
+    assert axxb.calibrate(A, B, mount=mount).unobservable_axis[2] != 7.0
+    assert axxb.Calibrator().estimate.unobservable_axis is None
+    X, A, B = make_data(rng, 20, mount)
+    ok = axxb.calibrate(A, B, mount=mount)
+    assert ok.ok and ok.unobservable_axis is None and "unobservable_axis" not in repr(ok)
+
+
+def test_estimate_docstring_says_what_X_holds_for_each_status():
+    """X is the placeholder only before a calibration: the docstring names every status
+    an estimate can carry (axxb.h, axxb_estimate.status) and does not call X the
+    identity placeholder for all of them."""
+    doc = " ".join(axxb.Estimate.__doc__.split())
+    for status in ("too_few_motions", "parallel_axes", "no_rotation", "no_motion",
+                   "no_scale", "unobservable_axis"):
+        assert status in doc, status
+    assert "X is the identity placeholder." not in doc

@@ -161,3 +161,55 @@ def test_config_flags_match_keywords(tmp_path, rng):
     made, final, reports = python_run(p, mount="eye-in-hand", **kw)
     assert final.ok and len(made) > 1
     check_same(events, made, final, "eye-in-hand")
+
+
+def python_file_run(path, **kw):
+    """calibrate_file's estimate and every warning it gave, as CLI stderr lines."""
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        est = axxb.calibrate_file(path, **kw)
+    return est, [str(x.message) for x in w]
+
+
+MOVEIT = REAL_DATA / "moveit-eye-to-hand.txt"
+
+
+@pytest.mark.skipif(not MOVEIT.is_file(), reason=f"{MOVEIT} is missing")
+@pytest.mark.parametrize("mount", ["auto", *axxb.MOUNTS])
+@pytest.mark.parametrize("head", [
+    ["0 nan 0 0 0 0 0 1 0 0 0 0 0 0 1"],  # the review's: a refused first line
+    ["0 0 0 0 0 0 0 2 0 0 0 0 0 0 1", "# mount: eye-in-hand"],  # then a header
+    ["# mount: eye_to_hand", "#mount:Eye-To-Hand", "# mount: eye-in-handX", "# mount:"],
+    ["# mount: eye-in-hand", "nan 0 0 0 0 0 0 1 0 0 0 0 0 0 1"],  # then the file's header
+    ["# mount: eye-to-hand", "#\tmount:\teye-to-hand\tagain"],
+], ids=["nan-line", "bad-line-then-header", "unknown-values", "two-headers", "same-twice"])
+def test_mount_headers_as_the_cli_reads_them(tmp_path, head, mount):
+    """Headers and lines the CLI skips before the first sample: the same mount, the same
+    X bit for bit and the same reports and warnings, in the same order."""
+    p = tmp_path / "s.txt"
+    p.write_bytes("\n".join(head).encode() + b"\n" + MOVEIT.read_bytes()
+                  + b"# mount: eye-in-hand\n# mount: eye-to-hand\n# mount: Eye\n")
+    events, stderr, code = run_cli("--mode", "paper", "--mount", mount, p)
+    est, reports = python_file_run(p, mode="paper", mount=mount)
+    assert est.mount == events[-1]["mount"]
+    assert reports == stderr
+    assert est.ok and np.array_equal(bits(np.array(events[-1]["X"])), bits(est.X))
+
+
+def test_a_refused_matrix_before_the_header_as_the_cli(tmp_path, rng):
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    skew = np.eye(4)
+    skew[0, 1] = 0.01
+    rows = [LAYOUT_LINE["matrix"](0.0, np.eye(4), skew), None]
+    rows += [LAYOUT_LINE["matrix"](0.01 * i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    lines = ["# mount: eye-to-hand" if r is None else " ".join("%.17g" % v for v in r)
+             for r in rows]
+    p = tmp_path / "m.txt"
+    p.write_text("\n".join(lines) + "\n")
+    for extra in ([], ["--orthonormal-tol", "0.1"]):
+        events, stderr, code = run_cli("--layout", "matrix", "--mode", "paper", *extra, p)
+        kw = {"orthonormal_tol": 0.1} if extra else {}
+        est, reports = python_file_run(p, layout="matrix", mode="paper", **kw)
+        assert est.mount == events[-1]["mount"] == ("eye-in-hand" if extra else "eye-to-hand")
+        assert reports == stderr and len(reports) == 1
+        assert np.array_equal(bits(np.array(events[-1]["X"])), bits(est.X))

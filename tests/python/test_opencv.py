@@ -130,6 +130,159 @@ def test_method_argument_is_refused():
         axxb.calibrate_hand_eye([], [], [], [], cv2.CALIB_HAND_EYE_PARK)  # type: ignore
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_positional_method_is_refused_with_a_pointer_to_mode(rng, method):
+    """OpenCV's method as a fifth positional argument: the same TypeError as method=, not
+    Python's generic "takes 4 positional arguments", and before the data are read."""
+    X, A, B = make_data(rng, 10)
+    inputs = opencv_inputs(A, B, "eye-in-hand")
+    with pytest.raises(TypeError, match=r"no OpenCV method argument .*fifth positional.*"
+                                        r"mode= \('paper', 'traditional', 'fused'\)"):
+        axxb.calibrate_hand_eye(*inputs, getattr(cv2, "CALIB_HAND_EYE_" + method))
+    with pytest.raises(TypeError, match="no OpenCV method argument"):
+        axxb.calibrate_hand_eye([], [], [], [], 0)  # refused before the (empty) data
+
+
+def _parallel_axes(rng, n=30):
+    """n exact samples whose rotations are all about the base z axis."""
+    from synthetic import rot_from_rvec, tf
+
+    X, _, _ = make_data(rng, 2)
+    target = tf(np.eye(3), [1.0, 0.0, 0.0])
+    A = np.array([tf(rot_from_rvec(np.array([0.0, 0.0, 0.3 * i])),
+                     [0.5, 0.01 * i, 0.3 + 0.02 * (i % 3)]) for i in range(n)])
+    return A, np.array([inv(X) @ inv(a) @ target for a in A])
+
+
+def _pure_translations(rng, n=30):
+    X, A, B = make_data(rng, n)
+    target = A[0] @ X @ B[0]
+    A = np.array(A, copy=True)
+    A[:, :3, :3] = A[0, :3, :3]
+    return A, np.array([inv(X) @ inv(a) @ target for a in A])
+
+
+def _static(rng, n=30):
+    X, A, B = make_data(rng, 1)
+    return np.repeat(A, n, axis=0), np.repeat(B, n, axis=0)
+
+
+def _turning_about_the_camera_centre(rng, n=30):
+    X, A, B = make_data(rng, n)
+    B = np.array(B, copy=True)
+    B[:, :3, 3] = 0.0
+    return np.array([inv(X @ b) for b in B]), B
+
+
+def _camera_inverted(rng, n=30):
+    """T_target_camera given for T_camera_target: the commonest convention slip."""
+    X, A, B = make_data(rng, n)
+    return A, np.array([inv(b) for b in B])
+
+
+# Every status an estimate may carry but ok (axxb.h, axxb_estimate.status), with data
+# that give it and the keywords that let it through.
+DEGENERATE = {
+    "too_few_motions": (lambda rng: make_data(rng, 2)[1:], {}),
+    "parallel_axes": (_parallel_axes, {}),
+    "no_rotation": (_pure_translations, {"gate_sigmas": 0}),
+    "no_motion": (_static, {"gate_sigmas": 0}),
+    "no_scale": (_turning_about_the_camera_centre, {"unknown_scale": True}),
+    "inconsistent": (_camera_inverted, {}),
+}
+
+
+@pytest.mark.parametrize("status", list(DEGENERATE))
+def test_every_degenerate_status_raises_degenerate_error(rng, status):
+    make, kw = DEGENERATE[status]
+    A, B = make(rng)
+    assert axxb.calibrate(A, B, **kw).status == status  # the data do what they claim
+    with pytest.raises(axxb.DegenerateError) as ei:
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"), **kw)
+    e = ei.value
+    assert e.status == status and e.code == getattr(axxb._lib, "AXXB_ERR_" + status.upper())
+    assert status in str(e) and axxb.strerror(e.code) in str(e)
+
+
+def test_every_c_status_has_its_code():
+    """The status table comes from the C library: no status of the enum is missing, and
+    every degenerate one maps to DegenerateError."""
+    from axxb._errors import error_class, status_code
+
+    ffi, lib = axxb._ffi, axxb._lib
+    for name, code in ffi.typeof("axxb_status").relements.items():
+        assert status_code(axxb.status_name(code)) == code, name
+    for status in DEGENERATE:
+        assert error_class(status_code(status)) is axxb.DegenerateError
+    with pytest.raises(KeyError):
+        status_code("unknown")
+
+
+def test_three_to_five_poses_need_the_gate_off_and_the_docstring_says_so(rng):
+    """The fused gate judges poses against each other from about 6 on: 3-5 exact poses
+    raise DegenerateError by default and calibrate with gate_sigmas=0."""
+    for n in (3, 4, 5):
+        X, A, B = make_data(rng, n)
+        inputs = opencv_inputs(A, B, "eye-in-hand")
+        with pytest.raises(axxb.DegenerateError, match="gate_sigmas=0"):
+            axxb.calibrate_hand_eye(*inputs)
+        R, t = axxb.calibrate_hand_eye(*inputs, gate_sigmas=0)
+        assert np.abs(R - X[:3, :3]).max() < 1e-9, n
+    X, A, B = make_data(rng, 6)
+    axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+    doc = " ".join(axxb.calibrate_hand_eye.__doc__.split())
+    assert "3 to 5 exact poses" in doc and "gate_sigmas=0" in doc
+    for status in DEGENERATE:
+        assert status in doc, status
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_errors_name_the_cv2_arguments(rng, mount):
+    """A bad rotation is reported under the cv2 argument it was passed in, with its index,
+    in the message and in .argument / .index; not under axxb's internal pose names."""
+    X, A, B = make_data(rng, 8, mount)
+    Rg, tg, Rc, tc = opencv_inputs(A, B, mount)
+    for which, index in (("R_gripper2base", 0), ("R_target2cam", 5)):
+        Rs = [R.copy() for R in (Rg if which == "R_gripper2base" else Rc)]
+        Rs[index][0, 1] += 1e-3
+        args = (Rs, tg, Rc, tc) if which == "R_gripper2base" else (Rg, tg, Rs, tc)
+        with pytest.raises(axxb.InvalidInputError) as ei:
+            axxb.calibrate_hand_eye(*args, mount=mount)
+        e = ei.value
+        assert (e.argument, e.index, e.status) == (which, index, "not_orthonormal")
+        assert str(e) == f"{which}[{index}]: rotation block is not orthonormal within tolerance"
+    far = [t.copy() for t in tc]
+    far[1][2] = 1e101
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate_hand_eye(Rg, tg, Rc, far, mount=mount)
+    e = ei.value
+    assert (e.argument, e.index, e.status) == ("t_target2cam", 1, "too_large")
+    assert str(e) == "t_target2cam[1]: " + axxb.strerror(e.code)
+
+
+def test_a_short_list_is_named_itself(rng):
+    X, A, B = make_data(rng, 6)
+    Rg, tg, Rc, tc = opencv_inputs(A, B, "eye-in-hand")
+    cases = [
+        ((Rg[:5], tg, Rc, tc), "R_gripper2base", "R_gripper2base: 5 rotations for 6 "
+                                                 "translations in t_gripper2base"),
+        ((Rg, tg[:5], Rc, tc), "t_gripper2base", "t_gripper2base: 5 translations for 6 "
+                                                 "rotations in R_gripper2base"),
+        ((Rg, tg, Rc[:5], tc), "R_target2cam", "R_target2cam: 5 rotations for 6 "
+                                               "translations in t_target2cam"),
+        ((Rg, tg, Rc, tc[:5]), "t_target2cam", "t_target2cam: 5 translations for 6 "
+                                               "rotations in R_target2cam"),
+        ((Rg[:5], tg[:5], Rc, tc), "R_gripper2base", "R_gripper2base: 5 robot poses for 6 "
+                                                     "camera poses in R_target2cam"),
+        ((Rg, tg, Rc[:5], tc[:5]), "R_target2cam", "R_target2cam: 5 camera poses for 6 "
+                                                   "robot poses in R_gripper2base"),
+    ]
+    for args, name, message in cases:
+        with pytest.raises(axxb.InvalidInputError) as ei:
+            axxb.calibrate_hand_eye(*args)
+        assert (ei.value.argument, ei.value.index, str(ei.value)) == (name, None, message)
+
+
 def test_bad_inputs_name_argument_and_index(rng):
     X, A, B = make_data(rng, 6)
     Rg, tg, Rc, tc = opencv_inputs(A, B, "eye-in-hand")
@@ -152,7 +305,7 @@ def test_bad_inputs_name_argument_and_index(rng):
     skew[2][0, 1] += 1e-3
     with pytest.raises(axxb.InvalidInputError) as ei:
         axxb.calibrate_hand_eye(skew, tg, Rc, tc)
-    assert (ei.value.argument, ei.value.index, ei.value.status) == ("T_base_gripper", 2,
+    assert (ei.value.argument, ei.value.index, ei.value.status) == ("R_gripper2base", 2,
                                                                      "not_orthonormal")
     with pytest.raises(axxb.InvalidInputError, match="expected real numbers"):
         axxb.calibrate_hand_eye(["abc"] * 6, tg, Rc, tc)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import axxb
+from conftest import REAL_DATA
 from synthetic import make_data
 
 
@@ -252,13 +253,148 @@ def test_calibrate_file_mount_auto_reads_the_header(tmp_path, rng):
     np.testing.assert_allclose(auto.X, X, atol=1e-9)
     explicit = axxb.calibrate_file(p, mount="eye-to-hand")
     assert np.array_equal(bits(auto.X), bits(explicit.X))
-    assert axxb.calibrate_file(p, mount="eye-in-hand").mount == "eye-in-hand"
+    with pytest.warns(axxb.StreamWarning, match="the calibration runs eye-in-hand"):
+        assert axxb.calibrate_file(p, mount="eye-in-hand").mount == "eye-in-hand"
     # no header: eye-in-hand; a header after the first sample line does not count
     q = write(tmp_path / "late.txt", lines[1:3] + lines[:1] + lines[3:])
-    assert axxb.calibrate_file(q).mount == "eye-in-hand"
+    with pytest.warns(axxb.StreamWarning, match="the calibration runs eye-in-hand"):
+        assert axxb.calibrate_file(q).mount == "eye-in-hand"
     with pytest.raises(axxb.ConfigError):
         axxb.calibrate_file(p, mount="fixed")
     with pytest.raises(axxb.ConfigError):
         axxb.calibrate_file(p, alpha_deg=-5)
     empty = axxb.calibrate_file(write(tmp_path / "empty.txt", lines[:1]))
     assert empty.status == "too_few_motions" and empty.mount == "eye-to-hand"
+
+
+# ---- mount headers, as build/axxb reads them --------------------------------------------
+MOVEIT = REAL_DATA / "moveit-eye-to-hand.txt"
+needs_moveit = pytest.mark.skipif(not MOVEIT.is_file(), reason=f"{MOVEIT} is missing")
+
+
+def header_warnings(record):
+    return [str(w.message) for w in record
+            if isinstance(w.message, axxb.StreamWarning) and w.message.reason.startswith(
+                "warning: ")]
+
+
+def calibrate_recording(path, **kw):
+    """calibrate_file, and every warning it gave (none filtered out)."""
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        est = axxb.calibrate_file(path, **kw)
+    return est, record
+
+
+@needs_moveit
+@pytest.mark.parametrize("bad", [
+    "0 nan 0 0 0 0 0 1 0 0 0 0 0 0 1",  # the review's: a NaN in a pose
+    "0 0 0 0 0 0 0 1.5 0 0 0 0 0 0 1",  # not a unit quaternion
+    "nan 0 0 0 0 0 0 1 0 0 0 0 0 0 1",  # t not finite
+    "0 1 2 3",  # wrong field count
+])
+def test_a_skipped_line_does_not_end_the_header(tmp_path, bad):
+    """A line reported and skipped before the header is no sample: the "# mount:" after
+    it still counts, and the X is bit for bit the one of the file without the line."""
+    text = MOVEIT.read_bytes()
+    p = tmp_path / "bad-first.txt"
+    p.write_bytes(bad.encode() + b"\n" + text)
+    clean, _ = calibrate_recording(MOVEIT, mode="paper")
+    est, record = calibrate_recording(p, mode="paper")
+    assert clean.mount == est.mount == "eye-to-hand"
+    assert np.array_equal(bits(est.X), bits(clean.X))
+    assert [w.message.line for w in record] == [1]  # the bad line, no header warning
+
+
+def test_a_sample_the_calibrator_refuses_does_not_end_the_header(tmp_path, rng):
+    """The matrix layout: a line that parses but is no rigid transform is refused by the
+    calibrator's own check (axxb_tf_check), before the mount is fixed."""
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    skew = np.eye(4)
+    skew[0, 1] = 0.01
+    lines = [matrix_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    clean = write(tmp_path / "clean.txt", ["# mount: eye-to-hand"] + lines)
+    dirty = write(tmp_path / "dirty.txt",
+                  [matrix_line(0, np.eye(4), skew), "# mount: eye-to-hand"] + lines)
+    e1, _ = calibrate_recording(clean, layout="matrix", mode="paper")
+    e2, record = calibrate_recording(dirty, layout="matrix", mode="paper")
+    assert e1.mount == e2.mount == "eye-to-hand" and e2.ok
+    assert np.array_equal(bits(e1.X), bits(e2.X))
+    assert [str(w.message) for w in record] == [
+        f"axxb: {dirty}:1: T_camera_target: rotation block is not orthonormal within tolerance"]
+    # as the calibrator checks: with its tolerance, the same line is a sample
+    e3, record = calibrate_recording(dirty, layout="matrix", mode="paper", orthonormal_tol=0.1)
+    assert e3.mount == "eye-in-hand"  # the header came after the first sample
+    assert [str(w.message) for w in record] == [
+        f"axxb: {dirty}:2: warning: the stream says eye-to-hand, the calibration runs "
+        "eye-in-hand"]
+
+
+@pytest.mark.parametrize("value", ["eye_to_hand", "Eye-To-Hand", "eye-in-handX", "fixed",
+                                   "eye-to-hand,", ""])
+@pytest.mark.parametrize("on_bad_line", ["warn", "skip", "raise"])
+def test_an_unknown_mount_warns_and_is_ignored(tmp_path, rng, value, on_bad_line):
+    X, A, B = make_data(rng, 12, "eye-to-hand")
+    lines = [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    note = " (and a note)" if value else ""  # else the note would be the value
+    p = write(tmp_path / "s.txt", ["# mount: eye-to-hand", f"#mount:\t{value}{note}"] + lines)
+    est, record = calibrate_recording(p, on_bad_line=on_bad_line)
+    assert est.mount == "eye-to-hand"  # the known header before it still counts
+    assert [str(w.message) for w in record] == [
+        f"axxb: {p}:2: warning: unknown mount '{value}' in the header (expected eye-in-hand "
+        "or eye-to-hand); ignored"]
+    w = record[0].message
+    assert (w.file, w.line) == (str(p), 2)
+    alone = write(tmp_path / "alone.txt", [f"# mount: {value}"] + lines)
+    est, record = calibrate_recording(alone, on_bad_line=on_bad_line)
+    assert est.mount == "eye-in-hand" and len(header_warnings(record)) == 1
+
+
+def test_two_headers_the_later_counts(tmp_path, rng):
+    X, A, B = make_data(rng, 12, "eye-to-hand")
+    lines = [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    p = write(tmp_path / "s.txt", ["# a note", "# mount: eye-in-hand", "",
+                                   "# mount: eye-to-hand (second thoughts)"] + lines)
+    est, record = calibrate_recording(p, on_bad_line="skip")
+    assert est.mount == "eye-to-hand"
+    np.testing.assert_allclose(est.X, X, atol=1e-9)
+    assert [str(w.message) for w in record] == [
+        f"axxb: {p}:4: warning: the stream said eye-in-hand (line 2), this header says "
+        "eye-to-hand; the later one counts"]
+    # the same mount twice says nothing; a third header compares with the one that counts
+    q = write(tmp_path / "q.txt", ["# mount: eye-to-hand", "# mount: eye-to-hand",
+                                   "# mount: eye-in-hand"] + lines)
+    est, record = calibrate_recording(q)
+    assert est.mount == "eye-in-hand"
+    assert [str(w.message) for w in record] == [
+        f"axxb: {q}:3: warning: the stream said eye-to-hand (line 2), this header says "
+        "eye-in-hand; the later one counts"]
+
+
+@needs_moveit
+def test_a_header_against_the_mount_given_warns(tmp_path):
+    """mount= given: a header naming the other mount warns, as the CLI does on stderr."""
+    est, record = calibrate_recording(MOVEIT, mount="eye-in-hand")
+    assert est.mount == "eye-in-hand"
+    assert [str(w.message) for w in record] == [
+        f"axxb: {MOVEIT}:3: warning: the stream says eye-to-hand, the calibration runs "
+        "eye-in-hand"]
+    est, record = calibrate_recording(MOVEIT, mount="eye-to-hand")
+    assert record == []
+
+
+def test_a_header_after_the_first_sample_warns_when_it_differs(tmp_path, rng):
+    X, A, B = make_data(rng, 12)
+    lines = [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    p = write(tmp_path / "s.txt", lines[:2] + ["# mount: eye-to-hand", "# mount: eye-in-hand"]
+              + lines[2:])
+    est, record = calibrate_recording(p, on_bad_line="raise")
+    assert est.mount == "eye-in-hand"
+    assert [str(w.message) for w in record] == [
+        f"axxb: {p}:3: warning: the stream says eye-to-hand, the calibration runs eye-in-hand"]
+    w = record[0].message
+    assert isinstance(w, axxb.StreamWarning) and (w.file, w.line) == (str(p), 3)
+    # read_stream does not use the mount: it says nothing about headers
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(list(axxb.read_stream(p))) == 12
