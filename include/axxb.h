@@ -88,6 +88,13 @@ extern "C" {
 #define AXXB_RING_CAP 32
 #endif
 
+/* -DAXXB_NO_AXIS_TURN, when building the library, leaves out the fused mode's search
+ * for X's turn about the axis when every rotation is about one axis (1.5 KB of code
+ * on a Cortex-M4F, whose doubles are software; embedded/embedded.mk builds it so).
+ * Such data then give AXXB_ERR_PARALLEL_AXES, never AXXB_ERR_NO_AXIS_TRANSLATION:
+ * X's rotation but about the axis, its translation not determined. Nothing else
+ * changes. Headers and library need not agree on it. */
+
 /* Contract violations (NULL, uninitialised calibrator) go through AXXB_ASSERT.
  * Define it before including axxb.h, and when building the library, to route them
  * to your firmware's fault handler. The default is the C library's assert(). */
@@ -116,8 +123,12 @@ typedef enum {
     AXXB_ERR_SOLVER = -10,          /* the least-squares back end failed (SVD diverged) */
     AXXB_ERR_TOO_FEW_MOTIONS = -11, /* no calibration has been made yet */
     /* fused mode: what the accumulated data do not determine (X holds the rest) */
-    AXXB_ERR_PARALLEL_AXES = -12,   /* every rotation about one axis (unobservable_axis):
-                                       rotation about it and translation along it */
+    AXXB_ERR_PARALLEL_AXES = -12,   /* every rotation about one axis (unobservable_axis),
+                                       and the translations do not fix the rotation
+                                       about it (one joint turning alone, or
+                                       AXXB_NO_AXIS_TURN): X's rotation but about the
+                                       axis; its translation turns with that rotation,
+                                       and along the axis is free */
     AXXB_ERR_NO_ROTATION = -13,     /* pure translations: the rotation is determined,
                                        the translation is not */
     AXXB_ERR_NO_MOTION = -14,       /* no rotation and translations along one line at
@@ -132,7 +143,7 @@ typedef enum {
     AXXB_ERR_TOO_LARGE = -16,       /* a translation coordinate beyond AXXB_MAX_COORDINATE
                                        in magnitude */
     /* fused mode: the data contradict A X = X B */
-    AXXB_ERR_INCONSISTENT = -17     /* the rotations disagree, at the best X, by more
+    AXXB_ERR_INCONSISTENT = -17,    /* the rotations disagree, at the best X, by more
                                        than any sensor's noise (residual_rot_rad, the
                                        residual's RMS a component, over 0.07 rad): the
                                        wrong mount, or a transform inverted (T_target_
@@ -142,6 +153,12 @@ typedef enum {
                                        samples than it accepted: the accepted ones
                                        make an X the bulk of the data contradict
                                        (X holds it; not to be trusted) */
+    /* fused mode, known scale: what the accumulated data do not determine */
+    AXXB_ERR_NO_AXIS_TRANSLATION = -18 /* every rotation about one axis
+                                       (unobservable_axis), and the translations fix
+                                       the rotation about it (planar motion, as a SCARA
+                                       arm's): X is determined but for its
+                                       translation along the axis */
 } axxb_status;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
@@ -368,8 +385,10 @@ typedef struct {
     axxb_status status;       /* AXXB_OK when X is fully determined by the data;
                                  otherwise why not: AXXB_ERR_TOO_FEW_MOTIONS (X is the
                                  identity placeholder, not an estimate), or in fused
-                                 mode AXXB_ERR_PARALLEL_AXES / _NO_ROTATION (X holds
-                                 the determined part, see there) / _NO_MOTION, or
+                                 mode AXXB_ERR_NO_AXIS_TRANSLATION /
+                                 _PARALLEL_AXES / _NO_ROTATION (X holds the
+                                 determined part, see there) / _NO_MOTION /
+                                 _INCONSISTENT, or
                                  with unknown_scale AXXB_ERR_NO_SCALE (X holds the
                                  rotation; its translation is not determined: the
                                  last determined one, or 0; paper and
@@ -397,8 +416,9 @@ typedef struct {
     double cov[6][6];
     double sigma_rot_rad;
     double sigma_trans_m;
-    double unobservable_axis[3]; /* AXXB_ERR_PARALLEL_AXES: the unit axis, in the frame
-                                    of X's rotation output; 0 otherwise */
+    double unobservable_axis[3]; /* AXXB_ERR_PARALLEL_AXES, _NO_AXIS_TRANSLATION: the unit
+                                    axis, in the frame of X's rotation output; 0
+                                    otherwise */
     /* Fused mode: the consistency residual, medians over the motions from the newest
      * keyframe in the statistics to every other one in the ring, of the angle and of
      * the translation norm of (A X)^-1 (X B) at this X (0 with fewer than two such

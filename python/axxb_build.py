@@ -52,6 +52,7 @@ typedef enum {
     AXXB_ERR_NO_SCALE,
     AXXB_ERR_TOO_LARGE,
     AXXB_ERR_INCONSISTENT,
+    AXXB_ERR_NO_AXIS_TRANSLATION,
     ...
 } axxb_status;
 

@@ -179,6 +179,7 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
     case AXXB__FUSE_NO_MOTION: return AXXB_ERR_NO_MOTION;
     case AXXB__FUSE_NO_SCALE: return AXXB_ERR_NO_SCALE;
     case AXXB__FUSE_INCONSISTENT: return AXXB_ERR_INCONSISTENT;
+    case AXXB__FUSE_NO_AXIS_TRANSLATION: return AXXB_ERR_NO_AXIS_TRANSLATION;
     }
     return AXXB_ERR_SOLVER;
 }

@@ -34,6 +34,9 @@
 #define ROT_NEWTON_STEPS 5
 /* Study, ps_joint: 3 joint Gauss-Newton iterations. */
 #define JOINT_STEPS 3
+/* Parallel axes (axis_turn): the turn about the axis is weakly tied to the rest, and
+ * Gauss-Newton from a quarter turn away needs more steps. */
+#define AXIS_STEPS 8
 /* Study, Finding 6: a rotation spread below KAPPA s2r is noise, and below
  * SPREAD_FLOOR rounding (it decides on noise-free data, where s2r is ~0). */
 #define KAPPA 100.0
@@ -96,6 +99,19 @@ static double frob(const double A[3][3], const double B[3][3]) {
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++) s += A[i][j] * B[i][j];
     return s;
+}
+
+/* Two unit vectors that complete the unit a to an orthonormal basis. */
+static void complete_basis(double u[3], double v[3], const double a[3]) {
+    double e[3] = {0.0, 0.0, 0.0}, n;
+    int i, k = 0;
+    for (i = 1; i < 3; i++)
+        if (fabs(a[i]) < fabs(a[k])) k = i;
+    e[k] = 1.0;
+    cross3(u, a, e);
+    n = axxb__norm3(u);
+    for (i = 0; i < 3; i++) u[i] /= n;
+    cross3(v, a, u);
 }
 
 /* The 3 x 3 or 6 x 6 system in row-major M (leading dimension ld), right-hand side b,
@@ -378,14 +394,30 @@ static int residual_scales(const axxb__fuse_stats *f, int nu, double cost, doubl
  * nu = 0, rho = 1 and every rho factor below is an exact multiplication by 1.
  */
 static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const double tx[3],
-                        const double tys[3], double rho, int nu, double L[JN][JN],
-                        double b[JN], double *s2r, double *s2t) {
+                        const double tys[3], double rho, int nu, const double *flat,
+                        double L[JN][JN], double b[JN], double *s2r, double *s2t) {
     double s[9], H[3][3], g[3], Wx[3][3], RT[3][3], M[3][3], P[3][3], v[3], u[3], srt[3];
     double cost, rss, scale_t, wr, wt, rho2 = rho * rho;
     trans_sums t;
     int a, c, e, k;
 
     rot_model(f, R, s, H, g);
+#ifndef AXXB_NO_AXIS_TURN
+    if (flat != NULL) {
+        /* parallel axes: the rotation cost is flat about the axis (a turn about it
+         * commutes with every robot rotation), so its model there is rounding, which
+         * exact data's weight 1 / DBL_EPSILON made as large as the translations' say:
+         * H <- P H P, g <- P g, P = I - flat flat^T */
+        for (a = 0; a < 3; a++)
+            for (c = 0; c < 3; c++) P[a][c] = (a == c ? 1.0 : 0.0) - flat[a] * flat[c];
+        axxb__mat3_mul(M, AXXB__C3(P), AXXB__C3(H));
+        axxb__mat3_mul(H, AXXB__C3(M), AXXB__C3(P));
+        axxb__mat3_vec(v, AXXB__C3(P), g);
+        for (a = 0; a < 3; a++) g[a] = v[a];
+    }
+#else
+    (void)flat;
+#endif
     cost = cost_from(f, s);
     trans_terms(f, R, rho, &t);
     rss = rss_shifted(f, &t, tx, tys);
@@ -477,7 +509,8 @@ axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
     if (!(f->n >= 3.0) || !axxb__all_finite(&f->n, (int)(sizeof *f / sizeof(double))))
         return AXXB_ERR_SOLVER;
     shift_ty(tys, f, ty);
-    if (joint_system(f, X->R, X->t, tys, 1.0, 0, L, b, s2r, s2t) != 0) return AXXB_ERR_SOLVER;
+    if (joint_system(f, X->R, X->t, tys, 1.0, 0, NULL, L, b, s2r, s2t) != 0)
+        return AXXB_ERR_SOLVER;
     for (i = 0; i < 9; i++) {
         for (j = 0; j < 9; j++) info[i][j] = L[i][j];
         neg_grad[i] = b[i];
@@ -486,15 +519,61 @@ axxb_status axxb__fuse_information(const axxb__fuse_stats *f, const axxb_rt *X,
 }
 #endif
 
-/* One equilibrated joint step through the back end; rho NULL: the scale is known. */
+/* v[0], v[stride], v[2 stride] <- their components on the k unit rows of U, and the
+ * rest of the line, n long, moves up 3 - k places. */
+static void to_basis(double *v, int stride, int n, const double U[][3], int k) {
+    double w[3];
+    int i;
+    for (i = 0; i < k; i++) w[i] = U[i][0] * v[0] + U[i][1] * v[stride] + U[i][2] * v[2 * stride];
+    for (i = 0; i < k; i++) v[i * stride] = w[i];
+    for (i = k; i < n - (3 - k); i++) v[i * stride] = v[(i + 3 - k) * stride];
+}
+
+/* The joint system, of size *n (9, or 10 with rho), or with axis (parallel axes) in
+ * the unknowns (phi on U = (B0, B1, axis); tx on B0, B1; ty'; rho), *n - 1 of them:
+ * tx along the axis is unobservable (it and ty' along Rbar axis trade off exactly),
+ * and phi along it is known from the translations alone, weakly beside the rotations'
+ * weight: in U its own coordinate, equilibration scales it up. Then equilibrated: d[]
+ * its scaling. -1 when it has no solve. */
+static int joint_reduced(const axxb__fuse_stats *f, const double R[3][3], const double tx[3],
+                         const double tys[3], const double *rho, const double *axis,
+                         double L[JN][JN], double b[JN], double d[JN], double U[3][3], int *n,
+                         double *s2r, double *s2t) {
+    int r, k;
+    *n = 9 + (rho != NULL);
+    if (joint_system(f, R, tx, tys, rho != NULL ? *rho : 1.0, rho != NULL, axis, L, b, s2r,
+                     s2t) != 0)
+        return -1;
+#ifndef AXXB_NO_AXIS_TURN
+    if (axis != NULL) {
+        complete_basis(U[0], U[1], axis);
+        for (k = 0; k < 3; k++) U[2][k] = axis[k];
+        for (r = 0; r < *n; r++) {
+            to_basis(&L[r][0], 1, *n, AXXB__C3(U), 3);
+            to_basis(&L[r][3], 1, *n - 3, AXXB__C3(U), 2);
+        }
+        for (r = 0; r < *n - 1; r++) {
+            to_basis(&L[0][r], JN, *n, AXXB__C3(U), 3);
+            to_basis(&L[3][r], JN, *n - 3, AXXB__C3(U), 2);
+        }
+        to_basis(b, 1, *n, AXXB__C3(U), 3);
+        to_basis(b + 3, 1, *n - 3, AXXB__C3(U), 2);
+        (*n)--;
+    }
+#else
+    (void)axis, (void)U, (void)k, (void)r;
+#endif
+    return equilibrate(&L[0][0], JN, *n, d);
+}
+
+/* One equilibrated joint step through the back end; rho NULL: the scale is known; axis
+ * (parallel axes, known scale): tx along it is kept. */
 STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
-                              double tx[3], double tys[3], double *rho) {
-    double L[JN][JN], b[JN], d[JN], y[JN], dR[3][3], s2r, s2t, rcond;
-    int r, c, nu = rho != NULL, n = 9 + nu;
+                              double tx[3], double tys[3], double *rho, const double *axis) {
+    double L[JN][JN], b[JN], d[JN], y[JN], dR[3][3], U[3][3], s2r, s2t, rcond;
+    int r, c, n;
     axxb_status st;
-    if (joint_system(f, AXXB__C3(R), tx, tys, rho != NULL ? *rho : 1.0, nu, L, b, &s2r, &s2t) !=
-            0 ||
-        equilibrate(&L[0][0], JN, n, d) != 0)
+    if (joint_reduced(f, AXXB__C3(R), tx, tys, rho, axis, L, b, d, U, &n, &s2r, &s2t) != 0)
         return AXXB_ERR_SOLVER;
     for (r = 0; r < n; r++) {
         for (c = 0; c < n; c++) AT(ws->a, n, r, c) = d[r] * L[r][c] * d[c];
@@ -504,6 +583,17 @@ STAGE axxb_status joint_step(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
     if (st != AXXB_OK) return st;
     if (!(rcond >= STEP_RCOND_MIN)) return AXXB_ERR_SOLVER;
     for (r = 0; r < n; r++) y[r] *= d[r];
+#ifndef AXXB_NO_AXIS_TURN
+    if (axis != NULL) { /* back to (phi, tx, ty') from joint_reduced's unknowns */
+        double p[3], c0 = y[3], c1 = y[4];
+        for (r = 0; r < 3; r++) p[r] = U[0][r] * y[0] + U[1][r] * y[1] + U[2][r] * y[2];
+        for (r = 8; r > 5; r--) y[r] = y[r - 1];
+        for (r = 0; r < 3; r++) {
+            y[r] = p[r];
+            y[3 + r] = U[0][r] * c0 + U[1][r] * c1;
+        }
+    }
+#endif
     axxb__rot_from_rvec(dR, y);
     axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
     for (r = 0; r < 3; r++) {
@@ -527,7 +617,7 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
     x = *X;
     shift_ty(tys, f, ty);
     for (k = 0; k < steps; k++) {
-        st = joint_step(f, ws, x.R, x.t, tys, NULL);
+        st = joint_step(f, ws, x.R, x.t, tys, NULL, NULL);
         if (st != AXXB_OK) return st;
     }
     *X = x;
@@ -537,27 +627,28 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
 #endif
 
 /* cov <- the top-left 6 x 6 of the inverse joint information (Finding 4); with rho
- * (an unknown scale, rho not NULL) also *var_rho <- its rho entry. */
+ * (an unknown scale, rho not NULL) also *var_rho <- its rho entry; with axis (parallel
+ * axes, tx along it held) only the rotation's 3 x 3 block, on joint_reduced's basis U
+ * (cov[2][2]: the variance of the turn about the axis). */
 STAGE axxb_status joint_covariance(const axxb__fuse_stats *f, const double R[3][3],
                                     const double tx[3], const double tys[3], const double *rho,
-                                    double cov[6][6], double *var_rho, double *s2r,
-                                    double *s2t) {
-    double L[JN][JN], b[JN], d[JN], x[JN];
-    int i, j, nu = rho != NULL, n = 9 + nu;
-    if (joint_system(f, R, tx, tys, rho != NULL ? *rho : 1.0, nu, L, b, s2r, s2t) != 0 ||
-        equilibrate(&L[0][0], JN, n, d) != 0)
+                                    const double *axis, double cov[6][6], double *var_rho,
+                                    double *s2r, double *s2t) {
+    double L[JN][JN], b[JN], d[JN], x[JN], U[3][3];
+    int i, j, n, rows = axis != NULL ? 3 : 6;
+    if (joint_reduced(f, R, tx, tys, rho, axis, L, b, d, U, &n, s2r, s2t) != 0)
         return AXXB_ERR_SOLVER;
     for (i = 0; i < n; i++)
         for (j = 0; j < n; j++) L[i][j] *= d[i] * d[j];
     if (cholesky(&L[0][0], JN, n) != 0) return AXXB_ERR_SOLVER;
-    for (j = 0; j < 6 + 4 * nu; j++) {
+    for (j = 0; j < (axis != NULL ? 3 : 6 + 4 * (rho != NULL)); j++) {
         if (j >= 6 && j < 9) continue;
         for (i = 0; i < n; i++) x[i] = (i == j) ? 1.0 : 0.0;
         cholesky_solve(&L[0][0], JN, n, x);
         if (j == 9)
             *var_rho = d[9] * x[9] * d[9];
         else
-            for (i = 0; i < 6; i++) cov[i][j] = d[i] * x[i] * d[j];
+            for (i = 0; i < rows; i++) cov[i][j] = d[i] * x[i] * d[j];
     }
     return AXXB_OK;
 }
@@ -616,18 +707,6 @@ STAGE axxb_status k_spectrum(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
     return AXXB_OK;
 }
 
-/* Two unit vectors that complete the unit a to an orthonormal basis. */
-static void complete_basis(double u[3], double v[3], const double a[3]) {
-    double e[3] = {0.0, 0.0, 0.0}, n;
-    int i, k = 0;
-    for (i = 1; i < 3; i++)
-        if (fabs(a[i]) < fabs(a[k])) k = i;
-    e[k] = 1.0;
-    cross3(u, a, e);
-    n = axxb__norm3(u);
-    for (i = 0; i < 3; i++) u[i] /= n;
-    cross3(v, a, u);
-}
 
 /*
  * ROT_NEWTON_STEPS of ps_rot's Newton iteration phi = H^-1 g, R <- exp([phi]x) R.
@@ -636,25 +715,21 @@ static void complete_basis(double u[3], double v[3], const double a[3]) {
  */
 STAGE axxb_status rot_newton(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
                               const double *axis) {
-    double s[9], H[3][3], g[3], phi[3], dR[3][3], B[2][3], H2[2][2], g2[2], y[2], rcond;
-    int k, i, j, a;
+    double s[9], H[3][3], g[3], phi[3], dR[3][3], B[2][3], y[3], rcond;
+    int k, i, n = 3;
     axxb_status st;
     if (axis != NULL) complete_basis(B[0], B[1], axis);
     for (k = 0; k < ROT_NEWTON_STEPS; k++) {
         rot_model(f, AXXB__C3(R), s, H, g);
-        if (axis == NULL) {
-            st = solve_small(ws, &H[0][0], 3, g, 3, phi, &rcond);
-        } else {
-            for (i = 0; i < 2; i++) {
-                double hb[3];
-                axxb__mat3_vec(hb, AXXB__C3(H), B[i]);
-                for (j = 0; j < 2; j++) H2[j][i] = axxb__dot3(B[j], hb);
-                g2[i] = axxb__dot3(B[i], g);
-            }
-            st = solve_small(ws, &H2[0][0], 2, g2, 2, y, &rcond);
-            for (a = 0; a < 3; a++) phi[a] = B[0][a] * y[0] + B[1][a] * y[1];
+        if (axis != NULL) { /* on B: the model across the axis */
+            for (i = 0; i < 3; i++) to_basis(&H[i][0], 1, 3, AXXB__C3(B), 2);
+            for (i = 0; i < 2; i++) to_basis(&H[0][i], 3, 3, AXXB__C3(B), 2);
+            to_basis(g, 1, 3, AXXB__C3(B), 2);
+            n = 2;
         }
+        st = solve_small(ws, &H[0][0], 3, g, n, y, &rcond);
         if (st != AXXB_OK) return st;
+        for (i = 0; i < 3; i++) phi[i] = axis == NULL ? y[i] : B[0][i] * y[0] + B[1][i] * y[1];
         axxb__rot_from_rvec(dR, phi);
         axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
     }
@@ -665,45 +740,34 @@ STAGE axxb_status rot_newton(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
 
 /* (tx, ty') at fixed R by the 6 x 6 normal equations (ps_trans). With axis (parallel
  * axes) they are singular along (axis, Rbar axis): the rss is minimised instead over
- * tx . axis = tx_keep . axis, on the basis Z = [B 0; 0 I] of the other five
- * unknowns (B completes axis), by the reduced equations Z^T N Z y = Z^T (rhs - N x0),
- * x0 = (axis (axis . tx_keep), 0): the unobservable component keeps its value
- * exactly. */
+ * tx . axis = tx_keep . axis, in the other five unknowns (tx on B, which completes
+ * axis, and ty'), by the equations reduced as joint_reduced reduces the joint system,
+ * from rhs - N x0, x0 = (axis (axis . tx_keep), 0): the unobservable component keeps
+ * its value exactly. */
 STAGE axxb_status trans_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const double R[3][3],
                                const double *axis, const double tx_keep[3], double tx[3],
                                double tys[3]) {
     trans_sums t;
-    double N[6][6], rhs[6], x[6], Z[6][5], A5[5][5], b5[5], y[5], rcond, keep;
-    int r, c, k, l;
+    double N[6][6], rhs[6], x[6], B[2][3], rcond, keep = 0.0;
+    int r, k, n = 6;
     axxb_status st;
     trans_terms(f, R, 1.0, &t);
     trans_normal(f, &t, N, rhs);
-    if (axis == NULL) {
-        st = solve_small(ws, &N[0][0], 6, rhs, 6, x, &rcond);
-    } else {
-        double B[2][3];
+    if (axis != NULL) {
         complete_basis(B[0], B[1], axis);
         keep = axxb__dot3(axis, tx_keep);
         for (r = 0; r < 6; r++)
-            for (c = 0; c < 5; c++)
-                Z[r][c] = r < 3 ? (c < 2 ? B[c][r] : 0.0) : (c == r - 1 ? 1.0 : 0.0);
-        for (r = 0; r < 6; r++)
             for (k = 0; k < 3; k++) rhs[r] -= N[r][k] * axis[k] * keep;
-        for (r = 0; r < 5; r++) {
-            for (c = 0; c < 5; c++)
-                for (A5[r][c] = 0.0, k = 0; k < 6; k++)
-                    for (l = 0; l < 6; l++) A5[r][c] += Z[k][r] * N[k][l] * Z[l][c];
-            for (b5[r] = 0.0, k = 0; k < 6; k++) b5[r] += Z[k][r] * rhs[k];
-        }
-        st = solve_small(ws, &A5[0][0], 5, b5, 5, y, &rcond);
-        for (r = 0; r < 6; r++) {
-            for (x[r] = r < 3 ? axis[r] * keep : 0.0, c = 0; c < 5; c++) x[r] += Z[r][c] * y[c];
-        }
+        for (r = 0; r < 6; r++) to_basis(&N[r][0], 1, 6, AXXB__C3(B), 2);
+        for (r = 0; r < 5; r++) to_basis(&N[0][r], 6, 6, AXXB__C3(B), 2);
+        to_basis(rhs, 1, 6, AXXB__C3(B), 2);
+        n = 5;
     }
+    st = solve_small(ws, &N[0][0], 6, rhs, n, x, &rcond);
     if (st != AXXB_OK) return st;
-    for (r = 0; r < 3; r++) {
-        tx[r] = x[r];
-        tys[r] = x[3 + r];
+    for (r = 0; r < 3; r++) { /* with axis, back from (tx on B, ty') */
+        tys[r] = x[r + (axis != NULL ? 2 : 3)];
+        tx[r] = axis == NULL ? x[r] : axis[r] * keep + B[0][r] * x[0] + B[1][r] * x[1];
     }
     return AXXB_OK;
 }
@@ -751,6 +815,91 @@ STAGE void trans_solve_scaled(const axxb__fuse_stats *f, const double R[3][3], d
     *rho = d[6] * x[6];
     *s_rho = 1.0 / (d[6] * d[6] * e[6]);
 }
+
+/* ---- parallel axes: the turn about the axis ------------------------------------------ */
+
+/* R <- exp(angle [v]x) R, v a unit vector */
+static void turn(double R[3][3], const double v[3], double angle) {
+    double w[3], dR[3][3];
+    int i;
+    for (i = 0; i < 3; i++) w[i] = angle * v[i];
+    axxb__rot_from_rvec(dR, w);
+    axxb__mat3_mul(R, AXXB__C3(dR), AXXB__C3(R));
+}
+
+/*
+ * Parallel axes: rot_newton keeps R's image of the camera's axis on the axis or on its
+ * opposite, whichever the start was nearer (the singular-vector start, from a 3-dim
+ * eigenspace there, can be either), and the opposite is a maximum of the rotation cost
+ * across the axis, where Newton stays. A half turn about a perpendicular crosses over;
+ * the lower cost is the data's.
+ */
+STAGE axxb_status axis_sign(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R[3][3],
+                            const double axis[3]) {
+    double F[3][3], B[2][3];
+    axxb_status st;
+    complete_basis(B[0], B[1], axis);
+    memcpy(F, R, sizeof F);
+    turn(F, B[0], AXXB_PI);
+    st = rot_newton(f, ws, F, axis);
+    if (st == AXXB_OK &&
+        axxb__fuse_rotation_cost(f, AXXB__C3(F)) < axxb__fuse_rotation_cost(f, AXXB__C3(R)))
+        memcpy(R, F, sizeof F);
+    return st;
+}
+
+#ifndef AXXB_NO_AXIS_TURN
+/*
+ * Parallel axes, known scale. The rotations leave X's turn about the axis free, but the
+ * translations do not: in the plane across the axis each motion says
+ * (R_a - I) tx = R_x t_b - t_a, two equations for tx's two components there and the
+ * turn, so that only tx along the axis stays unobservable (planar motion, as a SCARA
+ * arm makes: Ulrich and Steger 2016), unless the camera's translations are those of a
+ * turn about a fixed point. Held at Newton's start instead, the turn was arbitrary, and
+ * the translation solved with it off by centimetres.
+ * The turn: the translation cost is a trigonometric polynomial of low degree in it,
+ * with at most two minima, so the joint steps (tx along the axis held) start from four
+ * quarter turns and the least rss wins: X and ty' <- it (or, every start singular,
+ * trans_solve's at the turn Newton left). The turn is determined when its 1-sigma is at most
+ * 1 / sqrt(KAPPA) = 0.1 rad, as the scale is (solve_scale): then the outcome is
+ * AXXB__FUSE_NO_AXIS_TRANSLATION.
+ */
+STAGE axxb_status axis_turn(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
+                            axxb__fuse_solution *s, const double tx_keep[3], double tys[3]) {
+    const double *axis = s->unobservable_axis;
+    double R[3][3], best_R[3][3], tx[3], ty[3], best_tx[3], best_ty[3], cov[6][6];
+    double best = (double)INFINITY, rss, s2r, s2t, unused;
+    trans_sums t;
+    int k, j;
+    axxb_status st;
+    for (k = 0; k < 4; k++) {
+        memcpy(R, s->X.R, sizeof R);
+        turn(R, axis, 0.5 * AXXB_PI * k);
+        st = trans_solve(f, ws, AXXB__C3(R), axis, tx_keep, tx, ty);
+        for (j = 0; st == AXXB_OK && j < AXIS_STEPS; j++)
+            st = joint_step(f, ws, R, tx, ty, NULL, axis);
+        if (st != AXXB_OK) continue; /* singular: nothing from this start */
+        trans_terms(f, AXXB__C3(R), 1.0, &t);
+        rss = rss_shifted(f, &t, tx, ty);
+        if (rss < best) {
+            best = rss;
+            memcpy(best_R, R, sizeof R);
+            memcpy(best_tx, tx, sizeof tx);
+            memcpy(best_ty, ty, sizeof ty);
+        }
+    }
+    if (!(best <= DBL_MAX)) /* every start singular: the turn as Newton left it */
+        return trans_solve(f, ws, AXXB__C3(s->X.R), axis, tx_keep, s->X.t, tys);
+    memcpy(s->X.R, best_R, sizeof best_R);
+    memcpy(s->X.t, best_tx, sizeof best_tx);
+    memcpy(tys, best_ty, sizeof best_ty);
+    if (joint_covariance(f, AXXB__C3(best_R), best_tx, best_ty, NULL, axis, cov, &unused, &s2r,
+                         &s2t) != AXXB_OK)
+        return AXXB_OK;
+    if (cov[2][2] * KAPPA <= 1.0) s->outcome = AXXB__FUSE_NO_AXIS_TRANSLATION;
+    return AXXB_OK;
+}
+#endif
 
 /* ---- degeneracy ----------------------------------------------------------------------- */
 
@@ -967,8 +1116,14 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
             if (st != AXXB_OK) return st;
         }
         st = rot_newton(f, ws, s.X.R, axis);
+        if (st == AXXB_OK && axis != NULL) st = axis_sign(f, ws, s.X.R, axis);
         if (st != AXXB_OK) return st;
-        if (!unknown_scale)
+#ifndef AXXB_NO_AXIS_TURN
+        if (axis != NULL && !unknown_scale)
+            st = axis_turn(f, ws, &s, prev.t, tys);
+        else
+#endif
+            if (!unknown_scale)
             st = trans_solve(f, ws, AXXB__C3(s.X.R), axis, prev.t, s.X.t, tys);
         else if (axis == NULL)
             solve_scale(f, &s, prev.t, tys);
@@ -980,10 +1135,10 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     if (s.outcome == AXXB__FUSE_OK) {
         double *rho = unknown_scale ? &s.rho : NULL;
         for (i = 0; refine && i < JOINT_STEPS; i++) {
-            st = joint_step(f, ws, s.X.R, s.X.t, tys, rho);
+            st = joint_step(f, ws, s.X.R, s.X.t, tys, rho, NULL);
             if (st != AXXB_OK) return st;
         }
-        st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, rho, s.cov, &s.var_rho, &s2r,
+        st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, rho, NULL, s.cov, &s.var_rho, &s2r,
                               &s2t);
         if (st != AXXB_OK) return st;
         s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
@@ -994,7 +1149,9 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
         double cost = axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R));
         double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
         s.residual_rot_rad = sqrt(r);
-        if (s.outcome == AXXB__FUSE_PARALLEL_AXES && !unknown_scale) {
+        if ((s.outcome == AXXB__FUSE_PARALLEL_AXES ||
+             s.outcome == AXXB__FUSE_NO_AXIS_TRANSLATION) &&
+            !unknown_scale) {
             trans_sums t;
             double rss, dof = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
             trans_terms(f, AXXB__C3(s.X.R), 1.0, &t);

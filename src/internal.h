@@ -180,19 +180,22 @@ typedef axxb_fuse_stats axxb__fuse_stats;
 typedef enum {
     AXXB__FUSE_OK = 0,            /* X fully determined; joint solve and covariance */
     AXXB__FUSE_TOO_FEW = 1,       /* fewer than 3 samples: nothing */
-    AXXB__FUSE_PARALLEL_AXES = 2, /* every rotation about one axis (unobservable_axis):
-                                     rotation about it and tx along it are not
-                                     determined and keep X_prev's values (without
-                                     X_prev: the singular-vector start's angle, and 0);
-                                     the rest is solved, no joint step, no covariance */
+    AXXB__FUSE_PARALLEL_AXES = 2, /* every rotation about one axis (unobservable_axis),
+                                     and the translations do not fix the turn about it
+                                     (axis_turn), or AXXB_NO_AXIS_TURN: Rx but for that
+                                     turn; tx the least-squares one at it, along the
+                                     axis X_prev's (or 0). No covariance */
     AXXB__FUSE_NO_ROTATION = 3,   /* pure translations: Rx from the translation
                                      directions; tx not determined (X_prev's, or 0) */
     AXXB__FUSE_NO_MOTION = 4,     /* no rotation and translations along a line at most:
                                      nothing determined (X_prev, or the identity) */
     AXXB__FUSE_NO_SCALE = 5,      /* unknown scale not excited (solve_scale in fuse.c):
                                      Rx solved; tx X_prev's, or 0 */
-    AXXB__FUSE_INCONSISTENT = 6   /* rotations that no X makes agree within any
+    AXXB__FUSE_INCONSISTENT = 6,  /* rotations that no X makes agree within any
                                      sensor's noise: nothing (X_prev, or the identity) */
+    AXXB__FUSE_NO_AXIS_TRANSLATION = 7 /* parallel axes whose turn the translations fix
+                                     (axis_turn in fuse.c): all but tx along
+                                     unobservable_axis (X_prev's, or 0) */
 } axxb__fuse_outcome;
 
 typedef struct {

@@ -36,22 +36,29 @@ axxb_status axxb_tf_from_quat(axxb_tf *T, const double t[3], const double q[4],
  * w = sqrt(1 + trace) / 2 alone loses everything near a half turn.
  */
 static void quat_from_rot(double q[4], const double R[3][3]) {
-    double M[4][4], s;
+    /* M's off-diagonal entry (i, j), i < j, is R[a][b] + sign R[b][a], (a, b, sign) the
+     * row i + j - 1 + (i > 0) of this table: (i, j) = (0,1) (0,2) (0,3) (1,2) (1,3) (2,3) */
+    static const signed char off[6][3] = {{0, 1, 1}, {0, 2, 1},  {2, 1, -1},
+                                          {1, 2, 1}, {0, 2, -1}, {1, 0, -1}};
+    double d[4], s;
     int i, best = 3;
-    M[0][0] = 1.0 + R[0][0] - R[1][1] - R[2][2];
-    M[1][1] = 1.0 - R[0][0] + R[1][1] - R[2][2];
-    M[2][2] = 1.0 - R[0][0] - R[1][1] + R[2][2];
-    M[3][3] = 1.0 + R[0][0] + R[1][1] + R[2][2];
-    M[0][1] = M[1][0] = R[0][1] + R[1][0];
-    M[0][2] = M[2][0] = R[0][2] + R[2][0];
-    M[1][2] = M[2][1] = R[1][2] + R[2][1];
-    M[0][3] = M[3][0] = R[2][1] - R[1][2];
-    M[1][3] = M[3][1] = R[0][2] - R[2][0];
-    M[2][3] = M[3][2] = R[1][0] - R[0][1];
+    d[0] = 1.0 + R[0][0] - R[1][1] - R[2][2];
+    d[1] = 1.0 - R[0][0] + R[1][1] - R[2][2];
+    d[2] = 1.0 - R[0][0] - R[1][1] + R[2][2];
+    d[3] = 1.0 + R[0][0] + R[1][1] + R[2][2];
     for (i = 0; i < 3; i++)
-        if (M[i][i] > M[best][best]) best = i;
-    s = 0.5 * sqrt(M[best][best]); /* the component picked; the others are (.)/(4 s) */
-    for (i = 0; i < 4; i++) q[i] = i == best ? s : M[best][i] / (4.0 * s);
+        if (d[i] > d[best]) best = i;
+    s = 0.5 * sqrt(d[best]); /* the component picked; the others are (.)/(4 s) */
+    for (i = 0; i < 4; i++) {
+        int lo = i < best ? i : best, hi = i < best ? best : i;
+        const signed char *e;
+        if (i == best) {
+            q[i] = s;
+            continue;
+        }
+        e = off[lo + hi - 1 + (lo > 0)];
+        q[i] = (R[e[0]][e[1]] + e[2] * R[e[1]][e[0]]) / (4.0 * s);
+    }
 }
 
 /*

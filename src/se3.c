@@ -19,22 +19,29 @@ static void mat3_copy(double D[3][3], const double S[3][3]) {
         for (j = 0; j < 3; j++) D[i][j] = S[i][j];
 }
 
-void axxb__mat3_mul(double C[3][3], const double A[3][3], const double B[3][3]) {
+/* C <- A B, or A^T B (tn); C may alias A or B. One body for both: on a Cortex-M4F
+ * every product is a call, and two copies of the loop cost 100 bytes of its 32 KiB. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void mat3_mul_op(double C[3][3], const double A[3][3], const double B[3][3], int tn) {
     double P[3][3];
     int i, j;
     for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            P[i][j] = A[i][0] * B[0][j] + A[i][1] * B[1][j] + A[i][2] * B[2][j];
+        for (j = 0; j < 3; j++) {
+            double a0 = tn ? A[0][i] : A[i][0], a1 = tn ? A[1][i] : A[i][1];
+            double a2 = tn ? A[2][i] : A[i][2];
+            P[i][j] = a0 * B[0][j] + a1 * B[1][j] + a2 * B[2][j];
+        }
     mat3_copy(C, AXXB__C3(P));
 }
 
+void axxb__mat3_mul(double C[3][3], const double A[3][3], const double B[3][3]) {
+    mat3_mul_op(C, A, B, 0);
+}
+
 void axxb__mat3_mul_tn(double C[3][3], const double A[3][3], const double B[3][3]) {
-    double P[3][3];
-    int i, j;
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            P[i][j] = A[0][i] * B[0][j] + A[1][i] * B[1][j] + A[2][i] * B[2][j];
-    mat3_copy(C, AXXB__C3(P));
+    mat3_mul_op(C, A, B, 1);
 }
 
 void axxb__mat3_vec(double y[3], const double A[3][3], const double x[3]) {
@@ -277,14 +284,10 @@ static int polish_steps(double e) {
 }
 
 void axxb__so3_polish(double R[3][3]) {
-    double G[3][3], e = 0.0;
-    int i, j, k, steps;
-    axxb__mat3_mul_tn(G, AXXB__C3(R), AXXB__C3(R));
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++) e = max_nan(e, fabs(G[i][j] - (i == j ? 1.0 : 0.0)));
-    steps = polish_steps(e);
+    double G[3][3];
+    int k, steps = polish_steps(axxb__orthonormality_error(AXXB__C3(R)));
     for (k = 0; k < steps; k++) {
-        if (k > 0) axxb__mat3_mul_tn(G, AXXB__C3(R), AXXB__C3(R));
+        axxb__mat3_mul_tn(G, AXXB__C3(R), AXXB__C3(R));
         bjorck_step(R, AXXB__C3(G));
     }
 }

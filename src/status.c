@@ -22,8 +22,7 @@ const char *axxb_strerror(axxb_status s) {
     case AXXB_ERR_SOLVER: return "least-squares back end failed";
     case AXXB_ERR_TOO_FEW_MOTIONS: return "too few motions for an estimate";
     case AXXB_ERR_PARALLEL_AXES:
-        return "all rotation axes parallel: rotation about the axis and translation along "
-               "it are not determined";
+        return "all rotation axes parallel, and the rotation about them not determined";
     case AXXB_ERR_NO_ROTATION:
         return "pure translations: only X's rotation is determined";
     case AXXB_ERR_NO_MOTION: return "no rotation and no spread of translations: X is not determined";
@@ -32,8 +31,9 @@ const char *axxb_strerror(axxb_status s) {
                "determined";
     case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e100";
     case AXXB_ERR_INCONSISTENT:
-        return "rotations disagree beyond any sensor's noise: wrong mount, or a transform "
-               "inverted?";
+        return "rotations disagree beyond any noise: wrong mount, or a transform inverted?";
+    case AXXB_ERR_NO_AXIS_TRANSLATION:
+        return "all rotation axes parallel: X's translation along them not determined";
     }
     return "unknown status";
 }
@@ -58,6 +58,7 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_NO_SCALE: return "no_scale";
     case AXXB_ERR_TOO_LARGE: return "too_large";
     case AXXB_ERR_INCONSISTENT: return "inconsistent";
+    case AXXB_ERR_NO_AXIS_TRANSLATION: return "no_axis_translation";
     }
     return "unknown";
 }

@@ -1,5 +1,6 @@
 /* The calibrator end to end: recovery, mounts, modes, bad data, determinism, misuse. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "internal.h"
@@ -150,24 +151,48 @@ static void single_axis_sample(tu_rng *g, const axxb_tf *X, const axxb_tf *W, ax
     tu_camera_pose(T_ct, AXXB_EYE_IN_HAND, X, W, T_bg);
 }
 
-/* Fused mode, rotations about one axis only: its own status, and the axis. */
+/* Fused mode, rotations about one axis only, the gripper translating across it: its
+ * own status, the axis, and all of X but its translation along the axis, exact on
+ * exact data and to the noise with the benchmark's (robot 1 mrad / 1 mm, camera 2 mrad
+ * / 2 mm). */
 START_TEST(test_fused_single_axis_is_parallel_axes) {
     static axxb_calib c;
     axxb_tf X, W, T_bg, T_ct;
     axxb_result r;
     tu_rng g;
-    int i;
-    tu_rng_init(&g, 116);
-    tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
-    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
-    init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
-    for (i = 0; i < 30; i++) {
-        single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
-        ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
-        ck_assert_int_eq(r.calibrated, 0);
+    double rot, trans, along;
+    int i, noisy;
+    for (noisy = 0; noisy < 2; noisy++) {
+        tu_rng_init(&g, 116);
+        tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
+        tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+        init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+        for (i = 0; i < 60; i++) {
+            single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
+            if (noisy) {
+                tu_perturb(&g, &T_bg, 0.001, 0.001);
+                tu_perturb(&g, &T_ct, 0.002, 0.002);
+            }
+            ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+            ck_assert_int_eq(r.calibrated, 0);
+        }
+        (void)axxb_refresh(&c);
+        (void)axxb_estimate_get(&c, &r.estimate);
+        ck_assert_double_eq_tol(fabs(r.estimate.unobservable_axis[2]), 1.0, noisy ? 1e-4 : 1e-9);
+#ifdef AXXB_NO_AXIS_TURN /* the turn is not searched for */
+        ck_assert_int_eq(r.estimate.status, AXXB_ERR_PARALLEL_AXES);
+        continue;
+#endif
+        ck_assert_int_eq(r.estimate.status, AXXB_ERR_NO_AXIS_TRANSLATION);
+        along = r.estimate.X.m[2][3] - X.m[2][3];
+        r.estimate.X.m[2][3] = X.m[2][3]; /* the error across the axis (z) only */
+        tu_tf_error(&r.estimate.X, &X, &rot, &trans);
+        printf("calib single axis (%s): rotation error %.3g deg, translation across the axis "
+               "%.3g mm, along it %.3g mm (not determined)\n",
+               noisy ? "noisy" : "noise-free", rot * 180.0 / AXXB_PI, trans * 1e3, along * 1e3);
+        ck_assert_double_le(rot, noisy ? 0.2 * AXXB_PI / 180.0 : 1e-9);
+        ck_assert_double_le(trans, noisy ? 0.005 : 1e-9);
     }
-    ck_assert_int_eq(r.estimate.status, AXXB_ERR_PARALLEL_AXES);
-    ck_assert_double_eq_tol(fabs(r.estimate.unobservable_axis[2]), 1.0, 1e-9);
 }
 END_TEST
 

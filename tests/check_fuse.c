@@ -9,7 +9,9 @@
 
 #define MAXN 200
 
-typedef enum { SMOOTH, SINGLE_AXIS, PURE_TRANSLATION, LINE } trajectory;
+/* TURNTABLE: SINGLE_AXIS's rotations about a line fixed in the gripper, as when one
+ * joint alone moves */
+typedef enum { SMOOTH, SINGLE_AXIS, PURE_TRANSLATION, LINE, TURNTABLE } trajectory;
 
 typedef struct {
     double robot_rot, robot_trans, cam_rot, cam_trans; /* per-axis sigma */
@@ -75,7 +77,7 @@ static void gen(scene *s, tu_rng *g, axxb_mount mount, int n, trajectory traj, n
     tu_unit3(g, ax);
     tu_unit3(g, dir);
     if (traj == SMOOTH) smooth(g, 0.5, 3, n, rv);
-    if (traj == SINGLE_AXIS) {
+    if (traj == SINGLE_AXIS || traj == TURNTABLE) {
         smooth(g, 0.5, 1, n, rv);
         for (i = 0; i < n; i++)
             for (k = 2; k >= 0; k--) rv[i][k] = rv[i][0] * ax[k];
@@ -115,6 +117,13 @@ static void gen(scene *s, tu_rng *g, axxb_mount mount, int n, trajectory traj, n
         axxb_rt q;
         ck_assert_int_eq(axxb_tf_from_rvec(&E, zero, rv[i]), AXXB_OK);
         axxb_tf_mul(&T_bg, &R0, &E);
+        if (traj == TURNTABLE) { /* p0 + R0 (c - E c), c = (0.1, -0.2, 0.05) in the gripper */
+            const double c[3] = {0.1, -0.2, 0.05};
+            double ec[3];
+            for (k = 0; k < 3; k++) ec[k] = c[k] - (E.m[k][0] * c[0] + E.m[k][1] * c[1] + E.m[k][2] * c[2]);
+            for (k = 0; k < 3; k++)
+                pos[i][k] = R0.m[k][0] * ec[0] + R0.m[k][1] * ec[1] + R0.m[k][2] * ec[2];
+        }
         for (k = 0; k < 3; k++) T_bg.m[k][3] = p0[k] + pos[i][k];
         tu_camera_pose(&T_ct, mount, &s->X, &W, &T_bg);
         add_noise(g, &T_bg, nz.robot_rot, nz.robot_trans);
@@ -538,6 +547,25 @@ START_TEST(test_fuse_too_few_samples) {
 }
 END_TEST
 
+/* Rotations about one axis: Rx maps the camera-side axis onto it, whatever else. */
+static void expect_axis_mapped(const scene *s, const axxb__fuse_solution *sol, double tol) {
+    axxb_rt truth;
+    double kb[3], ka[3], d = 0.0;
+    int k;
+    ck_assert_double_ge(fabs(axxb__dot3(sol->unobservable_axis, s->axis)), 1 - tol);
+    axxb__rt_from_tf(&truth, &s->X);
+    for (k = 0; k < 3; k++)
+        kb[k] = truth.R[0][k] * s->axis[0] + truth.R[1][k] * s->axis[1] +
+                truth.R[2][k] * s->axis[2];
+    axxb__mat3_vec(ka, AXXB__C3(sol->X.R), kb);
+    for (k = 0; k < 3; k++) d = fmax(d, fabs(ka[k] - s->axis[k]));
+    ck_assert_double_le(d, tol);
+}
+
+/* Rotations about one axis with the gripper translating across it (planar motion):
+ * the translations fix the turn about the axis, and only tx along the axis is
+ * unobservable (its own outcome): exact on exact data, from the singular-vector start,
+ * whichever family of rotations that start lies in; with noise, to the noise. */
 START_TEST(test_fuse_parallel_axes) {
     static fixture x;
     tu_rng g;
@@ -548,42 +576,70 @@ START_TEST(test_fuse_parallel_axes) {
             const scene *s = &x.s;
             const axxb__fuse_solution *sol = &x.sol;
             axxb_rt truth;
-            double kb[3], ka[3], rot, trans, along;
+            double rot, trans, along, d[3];
             int k;
             gen_fill(&x, &g, mount, 60, SINGLE_AXIS, noisy);
             ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, NULL, 1, &x.sol), AXXB_OK);
-            ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
-            printf("fuse parallel axes (%s, %s): spread %.3g %.3g %.3g, threshold %.3g, axis "
-                   "off by %.2g\n",
-                   mount_name(mount), noisy ? "noisy" : "noise-free", sol->rotation_spread[0],
-                   sol->rotation_spread[1], sol->rotation_spread[2], sol->spread_threshold,
-                   1 - fabs(axxb__dot3(sol->unobservable_axis, s->axis)));
-            ck_assert_double_ge(fabs(axxb__dot3(sol->unobservable_axis, s->axis)),
-                                noisy ? 1 - 1e-4 : 1 - 1e-12);
-            ck_assert(isinf(sol->sigma_rot_rad) && isinf(sol->sigma_trans_m));
-            /* what is observable is right: Rx maps the camera-side axis onto it */
             axxb__rt_from_tf(&truth, &s->X);
-            for (k = 0; k < 3; k++)
-                kb[k] = truth.R[0][k] * s->axis[0] + truth.R[1][k] * s->axis[1] +
-                        truth.R[2][k] * s->axis[2];
-            axxb__mat3_vec(ka, AXXB__C3(sol->X.R), kb);
-            for (rot = 0.0, k = 0; k < 3; k++) rot = fmax(rot, fabs(ka[k] - s->axis[k]));
-            ck_assert_double_le(rot, noisy ? 1e-2 : 1e-9);
-            /* from the truth, the unobservable parts keep their values and the rest is
-             * exact on exact data */
-            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &truth, 1, &x.sol), AXXB_OK);
+            x_error(&sol->X, &s->X, &rot, &trans);
+            for (k = 0; k < 3; k++) d[k] = sol->X.t[k] - truth.t[k];
+            along = axxb__dot3(d, sol->unobservable_axis);
+            for (k = 0; k < 3; k++) d[k] -= along * sol->unobservable_axis[k];
+            printf("fuse parallel axes (%s, %s): %s; spread %.3g %.3g %.3g, threshold %.3g; "
+                   "rotation error %.3g deg, translation across the axis %.3g mm\n",
+                   mount_name(mount), noisy ? "noisy" : "noise-free",
+                   sol->outcome == AXXB__FUSE_NO_AXIS_TRANSLATION ? "turn determined"
+                                                                  : "turn not determined",
+                   sol->rotation_spread[0], sol->rotation_spread[1], sol->rotation_spread[2],
+                   sol->spread_threshold, rot * 180.0 / AXXB_PI, 1e3 * axxb__norm3(d));
+            expect_axis_mapped(s, sol, noisy ? 1e-2 : 1e-9);
+            ck_assert(isinf(sol->sigma_rot_rad) && isinf(sol->sigma_trans_m));
+#ifdef AXXB_NO_AXIS_TURN /* the turn is not searched for: the axis only */
             ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
+            continue;
+#endif
+            ck_assert_int_eq(sol->outcome, AXXB__FUSE_NO_AXIS_TRANSLATION);
+            ck_assert_double_le(rot, noisy ? 0.01 : 1e-9);
+            ck_assert_double_le(axxb__norm3(d), noisy ? 0.005 : 1e-9);
+            /* from the truth, tx along the axis keeps its value (and on exact data the
+             * rest is exact) */
+            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &truth, 1, &x.sol), AXXB_OK);
             x_error(&sol->X, &s->X, &rot, &trans);
             along = axxb__dot3(sol->X.t, sol->unobservable_axis) -
                     axxb__dot3(truth.t, sol->unobservable_axis);
+            ck_assert_double_le(fabs(along), 1e-12);
             if (!noisy) {
                 ck_assert_double_le(rot, 1e-9);
                 ck_assert_double_le(trans, 1e-9);
-            } else {
-                ck_assert_double_le(rot, 0.01);
-                ck_assert_double_le(fabs(along), 1e-15);
             }
         }
+}
+END_TEST
+
+/* Rotations about a line fixed in the gripper (one joint moving): the camera's
+ * translations are then those of a turn about that line, and X turned about the axis,
+ * its translation turning with it, fits as well: the turn stays undetermined
+ * (AXXB__FUSE_PARALLEL_AXES), and X is one of that family: every sample's chain closes. */
+START_TEST(test_fuse_parallel_axes_turntable) {
+    static fixture x;
+    tu_rng g;
+    int mount;
+    tu_rng_init(&g, tu_seed("fuse turntable"));
+    for (mount = 0; mount < 2; mount++) {
+        const axxb__fuse_solution *sol = &x.sol;
+        axxb_rt truth;
+        gen_fill(&x, &g, mount, 60, TURNTABLE, 0);
+        ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, NULL, 1, &x.sol), AXXB_OK);
+        ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
+        expect_axis_mapped(&x.s, sol, 1e-9);
+        ck_assert_double_le(sol->residual_trans_m, 1e-6); /* ~1e-8: the ty' block is ill-
+                                                              conditioned on one turn */
+        axxb__rt_from_tf(&truth, &x.s.X);
+        ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, &truth, 1, &x.sol), AXXB_OK);
+        ck_assert_int_eq(sol->outcome, AXXB__FUSE_PARALLEL_AXES);
+        expect_axis_mapped(&x.s, sol, 1e-9);
+        ck_assert_double_le(sol->residual_trans_m, 1e-6);
+    }
 }
 END_TEST
 
@@ -688,6 +744,7 @@ Suite *fuse_suite(void) {
     tcase_add_test(tc, test_fuse_covariance_is_calibrated);
     tcase_add_test(tc, test_fuse_too_few_samples);
     tcase_add_test(tc, test_fuse_parallel_axes);
+    tcase_add_test(tc, test_fuse_parallel_axes_turntable);
     tcase_add_test(tc, test_fuse_pure_translation);
     tcase_add_test(tc, test_fuse_translation_on_a_line_determines_nothing);
     tcase_add_test(tc, test_fuse_nonfinite_stats_fail);

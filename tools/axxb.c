@@ -151,8 +151,9 @@ static void print_help(void) {
         "and \"pair_conditioning\" (fused: also \"sigma_rot_rad\", \"sigma_trans_m\",\n"
         "\"consistency_rot_rad\", \"consistency_trans_m\" and \"samples_accepted\"); then\n"
         "one {\"event\":\"summary\", ...} with the final \"X\" (null if none; in fused mode\n"
-        "the determined part when status is parallel_axes, with \"unobservable_axis\", or\n"
-        "no_rotation), \"status\" and the counts (fused: \"gate\"). Numbers are %%.17g.\n"
+        "the determined part when status is no_axis_translation or parallel_axes, with\n"
+        "\"unobservable_axis\", or no_rotation), \"status\" and the counts (fused: \"gate\").\n"
+        "Numbers are %%.17g.\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
         "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
         "translations are scale x metric ones; axxb-sim --scale L gives L) and\n"
@@ -441,8 +442,12 @@ static void json_quality(const axxb_config *cfg, const axxb_estimate *e) {
 
 /* Fused mode: X holds the part the data determine (axxb.h, axxb_estimate.status). */
 static int partly_determined(const axxb_estimate *e) {
-    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_ROTATION ||
-           e->status == AXXB_ERR_NO_SCALE;
+    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_AXIS_TRANSLATION ||
+           e->status == AXXB_ERR_NO_ROTATION || e->status == AXXB_ERR_NO_SCALE;
+}
+
+static int has_axis(const axxb_estimate *e) {
+    return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_AXIS_TRANSLATION;
 }
 
 static void text_header(const axxb_config *cfg) {
@@ -516,7 +521,7 @@ static void json_summary(const run *R, const axxb_estimate *e) {
         json_X(&e->X);
     else
         fputs("null", stdout);
-    if (e->status == AXXB_ERR_PARALLEL_AXES)
+    if (has_axis(e))
         printf(",\"unobservable_axis\":[%.17g,%.17g,%.17g]", e->unobservable_axis[0],
                e->unobservable_axis[1], e->unobservable_axis[2]);
     if (ok) {
@@ -588,12 +593,15 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                    R->cfg.fused_min_rotation_rad / DEG, AXXB_RING_CAP);
         if (!partly_determined(e)) return;
         printf("  the part the data determine (%s):\n",
-               e->status != AXXB_ERR_PARALLEL_AXES ? "the rotation"
-               : R->cfg.unknown_scale              ? "the rotation, but about the axis"
-                                                   : "all but the axis");
+               e->status == AXXB_ERR_NO_AXIS_TRANSLATION ? "all but the translation along the axis"
+               : e->status == AXXB_ERR_PARALLEL_AXES     ? "the rotation, but about the axis"
+                                                         : "the rotation");
         text_X(&e->X);
-        if (e->status == AXXB_ERR_PARALLEL_AXES)
-            printf("  unobservable: rotation about and translation along (%.6f %.6f %.6f)\n",
+        if (has_axis(e))
+            printf("  unobservable: %s (%.6f %.6f %.6f)\n",
+                   e->status == AXXB_ERR_PARALLEL_AXES
+                       ? "rotation about, translation across and along"
+                       : "translation along",
                    e->unobservable_axis[0], e->unobservable_axis[1], e->unobservable_axis[2]);
         return;
     }

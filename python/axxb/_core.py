@@ -171,10 +171,13 @@ class Estimate:
     and X holds what the data do determine (include/axxb.h, axxb_estimate.status):
 
     too_few_motions  no calibration yet: X is the identity placeholder, not an estimate
-    parallel_axes    (fused) every rotation is about one axis, unobservable_axis: X is
-                     determined but for the rotation about that axis and the translation
-                     along it (with unknown_scale, only X's rotation but about the axis;
-                     its translation as for no_scale)
+    no_axis_translation (fused) every rotation is about one axis, unobservable_axis, and
+                     the translations fix the rotation about it (planar motion, as a
+                     SCARA arm's): X is determined but for its translation along the axis
+    parallel_axes    (fused) every rotation is about one axis, and the translations do
+                     not fix the rotation about it (one joint turning alone): X's rotation
+                     but about the axis is determined, its translation is not (with
+                     unknown_scale: the rotation's determined part only)
     no_rotation      (fused) pure translations: X's rotation is determined, its
                      translation is not
     no_motion        (fused) no rotation and translations along one line at most:
@@ -237,10 +240,11 @@ class Estimate:
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
     chain_restarts: Optional[int] = None
-    #: status "parallel_axes" only (None otherwise): the unit axis every rotation is
-    #: about, shape (3,), in the frame X maps into (gripper eye-in-hand, base
-    #: eye-to-hand; axxb.h: "the frame of X's rotation output"); rotation about it and
-    #: translation along it are not determined.
+    #: status "no_axis_translation" or "parallel_axes" (None otherwise): the unit axis
+    #: every rotation is about, shape (3,), in the frame X maps into (gripper
+    #: eye-in-hand, base eye-to-hand; axxb.h: "the frame of X's rotation output");
+    #: translation along it is not determined (and with parallel_axes, the rotation
+    #: about it, and so the translation, are not either).
     unobservable_axis: Optional[np.ndarray] = None
 
     @property
@@ -694,7 +698,7 @@ def _rigid(name: str, T: Any, orthonormal_tol: float) -> np.ndarray:
 
 def _unobservable_axis(e: Any) -> Optional[np.ndarray]:
     # the C field is 0 for every other status: None says "does not apply" instead
-    if e.status != lib.AXXB_ERR_PARALLEL_AXES:
+    if e.status not in (lib.AXXB_ERR_PARALLEL_AXES, lib.AXXB_ERR_NO_AXIS_TRANSLATION):
         return None
     return np.array([float(v) for v in e.unobservable_axis])
 

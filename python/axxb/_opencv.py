@@ -122,6 +122,9 @@ _TRANSLATION_FAULTS = (lib.AXXB_ERR_NONFINITE, lib.AXXB_ERR_TOO_LARGE)
 _HINTS = {
     "parallel_axes": "every rotation is about one axis, {axis}: rotate about at least two "
                      "different axes",
+    "no_axis_translation": "every rotation is about one axis, {axis} (planar motion): X is "
+                           "known but for its translation along it; tilt the tool about "
+                           "another axis to get it",
     "no_rotation": "the robot only translates between the poses: rotate it too",
     "no_motion": "the poses hardly move: rotate and translate the robot between them",
     "no_scale": "with unknown_scale=True the camera must translate, not only turn about its "
@@ -201,7 +204,8 @@ def calibrate_hand_eye(
       on and uses none it could not judge (gate_sigmas=0 switches the gate off and
       calibrates from 3 poses); in paper and traditional mode, no pair of motions passing
       the selection rules and the degeneracy test;
-    - parallel_axes: every rotation is about one axis (fused mode);
+    - no_axis_translation, parallel_axes: every rotation is about one axis (fused mode);
+      the first when the translations fix all of X but its translation along the axis;
     - no_rotation: pure translations; no_motion: no rotation and hardly any translation
       (fused mode);
     - no_scale: with unknown_scale=True, camera translations that do not fix the scale;

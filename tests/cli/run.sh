@@ -486,7 +486,7 @@ check "the wrong mount: status inconsistent, not a degenerate motion" \
 check "the wrong mount: exit 1 (no estimate)" test "$rc" = 1
 run "$AXXB" --mount eye-in-hand --format text "$T/e2h.txt"
 check "the wrong mount: the text summary says what to check" \
-    grep -q "no estimate: rotations disagree beyond any sensor's noise: wrong mount, or a transform inverted?" "$T/out"
+    grep -q "no estimate: rotations disagree beyond any noise: wrong mount, or a transform inverted?" "$T/out"
 run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
 check "a matching --mount: silent" test ! -s "$T/err"
 # A line refused before the first sample does not end the header: the mount, and X,

@@ -410,21 +410,54 @@ def _about_base_z(rng, mount, n=30):
     return X, np.array(A), np.array(B)
 
 
+def _one_joint(rng, mount, n=30):
+    """Exact samples of one joint turning alone: the whole tool turns about the base z
+    axis, so that the camera's translations are those of that turn too."""
+    from synthetic import rot_from_rvec
+
+    X, _, _ = make_data(rng, 2, mount)
+    other = tf(np.eye(3), [1.0, 0.0, 0.0] if mount == "eye-in-hand" else [0.0, 0.0, 0.1])
+    T0 = tf(rot_from_rvec(np.array([0.2, -0.1, 0.4])), [0.5, 0.1, 0.3])
+    A = np.array([tf(rot_from_rvec(np.array([0.0, 0.0, 0.3 * i])), [0.0, 0.0, 0.0]) @ T0
+                  for i in range(n)])
+    B = np.array([inv(X) @ (inv(T) if mount == "eye-in-hand" else T) @ other for T in A])
+    return X, A, B
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_planar_motion_determines_all_but_the_translation_along_the_axis(rng, mount):
+    """Rotations about one axis with translations across it (a SCARA arm's): the
+    translations fix X's turn about the axis, so X is right but for its translation
+    along the axis (status no_axis_translation)."""
+    X, A, B = _about_base_z(rng, mount)
+    e = axxb.calibrate(A, B, mount=mount)
+    assert e.status == "no_axis_translation" and not e.ok
+    np.testing.assert_allclose(np.abs(e.unobservable_axis), [0.0, 0.0, 1.0], atol=1e-9)
+    np.testing.assert_allclose(e.X[:3, :3], X[:3, :3], atol=1e-9)
+    d = e.X[:3, 3] - X[:3, 3]
+    axis = e.unobservable_axis
+    np.testing.assert_allclose(d - np.dot(d, axis) * axis, 0.0, atol=1e-9)
+
+
 @pytest.mark.parametrize("mount", axxb.MOUNTS)
 def test_parallel_axes_carry_the_unobservable_axis_and_the_partial_X(rng, mount):
-    X, A, B = _about_base_z(rng, mount)
+    X, A, B = _one_joint(rng, mount)
     e = axxb.calibrate(A, B, mount=mount)
     assert e.status == "parallel_axes"
     axis = e.unobservable_axis
     assert isinstance(axis, np.ndarray) and axis.shape == (3,) and axis.dtype == np.float64
-    # the robot's axis (base z; gripper z, the same line here), in the frame X maps into
-    np.testing.assert_allclose(np.abs(axis), [0.0, 0.0, 1.0], atol=1e-9)
+    # the robot's axis, base z, in the frame X maps into (the gripper's eye-in-hand)
+    z = np.array([0.0, 0.0, 1.0])
+    want = A[0][:3, :3].T @ z if mount == "eye-in-hand" else z
+    np.testing.assert_allclose(np.abs(axis), np.abs(want), atol=1e-9)
     assert abs(X[:3, :3].T @ axis)[2] < 0.99  # not the camera frame's
     # X holds the determined part, not the identity placeholder
     assert np.abs(e.X - np.eye(4)).max() > 1e-3
     s = repr(e)
     assert "unobservable_axis=[" in s
     # it is copied out, and None where it does not apply
+    # X's rotation maps the camera's axis onto the robot's, as the truth does
+    np.testing.assert_allclose(e.X[:3, :3] @ (X[:3, :3].T @ axis), axis, atol=1e-9)
     axis[:] = 7.0
     assert axxb.calibrate(A, B, mount=mount).unobservable_axis[2] != 7.0
     assert axxb.Calibrator().estimate.unobservable_axis is None
@@ -438,7 +471,7 @@ def test_estimate_docstring_says_what_X_holds_for_each_status():
     an estimate can carry (axxb.h, axxb_estimate.status) and does not call X the
     identity placeholder for all of them."""
     doc = " ".join(axxb.Estimate.__doc__.split())
-    for status in ("too_few_motions", "parallel_axes", "no_rotation", "no_motion",
-                   "no_scale", "unobservable_axis"):
+    for status in ("too_few_motions", "parallel_axes", "no_axis_translation", "no_rotation",
+                   "no_motion", "no_scale", "inconsistent", "unobservable_axis"):
         assert status in doc, status
     assert "X is the identity placeholder." not in doc

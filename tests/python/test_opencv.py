@@ -154,6 +154,19 @@ def _parallel_axes(rng, n=30):
     return A, np.array([inv(X) @ inv(a) @ target for a in A])
 
 
+def _one_joint(rng, n=30):
+    """n exact samples of one joint turning alone (the tool turning about the base z
+    axis): the turn about the axis stays free."""
+    from synthetic import rot_from_rvec, tf
+
+    X, _, _ = make_data(rng, 2)
+    target = tf(np.eye(3), [1.0, 0.0, 0.0])
+    T0 = tf(rot_from_rvec(np.array([0.2, -0.1, 0.4])), [0.5, 0.1, 0.3])
+    A = np.array([tf(rot_from_rvec(np.array([0.0, 0.0, 0.3 * i])), [0.0, 0.0, 0.0]) @ T0
+                  for i in range(n)])
+    return A, np.array([inv(X) @ inv(a) @ target for a in A])
+
+
 def _pure_translations(rng, n=30):
     X, A, B = make_data(rng, n)
     target = A[0] @ X @ B[0]
@@ -184,7 +197,8 @@ def _camera_inverted(rng, n=30):
 # that give it and the keywords that let it through.
 DEGENERATE = {
     "too_few_motions": (lambda rng: make_data(rng, 2)[1:], {}),
-    "parallel_axes": (_parallel_axes, {}),
+    "parallel_axes": (_one_joint, {}),
+    "no_axis_translation": (_parallel_axes, {}),
     "no_rotation": (_pure_translations, {"gate_sigmas": 0}),
     "no_motion": (_static, {"gate_sigmas": 0}),
     "no_scale": (_turning_about_the_camera_centre, {"unknown_scale": True}),
