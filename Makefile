@@ -71,8 +71,12 @@ check-symbols: $(BUILD)/libaxxb.a
 	echo "check-symbols: libaxxb.a uses no heap, stdio, clock or rand"
 
 # ---- dependencies (a fresh Debian machine, as root) ---------------------------------
+# Asked for with the machine's own architecture: once a foreign one's (armhf, make
+# test-arm) is installed too, "dpkg -s check" is ambiguous, fails, and every make
+# would run apt-get again.
+DEB_ARCH := $(shell dpkg --print-architecture 2>/dev/null)
 deps:
-	@dpkg -s $(APT_PKGS) >/dev/null 2>&1 || { \
+	@dpkg -s $(if $(DEB_ARCH),$(addsuffix :$(DEB_ARCH),$(APT_PKGS)),$(APT_PKGS)) >/dev/null 2>&1 || { \
 	  echo "installing $(APT_PKGS)"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(APT_PKGS); }
 
