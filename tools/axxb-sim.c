@@ -342,7 +342,10 @@ static void print_help(void) {
         "                        the camera of sample k in the camera frame of sample k-1\n"
         "                        (identity on the first sample)\n"
         "  --layout quat|rvec|matrix  output layout (default quat)\n"
-        "  --digits N            significant digits of every number, 1..17 (default 12)\n"
+        "  --digits N            significant digits of every number, 1..17 (default 12);\n"
+        "                        below 6 the quaternions are off unit norm by more than\n"
+        "                        axxb's default --quat-tol (1e-6): read them with a wider\n"
+        "                        one (this warns with the one to use)\n"
         "  --help, --version\n");
 }
 
@@ -457,6 +460,13 @@ int main(int argc, char **argv) {
     scene s;
     uint64_t k;
     parse_options(&o, argc, argv);
+    /* each printed component is off by up to half a unit of its last digit, and the
+     * norm by up to about 10^(1 - digits) */
+    if (o.layout == POSE_LAYOUT_QUAT && o.digits < 6)
+        fprintf(stderr,
+                "axxb-sim: warning: with --digits %d the quaternions are up to ~1e-%d off unit "
+                "norm: read them with axxb --quat-tol 1e-%d\n",
+                o.digits, o.digits - 1, o.digits - 1);
     rng = o.seed;
     make_scene(&s, o.mount);
     header(&o, &s);

@@ -544,6 +544,14 @@ check "axxb-sim: deterministic from the seed" cmp -s "$T/s1" "$T/s2"
 "$SIM" --stations 50 --seed 10 >"$T/s3"
 check "axxb-sim: another seed, another stream" test -n "$(cmp "$T/s1" "$T/s3")"
 check "axxb-sim: mount header" grep -q '^# mount: eye-in-hand' "$T/s1"
+# too few digits for axxb's quaternion tolerance: said, with the tolerance that reads them
+"$SIM" --stations 300 --seed 1 --digits 5 >"$T/d5.txt" 2>"$T/d5.err"
+check "axxb-sim --digits 5: warns with the --quat-tol to use" \
+    grep -q "read them with axxb --quat-tol 1e-4" "$T/d5.err"
+run "$AXXB" --quat-tol 1e-4 "$T/d5.txt"
+check "axxb-sim --digits 5, read with --quat-tol 1e-4: no line refused" test ! -s "$T/err"
+"$SIM" --stations 30 --seed 1 --digits 6 >/dev/null 2>"$T/d6.err"
+check "axxb-sim --digits 6: no warning" test ! -s "$T/d6.err"
 check "axxb-sim: reference header" \
     grep -q -E '^# reference T_gripper_camera:( -?[0-9.e-]+){7}$' "$T/s1"
 check "axxb-sim: N samples" test "$(grep -c -v '^#' "$T/s1")" = 50
