@@ -591,6 +591,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_NONE
+    except OSError as e:  # the output cannot be written (a full disk, /dev/full)
+        prog.brk()
+        err.write(f"{PROG}: cannot write the stream: {e.strerror or e}\n")
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_NONE
     except KeyboardInterrupt:
         prog.brk()
         return 130

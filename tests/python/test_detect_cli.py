@@ -239,6 +239,21 @@ def test_over_the_reprojection_threshold(folder, baseline):
     assert out == expect and out != baseline
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
+def test_unwritable_output_is_said_without_a_traceback(folder):
+    """The stream cannot be written (a full disk): one line naming why, exit 1."""
+    d, _ = folder
+    argv = [str(LAUNCHER), "--camera", "camera.json", "--target", "target.json",
+            "--robot", "robot.txt"]
+    env = dict(os.environ, AXXB_PYTHON=sys.executable)
+    with open("/dev/full", "w") as full:
+        p = subprocess.run(argv, cwd=d, stdout=full, stderr=subprocess.PIPE, text=True,
+                           env=env, timeout=120)
+    assert p.returncode == 1
+    assert "Traceback" not in p.stderr
+    assert "axxb-detect: cannot write the stream: No space left on device" in p.stderr
+
+
 def test_no_sample_exits_1(folder, tmp_path):
     d, _ = folder
     (tmp_path / "robot.txt").write_text("image-1.png 0 0 0 0 0 0 1\n")
