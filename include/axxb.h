@@ -149,10 +149,11 @@ typedef enum {
                                        wrong mount, or a transform inverted (T_target_
                                        camera for T_camera_target, T_gripper_base for
                                        T_base_gripper). Nothing is determined.
-                                       Also while the gate has rejected more
-                                       samples than it accepted: the accepted ones
-                                       make an X the bulk of the data contradict
-                                       (X holds it; not to be trusted) */
+                                       Also, with camera poses as input, while the
+                                       gate has rejected more samples than it
+                                       accepted: the accepted ones make an X the
+                                       bulk of the data contradict (X holds it; not
+                                       to be trusted) */
     /* fused mode, known scale: what the accumulated data do not determine */
     AXXB_ERR_NO_AXIS_TRANSLATION = -18 /* every rotation about one axis
                                        (unobservable_axis), and the translations fix

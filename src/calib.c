@@ -303,9 +303,11 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
  * it accepted. The accepted ones then make an X that the bulk of the data contradict
  * (a wrong mount lets a run of neighbouring samples agree, and the gate judges the
  * rest by their X), and it is not claimed. Only the report changes: the gate goes on
- * judging by that X, so the status returns to ok if acceptances overtake. */
+ * judging by that X, so the status returns to ok if acceptances overtake. Camera
+ * poses only: poses composed from camera motions drift, and the residual test rejects
+ * by the drift (on odometry-like streams, up to 70% of samples, the estimate right). */
 static axxb_status reported_status(const axxb_calib *c) {
-    if (c->est.status == AXXB_OK &&
+    if (c->est.status == AXXB_OK && c->cfg.camera_input == AXXB_CAMERA_POSES &&
         c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
         return AXXB_ERR_INCONSISTENT;
     return c->est.status;
