@@ -860,9 +860,9 @@ STAGE axxb_status axis_sign(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R
  * The turn: the translation cost is a trigonometric polynomial of low degree in it,
  * with at most two minima, so the joint steps (tx along the axis held) start from four
  * quarter turns and the least rss wins: X and ty' <- it (or, every start singular,
- * trans_solve's at the turn Newton left). The turn is determined when its 1-sigma is at most
- * 1 / sqrt(KAPPA) = 0.1 rad, as the scale is (solve_scale): then the outcome is
- * AXXB__FUSE_NO_AXIS_TRANSLATION.
+ * trans_solve's at the turn Newton left). The turn is determined when its 1-sigma is
+ * at most 1 / sqrt(KAPPA) = 0.1 rad, as the scale is (solve_scale): then the outcome
+ * is AXXB__FUSE_NO_AXIS_TRANSLATION.
  */
 STAGE axxb_status axis_turn(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
                             axxb__fuse_solution *s, const double tx_keep[3], double tys[3]) {
