@@ -212,6 +212,25 @@ check "fused, translations only: status no_rotation, exit 1" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_rotation
 check "fused, translations only: the rotation is reported" \
     grep -q '"status":"no_rotation","X":\[\[1,' "$T/out"
+# a SCARA-like arm: every rotation about the base z axis, translations across it; X =
+# (I, (0.02 0.03 0.1)), the target at w = (0.5 0 -0.4), aligned with the base: the
+# camera sees R_z(-th) (w - p) - tx. All of X but its z translation is determined.
+awk 'BEGIN { srand(7); for (i = 0; i < 40; i++) {
+    th = 6 * rand() - 3; x = rand() - 0.5; y = rand() - 0.5; z = 0.2 * rand();
+    c = cos(th); s = sin(th); vx = 0.5 - x; vy = -y; vz = -0.4 - z;
+    printf "%d %.12f %.12f %.12f 0 0 %.12f %.12f %.12f %.12f %.12f 0 0 %.12f %.12f\n", i,
+        x, y, z, sin(th / 2), cos(th / 2), c * vx + s * vy - 0.02, -s * vx + c * vy - 0.03,
+        vz - 0.1, -sin(th / 2), cos(th / 2) } }' >"$T/scara.txt"
+run "$AXXB" "$T/scara.txt"
+check "fused, rotations about one axis with translations across it: no_axis_translation, exit 1" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_axis_translation
+check "fused, SCARA-like: the unobservable axis is z" \
+    grep -q '"unobservable_axis":\[[-0-9.e]*,[-0-9.e]*,1\]\|"unobservable_axis":\[[-0-9.e]*,[-0-9.e]*,0.99999' "$T/out"
+check "fused, SCARA-like: X's rotation and its x, y translation are the truth's" \
+    grep -q '"status":"no_axis_translation","X":\[\[1,[-0-9.e]*,[-0-9.e]*,0.0200000' "$T/out"
+run "$AXXB" --format text "$T/scara.txt"
+check "fused, SCARA-like, text: the part determined and the axis named" \
+    sh -c "grep -q 'the part the data determine (all but the translation along the axis)' '$T/out' && grep -q 'unobservable: translation along' '$T/out'"
 # fewer translations than the ring holds: none can be tested (nothing rotates), and the
 # summary says so, and what to do
 head -n 20 "$T/pure.txt" >"$T/pure20.txt"
