@@ -283,6 +283,8 @@ static int polish_steps(double e) {
     return steps;
 }
 
+/* The first step forms R^T R again after the error did: one product more a polish,
+ * and 108 bytes less on the Cortex-M4F than the error's loop written out here. */
 void axxb__so3_polish(double R[3][3]) {
     double G[3][3];
     int k, steps = polish_steps(axxb__orthonormality_error(AXXB__C3(R)));
