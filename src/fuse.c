@@ -860,9 +860,13 @@ STAGE axxb_status axis_sign(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double R
  * The turn: the translation cost is a trigonometric polynomial of low degree in it,
  * with at most two minima, so the joint steps (tx along the axis held) start from four
  * quarter turns and the least rss wins: X and ty' <- it (or, every start singular,
- * trans_solve's at the turn Newton left). The turn is determined when its 1-sigma is
- * at most 1 / sqrt(KAPPA) = 0.1 rad, as the scale is (solve_scale): then the outcome
- * is AXXB__FUSE_NO_AXIS_TRANSLATION.
+ * trans_solve's at the turn Newton left). The turn is determined when the
+ * translations' information on it, a sample, is at least KAPPA times what their noise
+ * alone gives, as the spread tests ask of the rotations: var <= 1 / (KAPPA n). Not
+ * var <= 1 / KAPPA: noise on the turns of one joint about a fixed line (the turn free)
+ * puts curvature into the translation cost in proportion to itself, so that var alone
+ * shrinks as 1/n, and 200 noisy samples of one joint passed 0.1 rad with X 7-178 deg
+ * off. Then the outcome is AXXB__FUSE_NO_AXIS_TRANSLATION.
  */
 STAGE axxb_status axis_turn(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
                             axxb__fuse_solution *s, const double tx_keep[3], double tys[3]) {
@@ -896,7 +900,7 @@ STAGE axxb_status axis_turn(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     if (joint_covariance(f, AXXB__C3(best_R), best_tx, best_ty, NULL, axis, cov, &unused, &s2r,
                          &s2t) != AXXB_OK)
         return AXXB_OK;
-    if (cov[2][2] * KAPPA <= 1.0) s->outcome = AXXB__FUSE_NO_AXIS_TRANSLATION;
+    if (cov[2][2] * KAPPA * f->n <= 1.0) s->outcome = AXXB__FUSE_NO_AXIS_TRANSLATION;
     return AXXB_OK;
 }
 #endif

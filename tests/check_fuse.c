@@ -623,8 +623,16 @@ END_TEST
 START_TEST(test_fuse_parallel_axes_turntable) {
     static fixture x;
     tu_rng g;
-    int mount;
+    int mount, n;
     tu_rng_init(&g, tu_seed("fuse turntable"));
+    /* with noise, too: its curvature along the free turn is no information on it */
+    for (n = 60; n <= MAXN; n += MAXN - 60)
+        for (mount = 0; mount < 2; mount++) {
+            gen(&x.s, &g, mount, n, TURNTABLE, NOISY, 1.0);
+            fill(&x.f, &x.s);
+            ck_assert_int_eq(axxb__fuse_solve(&x.f, &x.ws, NULL, 1, &x.sol), AXXB_OK);
+            ck_assert_int_eq(x.sol.outcome, AXXB__FUSE_PARALLEL_AXES);
+        }
     for (mount = 0; mount < 2; mount++) {
         const axxb__fuse_solution *sol = &x.sol;
         axxb_rt truth;
