@@ -31,7 +31,7 @@ const char *axxb_strerror(axxb_status s) {
                "determined";
     case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e100";
     case AXXB_ERR_INCONSISTENT:
-        return "rotations disagree beyond any noise: wrong mount, or a transform inverted?";
+        return "data contradict AX = XB: wrong mount, an inverted transform, or mostly outliers?";
     case AXXB_ERR_NO_AXIS_TRANSLATION:
         return "all rotation axes parallel: X's translation along them not determined";
     }

@@ -140,8 +140,9 @@ static void print_help(void) {
         "  matrix t  [R|t] row-major (12)  [R|t] row-major (12)  (25 numbers)\n"
         "The first pose is T_base_gripper, the second T_camera_target (as solvePnP\n"
         "gives it); metres and radians. A bad line (wrong field count, not a number,\n"
-        "overflow, NaN or Inf, non-unit quaternion, non-rigid matrix, NUL bytes, longer\n"
-        "than %d bytes) is reported as 'axxb: FILE:LINE: reason' on stderr and skipped.\n"
+        "overflow, NaN or Inf, a translation coordinate beyond 1e100, non-unit\n"
+        "quaternion, non-rigid matrix, NUL bytes, longer than %d bytes) is reported as\n"
+        "'axxb: FILE:LINE: reason' on stderr and skipped.\n"
         "\n"
         "Output (--format json): {\"event\":\"estimate\", ...} each time a calibration is\n"
         "made, with \"sample\" (1-based index among the samples used, i.e. not counting\n"
@@ -153,7 +154,9 @@ static void print_help(void) {
         "one {\"event\":\"summary\", ...} with the final \"X\" (null if none; in fused mode\n"
         "the determined part when status is no_axis_translation or parallel_axes, with\n"
         "\"unobservable_axis\", or no_rotation), \"status\" and the counts (fused: \"gate\").\n"
-        "Numbers are %%.17g.\n"
+        "Fused statuses: ok, too_few_motions, no_axis_translation, parallel_axes,\n"
+        "no_rotation, no_motion, inconsistent (the data contradict AX = XB: the wrong\n"
+        "mount, an inverted transform, or mostly outliers), no_scale. Numbers are %%.17g.\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
         "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
         "translations are scale x metric ones; axxb-sim --scale L gives L) and\n"
@@ -583,6 +586,11 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
+        if (e->status == AXXB_ERR_INCONSISTENT &&
+            e->rejected_screw + e->rejected_residual > e->samples_accepted)
+            printf("  (the gate rejected %" PRIu64 " samples and accepted %" PRIu64
+                   ": the X of those it accepted, which the rest contradict, is not claimed)\n",
+                   e->rejected_screw + e->rejected_residual, e->samples_accepted);
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
             e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
             printf("  (the outlier gate tests a sample on its motions from earlier ones that"

@@ -130,8 +130,8 @@ _HINTS = {
     "no_scale": "with unknown_scale=True the camera must translate, not only turn about its "
                 "centre",
     "inconsistent": "the poses contradict AX = XB: check the mount (eye-in-hand: "
-                    "R_gripper2base, R_target2cam as OpenCV defines them) and that no "
-                    "transform is inverted",
+                    "R_gripper2base, R_target2cam as OpenCV defines them), that no "
+                    "transform is inverted, and for outliers among few poses",
 }
 _GATE_HINT = ("the outlier gate judged none of the poses (it judges them against each other "
               "from about 6 on, by their motions of gate_beta_deg or more) and uses none it "

@@ -503,9 +503,13 @@ check "an explicit --mount wins" test "$(summary_field "$T/out" mount)" = eye-in
 check "the wrong mount: status inconsistent, not a degenerate motion" \
     test "$(summary_field "$T/out" status)" = inconsistent
 check "the wrong mount: exit 1 (no estimate)" test "$rc" = 1
+"$SIM" --stations 400 --seed 1 --outliers 0.5 | "$AXXB" --format text >"$T/half.txt" 2>/dev/null
+check "half the samples outliers: inconsistent, and the text says the gate rejected most" \
+    grep -q "(the gate rejected [0-9]* samples and accepted [0-9]*: the X of those it accepted" \
+    "$T/half.txt"
 run "$AXXB" --mount eye-in-hand --format text "$T/e2h.txt"
 check "the wrong mount: the text summary says what to check" \
-    grep -q "no estimate: rotations disagree beyond any noise: wrong mount, or a transform inverted?" "$T/out"
+    grep -q "no estimate: data contradict AX = XB: wrong mount, an inverted transform, or mostly outliers?" "$T/out"
 run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
 check "a matching --mount: silent" test ! -s "$T/err"
 # A line refused before the first sample does not end the header: the mount, and X,
