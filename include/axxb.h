@@ -92,8 +92,9 @@ extern "C" {
  * for X's turn about the axis when every rotation is about one axis (1.5 KB of code
  * on a Cortex-M4F, whose doubles are software; embedded/embedded.mk builds it so).
  * Such data then give AXXB_ERR_PARALLEL_AXES, never AXXB_ERR_NO_AXIS_TRANSLATION:
- * X's rotation but about the axis, its translation not determined. Nothing else
- * changes. Headers and library need not agree on it. */
+ * X's rotation but about the axis, its translation not determined, and a wrong mount
+ * goes unseen there (AXXB_ERR_INCONSISTENT judges such data by the translations the
+ * search solves). Nothing else changes. Headers and library need not agree on it. */
 
 /* Contract violations (NULL, uninitialised calibrator) go through AXXB_ASSERT.
  * Define it before including axxb.h, and when building the library, to route them
@@ -149,6 +150,11 @@ typedef enum {
                                        wrong mount, or a transform inverted (T_target_
                                        camera for T_camera_target, T_gripper_base for
                                        T_base_gripper). Nothing is determined.
+                                       With every rotation about one axis, where
+                                       rotations agree under any mount: translation
+                                       residuals over a quarter of the camera
+                                       translations' own spread (not with
+                                       AXXB_NO_AXIS_TURN).
                                        Also, with camera poses as input, while the
                                        gate has rejected more samples than it
                                        accepted: the accepted ones make an X the

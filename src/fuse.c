@@ -52,6 +52,9 @@
  * rotations of such data still spread, so the spread test alone called them
  * no_motion). */
 #define INCONSISTENT_RMS 0.07
+/* The same for translations, where the rotations cannot tell (parallel axes): a
+ * fraction of their own spread, as no length may be a constant here (Finding 5). */
+#define INCONSISTENT_SHARE 0.25
 /* An equilibrated joint system with a smaller reciprocal condition number is
  * singular to rounding: its step would be noise. */
 #define STEP_RCOND_MIN 1e-12
@@ -1044,10 +1047,12 @@ static void solve_scale(const axxb__fuse_stats *f, axxb__fuse_solution *s,
     }
 }
 
+#ifndef AXXB_NO_TEST_HOOKS
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
                              int refine, axxb__fuse_solution *sol) {
     return axxb__fuse_solve_scaled(f, ws, X_prev, refine, 0, sol);
 }
+#endif
 
 axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
                                     const axxb_rt *X_prev, int refine, int unknown_scale,
@@ -1160,7 +1165,19 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
             double rss, dof = 3.0 * f->n - 9.0 > 1.0 ? 3.0 * f->n - 9.0 : 1.0;
             trans_terms(f, AXXB__C3(s.X.R), 1.0, &t);
             rss = rss_shifted(f, &t, s.X.t, tys);
-            s.residual_trans_m = sqrt((rss > 0.0 ? rss : 0.0) / dof);
+            rss = (rss > 0.0 ? rss : 0.0) / dof;
+            s.residual_trans_m = sqrt(rss);
+#ifndef AXXB_NO_AXIS_TURN
+            /* Rotations about one axis agree under any mount, and the rotation test
+             * cannot see a wrong one; the translations can: a residual of over
+             * INCONSISTENT_SHARE of the camera translations' own spread (RMS a
+             * component, both) is no noise (SCARA-like streams: 0.002 m right, 0.32 m
+             * under the wrong mount, against 0.2-0.3 m of spread). Only after the turn
+             * search: without it the translation is solved at an arbitrary turn. */
+            if (!(3.0 * f->n * rss <= INCONSISTENT_SHARE * INCONSISTENT_SHARE *
+                                          (f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n)))
+                s.outcome = AXXB__FUSE_INCONSISTENT;
+#endif
         }
     }
     finish(f, &s, tys);

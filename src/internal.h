@@ -249,9 +249,9 @@ void axxb__fuse_remove(axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *T_c
  * slightly negative at a zero cost. */
 double axxb__fuse_rotation_cost(const axxb__fuse_stats *f, const double Rx[3][3]);
 
-/* Test hooks: the three functions below serve the tests only (finite differences,
- * brute-force sums); a firmware build defines AXXB_NO_TEST_HOOKS and leaves them out
- * (embedded/embedded.mk). */
+/* Test hooks: the three functions below, and axxb__fuse_solve, serve the tests only
+ * (finite differences, brute-force sums); a firmware build defines AXXB_NO_TEST_HOOKS
+ * and leaves them out (embedded/embedded.mk). */
 
 /* sum_i |r_i|^2 at (Rx, tx, ty). */
 double axxb__fuse_translation_rss(const axxb__fuse_stats *f, const double Rx[3][3],
@@ -282,7 +282,8 @@ axxb_status axxb__fuse_refine(const axxb__fuse_stats *f, axxb_lsq_ws *ws, axxb_r
  * is determined (AXXB_OK does not mean X is: read outcome), AXXB_ERR_TOO_FEW_MOTIONS
  * (n < 3; sol->outcome AXXB__FUSE_TOO_FEW, X = X_prev or the identity), or
  * AXXB_ERR_SOLVER (a sum not finite, or a back-end failure; sol untouched).
- * X_prev may alias &sol->X. */
+ * X_prev may alias &sol->X. Known scale; a test hook too (the calibrator calls
+ * axxb__fuse_solve_scaled): left out under AXXB_NO_TEST_HOOKS. */
 axxb_status axxb__fuse_solve(const axxb__fuse_stats *f, axxb_lsq_ws *ws, const axxb_rt *X_prev,
                              int refine, axxb__fuse_solution *sol);
 /* The same with the camera translations known up to one scale when unknown_scale is

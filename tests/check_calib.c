@@ -196,6 +196,32 @@ START_TEST(test_fused_single_axis_is_parallel_axes) {
 }
 END_TEST
 
+/* The same stream read with the wrong mount: rotations about one axis agree under any
+ * mount, so only the translations can say the data contradict AX = XB, and they do. */
+START_TEST(test_fused_single_axis_wrong_mount_is_inconsistent) {
+    static axxb_calib c;
+    axxb_tf X, W, T_bg, T_ct;
+    axxb_result r;
+    tu_rng g;
+    int i;
+    tu_rng_init(&g, 116);
+    tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+    init_with(&c, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
+    for (i = 0; i < 60; i++) {
+        single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
+        tu_perturb(&g, &T_bg, 0.001, 0.001);
+        tu_perturb(&g, &T_ct, 0.002, 0.002);
+        ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+    }
+#ifdef AXXB_NO_AXIS_TURN /* no turn search, no translation to judge by */
+    ck_assert_int_eq(axxb_refresh(&c), AXXB_ERR_PARALLEL_AXES);
+#else
+    ck_assert_int_eq(axxb_refresh(&c), AXXB_ERR_INCONSISTENT);
+#endif
+}
+END_TEST
+
 /* Fused mode on samples whose robot rotation is the identity plus noise (1 mrad):
  * translations in 3-D determine X's rotation only; translations along one line
  * determine nothing. The gate, with no motion of 10 deg to test the screw on, tests
@@ -584,6 +610,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_fused_reports_covariance);
     tcase_add_test(tc, test_fused_is_unit_invariant);
     tcase_add_test(tc, test_fused_single_axis_is_parallel_axes);
+    tcase_add_test(tc, test_fused_single_axis_wrong_mount_is_inconsistent);
     tcase_add_test(tc, test_traditional_pairs_consecutive_motions);
     tcase_add_test(tc, test_single_axis_is_degenerate);
     tcase_add_test(tc, test_fused_pure_translation_is_no_rotation);

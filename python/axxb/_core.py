@@ -188,7 +188,9 @@ class Estimate:
                      determined one, or 0), nor the scale. paper and traditional report
                      it only before their first calibration
     inconsistent     (fused) the data contradict A X = X B: rotation residuals beyond any
-                     sensor's noise (residual_rot_rad over 0.07 rad), or (camera poses
+                     sensor's noise (residual_rot_rad over 0.07 rad), translation
+                     residuals over a quarter of the translations' spread when every
+                     rotation is about one axis, or (camera poses
                      as input) a gate that has rejected more samples than it accepted
                      (X then holds the estimate of
                      the accepted ones, not to be trusted). The usual causes: the wrong
