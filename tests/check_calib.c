@@ -155,38 +155,49 @@ static void single_axis_sample(tu_rng *g, const axxb_tf *X, const axxb_tf *W, ax
  * own status, the axis, and all of X but its translation along the axis, exact on
  * exact data and to the noise with the benchmark's (robot 1 mrad / 1 mm, camera 2 mrad
  * / 2 mm). */
-START_TEST(test_fused_single_axis_is_parallel_axes) {
-    static axxb_calib c;
-    axxb_tf X, W, T_bg, T_ct;
+/* 60 eye-in-hand single-axis samples (noisy: the benchmark's noise, robot 1 mrad /
+ * 1 mm, camera 2 mrad / 2 mm) into a fused calibrator of the mount given; *X the
+ * truth; the estimate brought up to date. */
+static void run_single_axis(axxb_calib *c, axxb_mount mount, int noisy, axxb_tf *X,
+                            axxb_estimate *e) {
+    axxb_tf W, T_bg, T_ct;
     axxb_result r;
     tu_rng g;
-    double rot, trans, along;
-    int i, noisy;
-    for (noisy = 0; noisy < 2; noisy++) {
-        tu_rng_init(&g, 116);
-        tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
-        tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
-        init_with(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
-        for (i = 0; i < 60; i++) {
-            single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
-            if (noisy) {
-                tu_perturb(&g, &T_bg, 0.001, 0.001);
-                tu_perturb(&g, &T_ct, 0.002, 0.002);
-            }
-            ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
-            ck_assert_int_eq(r.calibrated, 0);
+    int i;
+    tu_rng_init(&g, 116);
+    tu_random_tf(&g, X, 0.2, 3.0, 0.2);
+    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
+    init_with(c, mount, AXXB_MODE_FUSED);
+    for (i = 0; i < 60; i++) {
+        single_axis_sample(&g, X, &W, &T_bg, &T_ct);
+        if (noisy) {
+            tu_perturb(&g, &T_bg, 0.001, 0.001);
+            tu_perturb(&g, &T_ct, 0.002, 0.002);
         }
-        (void)axxb_refresh(&c);
-        (void)axxb_estimate_get(&c, &r.estimate);
-        ck_assert_double_eq_tol(fabs(r.estimate.unobservable_axis[2]), 1.0, noisy ? 1e-4 : 1e-9);
+        ck_assert_int_eq(axxb_push(c, &T_bg, &T_ct, &r), AXXB_OK);
+        ck_assert_int_eq(r.calibrated, 0);
+    }
+    (void)axxb_refresh(c);
+    (void)axxb_estimate_get(c, e);
+}
+
+START_TEST(test_fused_single_axis_is_parallel_axes) {
+    static axxb_calib c;
+    axxb_tf X;
+    axxb_estimate e;
+    double rot, trans, along;
+    int noisy;
+    for (noisy = 0; noisy < 2; noisy++) {
+        run_single_axis(&c, AXXB_EYE_IN_HAND, noisy, &X, &e);
+        ck_assert_double_eq_tol(fabs(e.unobservable_axis[2]), 1.0, noisy ? 1e-4 : 1e-9);
 #ifdef AXXB_NO_AXIS_TURN /* the turn is not searched for */
-        ck_assert_int_eq(r.estimate.status, AXXB_ERR_PARALLEL_AXES);
+        ck_assert_int_eq(e.status, AXXB_ERR_PARALLEL_AXES);
         continue;
 #endif
-        ck_assert_int_eq(r.estimate.status, AXXB_ERR_NO_AXIS_TRANSLATION);
-        along = r.estimate.X.m[2][3] - X.m[2][3];
-        r.estimate.X.m[2][3] = X.m[2][3]; /* the error across the axis (z) only */
-        tu_tf_error(&r.estimate.X, &X, &rot, &trans);
+        ck_assert_int_eq(e.status, AXXB_ERR_NO_AXIS_TRANSLATION);
+        along = e.X.m[2][3] - X.m[2][3];
+        e.X.m[2][3] = X.m[2][3]; /* the error across the axis (z) only */
+        tu_tf_error(&e.X, &X, &rot, &trans);
         printf("calib single axis (%s): rotation error %.3g deg, translation across the axis "
                "%.3g mm, along it %.3g mm (not determined)\n",
                noisy ? "noisy" : "noise-free", rot * 180.0 / AXXB_PI, trans * 1e3, along * 1e3);
@@ -200,24 +211,13 @@ END_TEST
  * mount, so only the translations can say the data contradict AX = XB, and they do. */
 START_TEST(test_fused_single_axis_wrong_mount_is_inconsistent) {
     static axxb_calib c;
-    axxb_tf X, W, T_bg, T_ct;
-    axxb_result r;
-    tu_rng g;
-    int i;
-    tu_rng_init(&g, 116);
-    tu_random_tf(&g, &X, 0.2, 3.0, 0.2);
-    tu_random_tf(&g, &W, 0.2, 3.0, 1.0);
-    init_with(&c, AXXB_EYE_TO_HAND, AXXB_MODE_FUSED);
-    for (i = 0; i < 60; i++) {
-        single_axis_sample(&g, &X, &W, &T_bg, &T_ct);
-        tu_perturb(&g, &T_bg, 0.001, 0.001);
-        tu_perturb(&g, &T_ct, 0.002, 0.002);
-        ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
-    }
+    axxb_tf X;
+    axxb_estimate e;
+    run_single_axis(&c, AXXB_EYE_TO_HAND, 1, &X, &e);
 #ifdef AXXB_NO_AXIS_TURN /* no turn search, no translation to judge by */
-    ck_assert_int_eq(axxb_refresh(&c), AXXB_ERR_PARALLEL_AXES);
+    ck_assert_int_eq(e.status, AXXB_ERR_PARALLEL_AXES);
 #else
-    ck_assert_int_eq(axxb_refresh(&c), AXXB_ERR_INCONSISTENT);
+    ck_assert_int_eq(e.status, AXXB_ERR_INCONSISTENT);
 #endif
 }
 END_TEST
