@@ -5,6 +5,7 @@
 
 #include "stream.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -193,12 +194,14 @@ char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
 
 int stream_comment_value(const char *line, size_t len, const char *key, const char **value) {
     const char *p = line, *end = line + len;
-    size_t k = strlen(key);
+    size_t i, k = strlen(key);
     while (p < end && (*p == ' ' || *p == '\t')) p++;
     if (p == end || *p != '#') return 0;
     p++;
     while (p < end && (*p == ' ' || *p == '\t')) p++;
-    if ((size_t)(end - p) < k || memcmp(p, key, k) != 0) return 0;
+    if ((size_t)(end - p) < k) return 0;
+    for (i = 0; i < k; i++) /* "# Mount:" is a mount header too: ASCII case ignored */
+        if (tolower((unsigned char)p[i]) != tolower((unsigned char)key[i])) return 0;
     p += k;
     while (p < end && (*p == ' ' || *p == '\t')) p++;
     *value = p;

@@ -96,8 +96,9 @@ stream_parse_status stream_parse(const char *line, size_t len, double out[STREAM
  * that quote input which may be binary. Returns buf. */
 char *stream_quote(char *buf, const char *s, size_t n, size_t max);
 
-/* Is line[0, len) a comment whose text, after '#' and blanks, starts with key?
- * Then *value points just after key, past blanks. For headers such as "# mount:". */
+/* Is line[0, len) a comment whose text, after '#' and blanks, starts with key (ASCII
+ * case ignored: "# Mount:" too)? Then *value points just after key, past blanks. For
+ * headers such as "# mount:". */
 int stream_comment_value(const char *line, size_t len, const char *key, const char **value);
 
 #endif

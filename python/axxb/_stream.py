@@ -59,7 +59,7 @@ _INF = re.compile(rb"[+-]?(?:inf|infinity)\Z", re.IGNORECASE)
 _NAN = re.compile(rb"[+-]?nan(?:\([0-9A-Za-z_]*\))?\Z", re.IGNORECASE)
 # A "# mount: VALUE" comment line (stream_comment_value in tools/stream.c); VALUE is the
 # word after it, up to the first space or tab.
-_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*mount:[ \t]*([^ \t]*)")
+_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*(?i:mount):[ \t]*([^ \t]*)")
 _MOUNTS = ("eye-in-hand", "eye-to-hand")
 
 

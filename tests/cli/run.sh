@@ -541,6 +541,10 @@ sed 's/^# mount: eye-to-hand/# mount: eye-to-handX/' "$T/e2h.txt" >"$T/e2h-typo.
 run "$AXXB" "$T/e2h-typo.txt"
 check "a mount header word with more letters is unknown" grep -q "unknown mount 'eye-to-handX'" "$T/err"
 check "an unknown mount header: the default mount" test "$(summary_field "$T/out" mount)" = eye-in-hand
+sed 's/^# mount: eye-to-hand/# Mount: eye-to-hand/' "$T/e2h.txt" >"$T/e2h-cap.txt"
+run "$AXXB" "$T/e2h-cap.txt"
+check "a '# Mount:' header (capital M) gives the mount too" \
+    test "$(summary_field "$T/out" mount)" = eye-to-hand
 { echo "# mount: eye-in-hand"; cat "$T/e2h.txt"; } >"$T/e2h-two.txt"
 run "$AXXB" "$T/e2h-two.txt"
 check "two headers that disagree: warned" grep -q \

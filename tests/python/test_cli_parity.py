@@ -182,7 +182,9 @@ MOVEIT = REAL_DATA / "moveit-eye-to-hand.txt"
     ["# mount: eye_to_hand", "#mount:Eye-To-Hand", "# mount: eye-in-handX", "# mount:"],
     ["# mount: eye-in-hand", "nan 0 0 0 0 0 0 1 0 0 0 0 0 0 1"],  # then the file's header
     ["# mount: eye-to-hand", "#\tmount:\teye-to-hand\tagain"],
-], ids=["nan-line", "bad-line-then-header", "unknown-values", "two-headers", "same-twice"])
+    ["# Mount: eye-in-hand", "# MOUNT: eye_to_hand"],  # the key in any case
+], ids=["nan-line", "bad-line-then-header", "unknown-values", "two-headers", "same-twice",
+        "key-case"])
 def test_mount_headers_as_the_cli_reads_them(tmp_path, head, mount):
     """Headers and lines the CLI skips before the first sample: the same mount, the same
     X bit for bit and the same reports and warnings, in the same order."""
