@@ -852,6 +852,13 @@ int main(int argc, char **argv) {
 
     parse_options(&opt, argc, argv);
     if (axxb_init(&R.calib, &opt.cfg) != AXXB_OK) die_usage("the library refused the options");
+    /* A zero tolerance is legal, and refuses every line a decimal print gives */
+    if (opt.layout == POSE_LAYOUT_QUAT && opt.quat_tol == 0.0)
+        fputs("axxb: warning: --quat-tol 0 accepts only quaternions of exactly unit norm, "
+              "which printed decimals rarely are\n", stderr);
+    if (opt.cfg.orthonormal_tol == 0.0)
+        fputs("axxb: warning: --orthonormal-tol 0 accepts only rotation blocks orthonormal "
+              "to the last bit, which printed or computed ones rarely are\n", stderr);
     check_files(&opt);
     R.opt = &opt;
     R.status = AXXB_ERR_TOO_FEW_MOTIONS;

@@ -123,6 +123,15 @@ usage_error --beta-deg -1
 usage_error --max-translation 0
 usage_error --max-translation 1e999
 usage_error --search-cap 0
+# zero tolerances are legal, and refuse what a decimal print gives: said at once
+run "$AXXB" --quat-tol 0 /dev/null
+check "--quat-tol 0: a warning that printed quaternions are rarely exact" \
+    grep -q "warning: --quat-tol 0 accepts only quaternions of exactly unit norm" "$T/err"
+run "$AXXB" --orthonormal-tol 0 /dev/null
+check "--orthonormal-tol 0: a warning too (a quaternion's rotation is orthonormal to rounding)" \
+    grep -q "warning: --orthonormal-tol 0 accepts only rotation blocks orthonormal" "$T/err"
+run "$AXXB" --quat-tol 1e-6 /dev/null
+check "a usual --quat-tol: no warning" test ! -s "$T/err"
 # a value the library would refuse is refused by the flag, with its range
 usage_error --min-conditioning 1e-8
 check "--min-conditioning below the library's 1e-7: the range is named" \
