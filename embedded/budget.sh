@@ -94,15 +94,15 @@ done
 echo "$name: external references:" $undef
 
 # sizes-*.o: every axxb_sizeof_X symbol is sizeof(axxb_X) bytes long, and
-# axxb_ring_capacity AXXB_RING_CAP bytes.
+# axxb_sizes_ring_cap AXXB_RING_CAP bytes.
 sizes() { # OBJ -> "name bytes" lines
     "${tool}nm" -S "$1" | while read -r _ size _ sym; do
         echo "${sym#axxb_sizeof_} $((0x$size))"
     done
 }
 for obj in "$dir"/sizes-default.o $(ls "$dir"/sizes-*.o | grep -v sizes-default.o); do
-    cap=$(sizes "$obj" | awk '$1 == "axxb_ring_capacity" { print $2 }')
-    echo "$name: sizeof at ring capacity $cap:" $(sizes "$obj" | grep -v '^axxb_ring_capacity')
+    cap=$(sizes "$obj" | awk '$1 == "axxb_sizes_ring_cap" { print $2 }')
+    echo "$name: sizeof at ring capacity $cap:" $(sizes "$obj" | grep -v '^axxb_sizes_ring_cap')
 done
 calib=$(sizes "$dir/sizes-default.o" | awk '$1 == "calib" { print $2 }')
 [ "$calib" -le "$CALIB_MAX" ] || bad "sizeof(axxb_calib) is $calib bytes"

@@ -5,7 +5,7 @@
  */
 #include "axxb.h"
 
-char axxb_ring_capacity[AXXB_RING_CAP];
+char axxb_sizes_ring_cap[AXXB_RING_CAP];
 
 char axxb_sizeof_calib[sizeof(axxb_calib)];
 char axxb_sizeof_config[sizeof(axxb_config)];

@@ -83,9 +83,14 @@ extern "C" {
  * (the suite's outlier test needs 8), and fewer of the first samples, held back until
  * they can be tested, find room: at 32, none is lost on the benchmark's streams; at
  * 8, about 16 of 200. The library and every translation unit that includes this
- * header must agree on N. */
+ * header must agree on N (sizeof(axxb_calib) depends on it, and a program built
+ * with a smaller N than the library's overflows its calibrators): check
+ * axxb_ring_capacity() == AXXB_RING_CAP once at start-up. */
 #ifndef AXXB_RING_CAP
 #define AXXB_RING_CAP 32
+#endif
+#if AXXB_RING_CAP < 2
+#error "AXXB_RING_CAP must be at least 2"
 #endif
 
 /* -DAXXB_NO_AXIS_TURN, when building the library, leaves out the fused mode's search
@@ -96,9 +101,12 @@ extern "C" {
  * goes unseen there (AXXB_ERR_INCONSISTENT judges such data by the translations the
  * search solves). Nothing else changes. Headers and library need not agree on it. */
 
-/* Contract violations (NULL, uninitialised calibrator) go through AXXB_ASSERT.
- * Define it before including axxb.h, and when building the library, to route them
- * to your firmware's fault handler. The default is the C library's assert(). */
+/* Contract violations (NULL, uninitialised calibrator, a tolerance argument outside
+ * its documented range: axxb_tf_check's orthonormal_tol, axxb_tf_from_quat's
+ * quaternion_tol) go through AXXB_ASSERT. Define it before including axxb.h, and when
+ * building the library, to route them to your firmware's fault handler. The default
+ * is the C library's assert(): it prints through stdio (the host library references
+ * __assert_fail), and -DNDEBUG removes every such check. */
 #ifndef AXXB_ASSERT
 #include <assert.h>
 #define AXXB_ASSERT(cond) assert(cond)
@@ -344,7 +352,8 @@ typedef struct {
     int fused_refine;
     /* Camera input form, default AXXB_CAMERA_POSES (see axxb_camera_input). */
     axxb_camera_input camera_input;
-    /* Nonzero: the camera translations are known only up to one unknown global scale
+    /* 1 (0 or 1 only: any other value is refused, as a field left uninitialised
+     * would be): the camera translations are known only up to one unknown global scale
      * (structure from motion, monocular visual odometry), estimated with X as
      * axxb_estimate.scale. Rotations are unaffected. paper and traditional: each pair
      * by the seed's Algorithm II (rotation from the rotation rows of Eq. (7) alone,
@@ -418,7 +427,8 @@ typedef struct {
      * X = (exp([phi]x) R, t + dt), order (phi, dt), radians and metres; zero unless
      * status is AXXB_OK. sigma_rot_rad = sqrt(tr of the rotation block) is the
      * predicted RMS rotation error angle, sigma_trans_m the predicted RMS translation
-     * error norm (infinite unless status is AXXB_OK). In fused mode residual_rot_rad
+     * error norm (infinite unless status is AXXB_OK, but 0 before the first solve). In
+     * fused mode residual_rot_rad
      * and residual_trans_m are the residual scales per component over all samples. */
     double cov[6][6];
     double sigma_rot_rad;
@@ -456,9 +466,11 @@ typedef struct {
     axxb_outcome outcome;       /* what it did */
     int search_restarted;       /* nonzero when this sample was rejected and the search
                                    cap was reached: it is the new reference */
-    int calibrated;             /* nonzero exactly when outcome == AXXB_OUTCOME_CALIBRATED */
+    int calibrated;             /* nonzero exactly when outcome == AXXB_OUTCOME_CALIBRATED,
+                                   which is never with an estimate status but AXXB_OK */
     axxb_status solve_status;   /* AXXB_OK, or the reason of AXXB_OUTCOME_DEGENERATE */
-    /* The candidate motion A from the reference to this sample (0 for REFERENCE). */
+    /* Paper and traditional modes: the candidate motion A from the reference to this
+     * sample (0 for REFERENCE; always 0 in fused mode, which has no single one). */
     double rotation_rad;        /* its angle */
     double translation_m;       /* |t_a| */
     double axis_angle_rad;      /* angle to the previous selected motion's axis, or 0 */
@@ -571,6 +583,9 @@ void axxb_config_default(axxb_config *cfg);
  * previous content of c (garbage included) is irrelevant. */
 axxb_status axxb_init(axxb_calib *c, const axxb_config *cfg);
 
+/* The AXXB_RING_CAP the library was built with (see there). */
+uint32_t axxb_ring_capacity(void);
+
 /* Forget every sample and estimate; keep the config. Afterwards c behaves exactly
  * like a calibrator just initialised with the same config. */
 void axxb_reset(axxb_calib *c);
@@ -602,8 +617,11 @@ void axxb_chain_break(axxb_calib *c);
  * other modes, whose every push is up to date. */
 axxb_status axxb_refresh(axxb_calib *c);
 
-/* *est <- the current estimate. Returns est->status: AXXB_OK once a calibration has
- * been made, AXXB_ERR_TOO_FEW_MOTIONS before. */
+/* *est <- the current estimate. Returns est->status: AXXB_OK when the data determine
+ * X; else why not (axxb_estimate.status lists them: AXXB_ERR_TOO_FEW_MOTIONS before
+ * any calibration; in fused mode also the statuses of what the data leave
+ * undetermined, and AXXB_ERR_INCONSISTENT, which can follow an AXXB_OK when later
+ * samples contradict it). */
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
 
 #ifdef __cplusplus

@@ -259,9 +259,9 @@ static axxb_status fused_solve(axxb_calib *c) {
     if (determined) axxb__rt_from_tf(&X_prev, &c->est.X);
     st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &X_prev : NULL,
                                  c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
+    if (st != AXXB_OK && st != AXXB_ERR_TOO_FEW_MOTIONS) return st; /* tried again next time */
     c->unsolved = 0;
     if (st == AXXB_ERR_TOO_FEW_MOTIONS) return AXXB_OK;
-    if (st != AXXB_OK) return st;
     record_fused(c, &sol);
     return AXXB_OK;
 }
@@ -311,6 +311,17 @@ static axxb_status reported_status(const axxb_calib *c) {
         c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
         return AXXB_ERR_INCONSISTENT;
     return c->est.status;
+}
+
+/* *e <- the estimate as reported: when reported_status overrides an ok solve, the rest
+ * as for any status but ok (axxb.h: no covariance, sigmas infinite, no scale). */
+static void report(const axxb_calib *c, axxb_estimate *e) {
+    *e = c->est;
+    e->status = reported_status(c);
+    if (e->status == c->est.status) return;
+    memset(e->cov, 0, sizeof e->cov);
+    e->sigma_rot_rad = e->sigma_trans_m = INFINITY;
+    e->scale = e->sigma_scale = 0.0;
 }
 
 axxb_status axxb_refresh(axxb_calib *c) {
@@ -388,8 +399,11 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
         result->rotation_rad = sel.rotation_rad;
         result->translation_m = sel.translation_m;
         result->axis_angle_rad = sel.axis_angle_rad;
-        result->estimate = c->est;
-        result->estimate.status = reported_status(c);
+        report(c, &result->estimate);
+        if (result->estimate.status != AXXB_OK && result->calibrated) {
+            result->outcome = AXXB_OUTCOME_ACCUMULATED; /* no calibration to use */
+            result->calibrated = 0;
+        }
     }
     return AXXB_OK;
 }
@@ -402,7 +416,6 @@ void axxb_chain_break(axxb_calib *c) {
 
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est) {
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC && est != NULL);
-    *est = c->est;
-    est->status = reported_status(c);
+    report(c, est);
     return est->status;
 }

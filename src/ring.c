@@ -9,9 +9,7 @@
 
 #include "internal.h"
 
-#if AXXB_RING_CAP < 2
-#error "AXXB_RING_CAP must be at least 2"
-#endif
+uint32_t axxb_ring_capacity(void) { return AXXB_RING_CAP; }
 
 void axxb__ring_clear(axxb_ring *ring) { ring->size = 0; }
 

@@ -134,6 +134,35 @@ START_TEST(test_contradicting_data_are_inconsistent) {
 }
 END_TEST
 
+/* A stream that turns into outliers (3 of every 4 camera poses random after 40 clean
+ * samples): while the gate has rejected more samples than it accepted, the estimate is
+ * reported inconsistent, and no push reports a calibration to use then, nor a
+ * covariance, sigmas or a scale (axxb.h). */
+START_TEST(test_outlier_majority_claims_nothing) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_result r;
+    tu_rng g;
+    int i, k, inconsistent = 0;
+    tu_rng_init(&g, 410);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, N, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    for (i = 40; i < s.n; i++)
+        if (i % 4 != 0) tu_random_tf(&g, &s.T_ct[i], 0.0, AXXB_PI, 0.5);
+    init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    for (i = 0; i < s.n; i++) {
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        if (r.estimate.status == AXXB_OK) continue;
+        ck_assert_int_eq(r.calibrated, 0);
+        ck_assert(isinf(r.estimate.sigma_rot_rad) || r.estimate.sigma_rot_rad == 0.0);
+        for (k = 0; k < 36; k++) ck_assert_double_eq(r.estimate.cov[k / 6][k % 6], 0.0);
+        inconsistent += r.estimate.status == AXXB_ERR_INCONSISTENT;
+    }
+    ck_assert_int_gt(inconsistent, 0);
+    ck_assert_uint_eq(axxb_ring_capacity(), AXXB_RING_CAP);
+}
+END_TEST
+
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
  * verified in the end, or counted as dropped (a ring too small to hold them all:
  * none at the default capacity); X is exact. */
@@ -436,6 +465,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_median_matches_a_sort);
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_contradicting_data_are_inconsistent);
+    tcase_add_test(tc, test_outlier_majority_claims_nothing);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
     tcase_add_test(tc, test_small_batches_are_verified);
