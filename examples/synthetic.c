@@ -50,6 +50,8 @@ int main(int argc, char **argv) {
     axxb_tf_from_rvec(&T_base_target, w_t, w_r);
     axxb_tf_identity(&T_base_gripper);
 
+    /* a library built with another ring capacity would overflow calib */
+    if (axxb_ring_capacity() != AXXB_RING_CAP) return 2;
     axxb_config_default(&cfg);
     cfg.mount = AXXB_EYE_IN_HAND;
     if (axxb_init(&calib, &cfg) != AXXB_OK) return 2;
