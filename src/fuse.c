@@ -364,6 +364,11 @@ static void trans_normal(const axxb__fuse_stats *f, const trans_sums *t, double 
     }
 }
 
+/* sum |tct_i - mean tct|^2: the camera translations' own spread */
+static double tct_scatter(const axxb__fuse_stats *f) {
+    return f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n;
+}
+
 /* ---- residual scales ---------------------------------------------------------------- */
 
 /* s2r = cost / (6 (n - 1)), s2t = rss / max(3n - 9 - nu, 1), clamped at 0 (study;
@@ -970,7 +975,7 @@ STAGE axxb_status pure_translation(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
      * An unknown scale takes its minimum, and the camera scatter e1, e2 to metres by
      * rho^2 so that the test compares like with like; rho <= 0 is translations that
      * contradict. rho = 1 otherwise: every product with it is exact. */
-    scc = f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n;
+    scc = tct_scatter(f);
     cr = frob(AXXB__C3(Rx), AXXB__C3(C));
     if (unknown_scale) {
         if (!(scc > 0.0 && -cr > 0.0)) return AXXB_OK;
@@ -1175,7 +1180,7 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
              * under the wrong mount, against 0.2-0.3 m of spread). Only after the turn
              * search: without it the translation is solved at an arbitrary turn. */
             if (!(3.0 * f->n * rss <= INCONSISTENT_SHARE * INCONSISTENT_SHARE *
-                                          (f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n)))
+                                          tct_scatter(f)))
                 s.outcome = AXXB__FUSE_INCONSISTENT;
 #endif
         }
