@@ -5,7 +5,8 @@
 #   make demo        the main job on generated data
 #   make bench       every benchmark; regenerates docs/RESULTS.md and its figures
 #   make embedded    Cortex-M4F and M7 builds with the footprint budget
-#   make install     PREFIX=/usr/local
+#   make install     PREFIX=/usr/local (DESTDIR too): library, header, pkg-config file,
+#                    the programs; make test-install checks a program builds against it
 #   make clean
 
 CC      ?= cc
@@ -31,7 +32,8 @@ endif
 TEST_SRC := $(wildcard tests/check_*.c) tests/testutil.c
 APT_PKGS := liblapacke-dev check pkg-config
 
-.PHONY: all lib deps test test-c test-sanitize check-symbols example footprint install clean
+.PHONY: all lib deps test test-c test-sanitize check-symbols example footprint install \
+        test-install clean
 all: lib check-symbols example tools
 
 # tools/tools.mk: the programs of tools/ (axxb, axxb-sim), their tests (test-cli),
@@ -56,8 +58,12 @@ $(BUILD)/obj/%.o: src/%.c src/internal.h include/axxb.h | $(BUILD)/obj
 $(BUILD)/libaxxb.a: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/libaxxb.so: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
-	$(CC) -shared -o $@ $^ $(LAPACK_LIBS) -lm
+# The shared library's soname carries the major version: a program linked against 0.x
+# refuses a 1.x library at load time instead of misreading its structs.
+VERSION := $(shell sed -n 's/^\#define AXXB_VERSION_STRING "\(.*\)"/\1/p' include/axxb.h)
+SOVERSION := $(firstword $(subst ., ,$(VERSION)))
+$(BUILD)/libaxxb.so: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o) Makefile
+	$(CC) -shared -Wl,-soname,libaxxb.so.$(SOVERSION) -o $@ $(filter %.o,$^) $(LAPACK_LIBS) -lm
 
 $(BUILD)/obj $(BUILD)/cap3:
 	mkdir -p $@
@@ -115,6 +121,7 @@ test: deps
 	$(MAKE) test-c
 	$(MAKE) test-sanitize
 	$(BUILD)/example >/dev/null
+	$(MAKE) test-install
 	$(MAKE) test-backends
 	$(MAKE) test-cli
 	$(MAKE) test-python
@@ -134,10 +141,44 @@ $(BUILD)/su:
 	mkdir -p $@
 
 # ---- install ----------------------------------------------------------------------------
-install: lib
-	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include
-	install -m 644 $(BUILD)/libaxxb.a $(BUILD)/libaxxb.so $(DESTDIR)$(PREFIX)/lib
-	install -m 644 include/axxb.h $(DESTDIR)$(PREFIX)/include
+# libaxxb.so.VERSION with its soname and development links, the header, axxb.pc (the
+# back end's libraries as Libs.private, so that `pkg-config --static` links the archive)
+# and the command-line programs. axxb-detect comes with the Python package (make venv,
+# or pip install "./python[detect]").
+LIBDIR ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+BINDIR ?= $(PREFIX)/bin
+install: lib tools
+	install -d $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCLUDEDIR) $(DESTDIR)$(BINDIR)
+	install -m 644 $(BUILD)/libaxxb.a $(DESTDIR)$(LIBDIR)
+	install -m 755 $(BUILD)/libaxxb.so $(DESTDIR)$(LIBDIR)/libaxxb.so.$(VERSION)
+	ln -sf libaxxb.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libaxxb.so.$(SOVERSION)
+	ln -sf libaxxb.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libaxxb.so
+	install -m 644 include/axxb.h $(DESTDIR)$(INCLUDEDIR)
+	install -m 755 $(TOOLS_BIN) $(DESTDIR)$(BINDIR)
+	printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(LIBDIR)' 'includedir=$(INCLUDEDIR)' '' \
+	  'Name: axxb' 'Description: online hand-eye calibration (AX = XB)' \
+	  'Version: $(VERSION)' 'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -laxxb' \
+	  'Libs.private: $(LAPACK_LIBS) -lm' > $(DESTDIR)$(LIBDIR)/pkgconfig/axxb.pc
+
+# An install into build/stage, then examples/synthetic.c built from it the way a user
+# would (pkg-config only, no path into the checkout), against the shared library and
+# statically, and run; and the installed filter run on a generated stream.
+STAGE := $(abspath $(BUILD))/stage
+test-install:
+	rm -rf $(STAGE)
+	$(MAKE) --no-print-directory install PREFIX=$(STAGE)
+	cd $(BUILD) && $(CC) -std=c99 $(abspath examples/synthetic.c) -o stage-shared \
+	  $$(PKG_CONFIG_PATH=$(STAGE)/lib/pkgconfig pkg-config --cflags --libs axxb) -lm
+	cd $(BUILD) && $(CC) -std=c99 $(abspath examples/synthetic.c) -o stage-static \
+	  $$(PKG_CONFIG_PATH=$(STAGE)/lib/pkgconfig pkg-config --static --cflags --libs axxb | \
+	     sed 's/-laxxb/-l:libaxxb.a/')
+	LD_LIBRARY_PATH=$(STAGE)/lib $(BUILD)/stage-shared > /dev/null
+	$(BUILD)/stage-static > /dev/null
+	readelf -d $(BUILD)/stage-shared | grep -q 'NEEDED.*\[libaxxb.so.$(SOVERSION)\]'
+	! readelf -d $(BUILD)/stage-static | grep -q 'NEEDED.*libaxxb'
+	$(STAGE)/bin/axxb-sim --stations 40 | $(STAGE)/bin/axxb --format text | grep -q 'status ok'
+	@echo "test-install: built and ran against $(STAGE) (axxb $(VERSION))"
 
 clean:
 	rm -rf $(BUILD)
