@@ -427,9 +427,13 @@ typedef struct {
      * X = (exp([phi]x) R, t + dt), order (phi, dt), radians and metres; zero unless
      * status is AXXB_OK. sigma_rot_rad = sqrt(tr of the rotation block) is the
      * predicted RMS rotation error angle, sigma_trans_m the predicted RMS translation
-     * error norm (infinite unless status is AXXB_OK, but 0 before the first solve). In
-     * fused mode residual_rot_rad
-     * and residual_trans_m are the residual scales per component over all samples. */
+     * error norm (infinite unless status is AXXB_OK, but 0 before the first solve).
+     * Three samples alone (gate off) give AXXB_OK with both sigmas and the covariance's
+     * diagonal infinite: they fit X exactly, and no residual is left to measure the
+     * noise. The sigmas are estimated from the residuals, 3n - 9 translation degrees of
+     * freedom: from few samples they scatter (relative sd ~ 1 / sqrt(2 (3n - 9))).
+     * In fused mode residual_rot_rad and residual_trans_m are the residual scales per
+     * component over all samples. */
     double cov[6][6];
     double sigma_rot_rad;
     double sigma_trans_m;

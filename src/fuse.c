@@ -371,8 +371,16 @@ static double tct_scatter(const axxb__fuse_stats *f) {
 
 /* ---- residual scales ---------------------------------------------------------------- */
 
-/* s2r = cost / (6 (n - 1)), s2t = rss / max(3n - 9 - nu, 1), clamped at 0 (study;
- * nu = 1 with an unknown scale, its one more unknown). Exact
+/* The rotation residual's variance a component at a fitted R (residual_scales); n >= 3. */
+static double rot_scale(const axxb__fuse_stats *f, double cost) {
+    return (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 2.0));
+}
+
+/* s2r = cost / (6 (n - 2)), s2t = rss / max(3n - 9 - nu, 1), clamped at 0 (study;
+ * nu = 1 with an unknown scale, its one more unknown). The chordal cost is about
+ * 2 sum |delta_i - dbar|^2, 3 components a sample, less the 3 of Zbar and the 3 of the
+ * fitted R: 6 (n - 2) degrees of freedom (the study's 6 (n - 1) left out R's, which
+ * made s2r low by a third at 4 samples, and the sigmas with it). Exact
  * data leave only rounding, and the joint weights 1/s2 must stay finite: s2r is kept
  * at or above DBL_EPSILON (the rounding of 3 - |Zbar|^2) and s2t at or above
  * DBL_EPSILON times the mean square of the terms rss is summed from, a length^2 of
@@ -381,7 +389,7 @@ static int residual_scales(const axxb__fuse_stats *f, int nu, double cost, doubl
                            double scale_t, double *s2r, double *s2t) {
     double fit = 9.0 + (double)nu;
     double dof_t = 3.0 * f->n - fit > 1.0 ? 3.0 * f->n - fit : 1.0;
-    double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
+    double r = rot_scale(f, cost);
     double t = (rss > 0.0 ? rss : 0.0) / dof_t;
     double t_floor = DBL_EPSILON * scale_t / f->n;
     *s2r = r > DBL_EPSILON ? r : DBL_EPSILON;
@@ -1159,10 +1167,17 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
         s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
         s.residual_rot_rad = sqrt(s2r);
         s.residual_trans_m = sqrt(s2t);
+        /* Three samples determine X but fit it exactly (3n translation equations, 9 + nu
+         * unknowns), so no residual measures the noise: the covariance above is of
+         * rounding and would claim an exact X (error 1e4 of its sigmas at 1 mm of
+         * noise). Unknown, not small. */
+        if (!(3.0 * f->n >= 10.0 + unknown_scale)) {
+            for (i = 0; i < 6; i++)
+                for (j = 0; j < 6; j++) s.cov[i][j] = i == j ? (double)INFINITY : 0.0;
+            s.sigma_rot_rad = s.sigma_trans_m = s.var_rho = INFINITY;
+        }
     } else {
-        double cost = axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R));
-        double r = (cost > 0.0 ? cost : 0.0) / (6.0 * (f->n - 1.0));
-        s.residual_rot_rad = sqrt(r);
+        s.residual_rot_rad = sqrt(rot_scale(f, axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R))));
         if ((s.outcome == AXXB__FUSE_PARALLEL_AXES ||
              s.outcome == AXXB__FUSE_NO_AXIS_TRANSLATION) &&
             !unknown_scale) {

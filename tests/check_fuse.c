@@ -527,23 +527,37 @@ START_TEST(test_fuse_covariance_is_calibrated) {
 }
 END_TEST
 
+/* Fewer than three samples determine nothing; three determine X but fit it exactly
+ * (3n = 9 translation equations for tx, ty and the rotation), so nothing measures the
+ * noise: the sigmas are unknown (infinite), not rounding's, on exact data and noisy
+ * alike. The fourth sample leaves residuals, and sigmas of the noise's size. */
 START_TEST(test_fuse_too_few_samples) {
     static scene s;
     axxb__fuse_stats f;
     axxb__fuse_solution sol;
     axxb_lsq_ws ws;
     tu_rng g;
-    int i;
-    tu_rng_init(&g, 21);
-    gen(&s, &g, AXXB_EYE_IN_HAND, 3, SMOOTH, NOISE_FREE, 1.0);
-    axxb__fuse_clear(&f);
-    for (i = 0; i <= 2; i++) {
-        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_ERR_TOO_FEW_MOTIONS);
-        ck_assert_int_eq(sol.outcome, AXXB__FUSE_TOO_FEW);
-        ck_assert(isinf(sol.sigma_rot_rad) && isinf(sol.sigma_trans_m));
-        axxb__fuse_add(&f, &s.Q[i], &s.C[i]);
+    int i, noisy;
+    for (noisy = 0; noisy <= 1; noisy++) {
+        tu_rng_init(&g, 21);
+        gen(&s, &g, AXXB_EYE_IN_HAND, 4, SMOOTH, noisy ? NOISY : NOISE_FREE, 1.0);
+        axxb__fuse_clear(&f);
+        for (i = 0; i <= 3; i++) {
+            axxb_status st = axxb__fuse_solve(&f, &ws, NULL, 1, &sol);
+            ck_assert_int_eq(st, i < 3 ? AXXB_ERR_TOO_FEW_MOTIONS : AXXB_OK);
+            ck_assert_int_eq(sol.outcome, i < 3 ? AXXB__FUSE_TOO_FEW : AXXB__FUSE_OK);
+            ck_assert(isinf(sol.sigma_rot_rad) && isinf(sol.sigma_trans_m));
+            if (i == 3) ck_assert(isinf(sol.cov[0][0]) && isinf(sol.cov[5][5]) && sol.cov[0][1] == 0.0);
+            axxb__fuse_add(&f, &s.Q[i], &s.C[i]);
+        }
+        ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
+        ck_assert_int_eq(sol.outcome, AXXB__FUSE_OK);
+        ck_assert(isfinite(sol.sigma_rot_rad) && isfinite(sol.sigma_trans_m));
+        if (noisy) { /* NOISY's 1e-3 rad and 1e-3 m; far above rounding's ~1e-9 */
+            ck_assert_double_ge(sol.sigma_rot_rad, 1e-5);
+            ck_assert_double_ge(sol.sigma_trans_m, 1e-5);
+        }
     }
-    ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
 }
 END_TEST
 
