@@ -156,7 +156,8 @@ static void print_help(void) {
         "\"unobservable_axis\", or no_rotation), \"status\" and the counts (fused: \"gate\").\n"
         "Fused statuses: ok, too_few_motions, no_axis_translation, parallel_axes,\n"
         "no_rotation, no_motion, inconsistent (the data contradict AX = XB: the wrong\n"
-        "mount, an inverted transform, or mostly outliers), no_scale. Numbers are %%.17g.\n"
+        "mount, an inverted transform, or mostly outliers), no_scale. Numbers are %%.17g;\n"
+        "sigmas are null when unknown (an X fitted exactly by three samples).\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
         "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
         "translations are scale x metric ones; axxb-sim --scale L gives L) and\n"
@@ -376,7 +377,8 @@ static void check_files(const options *o) {
 
 /* ---- output ---------------------------------------------------------------------- */
 
-/* %.17g, or null for what JSON cannot hold (no such value is expected: insurance). */
+/* %.17g, or null for what JSON cannot hold: the infinite sigmas of an X fitted
+ * exactly by three samples (axxb.h), and insurance. */
 static void json_num(double v) {
     /* the bottom row of X is exactly 0 0 0 1: spare printf those */
     if (v == 0.0 && !signbit(v))

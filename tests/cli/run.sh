@@ -169,6 +169,12 @@ check "comments only: exit 1" test "$rc" = 1
 sed -n 1,8p $GOLDEN/sim-eye-in-hand.txt >"$T/three.txt"
 run "$AXXB" "$T/three.txt"
 check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 3
+# with the gate off they fit X exactly: ok, but nothing measured the noise
+"$SIM" --stations 3 --seed 3 >"$T/three-apart.txt" # three stations, axes apart
+run "$AXXB" --gate-sigmas 0 "$T/three-apart.txt"
+check "three samples, gate off: ok with sigmas null (unknown)" test "$rc" = 0 -a \
+    "$(summary_field "$T/out" status)" = ok -a "$(summary_field "$T/out" sigma_rot_rad)" = null \
+    -a "$(summary_field "$T/out" sigma_trans_m)" = null
 run "$AXXB" $GOLDEN/sim-eye-in-hand.txt
 check "simulated stream: exit 0" test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
 check "simulated stream: no stderr" test ! -s "$T/err"
