@@ -77,6 +77,10 @@ extern "C" {
 #define AXXB_VERSION_PATCH 0
 #define AXXB_VERSION_STRING "0.1.0"
 
+/* The range of axxb_config.fused_gate_sigmas, besides 0 (the gate off). */
+#define AXXB_GATE_SIGMAS_MIN 3.0
+#define AXXB_GATE_SIGMAS_MAX 100.0
+
 /* Capacity of the fused mode's keyframe ring, fixed at compile time
  * (-DAXXB_RING_CAP=N, N >= 2): the outlier gate tests each new sample against up to N
  * earlier samples. Below 8 the gate's votes are too small to outvote an outlier
@@ -208,10 +212,15 @@ void axxb_tf_inv(axxb_tf *T_b_a, const axxb_tf *T_a_b);
 void axxb_tf_apply(double p_a[3], const axxb_tf *T_a_b, const double p_b[3]);
 
 /* The largest translation coordinate accepted, in magnitude, in any unit: the
- * estimators keep sums of squares of translations, and a coordinate beyond this
- * would overflow them (one sample at 1e155 made every later solve of a stream fail). No
- * length in any unit comes near it: 1e100 nanometres is 1e91 metres. */
-#define AXXB_MAX_COORDINATE 1e100
+ * estimators keep sums of squares of translations, which a coordinate past 1e154
+ * overflows (one sample at 1e155 made every later solve of a stream fail), and the
+ * fused gate keeps its noise scales, differences of lengths among them, as float,
+ * whose range ends at 3.4e38 (at 1e50 its decisions changed). No length in any unit
+ * comes near 1e30: 1e30 nanometres is 1e21 metres. At the other end, the gate needs
+ * the translation noise above float's smallest normal number, 1.2e-38 in the
+ * stream's unit: metres to nanometres are far inside, 1e-50 m is not (every sample
+ * was rejected). */
+#define AXXB_MAX_COORDINATE 1e30
 
 /* Is T a rigid transform? Checks, in this order: every entry finite
  * (AXXB_ERR_NONFINITE); translation coordinates within +-AXXB_MAX_COORDINATE
@@ -297,7 +306,16 @@ typedef enum {
      * not depend on the chain's frame). fused: the statistics hold one target frame
      * (and a visual odometry that lost track comes back with a new scale too), so the
      * statistics and the gate start again; the estimate made before stays until the
-     * new chain makes one. */
+     * new chain makes one.
+     * Limitation (fused): the composed poses carry the motions' noise summed, a random
+     * walk, and the statistics treat each pose's noise as its own; so the sigmas are
+     * too small for long noisy chains (measured, 1 mrad / 1 mm a motion: the error
+     * 2-9 sigmas after 100-500 motions, 15-24 after 600-1000), and the drift at last
+     * passes the rotation residual of `inconsistent` (there after 30-40 thousand such
+     * motions). Odometry that corrects its drift (loop closure, mapping) keeps the
+     * composed poses absolute, and the model right. Otherwise break the chain
+     * (axxb_chain_break) before the drift grows past the camera's noise, or read the
+     * sigmas as lower bounds. */
     AXXB_CAMERA_MOTIONS = 1
 } axxb_camera_input;
 
@@ -314,12 +332,6 @@ typedef struct {
      * length unit. Default 2.0 (m): eye-to-hand motions carry the lever arm of the
      * gripper about the base, which passes 1 m on ordinary cells. */
     double max_translation_m;
-    /* Samples searched for one motion, >= 1. When a search from the reference sample
-     * has looked at this many samples without a motion that passes the rules, the
-     * reference moves to the current sample and the search starts again from there;
-     * the previous selected motion (for rule 1) is kept. Default 300: at 30 Hz,
-     * ten seconds of slow motion before giving up on a reference. */
-    uint32_t search_cap;
     /* Inputs whose rotation blocks are farther than this from orthonormal are rejected
      * (axxb_tf_check); those within it are re-orthonormalised. [0, 0.1]. Default 1e-6. */
     double orthonormal_tol;
@@ -338,13 +350,25 @@ typedef struct {
      * 10 deg. */
     double fused_min_rotation_rad;
     /* Fused mode: a test fails beyond this many robust standard deviations of its
-     * running noise scale, in [1, 100], or 0 to switch the gate off (every sample is
-     * accepted at once, as a batch solver would). Default 4: 3 costs accuracy on clean
-     * streams (design study, Finding 3). The price on clean data, measured on
-     * docs/FUSED.md's Gaussian streams (50 a mount): at 4, 0.3-0.4% of the samples are
-     * rejected (the residual test's two 3-dof norms each pass 4 sigma in 0.1% of
-     * samples); at 3, 6-7%; at 5, 0-0.02%. */
+     * running noise scale, in [AXXB_GATE_SIGMAS_MIN, AXXB_GATE_SIGMAS_MAX] = [3, 100],
+     * or 0 to switch the gate off (every sample is accepted at once, as a batch solver
+     * would). Default 4: 3 costs accuracy on clean streams (design study, Finding 3).
+     * The price on clean data, measured on docs/FUSED.md's Gaussian streams (50 a
+     * mount): at 4, 0.3-0.4% of the samples are rejected (the residual test's two
+     * 3-dof norms each pass 4 sigma in 0.1% of samples); at 3, 6-9%; at 5, 0-0.02%.
+     * Why not below 3: the scales learn from the values the tests pass only (so that a
+     * run of outliers cannot widen them), which a narrow gate truncates; the scales
+     * then shrink with every sample, and a clean stream was 33% rejected at 2.5 and
+     * 80-99% at 1-2, ending `inconsistent`. */
     double fused_gate_sigmas;
+    /* (The four 4-byte fields are kept together: the struct has no padding, so two
+     * configs with the same fields are the same bytes, and so are calibrators.)
+     * Paper mode: samples searched for one motion, >= 1. When a search from the
+     * reference sample has looked at this many samples without a motion that passes
+     * the rules, the reference moves to the current sample and the search starts again
+     * from there; the previous selected motion (for rule 1) is kept. Default 300: at
+     * 30 Hz, ten seconds of slow motion before giving up on a reference. */
+    uint32_t search_cap;
     /* Fused mode: nonzero runs the joint Gauss-Newton refinement on (rotation, tx,
      * ty) after the separable solve (three steps, fixed work); 0 stops at the
      * separable solution. Default 1: it is the exact joint optimum, and on the
@@ -432,6 +456,10 @@ typedef struct {
      * diagonal infinite: they fit X exactly, and no residual is left to measure the
      * noise. The sigmas are estimated from the residuals, 3n - 9 translation degrees of
      * freedom: from few samples they scatter (relative sd ~ 1 / sqrt(2 (3n - 9))).
+     * They assume the rotation and translation noise of a pose independent: eye-in-hand,
+     * the robot's rotation noise also moves the translations through the
+     * camera-to-target distance, and where that rivals the translation noise the
+     * rotation sigma is low (1.17x at 1 mrad / 1 mm a pose, 1.5x at 1 mrad / 10 um).
      * In fused mode residual_rot_rad and residual_trans_m are the residual scales per
      * component over all samples. */
     double cov[6][6];
@@ -446,8 +474,8 @@ typedef struct {
      * keyframes, and in the other modes). */
     double consistency_rot_rad;
     double consistency_trans_m;
-    /* Fused mode: samples in the statistics, and the gate's counts since init/reset
-     * (all 0 in the other modes). */
+    /* Fused mode: samples in the statistics, and the gate's counts since init/reset,
+     * across chain restarts (all 0 in the other modes). */
     uint64_t samples_accepted;
     uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */

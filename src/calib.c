@@ -66,7 +66,8 @@ static int config_ok(const axxb_config *cfg) {
             cfg->mode == AXXB_MODE_FUSED) &&
            cfg->search_cap >= 1 &&
            (cfg->fused_gate_sigmas == 0.0 ||
-            (cfg->fused_gate_sigmas >= 1.0 && cfg->fused_gate_sigmas <= 100.0)) &&
+            (cfg->fused_gate_sigmas >= AXXB_GATE_SIGMAS_MIN &&
+             cfg->fused_gate_sigmas <= AXXB_GATE_SIGMAS_MAX)) &&
            (cfg->camera_input == AXXB_CAMERA_POSES || cfg->camera_input == AXXB_CAMERA_MOTIONS) &&
            (cfg->unknown_scale == 0 || cfg->unknown_scale == 1);
 }
@@ -99,6 +100,8 @@ void axxb_reset(axxb_calib *c) {
     c->samples = 0;
     axxb__select_reset(&c->sel);
     axxb__gate_clear(&c->gate);
+    c->gate.rejected_screw = c->gate.rejected_residual = 0;
+    c->gate.keyframes_evicted = c->gate.pending_dropped = 0;
     axxb__fuse_clear(&c->fuse);
     c->unsolved = 0;
     c->rho = 1.0;

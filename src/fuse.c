@@ -1163,19 +1163,19 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
         st = joint_covariance(f, AXXB__C3(s.X.R), s.X.t, tys, rho, NULL, s.cov, &s.var_rho, &s2r,
                               &s2t);
         if (st != AXXB_OK) return st;
+        /* Three samples determine X but fit it exactly (3n translation equations, 9 + nu
+         * unknowns: n >= 4 leaves a residual, scale or not), so no residual measures
+         * the noise: the covariance above is of rounding and would claim an exact X
+         * (error 1e4 of its sigmas at 1 mm of noise). Unknown, not small. */
+        if (!(f->n >= 4.0)) {
+            memset(s.cov, 0, sizeof s.cov);
+            for (i = 0; i < 6; i++) s.cov[i][i] = INFINITY;
+            s.var_rho = INFINITY;
+        }
         s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
         s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
         s.residual_rot_rad = sqrt(s2r);
         s.residual_trans_m = sqrt(s2t);
-        /* Three samples determine X but fit it exactly (3n translation equations, 9 + nu
-         * unknowns), so no residual measures the noise: the covariance above is of
-         * rounding and would claim an exact X (error 1e4 of its sigmas at 1 mm of
-         * noise). Unknown, not small. */
-        if (!(3.0 * f->n >= 10.0 + unknown_scale)) {
-            for (i = 0; i < 6; i++)
-                for (j = 0; j < 6; j++) s.cov[i][j] = i == j ? (double)INFINITY : 0.0;
-            s.sigma_rot_rad = s.sigma_trans_m = s.var_rho = INFINITY;
-        }
     } else {
         s.residual_rot_rad = sqrt(rot_scale(f, axxb__fuse_rotation_cost(f, AXXB__C3(s.X.R))));
         if ((s.outcome == AXXB__FUSE_PARALLEL_AXES ||

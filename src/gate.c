@@ -132,13 +132,14 @@ double axxb__median_of(const axxb_median_buf *b) {
 
 /* ---- the tests -------------------------------------------------------------------- */
 
+/* The counts are the caller's: they run from init/reset, across the restarts of a
+ * camera-motion chain, which clear the rest. */
 void axxb__gate_clear(axxb_gate *g) {
     axxb__ring_clear(&g->ring);
     axxb__median_clear(&g->angle_gap);
     axxb__median_clear(&g->pitch_gap);
     axxb__median_clear(&g->resid_rot);
     axxb__median_clear(&g->resid_trans);
-    g->rejected_screw = g->rejected_residual = g->keyframes_evicted = g->pending_dropped = 0;
     g->rotated = g->retro_done = 0;
 }
 

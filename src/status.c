@@ -29,7 +29,7 @@ const char *axxb_strerror(axxb_status s) {
     case AXXB_ERR_NO_SCALE:
         return "camera translations never excite the unknown scale: only X's rotation is "
                "determined";
-    case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e100";
+    case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e30";
     case AXXB_ERR_INCONSISTENT:
         return "data contradict AX = XB: wrong mount, an inverted transform, or mostly outliers?";
     case AXXB_ERR_NO_AXIS_TRANSLATION:

@@ -370,7 +370,7 @@ START_TEST(test_bad_samples_leave_state_unchanged) {
         {2, 1, -INFINITY, AXXB_ERR_NONFINITE},  {3, 0, 0.5, AXXB_ERR_NOT_RIGID},
         {3, 3, 2.0, AXXB_ERR_NOT_RIGID},        {0, 1, 1e-3, AXXB_ERR_NOT_ORTHONORMAL},
         {1, 1, 1e300, AXXB_ERR_NOT_ORTHONORMAL}, {0, 3, 1e155, AXXB_ERR_TOO_LARGE},
-        {2, 3, -1.1e100, AXXB_ERR_TOO_LARGE},
+        {2, 3, -1.1e30, AXXB_ERR_TOO_LARGE},
     };
     int i, k, which;
     make_stream(&s, AXXB_EYE_IN_HAND, 107);
@@ -506,11 +506,31 @@ START_TEST(test_aliasing) {
 }
 END_TEST
 
+/* Two configs made by axxb_config_default over different garbage are the same bytes
+ * (axxb_config has no padding to carry the garbage), and so are the calibrators made
+ * from them over different garbage: a checksum of a calibrator kept in NVRAM, or a
+ * memcmp, sees only its state. */
+START_TEST(test_calibrators_are_the_same_bytes) {
+    static axxb_calib c1, c2;
+    axxb_config a, b;
+    memset(&a, 0xAA, sizeof a);
+    memset(&b, 0x55, sizeof b);
+    axxb_config_default(&a);
+    axxb_config_default(&b);
+    ck_assert_int_eq(memcmp(&a, &b, sizeof a), 0);
+    memset(&c1, 0xAA, sizeof c1);
+    memset(&c2, 0x55, sizeof c2);
+    ck_assert_int_eq(axxb_init(&c1, &a), AXXB_OK);
+    ck_assert_int_eq(axxb_init(&c2, &b), AXXB_OK);
+    ck_assert_int_eq(memcmp(&c1, &c2, sizeof c1), 0);
+}
+END_TEST
+
 START_TEST(test_bad_config_is_refused) {
     static axxb_calib c;
     axxb_config cfg;
     int k;
-    for (k = 0; k < 14; k++) {
+    for (k = 0; k < 16; k++) {
         axxb_config_default(&cfg);
         switch (k) {
         case 0: cfg.mount = (axxb_mount)7; break;
@@ -527,9 +547,16 @@ START_TEST(test_bad_config_is_refused) {
         case 11: cfg.min_pair_conditioning = 0.0; break;
         case 12: cfg.min_pair_conditioning = 1.0; break;
         case 13: cfg.max_translation_m = NAN; break;
+        case 14: cfg.fused_gate_sigmas = 2.99; break; /* narrower gates run away (axxb.h) */
+        case 15: cfg.fused_gate_sigmas = 100.5; break;
         }
         ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_ERR_BAD_CONFIG);
     }
+    axxb_config_default(&cfg);
+    cfg.fused_gate_sigmas = AXXB_GATE_SIGMAS_MIN;
+    ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+    cfg.fused_gate_sigmas = 0.0;
+    ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
 }
 END_TEST
 
@@ -623,6 +650,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_deterministic_reset_and_poisoned_init);
     tcase_add_test(tc, test_aliasing);
     tcase_add_test(tc, test_bad_config_is_refused);
+    tcase_add_test(tc, test_calibrators_are_the_same_bytes);
     tcase_add_test(tc, test_slightly_off_rotation_is_polished);
     tcase_add_test_raise_signal(misuse, test_push_uninitialised_asserts, SIGABRT);
     tcase_add_test_raise_signal(misuse, test_push_null_asserts, SIGABRT);

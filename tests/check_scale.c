@@ -278,6 +278,36 @@ START_TEST(test_broken_chain_restarts) {
 }
 END_TEST
 
+/* The gate's counts run from init across chain restarts (axxb.h): a restart clears
+ * the statistics and the keyframes, a new target frame's, not what the gate did. A
+ * robot pose turned by 0.5 rad before the break is an outlier the gate turns away. */
+START_TEST(test_chain_restart_keeps_gate_counts) {
+    static stream s;
+    static axxb_calib c;
+    axxb_result r;
+    axxb_tf turn, bad;
+    const double axis[3] = {0.0, 0.0, 1.0}, zero[3] = {0.0, 0.0, 0.0};
+    uint64_t before = 0;
+    int i;
+    make_stream(&s, AXXB_EYE_IN_HAND, 440, 2.0);
+    to_motions(s.T_ct, N_SAMPLES);
+    tu_tf_axis_angle(&turn, axis, 0.5, zero);
+    axxb_tf_mul(&bad, &s.T_bg[N_SAMPLES / 2 - 5], &turn);
+    s.T_bg[N_SAMPLES / 2 - 5] = bad;
+    init_scaled(&c, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED, AXXB_CAMERA_MOTIONS);
+    for (i = 0; i < N_SAMPLES; i++) {
+        if (i == N_SAMPLES / 2) {
+            before = r.estimate.rejected_screw + r.estimate.rejected_residual;
+            axxb_chain_break(&c);
+        }
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+    }
+    ck_assert_uint_ge(before, 1);
+    ck_assert_uint_eq(r.estimate.chain_restarts, 1);
+    ck_assert_uint_ge(r.estimate.rejected_screw + r.estimate.rejected_residual, before);
+}
+END_TEST
+
 /* Poses input ignores axxb_chain_break. */
 START_TEST(test_chain_break_ignored_for_poses) {
     static stream s;
@@ -308,6 +338,7 @@ Suite *scale_suite(void) {
     tcase_add_test(tc, test_pure_rotation_is_no_scale);
     tcase_add_test(tc, test_fused_scaled_is_unit_invariant);
     tcase_add_test(tc, test_broken_chain_restarts);
+    tcase_add_test(tc, test_chain_restart_keeps_gate_counts);
     tcase_add_test(tc, test_chain_break_ignored_for_poses);
     suite_add_tcase(s, tc);
     return s;

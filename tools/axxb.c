@@ -74,6 +74,7 @@ typedef struct {
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
     double est_t; /* time of the sample that made the current estimate */
+    double lo[3], hi[3]; /* the box of the robot's positions used (a unit check) */
     /* the last valid sample: where a final solve (axxb_refresh) is reported */
     const char *last_file;
     uint64_t last_line;
@@ -122,6 +123,22 @@ static void warn_line(run *R, uint64_t line_no, const char *fmt, ...) {
     va_end(ap);
 }
 
+/* No estimate, from a robot whose positions span far more than rule 3's d: the usual
+ * cause is a stream in millimetres with d in metres, which refuses every motion. */
+static void unit_hint(run *R) {
+    double span = 0.0, d = R->cfg.max_translation_m;
+    int i;
+    if (R->samples_used < 2 || R->cfg.mode == AXXB_MODE_TRADITIONAL) return;
+    for (i = 0; i < 3; i++) span = fmax(span, R->hi[i] - R->lo[i]);
+    if (!(span > 10.0 * d)) return;
+    progress_break(R);
+    fprintf(stderr,
+            "axxb: warning: the robot's positions span %g (in the stream's unit), and motions "
+            "longer than --max-translation %g are not used: if the stream is in millimetres, "
+            "give --max-translation %g\n",
+            span, d, d * 1000.0);
+}
+
 /* ---- help ------------------------------------------------------------------------ */
 
 static void print_help(void) {
@@ -140,7 +157,7 @@ static void print_help(void) {
         "  matrix t  [R|t] row-major (12)  [R|t] row-major (12)  (25 numbers)\n"
         "The first pose is T_base_gripper, the second T_camera_target (as solvePnP\n"
         "gives it); metres and radians. A bad line (wrong field count, not a number,\n"
-        "overflow, NaN or Inf, a translation coordinate beyond 1e100, non-unit\n"
+        "overflow, NaN or Inf, a translation coordinate beyond 1e30, non-unit\n"
         "quaternion, non-rigid matrix, NUL bytes, longer than %d bytes) is reported as\n"
         "'axxb: FILE:LINE: reason' on stderr and skipped.\n"
         "\n"
@@ -198,7 +215,7 @@ static void print_help(void) {
         "  --gate-beta-deg DEG   fused: least rotation of a motion the gate tests on the\n"
         "                        screw invariants, in [0, 180] (default %g)\n"
         "  --gate-sigmas K       fused: width of the gate's tests in robust standard\n"
-        "                        deviations, in [1, 100], 0 for no gate (default %g)\n"
+        "                        deviations, in [3, 100], 0 for no gate (default %g)\n"
         "  --no-refine           fused: stop at the separable solution, without the\n"
         "                        joint Gauss-Newton refinement\n"
         "  --unknown-scale       camera translations known up to one unknown scale\n"
@@ -302,9 +319,10 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
     } else if (args_match(argc, argv, i, "--gate-beta-deg", &v)) {
         o->cfg.fused_min_rotation_rad = number_in("--gate-beta-deg", v, 0, 180, 0, 0) * DEG;
     } else if (args_match(argc, argv, i, "--gate-sigmas", &v)) {
-        o->cfg.fused_gate_sigmas = number_in("--gate-sigmas", v, 0, 100, 0, 0);
-        if (o->cfg.fused_gate_sigmas > 0.0 && o->cfg.fused_gate_sigmas < 1.0)
-            die_usage("--gate-sigmas: expected 0 or a number in [1, 100], got '%s'", v);
+        o->cfg.fused_gate_sigmas = number_in("--gate-sigmas", v, 0, AXXB_GATE_SIGMAS_MAX, 0, 0);
+        if (o->cfg.fused_gate_sigmas > 0.0 && o->cfg.fused_gate_sigmas < AXXB_GATE_SIGMAS_MIN)
+            die_usage("--gate-sigmas: expected 0 (the gate off) or a number in [3, 100] (a "
+                      "narrower gate shrinks its own noise scales), got '%s'", v);
     } else if (args_match(argc, argv, i, "--camera-input", &v)) {
         need("--camera-input", v);
         if (strcmp(v, "poses") != 0 && strcmp(v, "motions") != 0)
@@ -736,6 +754,7 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     pose_which which;
     double t;
     axxb_status st;
+    int i;
     if (!isfinite(v[0])) {
         bad_line(R, line_no, "time t is not finite");
         return;
@@ -753,6 +772,11 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     if (st != AXXB_OK) {
         bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
         return;
+    }
+    for (i = 0; i < 3; i++) {
+        double x = T_bg.m[i][3];
+        if (R->samples_used == 0 || x < R->lo[i]) R->lo[i] = x;
+        if (R->samples_used == 0 || x > R->hi[i]) R->hi[i] = x;
     }
     R->samples_read++;
     R->samples_used++;
@@ -890,6 +914,7 @@ int main(int argc, char **argv) {
         progress_draw(&R, now_s());
         progress_break(&R);
     }
+    if (est.status != AXXB_OK) unit_hint(&R);
     if (opt.text)
         text_summary(&R, &est);
     else

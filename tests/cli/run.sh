@@ -123,6 +123,8 @@ usage_error --beta-deg -1
 usage_error --max-translation 0
 usage_error --max-translation 1e999
 usage_error --search-cap 0
+usage_error --gate-sigmas 2.5
+check "--gate-sigmas below 3: the range and why" grep -q 'in \[3, 100\] (a narrower gate' "$T/err"
 # zero tolerances are legal, and refuse what a decimal print gives: said at once
 run "$AXXB" --quat-tol 0 /dev/null
 check "--quat-tol 0: a warning that printed quaternions are rarely exact" \
@@ -170,6 +172,16 @@ sed -n 1,8p $GOLDEN/sim-eye-in-hand.txt >"$T/three.txt"
 run "$AXXB" "$T/three.txt"
 check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 3
 # with the gate off they fit X exactly: ok, but nothing measured the noise
+# a stream in millimetres with rule 3's d in metres: no motion is used, and the
+# summary's stderr says why
+"$SIM" --stations 100 --seed 4 | awk '!/^#/ && NF >= 15 {
+    $2 *= 1000; $3 *= 1000; $4 *= 1000; $9 *= 1000; $10 *= 1000; $11 *= 1000 } { print }' \
+    >"$T/millimetres.txt"
+run "$AXXB" "$T/millimetres.txt"
+check "millimetres, d in metres: exit 1 and a hint to give d in millimetres" test "$rc" = 1
+check "millimetres: the hint" grep -q 'if the stream is in millimetres, give --max-translation 2000' "$T/err"
+run "$AXXB" --max-translation 2000 "$T/millimetres.txt"
+check "millimetres, d in millimetres: ok, no hint" test "$rc" = 0 -a ! -s "$T/err"
 "$SIM" --stations 3 --seed 3 >"$T/three-apart.txt" # three stations, axes apart
 run "$AXXB" --gate-sigmas 0 "$T/three-apart.txt"
 check "three samples, gate off: ok with sigmas null (unknown)" test "$rc" = 0 -a \
@@ -326,7 +338,7 @@ bad_cases() { # BIN
     printf '5 %s 0.1 0.2 1%0400d 0 0 0 1\n' "$good_q" 0 >"$T/line"
     bad_case "$1" overflow-digits 'field 11 is out of the range of a double: "1[0]{23}\.\.\."'
     printf '5 1e155 0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
-    bad_case "$1" too-large 'T_base_gripper: translation coordinate beyond 1e100'
+    bad_case "$1" too-large 'T_base_gripper: translation coordinate beyond 1e30'
     printf '5 0.1 0.2 0.3 0 0 0 1.1 %s\n' "$good_q" >"$T/line"
     bad_case "$1" quat-norm 'T_base_gripper: quaternion is not of unit norm within tolerance'
     printf '5 %s 0.1 0.2 0.3 0 0 0 1.000002\n' "$good_q" >"$T/line"
