@@ -123,6 +123,19 @@ static void warn_line(run *R, uint64_t line_no, const char *fmt, ...) {
     va_end(ap);
 }
 
+/* max |R^T R - I| of T's rotation block, axxb_tf_check's measure. */
+static double orthonormality_error(const axxb_tf *T) {
+    double e = 0.0;
+    int i, j, k;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            double d = i == j ? -1.0 : 0.0;
+            for (k = 0; k < 3; k++) d += T->m[k][i] * T->m[k][j];
+            e = fmax(e, fabs(d));
+        }
+    return e;
+}
+
 /* No estimate, from a robot whose positions span far more than rule 3's d: the usual
  * cause is a stream in millimetres with d in metres, which refuses every motion. */
 static void unit_hint(run *R) {
@@ -770,7 +783,15 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
         if (st != AXXB_OK) (void)check_poses(R, &T_bg, &T_ct, &which);
     }
     if (st != AXXB_OK) {
-        bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
+        double off = st == AXXB_ERR_NOT_ORTHONORMAL
+                         ? orthonormality_error(which == POSE_ROBOT ? &T_bg : &T_ct)
+                         : 0.0;
+        if (off > 0.0 && off <= 1e-3)
+            bad_line(R, line_no, "%s: %s (off by %.2g: rounding? a matrix printed with 6 "
+                     "decimals can be 1.7e-6 off, with 5 1.7e-5; --orthonormal-tol takes such)",
+                     pose_which_name(which), axxb_strerror(st), off);
+        else
+            bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
         return;
     }
     for (i = 0; i < 3; i++) {

@@ -382,6 +382,9 @@ for bin in "$AXXB" "$ASAN"; do
     printf '5 %s 1.1 0 0 0.1 0 1 0 0.2 0 0 1 0.3\n' "$I" >"$T/line"
     layout_case "$bin" matrix not-orthonormal \
         'T_camera_target: rotation block is not orthonormal within tolerance'
+    printf '5 %s 1.000002 0 0 0.1 0 1 0 0.2 0 0 1 0.3\n' "$I" >"$T/line"
+    layout_case "$bin" matrix not-orthonormal-rounding \
+        'T_camera_target: rotation block is not orthonormal within tolerance \(off by 4e-06: rounding\? a matrix printed with 6 decimals can be 1\.7e-6 off, with 5 1\.7e-5; --orthonormal-tol takes such\)'
     printf '5 -1 0 0 0.1 0 1 0 0.2 0 0 1 0.3 %s\n' "$I" >"$T/line"
     layout_case "$bin" matrix reflection \
         'T_base_gripper: rotation block is a reflection \(determinant -1\)'
