@@ -5,7 +5,8 @@
 #   make bench        from scratch: the CLI throughput (make bench-cli), the cost of one
 #                     push (bench/paper/push_cost.c), batch calibration against OpenCV
 #                     (bench/python_batch.py; its N = 400 verdict's 24 extra recordings
-#                     cost OpenCV ~12 minutes once, then come from the cache that
+#                     and the sampling check's BATCH_SAMPLING_SEEDS more cost OpenCV
+#                     ~12 and ~40 minutes once, then come from the cache that
 #                     bench-fused uses), Figures 2 and 3 and the real-experiment
 #                     table of the seed paper (bench/paper/*.py); writes docs/RESULTS.md
 #                     and docs/figures/*.png. About 5 minutes on 2 cores (limit: 20).
@@ -22,7 +23,8 @@
 #                     images it was not given (bench/detect_holdout.py; table in
 #                     docs/detect.md), a few seconds
 #
-# BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS and BENCH_SEEDS override the sizes.
+# BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS, BATCH_SAMPLING_SEEDS and BENCH_SEEDS
+# override the sizes.
 # OpenCV's methods take O(N^2) time: at N = 1600 the five of them need about 20 minutes
 # here, so by default they stop at N = 400 (BATCH_OPENCV_MAX_N= runs them all).
 
@@ -34,6 +36,7 @@ MPL_PIN     := matplotlib==3.10.7
 BATCH_SIZES ?= 25 100 400 1600
 BATCH_OPENCV_MAX_N ?= 400
 BATCH_CV2_SECONDS ?= 2
+BATCH_SAMPLING_SEEDS ?= 75
 BENCH_SEEDS ?= 50
 PUSH_REPS   ?= 301
 # bench/fused_bench.py's seeds per mount, and where it keeps OpenCV's results.
@@ -81,6 +84,7 @@ define run_bench
 	  $(BENCH_PY) bench/python_batch.py \
 	    $(if $(3),--sizes 25 100 --cv2-seconds 0.2 --repeats 5, \
 	      --sizes $(BATCH_SIZES) --cv2-seconds $(BATCH_CV2_SECONDS) \
+	      --sampling-seeds $(BATCH_SAMPLING_SEEDS) \
 	      $(if $(BATCH_OPENCV_MAX_N),--opencv-max-n $(BATCH_OPENCV_MAX_N))) \
 	    > $(1)/batch.txt 2>&1; echo $$? > $(1)/batch.rc; cat $(1)/batch.txt; \
 	else echo "skipped: .venv has no axxb package or cv2" | tee $(1)/batch.txt; \

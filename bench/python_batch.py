@@ -15,7 +15,9 @@ and 24 more, untimed; OpenCV's results on those are cached as bench/fused_bench.
 its own), since one draw's error moves by tens of percent from seed to seed, more than
 the methods differ. "OpenCV's best" is the lowest median of the
 five, per component. It is a benchmark, not a test: nothing is tuned to pass, and a "no"
-is printed as a no.
+is printed as a no. --sampling-seeds K repeats the verdict's comparison on K more
+recordings (make bench: 75) and prints it beside the verdict, which stays the first 25's:
+a median of 25 moves by ~7% from draw to draw, more than the methods differ.
 
 Data: a robot at random poses in a 0.6 m box, orientations within 60 deg of a nominal
 one (about random axes), eye-in-hand (or --mount eye-to-hand) with a random X; noise per
@@ -118,13 +120,13 @@ def oracle_error(mount, A, B, est, X):
     return {"oracle": FB.error(oracle.estimate(mount, A, B, est.X), X)}
 
 
-def extra_errors(args, n, cache):
-    """Errors on the verdict's extra recordings, untimed: {method: (rot, trans)} per
-    recording, for the default mode, the efficient reference and OpenCV's five methods.
-    OpenCV's results go through bench/fused_bench.py's cache (keyed by the exact inputs,
-    in a process pool): at N = 400 the five cost about a minute a recording, so a cold
-    run pays it once and make bench reruns in seconds."""
-    recs = [recording(n, args.seed + n + k, args.mount) for k in range(1, args.error_seeds)]
+def extra_errors(args, n, cache, first, count):
+    """Errors on recordings args.seed + n + first ... + first + count - 1, untimed:
+    {method: (rot, trans)} per recording, for the default mode, the efficient reference
+    and OpenCV's five methods. OpenCV's results go through bench/fused_bench.py's cache
+    (keyed by the exact inputs, in a process pool): at N = 400 the five cost about a
+    minute a recording, so a cold run pays it once and make bench reruns in seconds."""
+    recs = [recording(n, args.seed + n + k, args.mount) for k in range(first, first + count)]
     keys = [{m: cache.ask(m, FB.opencv_inputs(args.mount, A, B)) for m in METHODS}
             for _, A, B in recs]
     cache.run()
@@ -136,6 +138,33 @@ def extra_errors(args, n, cache):
         d.update({m: FB.error(cache.X(k), X) for m, k in ks.items()})
         out.append(d)
     return out
+
+
+def sampling_check(args, n, cache, draws):
+    """The verdict's comparison on --sampling-seeds more recordings of the same protocol:
+    how far its medians over --error-seeds recordings are the luck of those seeds. Not
+    the verdict, which stays the one made first; printed beside it. Per set: each
+    method's median rotation / translation error, "OpenCV's best" the lowest median of
+    the five in that set, and how often axxb's error is at most that method's on the
+    same recording."""
+    more = extra_errors(args, n, cache, args.error_seeds, args.sampling_seeds)
+    first = args.seed + n
+    sets = [(f"the verdict's {len(draws)} (seeds {first}-{first + len(draws) - 1})", draws),
+            (f"{len(more)} more (seeds {first + len(draws)}-{first + len(draws) + len(more) - 1})",
+             more),
+            (f"all {len(draws) + len(more)}", draws + more)]
+    print(f"{n:5d}  sampling check (not the verdict): median errors, deg / mm")
+    for label, ds in sets:
+        med = {k: np.median([d[k] for d in ds], axis=0) for k in ds[0]}
+        cells = []
+        for c, unit, digits in ((0, "deg", 4), (1, "mm", 3)):
+            best = min(METHODS, key=lambda m: med[m][c])
+            wins = np.mean([d["axxb"][c] <= d[best][c] for d in ds])
+            cells.append(f"axxb {med['axxb'][c]:.{digits}f} {unit} against {best} "
+                         f"{med[best][c]:.{digits}f} (axxb at most it on {100 * wins:.0f}%)")
+        ref = (f"; reference {med['oracle'][0]:.4f} / {med['oracle'][1]:.3f}"
+               if "oracle" in med else "")
+        print(f"{n:5d}    {label}: " + "; ".join(cells) + ref, flush=True)
 
 
 def main(argv=None):
@@ -155,6 +184,10 @@ def main(argv=None):
                     help="recordings at N = 400 whose median errors the verdict compares "
                          "(the timed one and more, untimed; one draw's error moves by tens "
                          "of percent from seed to seed, and a median of 9 by ~15%%)")
+    ap.add_argument("--sampling-seeds", type=int, default=0,
+                    help="after the N = 400 verdict, its comparison on this many more "
+                         "recordings (OpenCV's five on each: about a minute a recording "
+                         "cold, then cached)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                     help="processes for the verdict's extra recordings")
     args = ap.parse_args(argv)
@@ -205,8 +238,8 @@ def main(argv=None):
             name, dt, first_err, _ = next(r for r in rows if r[0] == default)
             draws = [dict({"axxb": first_err}, **{r[0][4:]: r[2] for r in theirs},
                           **oracle_error(args.mount, A, B, ests[axxb.DEFAULTS["mode"]], X))]
-            draws += extra_errors(args, n, FB.OpenCV(None if args.no_cache else args.cache,
-                                                     args.jobs))
+            cache = FB.OpenCV(None if args.no_cache else args.cache, args.jobs)
+            draws += extra_errors(args, n, cache, 1, args.error_seeds - 1)
             med = {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
             (er, et) = med["axxb"]
             best_r = min(METHODS, key=lambda m: med[m][0])
@@ -220,6 +253,8 @@ def main(argv=None):
                       f"likelihood told the noise model; no competitor, the floor an "
                       f"unbiased method reaches on average): {med['oracle'][0]:.4f} / "
                       f"{med['oracle'][1]:.3f}")
+            if args.sampling_seeds:
+                sampling_check(args, n, cache, draws)
             verdicts.append(
                 f"N=400: {name} is {faster:.0f}x faster than the fastest OpenCV method "
                 f"({'>= 100x: yes' if faster >= 100 else '>= 100x: NO'}); its median error "

@@ -385,10 +385,12 @@ def speed_section(out):
         "bench/python_batch.py's own output, unedited (its protocol is in its docstring: "
         "random poses, Gaussian noise, N poses per recording; OpenCV's methods use all "
         "N(N-1)/2 pairs). `make bench` runs it with `--sizes 25 100 400 1600 "
-        "--cv2-seconds 2 --opencv-max-n 400`: at N = 1600 the five OpenCV methods would "
-        "take about 20 minutes here (each is O(N^2); 8 to 19 s each at N = 400), past "
-        "make bench's budget, so N = 1600 has axxb's rows only. "
-        "`make bench BATCH_OPENCV_MAX_N=` runs them all."
+        "--cv2-seconds 2 --sampling-seeds 75 --opencv-max-n 400`: at N = 1600 the five "
+        "OpenCV methods would take about 20 minutes here (each is O(N^2); 8 to 19 s each "
+        "at N = 400), past make bench's budget, so N = 1600 has axxb's rows only. "
+        "`make bench BATCH_OPENCV_MAX_N=` runs them all. The sampling check repeats the "
+        "N = 400 verdict's comparison on 75 more recordings of the same protocol; the "
+        "verdict stays the one made on the first 25."
         + ("" if rc in (None, "0") else f" Exit status: {rc}.") + "\n")
     out.append("```\n" + (batch or "(did not run)") + "\n```\n")
     out.append("### The CLI against its parse-only floor (make bench-cli)\n")
