@@ -386,7 +386,11 @@ typedef struct {
      * compares rotation angles only (a pitch k . t in camera units cannot be compared
      * with the robot's before the scale is known, and comparing it at the current
      * estimate would let an early wrong scale confirm itself); translation outliers
-     * are left to the residual test, which uses the estimated scale. Default 0. */
+     * are left to the residual test, which uses the estimated scale. Only fused mode
+     * can tell that the camera translations do not excite the scale (AXXB_ERR_NO_SCALE,
+     * against the residuals' noise); a pair has no noise to judge by, so paper and
+     * traditional modes solve a scale from whatever translations the camera has, noise
+     * too (motions that turn about the camera centre gave 0.466 for 0.5). Default 0. */
     int unknown_scale;
 } axxb_config;
 
