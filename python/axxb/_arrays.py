@@ -22,11 +22,18 @@ def as_real_array(name: str, a: Any) -> np.ndarray:
         arr = np.asarray(a)
     except (ValueError, TypeError) as e:  # ragged nested sequences
         raise InvalidInputError(f"{name}: not an array of numbers ({e})", argument=name) from None
+    if arr.dtype.kind == "O" and arr.ndim == 0:
+        # numpy wraps what it cannot read as a sequence (a generator, None, a dict) in a
+        # 0-d object array: name the type the user passed, not "dtype object"
+        raise InvalidInputError(f"{name}: expected real numbers in an array or a sequence "
+                                f"(list, tuple), got {type(a).__name__}", argument=name)
     if arr.dtype.kind not in "iuf":
         raise InvalidInputError(
             f"{name}: expected real numbers, got an array of dtype {arr.dtype}", argument=name
         )
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    # ascontiguousarray makes a 0-d array 1-d: keep the shape, so that a scalar is
+    # reported (and refused) as the scalar it is
+    return np.ascontiguousarray(arr, dtype=np.float64).reshape(arr.shape)
 
 
 def _index_str(idx: Tuple[int, ...]) -> str:
@@ -64,8 +71,11 @@ def as_pose(name: str, a: Any) -> np.ndarray:
 
 def as_poses(name: str, a: Any, n: Optional[int] = None) -> np.ndarray:
     """A batch of 4x4 transforms, shape (N, 4, 4), C-contiguous float64, finite. A single
-    4x4 is not accepted here (say [T] for a batch of one)."""
+    4x4 is not accepted here (say [T] for a batch of one); an empty list is the batch of
+    none."""
     arr = as_real_array(name, a)
+    if arr.shape == (0,):  # an empty list: the empty batch, as np.empty((0, 4, 4)) is
+        arr = arr.reshape(0, 4, 4)
     if arr.ndim != 3 or arr.shape[1:] != (4, 4):
         raise InvalidInputError(f"{name}: expected shape (N, 4, 4), got {arr.shape}",
                                 argument=name)

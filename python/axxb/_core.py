@@ -1,16 +1,21 @@
 """The calibrator, its estimate, and the batch entry point calibrate()."""
 from __future__ import annotations
 
+import functools
 import math
 import numbers
+import struct
+import sys
 from dataclasses import dataclass, field
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from types import MappingProxyType
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ._arrays import as_pose, as_poses, as_real_array
 from ._axxb import ffi, lib
-from ._errors import ConfigError, InvalidInputError, from_status, status_name
+from ._errors import (ConfigError, InvalidInputError, from_status, orthonormal_hint,
+                      status_name)
 
 __all__ = [
     "MOUNTS",
@@ -68,9 +73,11 @@ def _name_of(table: Mapping[str, int], value: int) -> str:
     raise AssertionError(f"C default {value} has no Python name")  # pragma: no cover
 
 
-#: The library's defaults (axxb_config_default) in Python's keyword names and units:
-#: degrees in the *_deg keywords, metres for max_translation.
-DEFAULTS: Dict[str, Any] = {
+# The library's defaults (axxb_config_default) in Python's keyword names and units:
+# degrees in the *_deg keywords, metres for max_translation. _set_field compares with
+# this private dict; users read the read-only view DEFAULTS, so that assigning to it
+# cannot change what an explicit keyword means.
+_DEFAULTS: Dict[str, Any] = {
     "mount": _name_of(_MOUNT_VALUES, _C_DEFAULT.mount),
     "mode": _name_of(_MODE_VALUES, _C_DEFAULT.mode),
     "alpha_deg": _nice_deg(_C_DEFAULT.min_axis_angle_rad),
@@ -86,6 +93,9 @@ DEFAULTS: Dict[str, Any] = {
     "camera_input": _name_of(_CAMERA_INPUT_VALUES, _C_DEFAULT.camera_input),
     "unknown_scale": bool(_C_DEFAULT.unknown_scale),
 }
+#: The library's defaults (axxb_config_default) in Python's keyword names and units:
+#: degrees in the *_deg keywords, metres for max_translation. Read-only.
+DEFAULTS: Mapping[str, Any] = MappingProxyType(_DEFAULTS)
 
 # keyword -> (C field, conversion to C units)
 _FLOAT_FIELDS = {
@@ -100,43 +110,132 @@ _FLOAT_FIELDS = {
 }
 
 
+#: The keywords that name one of a few values -> (C field, Python name -> C value).
+_CHOICE_FIELDS: Dict[str, Tuple[str, Mapping[str, int]]] = {
+    "mount": ("mount", _MOUNT_VALUES),
+    "mode": ("mode", _MODE_VALUES),
+    "camera_input": ("camera_input", _CAMERA_INPUT_VALUES),
+}
+_SEARCH_CAP_RANGE = "an integer in [1, 2**32 - 1]"  # C: >= 1; the field is a uint32_t
+
+
+def _c_accepts(c_field: str, value: float) -> bool:
+    """Does axxb_init accept the default configuration with c_field = value?"""
+    cfg = _c_default_config()
+    setattr(cfg, c_field, value)
+    return lib.axxb_init(ffi.new("axxb_calib *"), cfg) == lib.AXXB_OK
+
+
+def _bits(x: float) -> int:
+    return int(struct.unpack("<Q", struct.pack("<d", x))[0])
+
+
+def _double(bits: int) -> float:
+    return float(struct.unpack("<d", struct.pack("<Q", bits))[0])
+
+
+def _edge(accepts: Callable[[float], bool], good: float, bad: float) -> float:
+    """The accepted double nearest bad, between good (accepted) and bad (refused), both
+    >= 0: bisection on the bit patterns, which are ordered as the doubles are."""
+    g, b = _bits(good), _bits(bad)
+    while abs(g - b) > 1:
+        m = (g + b) // 2
+        if accepts(_double(m)):
+            g = m
+        else:
+            b = m
+    return _double(g)
+
+
+def _rounder(x: float, toward: float) -> bool:
+    """Is the double next to x (toward `toward`) a rounder number than x? Then x is the
+    closed form of an open end (C writes "< 1" as <= 1 - 2**-53)."""
+    return len(repr(math.nextafter(x, toward))) < len(repr(x))
+
+
+def _float_range(key: str) -> str:
+    """The range axxb_init accepts for a float keyword, in the keyword's units, for
+    messages: probed from the library (at an error only) rather than restated here, so
+    that it follows the C library's ranges wherever they change."""
+    c_field, _conv = _FLOAT_FIELDS[key]
+    accepts = functools.partial(_c_accepts, c_field)
+    unit = math.degrees if key.endswith("_deg") else float
+    default = getattr(_C_DEFAULT, c_field)
+    tiny = 5e-324  # the least positive double
+    zero_alone = accepts(0.0) and not accepts(tiny)  # gate_sigmas: 0 switches it off
+    if accepts(tiny):
+        lo, lo_open = 0.0, not accepts(0.0)
+    else:
+        lo = _edge(accepts, default, tiny)
+        lo_open = _rounder(lo, -math.inf)
+        lo = math.nextafter(lo, -math.inf) if lo_open else lo
+    if accepts(sys.float_info.max):
+        text = f"> {unit(lo):g}" if lo_open else f">= {unit(lo):g}"
+    else:
+        hi = _edge(accepts, default, sys.float_info.max)
+        hi_open = _rounder(hi, math.inf)
+        hi = math.nextafter(hi, math.inf) if hi_open else hi
+        text = (f"in {'(' if lo_open else '['}{unit(lo):g}, {unit(hi):g}"
+                f"{')' if hi_open else ']'}")
+    if zero_alone:
+        text += ", or 0"
+    return ("degrees " if key.endswith("_deg") else "a number ") + text
+
+
+def _range_text(key: str) -> Optional[str]:
+    """What a keyword's valid values are, for a message, or None (no range)."""
+    if key in _FLOAT_FIELDS:
+        return _float_range(key)
+    if key == "search_cap":
+        return _SEARCH_CAP_RANGE
+    return None  # pragma: no cover - only the numeric keywords have ranges
+
+
+def _short_repr(value: Any, limit: int = 40) -> str:
+    text = repr(value)  # 10**400 has 401 digits: the message needs the first few
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def _out_of_range(key: str, value: Any) -> ConfigError:
+    """ConfigError (status bad_config) for a keyword's value out of the library's range."""
+    err = from_status(lib.AXXB_ERR_BAD_CONFIG, argument=key,
+                      detail=f"{key}={_short_repr(value)}; expected {_range_text(key)}")
+    assert isinstance(err, ConfigError)
+    return err
+
+
 def _set_field(cfg: Any, key: str, value: Any) -> None:
     """Store one keyword into an axxb_config, with type checks (ranges are C's)."""
-    if key == "mount":
-        if value not in _MOUNT_VALUES:
-            raise ConfigError(f"mount={value!r}: expected one of {', '.join(map(repr, MOUNTS))}",
-                              argument=key)
-        cfg.mount = _MOUNT_VALUES[value]
-    elif key == "mode":
-        if value not in _MODE_VALUES:
-            raise ConfigError(f"mode={value!r}: expected one of {', '.join(map(repr, MODES))}",
-                              argument=key)
-        cfg.mode = _MODE_VALUES[value]
+    if key in _CHOICE_FIELDS:
+        c_field, table = _CHOICE_FIELDS[key]
+        # isinstance first: an unhashable value (a list) cannot even be looked up
+        if not isinstance(value, str) or value not in table:
+            raise ConfigError(f"{key}={value!r}: expected one of "
+                              f"{', '.join(map(repr, table))}", argument=key)
+        setattr(cfg, c_field, table[value])
     elif key == "search_cap":
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-            raise ConfigError(f"search_cap={value!r}: expected an integer", argument=key)
-        if not 0 <= int(value) <= 0xFFFFFFFF:
-            raise ConfigError(f"search_cap={value!r}: out of range (1 to 2**32 - 1)",
+            raise ConfigError(f"search_cap={value!r}: expected {_SEARCH_CAP_RANGE}",
                               argument=key)
+        if not 0 <= int(value) <= 0xFFFFFFFF:  # 0 fits the field: C refuses it
+            raise _out_of_range(key, value)
         cfg.search_cap = int(value)
     elif key in ("refine", "unknown_scale"):
         if not isinstance(value, (bool, np.bool_)):
             raise ConfigError(f"{key}={value!r}: expected True or False", argument=key)
         setattr(cfg, "fused_refine" if key == "refine" else "unknown_scale", 1 if value else 0)
-    elif key == "camera_input":
-        if value not in _CAMERA_INPUT_VALUES:
-            raise ConfigError(f"camera_input={value!r}: expected one of "
-                              f"{', '.join(map(repr, CAMERA_INPUTS))}", argument=key)
-        cfg.camera_input = _CAMERA_INPUT_VALUES[value]
     elif key in _FLOAT_FIELDS:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ConfigError(f"{key}={value!r}: expected a real number", argument=key)
         c_field, conv = _FLOAT_FIELDS[key]
-        # The default goes in as C's own bits (degrees -> radians need not round-trip).
-        c_value = getattr(_C_DEFAULT, c_field) if value == DEFAULTS[key] else conv(value)
+        try:
+            # The default goes in as C's own bits (degrees -> radians need not round-trip).
+            c_value = getattr(_C_DEFAULT, c_field) if value == _DEFAULTS[key] else conv(value)
+        except OverflowError:  # an int beyond the doubles
+            raise _out_of_range(key, value) from None
         setattr(cfg, c_field, c_value)
     else:  # pragma: no cover - keyword-only signatures catch this first
-        raise ConfigError(f"unknown configuration keyword {key!r}", argument=key)
+        raise TypeError(f"unknown configuration keyword {key!r}")
 
 
 def _make_config(settings: Mapping[str, Any]) -> Any:
@@ -152,7 +251,7 @@ def _make_config(settings: Mapping[str, Any]) -> Any:
         one = _c_default_config()
         _set_field(one, key, value)
         if lib.axxb_init(probe, one) != lib.AXXB_OK:
-            raise from_status(lib.AXXB_ERR_BAD_CONFIG, argument=key, detail=f"{key}={value!r}")
+            raise _out_of_range(key, value)
     raise from_status(lib.AXXB_ERR_BAD_CONFIG, detail=repr(dict(settings)))  # pragma: no cover
 
 
@@ -215,7 +314,8 @@ class Estimate:
     #: Mount and mode of the calibrator that made it.
     mount: str
     mode: str
-    #: The time stamp passed with the sample that made X (None when none was given).
+    #: The time stamp passed with the sample that made X, whatever the status (None
+    #: when none was given, or no sample made one: sample == 0).
     t: Optional[float] = None
     # Fused mode only (None in the others): the 6x6 covariance of X in its tangent space
     # X = (exp([phi]x) R, t + dt), order (phi rad, dt m); sigma_rot_deg, the predicted
@@ -283,14 +383,15 @@ class Estimate:
                 f"residual_trans_m={self.residual_trans_m:.3g}",
                 f"pair_conditioning={self.pair_conditioning:.3g}",
             ]))
+        if self.scale is not None:  # unknown_scale, in every mode (scale_sigma: fused only)
+            lines.append(f"scale={self.scale:.6g}" if self.mode != "fused" else
+                         f"scale={self.scale:.6g}, scale_sigma={self.scale_sigma:.3g}")
         if self.mode == "fused":
             if self.ok:
                 lines.append(f"sigma_rot_deg={self.sigma_rot_deg:.3g}, "
                              f"sigma_trans_m={self.sigma_trans_m:.3g}, "
                              f"consistency_rot_deg={self.consistency_rot_deg:.3g}, "
                              f"consistency_trans_m={self.consistency_trans_m:.3g}")
-            if self.scale is not None:
-                lines.append(f"scale={self.scale:.6g}, scale_sigma={self.scale_sigma:.3g}")
             lines.append(f"samples_accepted={self.samples_accepted}, "
                          f"rejected_screw={self.rejected_screw}, "
                          f"rejected_residual={self.rejected_residual}")
@@ -367,16 +468,23 @@ class Calibrator:
                       this far from the newest one, degrees in (0, 180]
     gate_beta_deg     fused: rule 2 for the motions the gate tests, degrees in [0, 180]
     gate_sigmas       fused: the gate's test width in robust standard deviations, in
-                      [1, 100], or 0 to switch the gate off
+                      [3, 100] (axxb.h: AXXB_GATE_SIGMAS_MIN, _MAX), or 0 to switch
+                      the gate off
     refine            fused: run the joint Gauss-Newton refinement (True) or stop at the
                       separable solution (False)
 
-    Defaults are the C library's (axxb.DEFAULTS). Out-of-range values raise ConfigError.
+    Defaults are the C library's (axxb.DEFAULTS, read-only). A value of the wrong type
+    or out of range raises ConfigError, whose message states the valid values (the
+    ranges are read from the C library).
 
     Bad data (a pose, or a time stamp that is not a finite real number): push() raises
     InvalidInputError (a ValueError) with the C library's message and changes nothing:
     the calibrator goes on as if the sample had never been pushed, so a loop may catch
     the error and continue.
+
+    copy.copy, copy.deepcopy and pickle give an independent calibrator in the same
+    state, which goes on bit for bit as the original would (a pickle loads only into a
+    build of axxb with the same C layout: ValueError otherwise).
 
     Not thread-safe: use one Calibrator per thread, or a lock.
     """
@@ -384,20 +492,20 @@ class Calibrator:
     def __init__(
         self,
         *,
-        mount: str = DEFAULTS["mount"],
-        mode: str = DEFAULTS["mode"],
-        alpha_deg: float = DEFAULTS["alpha_deg"],
-        beta_deg: float = DEFAULTS["beta_deg"],
-        max_translation: float = DEFAULTS["max_translation"],
-        search_cap: int = DEFAULTS["search_cap"],
-        orthonormal_tol: float = DEFAULTS["orthonormal_tol"],
-        min_conditioning: float = DEFAULTS["min_conditioning"],
-        keyframe_deg: float = DEFAULTS["keyframe_deg"],
-        gate_beta_deg: float = DEFAULTS["gate_beta_deg"],
-        gate_sigmas: float = DEFAULTS["gate_sigmas"],
-        refine: bool = DEFAULTS["refine"],
-        camera_input: str = DEFAULTS["camera_input"],
-        unknown_scale: bool = DEFAULTS["unknown_scale"],
+        mount: str = _DEFAULTS["mount"],
+        mode: str = _DEFAULTS["mode"],
+        alpha_deg: float = _DEFAULTS["alpha_deg"],
+        beta_deg: float = _DEFAULTS["beta_deg"],
+        max_translation: float = _DEFAULTS["max_translation"],
+        search_cap: int = _DEFAULTS["search_cap"],
+        orthonormal_tol: float = _DEFAULTS["orthonormal_tol"],
+        min_conditioning: float = _DEFAULTS["min_conditioning"],
+        keyframe_deg: float = _DEFAULTS["keyframe_deg"],
+        gate_beta_deg: float = _DEFAULTS["gate_beta_deg"],
+        gate_sigmas: float = _DEFAULTS["gate_sigmas"],
+        refine: bool = _DEFAULTS["refine"],
+        camera_input: str = _DEFAULTS["camera_input"],
+        unknown_scale: bool = _DEFAULTS["unknown_scale"],
     ) -> None:
         settings = dict(
             mount=mount,
@@ -426,10 +534,55 @@ class Calibrator:
 
     def _clear_python_state(self) -> None:
         self._last: Optional[PushResult] = None
-        self._est_t: Optional[float] = None
-        self._push_t: Optional[float] = None  # time of the last sample pushed
+        # The time stamps of two samples (1-based index -> t; index 0: none): the last
+        # one pushed, and the last one the estimate was made at. The estimate's sample
+        # is always one just pushed (push, push_many) or the last pushed (refresh), so
+        # these two are all that is needed to give every estimate its t.
+        self._push_t: Tuple[int, Optional[float]] = (0, None)
+        self._est_t: Tuple[int, Optional[float]] = (0, None)
         self._counts = [0] * lib.AXXB_OUTCOME_COUNT
         self._invalid = 0
+
+    # ---- copies and pickles -------------------------------------------------------
+    # The C calibrator holds no pointer (axxb_calib is plain data: a byte copy goes on
+    # bit-identically), so a copy is a new allocation with the same bytes.
+    def __copy__(self) -> "Calibrator":
+        """An independent calibrator in the same state: the C state is copied (not
+        shared), so each goes on, or is reset, without the other."""
+        new = Calibrator.__new__(Calibrator)
+        new.__setstate__(self.__getstate__())
+        return new
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Calibrator":
+        return self.__copy__()  # nothing is shared: the copy is already deep
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """The pickled state: the settings, the bytes of the C calibrator, and the
+        layout they were made by (sizeof(axxb_calib), version, ring capacity)."""
+        return {
+            "layout": _c_layout(),
+            "settings": dict(self._settings),
+            "c": bytes(ffi.buffer(self._c)),
+            "python": (self._last, self._push_t, self._est_t, list(self._counts),
+                       self._invalid),
+        }
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        if state.get("layout") != _c_layout():
+            raise ValueError(
+                "Calibrator: cannot restore a calibrator pickled by another build of axxb "
+                f"(its C state has layout {state.get('layout')}, this build's is "
+                f"{_c_layout()}: sizeof(axxb_calib), version, AXXB_RING_CAP): push its "
+                "samples again into a new Calibrator")
+        self._settings = dict(state["settings"])
+        self._cfg = _make_config(self._settings)
+        self._c = ffi.new("axxb_calib *")
+        ffi.memmove(self._c, state["c"], ffi.sizeof("axxb_calib"))
+        self._result = ffi.new("axxb_result *")
+        self._est = ffi.new("axxb_estimate *")
+        last, self._push_t, self._est_t, counts, self._invalid = state["python"]
+        self._last = last
+        self._counts = list(counts)
 
     # ---- configuration ------------------------------------------------------------
     @property
@@ -479,10 +632,35 @@ class Calibrator:
         r = self._result
         self._counts[r.outcome] += 1
         self._last = _push_result(r)
-        self._push_t = t_value
+        self._pushed(int(r.sample), 1, None if t_value is None else [t_value],
+                     int(r.estimate.sample))
         if r.calibrated:
-            self._est_t = t_value
             return self._estimate_from(r.estimate)
+        return None
+
+    def _pushed(self, first: int, n: int, ts: Optional[Sequence[float]],
+                est_sample: int) -> None:
+        """Samples first .. first + n - 1 went in, with time stamps ts[:n] (or none), and
+        the estimate is now est_sample's: keep the last one's t, and the estimate's."""
+        if n == 0:
+            return
+
+        def t_of(i: int) -> Optional[float]:
+            return None if ts is None else float(ts[i])
+
+        self._push_t = (first + n - 1, t_of(n - 1))
+        if first <= est_sample < first + n:
+            self._est_t = (est_sample, t_of(est_sample - first))
+
+    def _current(self) -> Any:
+        """The C library's current estimate (axxb_estimate_get into self._est)."""
+        lib.axxb_estimate_get(self._c, self._est)
+        return self._est[0]
+
+    def _time_of(self, sample: int) -> Optional[float]:
+        for index, t in (self._est_t, self._push_t):
+            if index == sample and sample > 0:
+                return t
         return None
 
     def _check_sample(self, T_base_gripper: Any, T_camera_target: Any,
@@ -522,6 +700,7 @@ class Calibrator:
         except InvalidInputError:
             self._refused()  # these samples are lost to a chain of motions
             raise
+        first = self.samples + 1
         last_cal = ffi.new("int64_t *")
         err = ffi.new("axxb_status *")
         counts = ffi.new("uint64_t[]", lib.AXXB_OUTCOME_COUNT)
@@ -532,7 +711,8 @@ class Calibrator:
             self._counts[i] += counts[i]
         if done > 0:
             self._last = _push_result(self._result)
-            self._push_t = None if ts is None else float(ts[done - 1])
+        # before a raise too: the samples before a bad one went in, with their t
+        self._pushed(first, int(done), ts, int(self._current().sample))
         if err[0] != lib.AXXB_OK:
             self._last = None
             self._invalid += 1
@@ -541,16 +721,17 @@ class Calibrator:
             raise self._push_error(err[0], pa + done, pb + done, int(done))
         if last_cal[0] < 0:
             return None
-        self._est_t = None if ts is None else float(ts[last_cal[0]])
-        lib.axxb_estimate_get(self._c, self._est)
-        return self._estimate_from(self._est[0])
+        return self._estimate_from(self._current())
 
     def _push_error(self, status: int, pa: Any, pb: Any, index: Optional[int]) -> Exception:
         # axxb_push does not say which matrix was at fault; the first one that fails
         # axxb_tf_check with the same tolerance is the one.
         tol = self._cfg.orthonormal_tol
         arg = "T_base_gripper" if lib.axxb_tf_check(pa, tol) != lib.AXXB_OK else "T_camera_target"
-        return from_status(status, argument=arg, index=index)
+        bad = _tf_to_array(pa[0] if arg == "T_base_gripper" else pb[0])
+        hint = orthonormal_hint(bad[:3, :3], tol) if status == lib.AXXB_ERR_NOT_ORTHONORMAL \
+            else None
+        return from_status(status, argument=arg, index=index, detail=hint)
 
     # ---- reading ---------------------------------------------------------------------
     def _status(self) -> str:
@@ -558,17 +739,18 @@ class Calibrator:
 
     def _estimate_from(self, e: Any) -> Estimate:
         ok = e.status == lib.AXXB_OK
+        sample = int(e.sample)
         return Estimate(
             X=_tf_to_array(e.X),
             status=status_name(e.status),
-            sample=int(e.sample),
+            sample=sample,
             calibrations=int(e.calibrations),
             residual_rot_rad=float(e.residual_rot_rad),
             residual_trans_m=float(e.residual_trans_m),
             pair_conditioning=float(e.pair_conditioning),
             mount=self.mount,
             mode=self.mode,
-            t=self._est_t if ok else None,
+            t=self._time_of(sample),
             unobservable_axis=_unobservable_axis(e),
             **self._uncertainty(e, ok),
         )
@@ -600,22 +782,19 @@ class Calibrator:
         """The current estimate (status "too_few_motions" until a calibration is made).
         In fused mode it lags the samples pushed by at most 5% of them or 64 (the solve
         is deferred, axxb_refresh); refresh() brings it up to date."""
-        lib.axxb_estimate_get(self._c, self._est)
-        return self._estimate_from(self._est[0])
+        return self._estimate_from(self._current())
 
     def refresh(self) -> Estimate:
         """Fused mode: solve the statistics now if samples entered them since the last
         solve (axxb_refresh), and return the estimate; the batch functions (calibrate,
         calibrate_file, calibrate_hand_eye) end with it. Other modes: the estimate."""
-        lib.axxb_estimate_get(self._c, self._est)
-        before = self._est[0].calibrations
         status = lib.axxb_refresh(self._c)
         if status == lib.AXXB_ERR_SOLVER:
             raise from_status(status)
-        lib.axxb_estimate_get(self._c, self._est)
-        if self._est[0].calibrations > before:  # made now, at the last sample pushed
+        e = self._current()
+        if e.sample == self._push_t[0]:  # solved now, at the last sample pushed
             self._est_t = self._push_t
-        return self._estimate_from(self._est[0])
+        return self._estimate_from(e)
 
     @property
     def last_result(self) -> Optional[PushResult]:
@@ -695,8 +874,17 @@ def _rigid(name: str, T: Any, orthonormal_tol: float) -> np.ndarray:
     a = as_pose(name, T)
     status = lib.axxb_tf_check(ffi.from_buffer("axxb_tf *", a), orthonormal_tol)
     if status != lib.AXXB_OK:
-        raise from_status(status, argument=name)
+        hint = orthonormal_hint(a[:3, :3], orthonormal_tol) \
+            if status == lib.AXXB_ERR_NOT_ORTHONORMAL else None
+        raise from_status(status, argument=name, detail=hint)
     return a
+
+
+def _c_layout() -> Tuple[int, str, int]:
+    """What the bytes of an axxb_calib mean in this build: a pickled calibrator is
+    restored only into the same (sizeof(axxb_calib), version, AXXB_RING_CAP)."""
+    version = f"{lib.AXXB_VERSION_MAJOR}.{lib.AXXB_VERSION_MINOR}.{lib.AXXB_VERSION_PATCH}"
+    return (ffi.sizeof("axxb_calib"), version, int(lib.AXXB_RING_CAP))
 
 
 def _unobservable_axis(e: Any) -> Optional[np.ndarray]:

@@ -12,7 +12,7 @@ robot line it skips; str() is the command's stderr line.
 """
 from __future__ import annotations
 
-from typing import Optional
+from typing import Any, Optional
 
 from ._errors import Error
 
@@ -76,3 +76,7 @@ class DetectWarning(UserWarning):
         self.name = name
         self.kind = kind
         self.reason = reason
+
+    def __reduce__(self) -> Any:
+        # pickle calls cls(*self.args), and args holds the message only (as StreamWarning)
+        return (type(self), (self.name, self.kind, self.reason), self.__dict__)

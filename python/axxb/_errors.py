@@ -3,9 +3,10 @@
     Error                          root of everything axxb raises on purpose
     +-- InvalidInputError          (also ValueError) bad poses: NaN/Inf, wrong shape or
     |                              dtype, not rigid, not orthonormal, reflection,
-    |                              non-unit quaternion, a coordinate beyond 1e100; a
+    |                              non-unit quaternion, a coordinate beyond 1e30; a
     |                              time stamp that is not a finite number
-    +-- ConfigError                (also ValueError) a keyword out of range or unknown
+    +-- ConfigError                (also ValueError) a keyword out of range or of the
+    |                              wrong type (an unknown keyword is Python's TypeError)
     +-- StreamError                (also ValueError) a bad line, when asked to raise
     +-- DegenerateError            the data cannot determine the result asked for
     +-- SolverError                the least-squares back end failed
@@ -20,7 +21,12 @@ prefixed with the argument (and index) at fault. Every error carries:
 """
 from __future__ import annotations
 
+import os
+import sys
+import warnings
 from typing import Any, Dict, Optional, Type
+
+import numpy as np
 
 from ._axxb import ffi, lib
 
@@ -97,14 +103,16 @@ def _rebuild(cls: Type[Error], message: str, state: Dict[str, Any]) -> Error:
 
 class InvalidInputError(Error, ValueError):
     """A pose (or a batch of poses) that is not valid input: wrong shape or dtype, NaN or
-    infinity, a translation coordinate beyond AXXB_MAX_COORDINATE (1e100), not a rigid
+    infinity, a translation coordinate beyond AXXB_MAX_COORDINATE (1e30), not a rigid
     transform, not orthonormal within tolerance, a reflection, or a quaternion that is not
     of unit norm; or a time stamp that is not a finite real number. Nothing was changed by
     the call that raised it."""
 
 
 class ConfigError(Error, ValueError):
-    """A configuration keyword that is out of range, of the wrong type, or unknown."""
+    """A configuration keyword (or tolerance argument) that is out of range or of the
+    wrong type; the message states the valid range. An unknown keyword is Python's own
+    TypeError, as for any function."""
 
 
 class StreamError(Error, ValueError):
@@ -139,6 +147,43 @@ class StreamWarning(UserWarning):
         self.file = file
         self.line = line
         self.reason = reason
+
+    def __reduce__(self) -> Any:
+        # pickle calls cls(*self.args), and args holds the message only: rebuild from
+        # the parts instead (warnings forwarded by multiprocessing workers are pickled)
+        return (type(self), (self.file, self.line, self.reason), self.__dict__)
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def warn_at_caller(warning: Warning) -> None:
+    """warnings.warn(warning), attributed to the user's line that called into axxb: the
+    first frame outside this package. A fixed stacklevel would be wrong, since the same
+    report is made from different call depths (read_stream's generator, calibrate_file,
+    its mount headers)."""
+    level, frame = 1, sys._getframe(0)
+    while frame is not None and \
+            os.path.dirname(os.path.abspath(frame.f_code.co_filename)) == _PACKAGE_DIR:
+        frame, level = frame.f_back, level + 1
+    warnings.warn(warning, stacklevel=level)
+
+
+#: The orthonormal_tol to suggest for rotations read from text rounded to 6 decimals
+#: (R^T R - I then off by up to ~3e-6, over the default 1e-6).
+_ROUNDED_TOL = 1e-4
+
+
+def orthonormal_hint(R: Any, tol: float) -> Optional[str]:
+    """The detail of a not_orthonormal error for the 3x3 rotation block R: a hint to
+    raise orthonormal_tol when R is off by no more than rounding explains, else None
+    (a larger error is not rounding, and a larger tolerance would hide it)."""
+    off = float(np.abs(np.asarray(R).T @ np.asarray(R) - np.eye(3)).max())
+    if tol >= _ROUNDED_TOL or off > _ROUNDED_TOL:
+        return None
+    return (f"R^T R - I is off by {off:.2g}, over orthonormal_tol={tol:g}: rotations "
+            "rounded to 6 decimals, as printed, need a larger one, e.g. "
+            "orthonormal_tol=1e-4")
 
 
 _INPUT = (

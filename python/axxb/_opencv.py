@@ -7,20 +7,59 @@ Switching is one line:
 """
 from __future__ import annotations
 
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
-from ._core import MODES, Estimate, calibrate
-from ._errors import DegenerateError, InvalidInputError, from_status, status_code, strerror
+from ._core import DEFAULTS, MODES, Estimate, calibrate
+from ._errors import (DegenerateError, InvalidInputError, from_status, orthonormal_hint,
+                      status_code, strerror)
 
 __all__ = ["calibrate_hand_eye"]
 
 
+#: The shapes a 3-vector (a rotation vector, a translation) may have, as OpenCV's.
+_VECTOR_SHAPES = ((3,), (3, 1), (1, 3))
+
+
+def _items(name: str, seq: Any) -> List[np.ndarray]:
+    """The elements of a list whose elements differ in shape, each as a float64 array
+    (InvalidInputError naming the argument and the index of one that is no numbers)."""
+    try:
+        elements = iter(seq)
+    except TypeError:  # not a sequence at all: say what it is
+        as_real_array(name, seq)
+        raise InvalidInputError(f"{name}: expected a list of arrays, got "
+                                f"{type(seq).__name__}", argument=name) from None
+    items = []
+    for i, item in enumerate(elements):
+        try:
+            items.append(as_real_array(f"{name}[{i}]", item))
+        except InvalidInputError as e:
+            raise InvalidInputError(str(e), argument=name, index=i) from None
+    return items
+
+
+def _rvecs_to_matrices(rvecs: np.ndarray) -> np.ndarray:
+    """(k, 3, 3) rotation matrices of (k, 3) finite rotation vectors, by the C library's
+    Rodrigues (the same bits as the rotation-vector path of _poses)."""
+    n = rvecs.shape[0]
+    T = np.zeros((n, 4, 4))
+    err = ffi.new("axxb_status *")
+    lib.axxbpy_tf_from_rvec_many(ffi.from_buffer("double[]", T, require_writable=True),
+                                 ffi.from_buffer("double[]", np.zeros((n, 3))),
+                                 ffi.from_buffer("double[]", np.ascontiguousarray(rvecs)), n,
+                                 err)
+    assert err[0] == lib.AXXB_OK  # the caller checked finiteness
+    return T[:, :3, :3]
+
+
 def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
-    """(array, is_rvec): (N, 3, 3) matrices or (N, 3) rotation vectors."""
+    """(array, is_rvec): (N, 3, 3) matrices or (N, 3) rotation vectors. A list may mix
+    the vector shapes (3, 3x1, 1x3), and vectors with matrices, as cv2 accepts: each
+    element is a 3x3 matrix or has 3 elements, never both."""
     try:
         arr = np.asarray(R)
         regular = arr.dtype.kind in "iuf"
@@ -28,6 +67,8 @@ def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
         regular = False
     if regular:
         arr = as_real_array(name, arr)
+        if arr.shape == (0,):  # an empty list: no poses (DegenerateError, as for arrays)
+            return np.zeros((0, 3, 3)), False
         if arr.ndim == 3 and arr.shape[1:] == (3, 3):
             return arr, False
         if arr.ndim == 3 and arr.shape[1:] in ((3, 1), (1, 3)):
@@ -38,27 +79,39 @@ def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
             f"{name}: expected a list of 3x3 rotation matrices or of 3-vector rotation "
             f"vectors, got an array of shape {arr.shape}", argument=name)
     # A list of differently shaped items: take them one by one.
-    items: List[np.ndarray] = []
-    for i, item in enumerate(R):
-        a = as_real_array(f"{name}[{i}]", item)
-        if a.shape == (3, 3):
-            items.append(a)
-        elif a.size == 3 and a.ndim <= 2:
+    items = _items(name, R)
+    for i, a in enumerate(items):
+        if a.shape != (3, 3) and a.shape not in _VECTOR_SHAPES:
             raise InvalidInputError(
-                f"{name}[{i}]: a rotation vector among rotation matrices; use one form",
-                argument=name, index=i)
-        else:
-            raise InvalidInputError(
-                f"{name}[{i}]: expected a 3x3 rotation matrix or a 3-vector rotation vector, "
-                f"got shape {a.shape}", argument=name, index=i)
-    return np.ascontiguousarray(np.stack(items)), False
+                f"{name}[{i}]: expected a 3x3 rotation matrix or a rotation vector (3, 3x1 "
+                f"or 1x3), got shape {a.shape}", argument=name, index=i)
+    vec_at = [i for i, a in enumerate(items) if a.shape != (3, 3)]
+    if len(vec_at) == len(items):
+        return np.ascontiguousarray(np.stack([a.reshape(3) for a in items])), True
+    out = np.stack([a if a.shape == (3, 3) else np.eye(3) for a in items])
+    if vec_at:  # matrices and vectors: the vectors become matrices
+        rvecs = np.ascontiguousarray(np.stack([items[i].reshape(3) for i in vec_at]))
+        for j, i in enumerate(vec_at):
+            if not np.isfinite(rvecs[j]).all():
+                bad = int(np.flatnonzero(~np.isfinite(rvecs[j]))[0])
+                raise from_status(lib.AXXB_ERR_NONFINITE, argument=name, index=i,
+                                  detail=f"entry [{bad}] is {rvecs[j][bad]}")
+        out[vec_at] = _rvecs_to_matrices(rvecs)
+    return np.ascontiguousarray(out), False
 
 
 def _translations(name: str, t: Any) -> np.ndarray:
     try:
         arr = as_real_array(name, t)
-    except InvalidInputError:
-        arr = as_real_array(name, [np.asarray(x, dtype=float).reshape(-1) for x in t])
+    except InvalidInputError:  # differently shaped items, or no numbers: one by one
+        items = _items(name, t)
+        for i, a in enumerate(items):
+            if a.shape not in _VECTOR_SHAPES:
+                raise InvalidInputError(f"{name}[{i}]: expected a 3-vector (3, 3x1 or 1x3), "
+                                        f"got shape {a.shape}", argument=name, index=i)
+        arr = np.stack([a.reshape(3) for a in items]) if items else np.zeros((0, 3))
+    if arr.shape == (0,):  # an empty list: no poses
+        arr = arr.reshape(0, 3)
     if arr.ndim == 3 and arr.shape[1:] in ((3, 1), (1, 3)):
         arr = arr.reshape(-1, 3)
     if arr.ndim != 2 or arr.shape[1] != 3:
@@ -140,16 +193,20 @@ _SELECTION_HINT = ("too few poses, or no motion pair passing the selection rules
                    "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
 
 
-def _user_names(e: InvalidInputError) -> InvalidInputError:
-    """e (raised by calibrate on the poses made here) in the names of the cv2 arguments:
-    a translation too large blames the t_ argument (so does a non-finite entry: after
-    the check of the inputs, only the inverted translation of eye-to-hand overflowing),
-    the checks of the rotation block the R_ argument."""
+def _user_names(e: InvalidInputError, poses: Dict[str, np.ndarray],
+                orthonormal_tol: float) -> InvalidInputError:
+    """e (raised by calibrate on the poses made here, by name) in the names of the cv2
+    arguments: a translation too large blames the t_ argument (so does a non-finite
+    entry: after the check of the inputs, only the inverted translation of eye-to-hand
+    overflowing), the checks of the rotation block the R_ argument."""
     if e.argument not in _CV2_NAMES or e.code is None:
         return e
     R_name, t_name = _CV2_NAMES[e.argument]
     name = t_name if e.code in _TRANSLATION_FAULTS else R_name
-    return from_status(e.code, argument=name, index=e.index)
+    hint = None
+    if e.code == lib.AXXB_ERR_NOT_ORTHONORMAL and e.index is not None:
+        hint = orthonormal_hint(poses[e.argument][e.index, :3, :3], orthonormal_tol)
+    return from_status(e.code, argument=name, index=e.index, detail=hint)
 
 
 def _degenerate(est: Estimate, n: int) -> DegenerateError:
@@ -178,9 +235,10 @@ def calibrate_hand_eye(
     """Drop-in for cv2.calibrateHandEye: same arguments, same return values.
 
     R_gripper2base, R_target2cam: lists (or arrays) of 3x3 rotation matrices, or of
-    rotation vectors (3, 3x1 or 1x3; Rodrigues, as OpenCV's rvec). t_gripper2base,
-    t_target2cam: lists of translations (3 or 3x1). Returns (R_cam2gripper 3x3,
-    t_cam2gripper 3x1), float64.
+    rotation vectors (3, 3x1 or 1x3; Rodrigues, as OpenCV's rvec), or a list mixing
+    them, as cv2 accepts. t_gripper2base, t_target2cam: lists of translations (3, 3x1
+    or 1x3). Every entry is a real number (strings are refused, not parsed). Returns
+    (R_cam2gripper 3x3, t_cam2gripper 3x1), float64.
 
     Eye-to-hand works as in OpenCV: pass base2gripper (the inverse robot poses) where
     gripper2base is expected, and the result is cam2base, the camera in the robot base.
@@ -229,7 +287,8 @@ def calibrate_hand_eye(
     try:
         est = calibrate(T_bg, T_ct, **config)
     except InvalidInputError as e:
-        raise _user_names(e) from None
+        tol = config.get("orthonormal_tol", DEFAULTS["orthonormal_tol"])
+        raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None
     if not est.ok:
         raise _degenerate(est, T_bg.shape[0])
     X = est.X

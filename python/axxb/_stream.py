@@ -18,6 +18,13 @@ the same X bit for bit, and the same bad-line reports through Python and through
   (axxb_tf_from_quat with quat_tol, axxb_tf_from_rvec);
 - a line longer than 65536 bytes (a comment excepted) or holding a NUL byte is bad.
 
+The lines are those the source yields. A path, a binary file ("rb") or an iterable of
+bytes gives the CLI's lines byte for byte. A file opened in text mode gives Python's
+lines instead: its universal newlines end a line at a lone CR too (the CLI reads a CR
+that no LF follows as a character of the line, a bad field), and its encoding decides
+the bytes (str lines are encoded to UTF-8 here); open files in binary mode, or pass
+the path, for the CLI's results on such files.
+
 Bad lines never stop a stream. By default each is skipped with a StreamWarning (a
 UserWarning of the warnings module) whose text is the CLI's report,
 "axxb: <file>:<line>: <reason>"; on_bad_line="skip" skips silently, "raise" raises
@@ -30,14 +37,14 @@ from __future__ import annotations
 
 import os
 import re
-import warnings
 from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 
 from ._axxb import ffi, lib
 from ._core import Calibrator, Estimate
-from ._errors import ConfigError, InvalidInputError, StreamError, StreamWarning, strerror
+from ._errors import (ConfigError, InvalidInputError, StreamError, StreamWarning, strerror,
+                      warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
 
 __all__ = ["LAYOUTS", "MAX_LINE", "Sample", "read_stream", "calibrate_file"]
@@ -184,7 +191,7 @@ def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]]
         return call
     if on_bad_line == "warn":
         def warn(file: str, line: int, reason: str, code: Optional[int]) -> None:
-            warnings.warn(StreamWarning(file, line, reason), stacklevel=4)
+            warn_at_caller(StreamWarning(file, line, reason))
         return warn
     if on_bad_line == "skip":
         return lambda file, line, reason, code: None
@@ -241,10 +248,36 @@ class _Reader:
                 to_close.close()
 
 
+def _orthonormality_error(T: np.ndarray) -> float:
+    """max |R^T R - I| of T's rotation block, summed in the CLI's order (tools/axxb.c
+    orthonormality_error), so that its report prints the same digits."""
+    e = 0.0
+    for i in range(3):
+        for j in range(3):
+            d = -1.0 if i == j else 0.0
+            for k in range(3):
+                d += T[k, i] * T[k, j]
+            e = max(e, abs(d))
+    return e
+
+
+def _refusal(e: InvalidInputError, a: np.ndarray, b: np.ndarray) -> str:
+    """The report of a sample the calibrator refused, worded as build/axxb words it
+    (tools/axxb.c push_sample): a rotation off by a little (up to 1e-3) says how far."""
+    if e.code is None:
+        return str(e)
+    why = f"{e.argument}: {strerror(e.code)}"
+    if e.code == lib.AXXB_ERR_NOT_ORTHONORMAL:
+        off = _orthonormality_error(a if e.argument == "T_base_gripper" else b)
+        if 0.0 < off <= 1e-3:
+            why += (f" (off by {off:.2g}: rounding? a matrix printed with 6 decimals can be "
+                    "1.7e-6 off, with 5 1.7e-5; --orthonormal-tol takes such)")
+    return why
+
+
 def _header_warning(file: str, line: int, text: str) -> None:
-    # not a bad line (nothing is skipped), so on_bad_line does not apply; stacklevel:
-    # the caller of calibrate_file
-    warnings.warn(StreamWarning(file, line, "warning: " + text), stacklevel=5)
+    # not a bad line (nothing is skipped), so on_bad_line does not apply
+    warn_at_caller(StreamWarning(file, line, "warning: " + text))
 
 
 class _MountChooser:
@@ -289,10 +322,11 @@ class _MountChooser:
 
 def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAULT_QUAT_TOL,
                 on_bad_line: OnBadLine = "warn") -> Iterator[Sample]:
-    """Yield the samples (t, T_base_gripper, T_camera_target) of a pose stream.
+    """An iterator over the samples (t, T_base_gripper, T_camera_target) of a pose stream.
 
-    source is a path, an open file (text or binary), or any iterable of lines (str or
-    bytes). layout is "quat" (default), "rvec" or "matrix" (see the module docstring).
+    source is a path, an open file (binary, or text: see the module docstring for what
+    text mode changes), or any iterable of lines (str or bytes). layout is "quat"
+    (default), "rvec" or "matrix" (see the module docstring).
     Quaternions within quat_tol of unit norm are normalised, farther ones make the line
     bad. A bad line (wrong field count, a field that is not a number or out of range,
     NaN/Inf, a non-unit quaternion, a NUL byte, over 65536 bytes) is handled by
@@ -302,9 +336,12 @@ def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAU
     Comment lines, "# mount:" headers included, are skipped. Only the format is checked
     here; whether a matrix of the matrix layout is a rigid transform is checked when the
     sample is pushed (calibrate_file reports such lines the same way).
+
+    The arguments are checked at the call (ConfigError for a bad layout, quat_tol or
+    on_bad_line); the source is opened and read as the samples are asked for.
     """
-    for _lineno, sample in _Reader(source, layout, quat_tol, on_bad_line):
-        yield sample
+    reader = _Reader(source, layout, quat_tol, on_bad_line)  # checks the arguments now
+    return (sample for _lineno, sample in reader)
 
 
 def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
@@ -357,8 +394,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                 cal = Calibrator(mount=chooser.final(), **config)
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
-            why = str(e) if e.code is None else f"{e.argument}: {strerror(e.code)}"
-            report(reader.name, lineno, why, e.code)  # the refused push broke the chain
+            report(reader.name, lineno, _refusal(e, a, b), e.code)  # the chain broke
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
     return cal.refresh()

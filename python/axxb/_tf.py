@@ -2,13 +2,15 @@
 here is bit for bit the pose the CLI converts)."""
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any, Tuple
 
 import numpy as np
 
 from ._arrays import as_pose, as_real_array
 from ._axxb import ffi, lib
-from ._errors import ConfigError, InvalidInputError, from_status
+from ._errors import ConfigError, InvalidInputError, from_status, orthonormal_hint
 
 __all__ = ["DEFAULT_QUAT_TOL", "from_quat", "to_quat", "from_rvec", "to_rvec", "check_pose"]
 
@@ -29,14 +31,36 @@ def _out() -> Tuple[np.ndarray, Any]:
     return T, ffi.from_buffer("axxb_tf *", T, require_writable=True)
 
 
-def check_quat_tol(quat_tol: Any) -> float:
+#: The C library's range of axxb_tf_check's orthonormal_tol (axxb.h), as axxb_config's.
+MAX_ORTHONORMAL_TOL = 0.1
+
+
+def _tolerance(name: str, value: Any, hi: float) -> float:
+    """A tolerance argument as a float in [0, hi]; ConfigError otherwise. Checked here
+    because the C functions only assert their range, and the extension is built with
+    NDEBUG: an out-of-range tolerance would be used as given. A string is refused rather
+    than parsed, as everywhere in the package."""
+    expected = "a number >= 0" if hi == math.inf else f"a number in [0, {hi:g}]"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name}={value!r}: expected {expected}", argument=name)
     try:
-        tol = float(quat_tol)
-    except (TypeError, ValueError):
-        tol = float("nan")
-    if not tol >= 0.0:  # NaN too; axxb_tf_from_quat asserts on it
-        raise ConfigError(f"quat_tol={quat_tol!r}: expected a number >= 0", argument="quat_tol")
+        tol = float(value)
+    except OverflowError:  # an int beyond the doubles
+        tol = math.inf
+    if not 0.0 <= tol <= hi:  # NaN too
+        raise ConfigError(f"{name}={value!r}: out of range, expected {expected}",
+                          argument=name)
     return tol
+
+
+def check_quat_tol(quat_tol: Any) -> float:
+    """quat_tol checked as axxb_tf_from_quat needs it (>= 0)."""
+    return _tolerance("quat_tol", quat_tol, math.inf)
+
+
+def check_orthonormal_tol(orthonormal_tol: Any) -> float:
+    """orthonormal_tol checked as axxb_tf_check needs it ([0, 0.1])."""
+    return _tolerance("orthonormal_tol", orthonormal_tol, MAX_ORTHONORMAL_TOL)
 
 
 def from_quat(t: Any, q: Any, quat_tol: float = DEFAULT_QUAT_TOL) -> np.ndarray:
@@ -65,11 +89,15 @@ def from_rvec(t: Any, rvec: Any) -> np.ndarray:
 
 def check_pose(T: Any, orthonormal_tol: float = float(lib.AXXB_DEFAULT_ORTHONORMAL_TOL),
                name: str = "T") -> np.ndarray:
-    """T as a checked 4x4 rigid transform (axxb_tf_check); InvalidInputError if not."""
+    """T as a checked 4x4 rigid transform (axxb_tf_check); InvalidInputError if not.
+    orthonormal_tol: the largest entry of R^T R - I accepted, in [0, 0.1] (ConfigError
+    otherwise, as for Calibrator's keyword)."""
+    tol = check_orthonormal_tol(orthonormal_tol)
     a = as_pose(name, T)
-    s = lib.axxb_tf_check(ffi.from_buffer("axxb_tf *", a), float(orthonormal_tol))
+    s = lib.axxb_tf_check(ffi.from_buffer("axxb_tf *", a), tol)
     if s != lib.AXXB_OK:
-        raise from_status(s, argument=name)
+        hint = orthonormal_hint(a[:3, :3], tol) if s == lib.AXXB_ERR_NOT_ORTHONORMAL else None
+        raise from_status(s, argument=name, detail=hint)
     return a
 
 

@@ -33,7 +33,6 @@ import os
 import re
 import sys
 import time as _time
-import warnings
 from dataclasses import dataclass
 from typing import (IO, Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional,
                     Sequence, Tuple, Union)
@@ -46,7 +45,7 @@ from ._detect_inputs import (TARGET_SCHEMA, TARGET_TYPES, Camera, RobotLine, Tar
                              load_camera, load_target, read_robot)
 from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, detect_target,
                            find_points, read_gray)
-from ._errors import ConfigError
+from ._errors import ConfigError, warn_at_caller
 
 __all__ = [
     "Camera", "Target", "RobotLine", "TargetPose", "Detection", "Skipped", "Detections",
@@ -331,7 +330,7 @@ def _skip_handler(on_skip: OnSkip) -> Callable[[Skipped], None]:
     if callable(on_skip):
         return on_skip
     if on_skip == "warn":
-        return lambda s: warnings.warn(DetectWarning(s.name, s.kind, s.reason), stacklevel=4)
+        return lambda s: warn_at_caller(DetectWarning(s.name, s.kind, s.reason))
     if on_skip == "skip":
         return lambda s: None
     if on_skip == "raise":

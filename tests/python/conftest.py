@@ -35,7 +35,9 @@ def rng(request):
 
     import numpy as np
 
-    seed = zlib.crc32(request.node.nodeid.encode())
+    # the file's name and the test's, not the node id: that is relative to pytest's
+    # rootdir, so a run from tests/python would draw other data than `make test`
+    seed = zlib.crc32(f"{request.node.path.name}::{request.node.name}".encode())
     print(f"seed {seed}")
     return np.random.default_rng(seed)
 

@@ -175,3 +175,104 @@ def test_from_quat_tolerance():
         axxb.from_quat([1, 2, 3], [0, 0, 0, 1], quat_tol=-1)
     with pytest.raises(axxb.InvalidInputError):
         axxb.from_quat([1, 2], [0, 0, 0, 1])
+
+
+def test_defaults_are_read_only_and_cannot_change_a_keyword():
+    """The review's sugg_defaults_mutable: DEFAULTS["beta_deg"] = 20 made beta_deg=20 run
+    with the C default 30 deg."""
+    assert axxb.DEFAULTS["mode"] == "fused"
+    with pytest.raises(TypeError):
+        axxb.DEFAULTS["beta_deg"] = 20.0  # type: ignore[index]
+    c = axxb.Calibrator(mode="paper", beta_deg=20.0)
+    assert c._cfg.min_rotation_rad == math.radians(20.0)
+
+
+@pytest.mark.parametrize("kw, value", [
+    ("mount", ["eye-in-hand"]), ("mode", {"fused"}), ("camera_input", []),
+    ("alpha_deg", 10 ** 400), ("gate_sigmas", -10 ** 400), ("max_translation", 10 ** 400),
+])
+def test_unhashable_and_huge_config_values_are_config_errors(kw, value):
+    with pytest.raises(axxb.ConfigError) as ei:
+        axxb.Calibrator(**{kw: value})
+    assert ei.value.argument == kw and str(ei.value).startswith(kw)
+    assert len(str(ei.value)) < 200  # a 401-digit value is cut short
+
+
+#: What the messages say, for the ranges include/axxb.h documents (gate_sigmas: see below).
+RANGES = {
+    "alpha_deg": "degrees in [0, 90]", "beta_deg": "degrees in [0, 180]",
+    "max_translation": "a number > 0", "orthonormal_tol": "a number in [0, 0.1]",
+    "min_conditioning": "a number in [1e-07, 1)", "keyframe_deg": "degrees in (0, 180]",
+    "gate_beta_deg": "degrees in [0, 180]", "search_cap": "an integer in [1, 2**32 - 1]",
+}
+
+
+@pytest.mark.parametrize("kw, value", [
+    ("alpha_deg", 91), ("beta_deg", -1.0), ("max_translation", 0.0),
+    ("orthonormal_tol", 0.5), ("min_conditioning", 1.0), ("keyframe_deg", 0.0),
+    ("gate_beta_deg", 200.0), ("search_cap", 0), ("gate_sigmas", 0.5),
+])
+def test_out_of_range_messages_state_the_range(kw, value):
+    with pytest.raises(axxb.ConfigError) as ei:
+        axxb.Calibrator(**{kw: value})
+    msg = str(ei.value)
+    assert ei.value.status == "bad_config" and f"{kw}={value!r}" in msg
+    if kw in RANGES:
+        assert msg.endswith(f"; expected {RANGES[kw]})")
+        return
+    # gate_sigmas' range is C's AXXB_GATE_SIGMAS_MIN/_MAX: check that the bounds stated
+    # are C's, whatever they are
+    import re
+    m = re.search(r"expected a number in \[(\S+), (\S+)\], or 0\)$", msg)
+    assert m, msg
+    lo, hi = float(m.group(1)), float(m.group(2))
+    for good in (0.0, lo, hi):
+        axxb.Calibrator(gate_sigmas=good)
+    for bad in (math.nextafter(lo, 0), math.nextafter(hi, math.inf)):
+        with pytest.raises(axxb.ConfigError):
+            axxb.Calibrator(gate_sigmas=bad)
+
+
+@pytest.mark.parametrize("tol", [0.5, -1.0, float("nan"), "1e-6", None, True, 10 ** 400])
+def test_check_pose_validates_orthonormal_tol(tol):
+    """The C check only asserts its range (compiled out): 0.5 passed a stretched matrix."""
+    T = np.eye(4)
+    T[0, 0] = 1.2
+    with pytest.raises(axxb.ConfigError, match=r"orthonormal_tol=.*expected a number in "
+                                                r"\[0, 0\.1\]") as ei:
+        axxb.check_pose(T, orthonormal_tol=tol)
+    assert isinstance(ei.value, ValueError) and ei.value.argument == "orthonormal_tol"
+    axxb.check_pose(np.eye(4), orthonormal_tol=0.1)
+    axxb.check_pose(np.eye(4), orthonormal_tol=0)
+    with pytest.raises(axxb.ConfigError, match="quat_tol"):
+        axxb.from_quat([0, 0, 0], [0, 0, 0, 1], quat_tol="1e-6")  # refused, not parsed
+
+
+def test_warnings_and_every_error_pickle_with_their_attributes():
+    """The review's bug_pickle_warning: StreamWarning could not be unpickled."""
+    import pickle
+
+    from axxb._detect_errors import DetectWarning, ImageError, InputFileError
+
+    objects = [
+        axxb.StreamWarning("f.txt", 3, "expected 15 numbers"),
+        axxb.StreamError("axxb: f:2: bad", file="f", line=2, reason="bad",
+                         code=lib.AXXB_ERR_NONFINITE),
+        axxb.ConfigError("alpha_deg: bad", argument="alpha_deg"),
+        axxb.DegenerateError("few", code=lib.AXXB_ERR_TOO_FEW_MOTIONS),
+        DetectWarning("img.png", "not_found", "no target"),
+        ImageError("img.png", "not_found", "no target"),
+        InputFileError("no such file", path="cam.yaml", line=4),
+    ]
+    for obj in objects:
+        back = pickle.loads(pickle.dumps(obj))
+        assert type(back) is type(obj)
+        assert str(back) == str(obj) and back.args == obj.args
+        assert back.__dict__ == obj.__dict__
+
+
+def test_error_docstrings_say_an_unknown_keyword_is_a_type_error():
+    from axxb import _errors
+
+    assert "TypeError" in axxb.ConfigError.__doc__ and "unknown" in axxb.ConfigError.__doc__
+    assert "or unknown" not in _errors.__doc__

@@ -4,7 +4,7 @@ import pytest
 
 import axxb
 from axxb._axxb import lib
-from synthetic import inv, make_data, tf
+from synthetic import inv, make_data, random_rotation, rot_from_rvec, tf
 
 
 def bits(a):
@@ -450,7 +450,8 @@ def test_parallel_axes_carry_the_unobservable_axis_and_the_partial_X(rng, mount)
     z = np.array([0.0, 0.0, 1.0])
     want = A[0][:3, :3].T @ z if mount == "eye-in-hand" else z
     np.testing.assert_allclose(np.abs(axis), np.abs(want), atol=1e-9)
-    assert abs(X[:3, :3].T @ axis)[2] < 0.99  # not the camera frame's
+    # and the camera frame's would be another axis: the check above tells the frames apart
+    assert np.abs(np.abs(X[:3, :3].T @ axis) - np.abs(axis)).max() > 1e-3
     # X holds the determined part, not the identity placeholder
     assert np.abs(e.X - np.eye(4)).max() > 1e-3
     s = repr(e)
@@ -475,3 +476,133 @@ def test_estimate_docstring_says_what_X_holds_for_each_status():
                    "no_motion", "no_scale", "inconsistent", "unobservable_axis"):
         assert status in doc, status
     assert "X is the identity placeholder." not in doc
+
+
+def test_push_many_keeps_t_when_it_stops_at_a_bad_sample(rng):
+    """The review's bug_pushmany_t: after a batch stopped at a bad sample, the estimate
+    (and refresh()) had t None; pushing one by one gives the t of its sample."""
+    X, A, B = make_data(rng, 40)
+    t = np.arange(40) * 10.0
+    bad = A.copy()
+    bad[30, :3, :3] *= 1.01  # not orthonormal: only C can tell
+    c = axxb.Calibrator(gate_sigmas=0)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        c.push_many(bad, B, t=t)
+    assert ei.value.index == 30 and c.samples == 30
+    one = axxb.Calibrator(gate_sigmas=0)
+    for i in range(30):
+        one.push(A[i], B[i], t=t[i])
+    e = c.estimate
+    assert e.sample > 0 and e.t == t[e.sample - 1] == one.estimate.t
+    r = c.refresh()
+    assert r.t == t[r.sample - 1] == one.refresh().t
+
+
+def test_partial_statuses_carry_the_t_of_their_sample(rng):
+    """no_axis_translation (planar motion) is made at a sample: its t is given."""
+    X = tf(random_rotation(rng), rng.uniform(-0.1, 0.1, 3))
+    other = tf(random_rotation(rng), [0.8, 0.0, 0.0])
+    Ts = [tf(rot_from_rvec(np.array([0.0, 0.0, a])), np.r_[rng.uniform(-0.3, 0.3, 2), 0.5])
+          for a in rng.uniform(-2, 2, 30)]
+    A = np.array(Ts)
+    B = np.array([inv(X) @ inv(T) @ other for T in Ts])
+    t = 5.0 + np.arange(30.0)
+    e = axxb.calibrate(A, B, t=t)
+    assert e.status == "no_axis_translation" and e.sample > 0
+    assert e.t == t[e.sample - 1]
+    c = axxb.Calibrator()
+    for i in range(30):
+        c.push(A[i], B[i], t=t[i])
+    assert c.refresh().t == e.t
+
+
+def _continue(c, A, B, t):
+    c.push_many(A, B, t=t)
+    e = c.refresh()
+    return bits(e.X).tobytes(), e.status, e.sample, e.t, c.outcome_counts, c.last_result
+
+
+@pytest.mark.parametrize("how", ["copy", "deepcopy", "pickle"])
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_a_copy_is_independent_and_goes_on_bit_for_bit(rng, how, mode):
+    import copy
+    import pickle
+
+    X, A, B = make_data(rng, 60, rot_noise=1e-3, trans_noise=1e-3)
+    t = np.arange(60.0)
+    c = axxb.Calibrator(mode=mode, alpha_deg=20)
+    c.push_many(A[:25], B[:25], t=t[:25])
+    dup = {"copy": copy.copy, "deepcopy": copy.deepcopy,
+           "pickle": lambda x: pickle.loads(pickle.dumps(x))}[how](c)
+    assert dup._c != c._c and dup.config == c.config
+    assert dup.samples == c.samples and dup.outcome_counts == c.outcome_counts
+    ref = axxb.Calibrator(mode=mode, alpha_deg=20)
+    ref.push_many(A[:25], B[:25], t=t[:25])
+    expected = _continue(ref, A[25:], B[25:], t[25:])
+    assert _continue(dup, A[25:], B[25:], t[25:]) == expected
+    dup.reset()  # resetting the copy leaves the original as it was
+    assert c.samples == 25
+    assert _continue(c, A[25:], B[25:], t[25:]) == expected
+
+
+def test_a_pickle_of_another_build_is_refused():
+    state = axxb.Calibrator().__getstate__()
+    size, version, ring = state["layout"]
+    state["layout"] = (size + 8, version, ring)
+    with pytest.raises(ValueError, match=r"another build of axxb.*sizeof\(axxb_calib\)"):
+        axxb.Calibrator.__new__(axxb.Calibrator).__setstate__(state)
+
+
+def test_repr_shows_the_scale_in_every_mode(rng):
+    X, A, B = make_data(rng, 30)
+    for mode in axxb.MODES:
+        e = axxb.calibrate(A, B, mode=mode, unknown_scale=True)
+        assert e.ok and e.scale is not None
+        assert f"scale={e.scale:.6g}" in repr(e)
+        assert ("scale_sigma=" in repr(e)) == (mode == "fused")
+
+
+def test_an_empty_list_is_an_empty_batch():
+    empty = axxb.calibrate(np.zeros((0, 4, 4)), np.zeros((0, 4, 4)))
+    assert axxb.calibrate([], []).status == empty.status == "too_few_motions"
+    c = axxb.Calibrator()
+    assert c.push_many([], []) is None and c.samples == 0
+
+
+def test_scalars_and_generators_are_named_as_what_they_are(rng):
+    X, A, B = make_data(rng, 3)
+    c = axxb.Calibrator()
+    with pytest.raises(axxb.InvalidInputError, match=r"t: expected 1 time stamps, got shape \(\)"):
+        c.push_many(A[:1], B[:1], t=5.0)  # a scalar is not one time stamp of a batch
+    with pytest.raises(axxb.InvalidInputError, match=r"got shape \(\)"):
+        c.push(np.float64(1.0), B[0])
+    with pytest.raises(axxb.InvalidInputError,
+                       match="T_base_gripper: expected real numbers in an array or a "
+                             "sequence .*, got generator"):
+        axxb.calibrate((a for a in A), B)
+    assert c.samples == 0
+
+
+def test_not_orthonormal_errors_hint_at_orthonormal_tol(rng):
+    """Rotations printed to 6 decimals fail the default 1e-6: the error says what to do."""
+    X, A, B = make_data(rng, 12)
+    rounded = np.round(A, 6)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate(rounded, B)
+    assert ei.value.status == "not_orthonormal"
+    assert "over orthonormal_tol=1e-06" in str(ei.value)
+    assert str(ei.value).endswith("e.g. orthonormal_tol=1e-4)")
+    with pytest.raises(axxb.InvalidInputError, match=r"orthonormal_tol=1e-4\)$"):
+        axxb.Calibrator().push(rounded[ei.value.index], B[ei.value.index])
+    with pytest.raises(axxb.InvalidInputError, match=r"orthonormal_tol=1e-4\)$"):
+        axxb.check_pose(rounded[ei.value.index])
+    many = rounded.copy()
+    many[0] = A[0]  # the first one passes the Python-side checks; C refuses the next
+    with pytest.raises(axxb.InvalidInputError, match=r"orthonormal_tol=1e-4\)$"):
+        axxb.Calibrator().push_many(many, B)
+    assert axxb.calibrate(rounded, B, orthonormal_tol=1e-4).samples_accepted == 12
+    skew = A[5].copy()
+    skew[0, 1] += 1e-3  # no rounding: no hint
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.Calibrator().push(skew, B[5])
+    assert str(ei.value) == "T_base_gripper: rotation block is not orthonormal within tolerance"

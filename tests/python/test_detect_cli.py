@@ -332,8 +332,9 @@ def test_api_skips_warn_raise_or_call(folder, tmp_path):
     work = copy_folder(d, tmp_path)
     (work / "image-2.png").write_bytes(b"junk")
     args = (work / "robot.txt", work / "camera.json", work / "target.json")
-    with pytest.warns(detect.DetectWarning, match=r"image-2.png: cannot read the image"):
+    with pytest.warns(detect.DetectWarning, match=r"image-2.png: cannot read the image") as w:
         dets = detect.detect_poses(*args)
+    assert w[0].filename == __file__  # the user's call, not a line inside the package
     assert len(dets) == N_IMAGES - 1
     assert [(s.kind, s.robot_line) for s in dets.skipped] == [("unreadable", 3)]
     seen = []

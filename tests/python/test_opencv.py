@@ -313,8 +313,9 @@ def test_bad_inputs_name_argument_and_index(rng):
         axxb.calibrate_hand_eye(Rg, tg, Rc[:5], tc[:5])
     with pytest.raises(axxb.InvalidInputError, match=r"R_gripper2base\[1\]"):
         axxb.calibrate_hand_eye([Rg[0], np.eye(2)] + Rg[2:], tg, Rc, tc)
-    with pytest.raises(axxb.InvalidInputError, match="rotation vector among rotation matrices"):
-        axxb.calibrate_hand_eye([Rg[0], np.zeros(3)] + Rg[2:], tg, Rc, tc)
+    with pytest.raises(axxb.InvalidInputError, match=r"R_gripper2base\[1\]: expected a 3x3 "
+                                                     r"rotation matrix or a rotation vector"):
+        axxb.calibrate_hand_eye([Rg[0], np.zeros(4)] + Rg[2:], tg, Rc, tc)
     skew = [R.copy() for R in Rg]
     skew[2][0, 1] += 1e-3
     with pytest.raises(axxb.InvalidInputError) as ei:
@@ -388,3 +389,69 @@ def test_at_least_as_accurate_as_opencv_on_noise(mode, mount):
           f"{med[1] * 1e3:.3f} mm; best OpenCV rot {np.degrees(best[0]):.4f} deg, trans "
           f"{best[1] * 1e3:.3f} mm")
     assert med[0] <= best[0] and med[1] <= best[1]
+
+
+def test_mixed_rotation_vector_shapes_and_matrices_are_accepted(rng):
+    """The review's bug_mixed_rvec_shapes: (3, 1) and (3,) vectors in one list were refused
+    as "a rotation vector among rotation matrices"; cv2 takes any mix."""
+    X, A, B = make_data(rng, 25)
+    Rg, tg, Rt, tt = opencv_inputs(A, B, "eye-in-hand")
+    rv = [cv2.Rodrigues(r)[0] for r in Rg]  # (3, 1) each
+    ref = axxb.calibrate_hand_eye(rv, tg, Rt, tt)
+    shapes = [(3,), (3, 1), (1, 3)]
+    mixed = [r.reshape(shapes[i % 3]) for i, r in enumerate(rv)]
+    for R_in in (mixed, [Rg[i] if i % 2 else v for i, v in enumerate(mixed)]):
+        R, t = axxb.calibrate_hand_eye(R_in, tg, Rt, tt)
+        np.testing.assert_allclose(R, ref[0], atol=1e-12)
+        np.testing.assert_allclose(t, ref[1], atol=1e-12)
+        Rc, tc = cv2.calibrateHandEye(R_in, tg, Rt, tt)
+        np.testing.assert_allclose(R, Rc, atol=1e-9)
+    bad = list(mixed)
+    bad[4] = np.zeros(4)
+    with pytest.raises(axxb.InvalidInputError,
+                       match=r"R_gripper2base\[4\]: expected a 3x3 rotation matrix or a "
+                             r"rotation vector .*got shape \(4,\)") as ei:
+        axxb.calibrate_hand_eye(bad, tg, Rt, tt)
+    assert (ei.value.argument, ei.value.index) == ("R_gripper2base", 4)
+    nan = [Rg[0]] + [r.copy() for r in rv[1:]]
+    nan[6][1] = np.nan
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate_hand_eye(nan, tg, Rt, tt)
+    assert (ei.value.status, ei.value.argument, ei.value.index) == \
+        ("nonfinite", "R_gripper2base", 6)
+
+
+def test_translations_as_strings_are_refused(rng):
+    """The review's bug_t_strings: translations from an unparsed CSV were parsed."""
+    X, A, B = make_data(rng, 10)
+    Rg, tg, Rt, tt = opencv_inputs(A, B, "eye-in-hand")
+    for ts in ([[repr(float(v)) for v in t.ravel()] for t in tg],
+               [t.ravel().astype(object) for t in tg],
+               [t.ravel() for t in tg[:-1]] + [["1", "2", "3"]]):
+        with pytest.raises(axxb.InvalidInputError, match="expected real numbers") as ei:
+            axxb.calibrate_hand_eye(Rg, ts, Rt, tt)
+        assert ei.value.argument == "t_gripper2base" and ei.value.index is not None
+    with pytest.raises(axxb.InvalidInputError,
+                       match=r"t_target2cam\[9\]: expected a 3-vector .*got shape \(\)"):
+        axxb.calibrate_hand_eye(Rg, tg, Rt, [t.ravel() for t in tt[:-1]] + [1.0])
+
+
+def test_empty_lists_are_no_poses_as_empty_arrays_are():
+    for R, t in (([], []), (np.zeros((0, 3, 3)), np.zeros((0, 3, 1)))):
+        with pytest.raises(axxb.DegenerateError) as ei:
+            axxb.calibrate_hand_eye(R, t, R, t)
+        assert ei.value.status == "too_few_motions"
+    with pytest.raises(axxb.InvalidInputError, match="got NoneType"):
+        axxb.calibrate_hand_eye(None, [], [], [])
+
+
+def test_rounded_rotations_get_a_hint_in_the_cv2_names(rng):
+    X, A, B = make_data(rng, 25)
+    Rg, tg, Rt, tt = opencv_inputs(A, B, "eye-in-hand")
+    r6 = [np.round(r, 6) for r in Rg]
+    with pytest.raises(axxb.InvalidInputError, match=r"^R_gripper2base\[\d+\]: .*"
+                                                     r"orthonormal_tol=1e-4\)$") as ei:
+        axxb.calibrate_hand_eye(r6, tg, Rt, tt)
+    assert ei.value.status == "not_orthonormal"
+    R, t = axxb.calibrate_hand_eye(r6, tg, Rt, tt, orthonormal_tol=1e-4)
+    assert errors(R, t, X)[0] < 1e-5

@@ -398,3 +398,83 @@ def test_a_header_after_the_first_sample_warns_when_it_differs(tmp_path, rng):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert len(list(axxb.read_stream(p))) == 12
+
+
+def test_warnings_point_at_the_callers_line(tmp_path, rng):
+    """The review's bug_warning_location: a fixed stacklevel put some of calibrate_file's
+    warnings (C-refused samples, lines bad among headers) in _stream.py."""
+    X, A, B = make_data(rng, 8)
+    good = [matrix_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    skew = A[2].copy()
+    skew[0, 1] += 1e-3  # parses; the calibrator refuses it
+    p = write(tmp_path / "m.txt", ["# mount: eye_to_hand", "# mount: eye-in-hand",
+                                   "bad", good[0], good[1], matrix_line(2, skew, B[2]),
+                                   "1 2", *good[3:], "# mount: eye-to-hand"])
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        axxb.calibrate_file(p, layout="matrix")
+        list(axxb.read_stream(p, layout="matrix"))
+        it = axxb.read_stream(p, layout="matrix")
+        for _ in it:
+            pass
+    reasons = [w.message.reason for w in record]
+    assert any("unknown mount" in r for r in reasons)  # headers
+    assert any("not orthonormal" in r for r in reasons)  # refused by the calibrator
+    assert any("not a number" in r for r in reasons)  # parse errors
+    for w in record:
+        assert isinstance(w.message, axxb.StreamWarning)
+        assert w.filename == __file__, (w.filename, str(w.message))
+
+
+def test_read_stream_checks_its_arguments_at_the_call(tmp_path):
+    p = write(tmp_path / "s.txt", [GOOD])
+    with pytest.raises(axxb.ConfigError, match="layout='x'"):
+        axxb.read_stream(p, layout="x")
+    with pytest.raises(axxb.ConfigError, match="on_bad_line"):
+        axxb.read_stream(p, on_bad_line="ignore")
+    with pytest.raises(axxb.ConfigError, match="quat_tol"):
+        axxb.read_stream(p, quat_tol=-1)
+    assert len(list(axxb.read_stream(p))) == 1
+
+
+def test_text_mode_files_end_lines_at_a_lone_cr_as_documented(tmp_path):
+    """Documented, not changed: a text-mode file yields Python's lines (universal
+    newlines), a path or a binary file the CLI's."""
+    p = tmp_path / "cr.txt"
+    p.write_bytes((GOOD + "\r" + GOOD + "\n").encode())
+    with pytest.warns(axxb.StreamWarning, match=r'field 15 is not a number: "1\\x0d0"'):
+        assert len(list(axxb.read_stream(p))) == 0
+    with open(p, "rb") as f, pytest.warns(axxb.StreamWarning):
+        assert len(list(axxb.read_stream(f))) == 0
+    with open(p) as f:
+        assert len(list(axxb.read_stream(f))) == 2
+    doc = axxb._stream.__doc__
+    assert "text mode" in doc and "lone CR" in doc
+
+
+def test_a_matrix_a_little_off_is_reported_as_the_cli_reports_it(tmp_path, rng):
+    """build/axxb says how far off a matrix refused as not orthonormal by up to 1e-3 is
+    (tools/axxb.c); calibrate_file's report is the same text."""
+    import subprocess
+
+    from conftest import CLI
+
+    X, A, B = make_data(rng, 10)
+    rounded = A[4].copy()
+    rounded[:3, :3] = np.round(rounded[:3, :3], 5)
+    far = A[6].copy()
+    far[0, 1] += 1e-2
+    lines = [matrix_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    lines[4] = matrix_line(4, rounded, B[4])
+    lines[6] = matrix_line(6, far, B[6])
+    p = write(tmp_path / "m.txt", lines)
+    seen = []
+    axxb.calibrate_file(p, layout="matrix", on_bad_line=lambda f, n, r: seen.append((n, r)))
+    assert [n for n, _ in seen] == [5, 7]
+    assert seen[0][1].startswith("T_base_gripper: rotation block is not orthonormal within "
+                                 "tolerance (off by ") and "--orthonormal-tol" in seen[0][1]
+    assert seen[1][1] == "T_base_gripper: rotation block is not orthonormal within tolerance"
+    if CLI.exists():
+        run = subprocess.run([str(CLI), "--layout", "matrix", str(p)], capture_output=True,
+                             text=True)
+        assert run.stderr.splitlines()[:2] == [f"axxb: {p}:{n}: {r}" for n, r in seen]
