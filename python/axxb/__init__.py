@@ -39,7 +39,7 @@ from ._axxb import lib as _lib
 from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, Calibrator, Estimate, PushResult,
                     calibrate)
 from ._errors import (ConfigError, DegenerateError, Error, InvalidInputError, SolverError,
-                      StreamError, StreamWarning, status_name, strerror)
+                      StreamError, StreamWarning, UnitWarning, status_name, strerror)
 from ._opencv import calibrate_hand_eye
 from ._stream import LAYOUTS, Sample, calibrate_file, read_stream
 from ._tf import DEFAULT_QUAT_TOL, check_pose, from_quat, from_rvec, to_quat, to_rvec
@@ -97,6 +97,7 @@ __all__ = [
     "SolverError",
     "StreamError",
     "StreamWarning",
+    "UnitWarning",
     "strerror",
     "status_name",
     "BACKEND",

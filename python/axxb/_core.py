@@ -14,8 +14,8 @@ import numpy as np
 
 from ._arrays import as_pose, as_poses, as_real_array
 from ._axxb import ffi, lib
-from ._errors import (ConfigError, InvalidInputError, from_status, orthonormal_hint,
-                      status_name)
+from ._errors import (ConfigError, InvalidInputError, UnitWarning, from_status,
+                      orthonormal_hint, status_name, warn_at_caller)
 
 __all__ = [
     "MOUNTS",
@@ -924,4 +924,20 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     """
     c = Calibrator(**config)
     c.push_many(T_base_gripper, T_camera_target, t=t)
-    return c.refresh()
+    est = c.refresh()
+    positions = as_poses("T_base_gripper", T_base_gripper)[:, :3, 3]
+    if len(positions):
+        warn_if_units_look_wrong(est, c.config, float(np.ptp(positions, axis=0).max()))
+    return est
+
+
+def warn_if_units_look_wrong(est: Estimate, config: Mapping[str, Any], span: float) -> None:
+    """A UnitWarning when a batch ends without an estimate and the robot's positions
+    span over 10x max_translation: the CLI's hint (tools/axxb.c, unit_hint), in its words."""
+    d = float(config["max_translation"])
+    if est.ok or config["mode"] == "traditional" or not span > 10.0 * d:
+        return
+    warn_at_caller(UnitWarning(
+        f"the robot's positions span {span:g} (in the poses' unit), and motions longer "
+        f"than max_translation={d:g} are not used: if the poses are in millimetres, pass "
+        f"max_translation={d * 1000.0:g}"))

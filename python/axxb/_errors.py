@@ -38,6 +38,7 @@ __all__ = [
     "DegenerateError",
     "SolverError",
     "StreamWarning",
+    "UnitWarning",
     "strerror",
     "status_name",
     "status_code",
@@ -152,6 +153,13 @@ class StreamWarning(UserWarning):
         # pickle calls cls(*self.args), and args holds the message only: rebuild from
         # the parts instead (warnings forwarded by multiprocessing workers are pickled)
         return (type(self), (self.file, self.line, self.reason), self.__dict__)
+
+
+class UnitWarning(UserWarning):
+    """A batch gave no estimate from a robot whose positions span far more than
+    max_translation (rule 3's d, a length in the poses' unit): most likely poses in
+    millimetres with d in metres, which refuses every motion. The CLI says the same on
+    stderr."""
 
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))

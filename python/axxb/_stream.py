@@ -42,7 +42,7 @@ from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional
 import numpy as np
 
 from ._axxb import ffi, lib
-from ._core import Calibrator, Estimate
+from ._core import Calibrator, Estimate, warn_if_units_look_wrong
 from ._errors import (ConfigError, InvalidInputError, StreamError, StreamWarning, strerror,
                       warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
@@ -387,6 +387,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         report(file, line, reason, code)
 
     reader.report = lost
+    lo = hi = None  # the box of the robot's positions used, for the unit check
     for lineno, (t, a, b) in reader:
         try:
             if cal is None:  # the mount is final at the first sample accepted
@@ -395,6 +396,12 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
             report(reader.name, lineno, _refusal(e, a, b), e.code)  # the chain broke
+            continue
+        p = a[:3, 3]
+        lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
-    return cal.refresh()
+    est = cal.refresh()
+    if lo is not None:
+        warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))
+    return est

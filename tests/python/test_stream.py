@@ -478,3 +478,28 @@ def test_a_matrix_a_little_off_is_reported_as_the_cli_reports_it(tmp_path, rng):
         run = subprocess.run([str(CLI), "--layout", "matrix", str(p)], capture_output=True,
                              text=True)
         assert run.stderr.splitlines()[:2] == [f"axxb: {p}:{n}: {r}" for n, r in seen]
+
+
+def test_a_millimetre_stream_with_d_in_metres_gives_a_unit_warning(tmp_path):
+    """Poses in millimetres with max_translation in metres: no motion is used, and the
+    batch functions say why, as the CLI does on stderr; with d in millimetres, no
+    warning and an estimate."""
+    rng = np.random.default_rng(7)
+    X, A, B = make_data(rng, 40)
+    A, B = A.copy(), B.copy()
+    A[:, :3, 3] *= 1000.0
+    B[:, :3, 3] *= 1000.0
+    with pytest.warns(axxb.UnitWarning, match=r"pass max_translation=2000") as w:
+        est = axxb.calibrate(A, B)
+    assert not est.ok and w[0].filename == __file__
+    p = tmp_path / "mm.txt"
+    p.write_text("".join(f"{i} " + " ".join(f"{v:.17g}" for v in
+                                           (*axxb.to_quat(a)[0], *axxb.to_quat(a)[1],
+                                            *axxb.to_quat(b)[0], *axxb.to_quat(b)[1])) + "\n"
+                         for i, (a, b) in enumerate(zip(A, B))))
+    with pytest.warns(axxb.UnitWarning, match=r"pass max_translation=2000"):
+        assert not axxb.calibrate_file(p).ok
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert axxb.calibrate(A, B, max_translation=2000.0).ok
+        assert axxb.calibrate_file(p, max_translation=2000.0).ok
