@@ -36,8 +36,8 @@ MISSES = {
     ("visp-apps-eye-in-hand", "paper"): "measured 0.522 deg, 4.48 mm",
     ("visp-2022-eye-in-hand", "traditional"): "measured 0.251 deg, 2.85 mm",
     ("visp-apps-eye-in-hand", "traditional"): "measured 0.690 deg, 3.35 mm",
-    ("visp-2022-eye-in-hand", "fused"): "measured 0.209 deg, 1.93 mm (all 8 samples in)",
-    ("visp-apps-eye-in-hand", "fused"): "measured 0.053 deg, 1.08 mm (1 mm is the bound)",
+    ("visp-2022-eye-in-hand", "fused"): "measured 0.229 deg, 2.06 mm (all 8 samples in)",
+    ("visp-apps-eye-in-hand", "fused"): "measured 0.055 deg, 1.08 mm (1 mm is the bound)",
 }
 
 
