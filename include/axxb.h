@@ -432,7 +432,8 @@ typedef struct {
                                  mode AXXB_ERR_NO_AXIS_TRANSLATION /
                                  _PARALLEL_AXES / _NO_ROTATION (X holds the
                                  determined part, see there) / _NO_MOTION /
-                                 _INCONSISTENT, or
+                                 _INCONSISTENT (X is no estimate then: it holds
+                                 the X of an earlier solve, or the identity), or
                                  with unknown_scale AXXB_ERR_NO_SCALE (X holds the
                                  rotation; its translation is not determined: the
                                  last determined one, or 0; paper and
