@@ -1,10 +1,12 @@
 /*
  * axxb.h -- online hand-eye calibration (AX = XB), the public API and its manual.
  *
- * axxb reads a stream of robot poses and camera poses, selects the motion pairs that
- * carry information (Shi, Wang and Liu, "An Approach to Improve Online Hand-Eye
- * Calibration", Algorithm I) and keeps an up-to-date estimate of the hand-eye
- * transform X. It is C99 with no heap, no stdio, no globals, no clock and no rand:
+ * axxb reads a stream of robot poses and camera poses and keeps an up-to-date estimate
+ * of the hand-eye transform X, with its covariance and a status that says what the data
+ * cannot determine. The default, AXXB_MODE_FUSED, screens every sample with an outlier
+ * gate and accumulates the accepted ones in fixed-size statistics; AXXB_MODE_PAPER
+ * selects the motion pairs that carry information (Shi, Wang and Liu, "An Approach to
+ * Improve Online Hand-Eye Calibration", Algorithm I). It is C99 with no heap, no stdio, no globals, no clock and no rand:
  * every byte of state lives in structs the caller owns.
  *
  * ---------------------------------------------------------------------------------

@@ -334,9 +334,10 @@ def test_bad_inputs_name_argument_and_index(rng):
 # less accurate. Why 200 seeds: the median over 50 moves by 5-15% from one draw of seeds to
 # the next (measured: fused's translation median 0.80-0.92 mm over four blocks of 50),
 # more than the methods differ, and "best OpenCV" is the lowest of five such medians. On
-# the first 50 alone fused was behind OpenCV's best (0.916 against 0.895 mm eye-in-hand,
-# 0.0448 against 0.0437 deg eye-to-hand) and ahead on the other three blocks; the test
-# prints each block's medians.
+# the first 50 alone fused was behind OpenCV's best (0.916 against 0.895 mm eye-in-hand;
+# 0.0449 against 0.0437 deg and 1.141 against 1.139 mm eye-to-hand) and ahead on the
+# other three blocks but for eye-to-hand rotation once; the test prints each block's
+# medians.
 SEEDS, BLOCK = 200, 50
 NOISY_XFAIL = pytest.mark.xfail(
     reason="paper/traditional modes solve from the latest motion pair only (two motions); "
