@@ -102,10 +102,21 @@ double axxb__norm3(const double a[3]) {
  * axxb__so3_project. */
 #define PROJECT_GAP_TOL 1e-8
 
+/* (x_k, y_k) <- (c x_k - s y_k, s x_k + c y_k) for the 4 entries k, stride apart: a
+ * row pair or a column pair of a 4x4. One body for the three pairs a Jacobi rotation
+ * turns (the Cortex-M4F's 32 KiB has no room for three inlined copies). */
+static void plane_rotate(double *x, double *y, int stride, double c, double s) {
+    int k;
+    for (k = 0; k < 4; k++, x += stride, y += stride) {
+        double xk = *x, yk = *y;
+        *x = c * xk - s * yk;
+        *y = s * xk + c * yk;
+    }
+}
+
 /* One Jacobi rotation in the (p, q) plane: zeroes A[p][q], accumulates into V. */
 static void jacobi_rotate(double A[4][4], double V[4][4], int p, int q) {
     double theta, t, c, s;
-    int k;
     if (A[p][q] == 0.0) return;
     theta = (A[q][q] - A[p][p]) / (2.0 * A[p][q]);
     /* The smaller root of t^2 + 2 theta t - 1 = 0 keeps the rotation below 45 degrees,
@@ -117,24 +128,12 @@ static void jacobi_rotate(double A[4][4], double V[4][4], int p, int q) {
         t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
     c = 1.0 / sqrt(t * t + 1.0);
     s = t * c;
-    for (k = 0; k < 4; k++) {
-        double akp = A[k][p], akq = A[k][q];
-        A[k][p] = c * akp - s * akq;
-        A[k][q] = s * akp + c * akq;
-    }
-    for (k = 0; k < 4; k++) {
-        double apk = A[p][k], aqk = A[q][k];
-        A[p][k] = c * apk - s * aqk;
-        A[q][k] = s * apk + c * aqk;
-    }
+    plane_rotate(&A[0][p], &A[0][q], 4, c, s); /* columns p and q */
+    plane_rotate(A[p], A[q], 1, c, s);         /* rows p and q */
     /* Zero in exact arithmetic; storing the rounding residue would only slow the
      * convergence. */
     A[p][q] = A[q][p] = 0.0;
-    for (k = 0; k < 4; k++) {
-        double vkp = V[k][p], vkq = V[k][q];
-        V[k][p] = c * vkp - s * vkq;
-        V[k][q] = s * vkp + c * vkq;
-    }
+    plane_rotate(&V[0][p], &V[0][q], 4, c, s);
 }
 
 /* A <- diag(eigenvalues), V <- eigenvectors (columns), for A symmetric 4x4. */
