@@ -6,7 +6,8 @@
 #   make bench       every benchmark; regenerates docs/RESULTS.md and its figures
 #   make embedded    Cortex-M4F and M7 builds with the footprint budget
 #   make install     PREFIX=/usr/local (DESTDIR too): library, header, pkg-config file,
-#                    the programs; make test-install checks a program builds against it
+#                    the programs (make uninstall removes them); make test-install
+#                    checks a program builds against it
 #   make clean
 
 CC      ?= cc
@@ -33,7 +34,7 @@ TEST_SRC := $(wildcard tests/check_*.c) tests/testutil.c
 APT_PKGS := liblapacke-dev check pkg-config
 
 .PHONY: all lib deps test test-c test-sanitize check-symbols example footprint install \
-        test-install clean
+        uninstall test-install clean
 all: lib check-symbols example tools
 
 # tools/tools.mk: the programs of tools/ (axxb, axxb-sim), their tests (test-cli),
@@ -161,6 +162,12 @@ install: lib tools
 	  'Version: $(VERSION)' 'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -laxxb' \
 	  'Libs.private: $(LAPACK_LIBS) -lm' > $(DESTDIR)$(LIBDIR)/pkgconfig/axxb.pc
 
+uninstall:
+	rm -f $(DESTDIR)$(LIBDIR)/libaxxb.a $(DESTDIR)$(LIBDIR)/libaxxb.so \
+	  $(DESTDIR)$(LIBDIR)/libaxxb.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libaxxb.so.$(VERSION) \
+	  $(DESTDIR)$(LIBDIR)/pkgconfig/axxb.pc $(DESTDIR)$(INCLUDEDIR)/axxb.h \
+	  $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS_BIN)))
+
 # An install into build/stage, then examples/synthetic.c built from it the way a user
 # would (pkg-config only, no path into the checkout), against the shared library and
 # statically, and run; and the installed filter run on a generated stream.
@@ -178,6 +185,8 @@ test-install:
 	readelf -d $(BUILD)/stage-shared | grep -q 'NEEDED.*\[libaxxb.so.$(SOVERSION)\]'
 	! readelf -d $(BUILD)/stage-static | grep -q 'NEEDED.*libaxxb'
 	$(STAGE)/bin/axxb-sim --stations 40 | $(STAGE)/bin/axxb --format text | grep -q 'status ok'
+	$(MAKE) --no-print-directory uninstall PREFIX=$(STAGE)
+	test -z "$$(find $(STAGE) -type f -o -type l)"
 	@echo "test-install: built and ran against $(STAGE) (axxb $(VERSION))"
 
 clean:
