@@ -180,7 +180,9 @@ static void print_help(void) {
         "\"file\" and \"line\" (where that sample is in the input), \"t\", \"status\" (\"ok\"),\n"
         "\"calibrations\", \"X\" (4x4 row-major), \"residual_rot_rad\", \"residual_trans_m\"\n"
         "and \"pair_conditioning\" (fused: also \"sigma_rot_rad\", \"sigma_trans_m\",\n"
-        "\"consistency_rot_rad\", \"consistency_trans_m\" and \"samples_accepted\"); then\n"
+        "\"consistency_rot_rad\", \"consistency_trans_m\" and \"samples_accepted\"); when\n"
+        "an ok estimate stops being valid, an estimate event with the new status, its\n"
+        "\"calibrations\" and \"X\" null (or the determined part) says so at once; then\n"
         "one {\"event\":\"summary\", ...} with the final \"X\" (null if none; in fused mode\n"
         "the determined part when status is no_axis_translation or parallel_axes, with\n"
         "\"unobservable_axis\", or no_rotation), \"status\" and the counts (fused: \"gate\").\n"
@@ -506,6 +508,7 @@ static void text_estimate(const axxb_config *cfg, const axxb_estimate *e, double
 
 static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
     R->est_t = t;
+    progress_break(R); /* a progress line on a terminal shared with stdout ends first */
     if (R->opt->text) {
         text_estimate(&R->cfg, e, t);
     } else {
@@ -517,6 +520,30 @@ static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t lin
                axxb_status_name(e->status), e->calibrations);
         json_X(&e->X);
         json_quality(&R->cfg, e);
+        fputs("}\n", stdout);
+    }
+    fflush(stdout);
+}
+
+/* The estimate was ok and is not any more (the data came to contradict it, say): said
+ * at once, as an estimate event with that status, so that a live stream's reader stops
+ * using the last X; its X is the part determined, or null. */
+static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
+    progress_break(R);
+    if (R->opt->text) {
+        printf("%8" PRIu64 " %16.6f  status %s: no estimate from here on\n", R->samples_used,
+               t, axxb_status_name(e->status));
+    } else {
+        printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", R->samples_used);
+        json_str(R->file);
+        printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
+        json_num(t);
+        printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
+               axxb_status_name(e->status), e->calibrations);
+        if (partly_determined(e))
+            json_X(&e->X);
+        else
+            fputs("null", stdout);
         fputs("}\n", stdout);
     }
     fflush(stdout);
@@ -806,8 +833,11 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
+    if (res.calibrated)
+        emit_estimate(R, &res.estimate, t, line_no);
+    else if (R->status == AXXB_OK && res.estimate.status != AXXB_OK)
+        emit_lost(R, &res.estimate, t, line_no);
     R->status = res.estimate.status;
-    if (res.calibrated) emit_estimate(R, &res.estimate, t, line_no);
 }
 
 static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) {
@@ -923,11 +953,15 @@ int main(int argc, char **argv) {
     axxb_estimate_get(&R.calib, &est);
     {
         uint64_t before = est.calibrations;
+        axxb_status was = R.status;
         (void)axxb_refresh(&R.calib); /* a failure leaves the estimate as it was */
         R.status = axxb_estimate_get(&R.calib, &est);
-        if (est.calibrations > before) {
+        if (est.calibrations > before || (was == AXXB_OK && R.status != AXXB_OK)) {
             R.file = R.last_file;
-            emit_estimate(&R, &est, R.last_t, R.last_line);
+            if (est.calibrations > before)
+                emit_estimate(&R, &est, R.last_t, R.last_line);
+            else
+                emit_lost(&R, &est, R.last_t, R.last_line);
         }
     }
 

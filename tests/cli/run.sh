@@ -182,6 +182,17 @@ check "millimetres, d in metres: exit 1 and a hint to give d in millimetres" tes
 check "millimetres: the hint" grep -q 'if the stream is in millimetres, give --max-translation 2000' "$T/err"
 run "$AXXB" --max-translation 2000 "$T/millimetres.txt"
 check "millimetres, d in millimetres: ok, no hint" test "$rc" = 0 -a ! -s "$T/err"
+# an estimate that stops being valid is said at once (a live reader must stop using
+# it), not only in the summary: good samples, then a run of outliers only
+"$SIM" --stations 200 >"$T/good.txt"
+"$SIM" --stations 400 --outliers 1 | grep -v '^#' >"$T/all-outliers.txt"
+run "$AXXB" "$T/good.txt" "$T/all-outliers.txt"
+check "an estimate lost mid-stream: an estimate event with its status, X null" \
+    test "$(grep '"event":"estimate"' "$T/out" | tail -n 1 | sed -n 's/.*"status":"\([a-z_]*\)".*"X":null}$/\1/p')" = inconsistent
+check "an estimate lost mid-stream: exit 1, summary inconsistent" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" status)" = inconsistent
+run "$AXXB" --format text "$T/good.txt" "$T/all-outliers.txt"
+check "an estimate lost mid-stream, text: said on its row" grep -q 'status inconsistent: no estimate from here on' "$T/out"
 "$SIM" --stations 3 --seed 3 >"$T/three-apart.txt" # three stations, axes apart
 run "$AXXB" --gate-sigmas 0 "$T/three-apart.txt"
 check "three samples, gate off: ok with sigmas null (unknown)" test "$rc" = 0 -a \
