@@ -132,15 +132,16 @@ static void print_pose(const char *label, const axxb_tf *T) {
     "and prints both and the difference.\n"                                                \
     "  --max-rot-deg D   exit 1 when the rotation error is above D degrees\n"             \
     "  --max-trans-m M   exit 1 when the translation error is above M metres\n"           \
-    "Exit status: 0 within the bounds given (or none given), 1 over one or no estimate,\n" \
-    "2 usage error or no reference in STREAM.\n"
+    "Exit status: 0 within the bounds given (or none given), 1 over one or no estimate\n"  \
+    "(a status other than ok, even with part of X), 2 usage error, no reference in\n"    \
+    "STREAM, or a reference of the other mount than axxb's summary.\n"
 
 int main(int argc, char **argv) {
     static char summary[1 << 16];
     const char *stream = NULL, *output = "-", *v;
     double max_rot_deg = -1.0, max_trans = -1.0, rot, trans;
     axxb_tf X_ref, X;
-    char name[64], status[32], calibs[32];
+    char name[64], status[32], calibs[32], mount[32];
     int i, files = 0, over;
 
     for (i = 1; i < argc; i++) {
@@ -170,10 +171,23 @@ int main(int argc, char **argv) {
     if (!read_summary(output, summary, sizeof summary)) die(1, "no summary in axxb's output");
     field(summary, "\"status\":", status, sizeof status);
     field(summary, "\"calibrations\":", calibs, sizeof calibs);
-    if (!summary_X(summary, &X)) {
+    field(summary, "\"mount\":", mount, sizeof mount);
+    /* an X of the other mount is another transform: comparing them is a usage error */
+    if ((strcmp(name, "T_gripper_camera") == 0 && strcmp(mount, "eye-to-hand") == 0) ||
+        (strcmp(name, "T_base_camera") == 0 && strcmp(mount, "eye-in-hand") == 0))
+        die(2, "%s: the reference is %s, but axxb ran %s", stream, name, mount);
+    if (strcmp(status, "ok") != 0) {
+        /* a part of X (the rotation, say) is no estimate: that is a fail, whatever the
+         * bounds, and the part is shown only for what it is worth */
         printf("no estimate (status %s)\n", status);
+        if (summary_X(summary, &X)) {
+            axxb_tf_distance(&rot, &trans, &X, &X_ref);
+            printf("  the part determined, against %s: rotation %.4g deg\n", name,
+                   rot * 180.0 / PI);
+        }
         return 1;
     }
+    if (!summary_X(summary, &X)) die(1, "a summary of status ok without an X");
     axxb_tf_distance(&rot, &trans, &X, &X_ref);
     printf("%s after %s calibrations (status %s):\n", name, calibs, status);
     print_pose("estimate", &X);

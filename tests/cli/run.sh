@@ -537,6 +537,19 @@ check "axxb-score: an unknown option is a usage error" sh -c "[ $rc = 2 ] && gre
 run "$SCORE" --max-rot-deg 1e-9 "$T/e2h.txt" "$T/e2h.jsonl"
 check "axxb-score: over a bound, exit 1, naming that bound only" \
     sh -c "[ $rc = 1 ] && grep -q 'over the bound: rotation error above 1e-09 deg' '$T/out' && ! grep -q translation.error.above '$T/out'"
+# a summary of the other mount, and one that is only part of X, are no pass
+"$SIM" --stations 100 --seed 5 >"$T/e2i.txt"
+run "$SCORE" "$T/e2i.txt" "$T/e2h.jsonl"
+check "axxb-score: the reference's mount against axxb's other: usage error" \
+    sh -c "[ $rc = 2 ] && grep -q 'the reference is T_gripper_camera, but axxb ran eye-to-hand' '$T/err'"
+awk 'BEGIN { srand(5); print "# reference T_gripper_camera: 5 5 5 0 0 0 1"
+    for (i = 0; i < 40; i++) { x = rand() - .5; y = rand() - .5; z = rand() - .5
+        printf "%d %.9f %.9f %.9f 0 0 0 1 %.9f %.9f %.9f 0 0 0 1\n", i, x, y, z, .48 - x, -.03 - y, -.5 - z } }' \
+    >"$T/pure-translations.txt"
+"$AXXB" "$T/pure-translations.txt" >"$T/pure.jsonl"
+run "$SCORE" --max-rot-deg 1 "$T/pure-translations.txt" "$T/pure.jsonl"
+check "axxb-score: a part of X (no_rotation) is no estimate: exit 1 whatever the bounds" \
+    sh -c "[ $rc = 1 ] && grep -q 'no estimate (status no_rotation)' '$T/out'"
 run "$AXXB" --mount eye-in-hand "$T/e2h.txt"
 check "an explicit --mount against the header: warned" \
     grep -q "e2h.txt:4: warning: the stream says eye-to-hand, the calibration runs eye-in-hand" "$T/err"
