@@ -109,16 +109,16 @@ stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
         scanned = r->end - r->start;
         /* + 1: room for the '\r' of a CRLF line of exactly the limit */
         if (scanned > STREAM_MAX_LINE + 1) return skip_long(r, line, len);
-        if (r->read_errno) {
-            /* A line cut by a failed read is not a sample: drop it. Report once. */
-            r->start = r->end;
-            r->read_errno = 0;
-            r->eof = 1;
-            return STREAM_READ_ERROR;
-        }
         if (r->eof) {
             if (scanned == 0) return STREAM_END;
             return emit(r, r->start, r->end, r->end, line, len);
+        }
+        if (r->read_errno) {
+            /* A line cut by a failed read is not a sample: drop it. Reported once (eof
+             * ends the next call), with read_errno kept for the caller's message. */
+            r->start = r->end;
+            r->eof = 1;
+            return STREAM_READ_ERROR;
         }
         fill(r);
     }

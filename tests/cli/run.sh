@@ -172,6 +172,10 @@ sed -n 1,8p $GOLDEN/sim-eye-in-hand.txt >"$T/three.txt"
 run "$AXXB" "$T/three.txt"
 check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 3
 # with the gate off they fit X exactly: ok, but nothing measured the noise
+# a failed read names its cause (the errno was lost: "Success")
+mkdir -p "$T/a-dir"
+run "$AXXB" - <"$T/a-dir"
+check "a read error names its cause" grep -q '^axxb: <stdin>: read error: Is a directory$' "$T/err"
 # a stream in millimetres with rule 3's d in metres: no motion is used, and the
 # summary's stderr says why
 "$SIM" --stations 100 --seed 4 | awk '!/^#/ && NF >= 15 {
