@@ -475,6 +475,9 @@ int main(int argc, char **argv) {
         if (k > 0) advance(&s, k, o.substeps);
         sample(&s, &o, k, &T_bg, &T_ct);
         pose_write(stdout, o.layout, o.digits, (double)k, &T_bg, &T_ct);
+        /* with SIGPIPE ignored a reader that went away is a write error: stop there,
+         * not after 10^8 stations (stdio's buffer makes the check cheap) */
+        if (ferror(stdout)) break;
     }
     if (fflush(stdout) != 0 || ferror(stdout)) {
         fputs("axxb-sim: write error\n", stderr);

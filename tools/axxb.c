@@ -506,6 +506,16 @@ static void text_estimate(const axxb_config *cfg, const axxb_estimate *e, double
     putchar('\n');
 }
 
+/* Events are flushed as they happen (tail -f log | axxb). With SIGPIPE ignored, a
+ * reader that went away shows only as a failed write: stop there, or a live input
+ * would be read for ever. */
+static void flush_events(void) {
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "axxb: write error: %s\n", strerror(errno));
+        exit(EXIT_NO_ESTIMATE);
+    }
+}
+
 static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
     R->est_t = t;
     progress_break(R); /* a progress line on a terminal shared with stdout ends first */
@@ -522,7 +532,7 @@ static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t lin
         json_quality(&R->cfg, e);
         fputs("}\n", stdout);
     }
-    fflush(stdout);
+    flush_events();
 }
 
 /* The estimate was ok and is not any more (the data came to contradict it, say): said
@@ -546,7 +556,7 @@ static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no
             fputs("null", stdout);
         fputs("}\n", stdout);
     }
-    fflush(stdout);
+    flush_events();
 }
 
 /* Motion counts are the seed's selection's: in fused mode a calibrated outcome is a

@@ -172,6 +172,13 @@ sed -n 1,8p $GOLDEN/sim-eye-in-hand.txt >"$T/three.txt"
 run "$AXXB" "$T/three.txt"
 check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 3
 # with the gate off they fit X exactly: ok, but nothing measured the noise
+# with SIGPIPE ignored, a reader that went away stops both programs at their next
+# write (they ran on through all of their input, or for ever on a live one)
+(trap '' PIPE; "$SIM" --stations 100000000 2>"$T/sim-err" | head -n 1 >/dev/null)
+check "axxb-sim, SIGPIPE ignored: stops at the failed write" grep -q '^axxb-sim: write error$' "$T/sim-err"
+"$SIM" --stations 20000 >"$T/long.txt"
+(trap '' PIPE; "$AXXB" "$T/long.txt" 2>"$T/axxb-err" | head -n 1 >/dev/null)
+check "axxb, SIGPIPE ignored: stops at the failed write" grep -q '^axxb: write error: Broken pipe$' "$T/axxb-err"
 # a failed read names its cause (the errno was lost: "Success")
 mkdir -p "$T/a-dir"
 run "$AXXB" - <"$T/a-dir"
