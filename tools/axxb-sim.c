@@ -345,7 +345,9 @@ static void print_help(void) {
         "  --digits N            significant digits of every number, 1..17 (default 12);\n"
         "                        below 6 the quaternions are off unit norm by more than\n"
         "                        axxb's default --quat-tol (1e-6): read them with a wider\n"
-        "                        one (this warns with the one to use)\n"
+        "                        one (this warns with the one to use); with --layout\n"
+        "                        matrix, 6 and below leave the matrices off orthonormal\n"
+        "                        past axxb's default --orthonormal-tol (it warns too)\n"
         "  --help, --version\n");
 }
 
@@ -467,6 +469,13 @@ int main(int argc, char **argv) {
                 "axxb-sim: warning: with --digits %d the quaternions are up to ~1e-%d off unit "
                 "norm: read them with axxb --quat-tol 1e-%d\n",
                 o.digits, o.digits - 1, o.digits - 1);
+    /* a rotation matrix's entries rounded so leave R^T R - I up to ~1.7 10^-digits, past
+     * the default --orthonormal-tol (1e-6) from 6 digits down (a fifth of them at 6) */
+    if (o.layout == POSE_LAYOUT_MATRIX && o.digits <= 6)
+        fprintf(stderr,
+                "axxb-sim: warning: with --digits %d the matrices are up to ~2e-%d off "
+                "orthonormal: read them with axxb --orthonormal-tol 1e-%d\n",
+                o.digits, o.digits, o.digits - 1);
     rng = o.seed;
     make_scene(&s, o.mount);
     header(&o, &s);

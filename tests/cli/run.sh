@@ -179,6 +179,12 @@ check "axxb-sim, SIGPIPE ignored: stops at the failed write" grep -q '^axxb-sim:
 "$SIM" --stations 20000 >"$T/long.txt"
 (trap '' PIPE; "$AXXB" "$T/long.txt" 2>"$T/axxb-err" | head -n 1 >/dev/null)
 check "axxb, SIGPIPE ignored: stops at the failed write" grep -q '^axxb: write error: Broken pipe$' "$T/axxb-err"
+# matrices printed with 6 digits need a wider --orthonormal-tol: said, and it reads them
+"$SIM" --layout matrix --digits 6 >"$T/m6.txt" 2>"$T/sim-err"
+check "axxb-sim --layout matrix --digits 6: warns with the tolerance to use" \
+    grep -q 'read them with axxb --orthonormal-tol 1e-5$' "$T/sim-err"
+run "$AXXB" --layout matrix --orthonormal-tol 1e-5 "$T/m6.txt"
+check "6-digit matrices with --orthonormal-tol 1e-5: no line refused" test ! -s "$T/err"
 # a failed read names its cause (the errno was lost: "Success")
 mkdir -p "$T/a-dir"
 run "$AXXB" - <"$T/a-dir"
