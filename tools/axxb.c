@@ -710,11 +710,12 @@ static double now_s(void) {
 static void progress_draw(run *R, double now) {
     double dt = now - R->t_start;
     double rate = dt > 0 ? (double)R->samples_read / dt : 0.0;
-    if (R->cfg.mode == AXXB_MODE_FUSED)
+    /* the options' mode: R->cfg and the calibrator are set at the first valid sample */
+    if (R->opt->cfg.mode == AXXB_MODE_FUSED)
         fprintf(stderr,
                 "\raxxb: %" PRIu64 " samples, %.0f samples/s, gate accepted %" PRIu64
                 " rejected %" PRIu64 ", status %s   ",
-                R->samples_read, rate, gate_accepted(R), gate_rejected(R),
+                R->samples_read, rate, R->started ? gate_accepted(R) : 0, gate_rejected(R),
                 axxb_status_name(R->status));
     else
         fprintf(stderr,
