@@ -516,18 +516,24 @@ static void flush_events(void) {
     }
 }
 
+/* An estimate event up to its "X": key, for the X to follow. */
+static void json_event_head(const run *R, uint64_t sample, const axxb_estimate *e, double t,
+                            uint64_t line_no) {
+    printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", sample);
+    json_str(R->file);
+    printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
+    json_num(t);
+    printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
+           axxb_status_name(e->status), e->calibrations);
+}
+
 static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
     R->est_t = t;
     progress_break(R); /* a progress line on a terminal shared with stdout ends first */
     if (R->opt->text) {
         text_estimate(&R->cfg, e, t);
     } else {
-        printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", e->sample);
-        json_str(R->file);
-        printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
-        json_num(t);
-        printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
-               axxb_status_name(e->status), e->calibrations);
+        json_event_head(R, e->sample, e, t, line_no);
         json_X(&e->X);
         json_quality(&R->cfg, e);
         fputs("}\n", stdout);
@@ -544,12 +550,7 @@ static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no
         printf("%8" PRIu64 " %16.6f  status %s: no estimate from here on\n", R->samples_used,
                t, axxb_status_name(e->status));
     } else {
-        printf("{\"event\":\"estimate\",\"sample\":%" PRIu64 ",\"file\":", R->samples_used);
-        json_str(R->file);
-        printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
-        json_num(t);
-        printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
-               axxb_status_name(e->status), e->calibrations);
+        json_event_head(R, R->samples_used, e, t, line_no);
         if (partly_determined(e))
             json_X(&e->X);
         else
