@@ -185,6 +185,13 @@ check "axxb-sim --layout matrix --digits 6: warns with the tolerance to use" \
     grep -q 'read them with axxb --orthonormal-tol 1e-5$' "$T/sim-err"
 run "$AXXB" --layout matrix --orthonormal-tol 1e-5 "$T/m6.txt"
 check "6-digit matrices with --orthonormal-tol 1e-5: no line refused" test ! -s "$T/err"
+# a file name that is not UTF-8 still gives valid JSON: its bad byte as U+FFFD, the
+# rest (here an e-acute) as it is
+bad_name="$T/bad$(printf '\377')-$(printf '\303\251').txt"
+"$SIM" --stations 30 >"$bad_name"
+run "$AXXB" --gate-sigmas 0 "$bad_name"
+check "a file name that is not UTF-8: U+FFFD in the JSON, no raw byte" sh -c \
+    "grep -q 'bad\\\\ufffd-$(printf '\303\251').txt' '$T/out' && ! LC_ALL=C grep -q \"\$(printf '\377')\" '$T/out'"
 # a failed read names its cause (the errno was lost: "Success")
 mkdir -p "$T/a-dir"
 run "$AXXB" - <"$T/a-dir"
