@@ -580,6 +580,16 @@ static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no
     flush_events();
 }
 
+/* The events of what a push or the final solve changed: a new calibration, or an ok
+ * estimate (was) that is ok no more. */
+static void emit_change(run *R, const axxb_estimate *e, int calibrated, axxb_status was,
+                        double t, uint64_t line_no) {
+    if (calibrated)
+        emit_estimate(R, e, t, line_no);
+    else if (was == AXXB_OK && e->status != AXXB_OK)
+        emit_lost(R, e, t, line_no);
+}
+
 /* Motion counts are the seed's selection's: in fused mode a calibrated outcome is a
  * sample, not a motion, and the gate's counts are reported instead. */
 static uint64_t motions_accepted(const run *R) {
@@ -865,10 +875,7 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
-    if (res.calibrated)
-        emit_estimate(R, &res.estimate, t, line_no);
-    else if (R->status == AXXB_OK && res.estimate.status != AXXB_OK)
-        emit_lost(R, &res.estimate, t, line_no);
+    emit_change(R, &res.estimate, res.calibrated, R->status, t, line_no);
     R->status = res.estimate.status;
 }
 
@@ -988,12 +995,9 @@ int main(int argc, char **argv) {
         axxb_status was = R.status;
         (void)axxb_refresh(&R.calib); /* a failure leaves the estimate as it was */
         R.status = axxb_estimate_get(&R.calib, &est);
-        if (est.calibrations > before || (was == AXXB_OK && R.status != AXXB_OK)) {
+        if (R.last_file != NULL) { /* events are of the last valid sample */
             R.file = R.last_file;
-            if (est.calibrations > before)
-                emit_estimate(&R, &est, R.last_t, R.last_line);
-            else
-                emit_lost(&R, &est, R.last_t, R.last_line);
+            emit_change(&R, &est, est.calibrations > before, was, R.last_t, R.last_line);
         }
     }
 
@@ -1006,9 +1010,6 @@ int main(int argc, char **argv) {
         text_summary(&R, &est);
     else
         json_summary(&R, &est);
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, "axxb: write error: %s\n", strerror(errno));
-        return EXIT_NO_ESTIMATE;
-    }
+    flush_events();
     return est.status == AXXB_OK ? EXIT_ESTIMATE : EXIT_NO_ESTIMATE;
 }
