@@ -923,9 +923,10 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     skip them, push them one by one with a Calibrator and catch the error).
     """
     c = Calibrator(**config)
-    c.push_many(T_base_gripper, T_camera_target, t=t)
+    a = as_poses("T_base_gripper", T_base_gripper)  # once: push_many takes it as it is
+    c.push_many(a, T_camera_target, t=t)
     est = c.refresh()
-    positions = as_poses("T_base_gripper", T_base_gripper)[:, :3, 3]
+    positions = a[:, :3, 3]
     if len(positions):
         warn_if_units_look_wrong(est, c.config, float(np.ptp(positions, axis=0).max()))
     return est
