@@ -140,6 +140,11 @@ def extra_errors(args, n, cache, first, count):
     return out
 
 
+def medians(draws):
+    """{method: median (rot, trans)} over recordings' {method: (rot, trans)}."""
+    return {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
+
+
 def sampling_check(args, n, cache, draws):
     """The verdict's comparison on --sampling-seeds more recordings of the same protocol:
     how far its medians over --error-seeds recordings are the luck of those seeds. Not
@@ -155,7 +160,7 @@ def sampling_check(args, n, cache, draws):
             (f"all {len(draws) + len(more)}", draws + more)]
     print(f"{n:5d}  sampling check (not the verdict): median errors, deg / mm")
     for label, ds in sets:
-        med = {k: np.median([d[k] for d in ds], axis=0) for k in ds[0]}
+        med = medians(ds)
         cells = []
         for c, unit, digits in ((0, "deg", 4), (1, "mm", 3)):
             best = min(METHODS, key=lambda m: med[m][c])
@@ -240,7 +245,7 @@ def main(argv=None):
                           **oracle_error(args.mount, A, B, ests[axxb.DEFAULTS["mode"]], X))]
             cache = FB.OpenCV(None if args.no_cache else args.cache, args.jobs)
             draws += extra_errors(args, n, cache, 1, args.error_seeds - 1)
-            med = {k: np.median([d[k] for d in draws], axis=0) for k in draws[0]}
+            med = medians(draws)
             (er, et) = med["axxb"]
             best_r = min(METHODS, key=lambda m: med[m][0])
             best_t = min(METHODS, key=lambda m: med[m][1])
