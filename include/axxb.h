@@ -277,8 +277,9 @@ typedef enum {
     /* The default. Every sample that passes the outlier gate enters fixed-size
      * sufficient statistics equal to the all-pairs cost (docs/design/fused-study), and
      * the estimate is their joint optimum, with a covariance, solved again whenever
-     * they change. The gate tests each sample's motions to up to AXXB_RING_CAP
-     * keyframes (earlier samples at least fused_keyframe_rotation_rad apart) on the
+     * they change. The gate tests each sample's motions to keyframes (earlier samples
+     * at least fused_keyframe_rotation_rad apart, up to AXXB_RING_CAP of them: four of
+     * those in the statistics, in turn round the ring, and every pending one) on the
      * screw invariants, and the sample against the current estimate, both against
      * robust running noise scales; samples it cannot test yet wait in the ring as
      * pending until later samples verify them (the first few, which come before the
@@ -541,10 +542,11 @@ typedef struct {
 } axxb_ring;
 
 /* A running robust noise scale: the newest values of one gate quantity (float: a
- * median needs no more). */
+ * median needs no more), in arrival order and sorted. */
 #define AXXB_GATE_BUF 64
 typedef struct {
-    float v[AXXB_GATE_BUF];
+    float v[AXXB_GATE_BUF];      /* in arrival order, a ring */
+    float sorted[AXXB_GATE_BUF]; /* the same values, ascending */
     uint32_t n;    /* values held, <= AXXB_GATE_BUF */
     uint32_t next; /* slot the next value goes to */
 } axxb_median_buf;
@@ -559,6 +561,7 @@ typedef struct {
     uint64_t rejected_screw, rejected_residual, keyframes_evicted, pending_dropped;
     uint32_t rotated;    /* nonzero once a motion has passed rules 2 and 3 */
     uint32_t retro_done; /* nonzero once the first keyframes were judged (gate.c) */
+    uint32_t turn;       /* where in the ring the next screw test starts (gate.c) */
 } axxb_gate;
 
 /* Motion-selection state (Algorithm I). */

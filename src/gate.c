@@ -2,9 +2,10 @@
  * gate.c -- the fused mode's outlier gate (docs/design/fused-study, Findings 2 and 3).
  *
  * Every sample is tested before it may enter the statistics:
- *   screw test     each motion from a keyframe to the new sample that passes rule 2
- *                  (and rule 3) must have equal rotation angles and equal pitches
- *                  k . t in the robot and the camera: A = X B X^-1 preserves both,
+ *   screw test     the motions to the new sample from four keyframes in the
+ *                  statistics, taken in turn, and from every pending one: each that
+ *                  passes rule 2 (and rule 3) must have equal rotation angles and
+ *                  equal pitches k . t in the robot and the camera: A = X B X^-1 preserves both,
  *                  whatever X is, so the test needs no estimate. Thresholds are
  *                  sigmas x the robust standard deviation (1.4826 x median of the
  *                  absolute gaps: the gaps are differences of two noisy quantities
@@ -38,6 +39,8 @@
 #define RESID_TRUSTED 8u    /* values before the residual medians are trusted */
 #define RESID_WARM 20.0     /* samples in the statistics before the estimate is tested
                                against: fewer make an estimate too rough to judge by */
+#define SCREW_TESTS 4u      /* motions a sample is tested on (screw_test); one bad
+                               keyframe among four is outvoted */
 #define VERIFY_TESTS 3u     /* votes before a pending keyframe is promoted */
 #define MAD_TO_SIGMA 1.4826 /* robust standard deviation of a Gaussian from its MAD */
 #define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
@@ -61,73 +64,56 @@
 
 /* ---- running medians -------------------------------------------------------------- */
 
+/* Four medians are read for every sample (limits_of) and a few values pushed; by
+ * selection over the 64 values, the reads were a quarter of a camera-rate stream's
+ * time (perf). Kept sorted as they arrive, a push costs a count and a shift, and a
+ * read two loads. */
+
 void axxb__median_clear(axxb_median_buf *b) { b->n = b->next = 0; }
 
-void axxb__median_push(axxb_median_buf *b, double v) {
-    b->v[b->next] = (float)v;
-    b->next = (b->next + 1u) % AXXB_GATE_BUF;
-    if (b->n < AXXB_GATE_BUF) b->n++;
+/* The index of the first value of a full buffer at or above x: the count of those
+ * below it. Counted, not bisected: on values in random order a bisection's branches
+ * go wrong half the time, which was most of a push's cost (perf); the count does the
+ * same work whatever it finds, and its fixed trip count lets it vectorise. */
+static uint32_t count_below(const axxb_median_buf *b, float x) {
+    uint32_t i, at = 0;
+    for (i = 0; i < AXXB_GATE_BUF; i++) at += b->sorted[i] < x;
+    return at;
 }
 
-/* The k-th smallest of v[0..n-1] (0-based), by selection with Lomuto's partition in
- * its branch-free form: v is reordered so that v[0..k-1] <= v[k] <= v[k+1..n-1]. The
- * four medians of a sample were 40% of a camera-rate stream's time with an insertion
- * sort of the 64 values, and still 29% with Hoare's partition, whose data-dependent
- * branches the processor mispredicts about half the time on values in random order;
- * here each step of a pass does the same work whatever the comparison says (perf:
- * the medians fall to 13%). Every pass is bounded by n, NaN included. */
-static double select_in_place(double *v, int n, int k) {
-    int l = 0, m = n - 1;
-    while (l < m) {
-        double p = v[k], t;
-        int i = l, j;
-        v[k] = v[m];
-        v[m] = p;
-        for (j = l; j < m; j++) {
-            t = v[j];
-            v[j] = v[i];
-            v[i] = t;
-            i += t < p;
-        }
-        v[m] = v[i];
-        v[i] = p;
-        if (i == k) break;
-        if (k < i) {
-            m = i - 1;
-        } else if (i > l) {
-            l = i + 1;
-        } else {
-            /* nothing below the pivot: gather its equals, or values all alike (the
-             * gaps of exact data) would cost a pass per value */
-            int e = i + 1;
-            for (j = i + 1; j <= m; j++) {
-                t = v[j];
-                v[j] = v[e];
-                v[e] = t;
-                e += t == p;
-            }
-            if (k < e) break;
-            l = e;
-        }
-    }
-    return v[k];
+void axxb__median_push(axxb_median_buf *b, double v) {
+    float x = (float)v;
+    uint32_t j;
+    /* A NaN has no place in an order; it counts as the largest value (a test it
+     * meets fails), which keeps the order total. */
+    if (isnan(x)) x = INFINITY;
+    /* x takes the place of the oldest value (a full buffer) or of the first free
+     * slot, then moves to its own: only the values between the two places move. */
+    j = b->n < AXXB_GATE_BUF ? b->n++ : count_below(b, b->v[b->next]);
+    for (; j > 0 && x < b->sorted[j - 1u]; j--) b->sorted[j] = b->sorted[j - 1u];
+    for (; j + 1u < b->n && b->sorted[j + 1u] < x; j++) b->sorted[j] = b->sorted[j + 1u];
+    b->sorted[j] = x;
+    b->v[b->next] = x;
+    b->next = (b->next + 1u) % AXXB_GATE_BUF;
 }
 
 /* The mean of the two middle values, (n-1)/2 and n/2 (one and the same when n is odd:
- * then x + x halved is x exactly); the upper one is the least of the values the first
- * selection left above the lower one. */
-static double median_in_place(double *v, uint32_t n) {
-    int k = (int)(n - 1u) / 2;
-    double lo = select_in_place(v, (int)n, k);
-    return 0.5 * (lo + (n % 2u ? lo : select_in_place(v + k + 1, (int)n - k - 1, 0)));
+ * then x + x halved is x exactly). */
+double axxb__median_of(const axxb_median_buf *b) {
+    if (b->n == 0) return INFINITY;
+    return 0.5 * ((double)b->sorted[(b->n - 1u) / 2u] + (double)b->sorted[b->n / 2u]);
 }
 
-double axxb__median_of(const axxb_median_buf *b) {
-    double v[AXXB_GATE_BUF];
-    uint32_t i;
-    if (b->n == 0) return INFINITY;
-    for (i = 0; i < b->n; i++) v[i] = (double)b->v[i];
-    return median_in_place(v, b->n);
+/* The median of v[0..n-1], n >= 1, sorted in place by insertion (n <= AXXB_RING_CAP,
+ * once a solve). */
+static double median_in_place(double *v, uint32_t n) {
+    uint32_t i, j;
+    for (i = 1; i < n; i++) {
+        double x = v[i];
+        for (j = i; j > 0 && x < v[j - 1u]; j--) v[j] = v[j - 1u];
+        v[j] = x;
+    }
+    return 0.5 * (v[(n - 1u) / 2u] + v[n / 2u]);
 }
 
 /* ---- the tests -------------------------------------------------------------------- */
@@ -140,7 +126,7 @@ void axxb__gate_clear(axxb_gate *g) {
     axxb__median_clear(&g->pitch_gap);
     axxb__median_clear(&g->resid_rot);
     axxb__median_clear(&g->resid_trans);
-    g->rotated = g->retro_done = 0;
+    g->rotated = g->retro_done = g->turn = 0;
 }
 
 /* A motion's part in the screw test: rule 2 or 3 failed; rules passed but the scales
@@ -223,9 +209,17 @@ static int judge_motion(axxb_gate *g, const axxb__gate_rules *rules, const limit
                : FAILED;
 }
 
-/* Screw-test the sample (Q, P) against every keyframe: vote[i] <- UNTESTED,
+/* Screw-test the sample (Q, P) against the keyframes: vote[i] <- UNTESTED,
  * UNJUDGED, PASSED or FAILED; returns the verdict on the sample, PENDING when nothing
- * could be tested. The thresholds come from the values before this sample, so that
+ * could be tested. Every pending keyframe is tested (it waits for votes), and of those
+ * in the statistics as many as it takes to test SCREW_TESTS motions, taken in turn
+ * round the ring from where the last sample's tests began, plus SCREW_TESTS, so that
+ * each keyframe is voted on every AXXB_RING_CAP / SCREW_TESTS samples or so. Testing
+ * every keyframe was two thirds of a push's cost (perf, camera-rate stream), and fed
+ * the scales 32 gaps a sample, a window of two samples; the verdicts on the benchmark
+ * streams (docs/FUSED.md) are as good with four. Before the scales are trusted no
+ * motion is tested (all are UNJUDGED), so all are looked at, as the scales learn from
+ * them. The thresholds come from the values before this sample, so that
  * the order of the keyframes does not matter. The scales learn only from what looks
  * like noise: the motions of a sample the test rejects, and those that failed in a
  * sample it accepts, are left out. An outlier brings a gap on each of its up to
@@ -241,15 +235,20 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
     double ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
     const limits *judge = g->angle_gap.n >= SCREW_TRUSTED ? L : NULL;
     int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
-    uint32_t i, tested = 0, passed = 0;
+    uint32_t i, step, size = g->ring.size, tested = 0, passed = 0;
     axxb__gate_verdict v;
-    for (i = 0; i < g->ring.size; i++) {
+    for (step = 0, i = size ? g->turn % size : 0; step < size; step++, i = (i + 1u) % size) {
         const axxb_keyframe *k = &g->ring.kf[i];
+        if (tested >= SCREW_TESTS && k->in_stats) {
+            vote[i] = UNTESTED;
+            continue;
+        }
         vote[i] = (unsigned char)judge_motion(g, rules, judge, angle_only, &k->Q, &k->P, Q, P,
                                               &ea[i], &ep[i]);
         tested += vote[i] == PASSED || vote[i] == FAILED;
         passed += vote[i] == PASSED;
     }
+    g->turn = i + SCREW_TESTS; /* i is back where it began */
     if (tested == 0)
         v = AXXB__GATE_PENDING;
     else

@@ -63,6 +63,36 @@ START_TEST(test_median_matches_a_sort) {
 }
 END_TEST
 
+/* The buffer kept sorted as values come and go: over a long run of pushes, with ties
+ * and runs, the median is the sort's of the newest AXXB_GATE_BUF values after every
+ * push (the oldest must leave from the right place, a tie included), and a NaN counts
+ * as +inf. */
+START_TEST(test_median_window_matches_a_sort) {
+    axxb_median_buf b;
+    double hist[600], ref[AXXB_GATE_BUF];
+    tu_rng g;
+    int i, j, n, kind;
+    tu_rng_init(&g, 409);
+    for (kind = 0; kind < 3; kind++) {
+        axxb__median_clear(&b);
+        for (i = 0; i < 600; i++) {
+            double v = kind == 0   ? tu_uniform(&g, 0.0, 1.0)
+                       : kind == 1 ? (double)(int)tu_uniform(&g, 0.0, 4.0)
+                                   : (double)((i / 100) % 2 ? 600 - i : i);
+            if (i == 300) v = NAN;
+            axxb__median_push(&b, v);
+            hist[i] = isnan(v) ? (double)INFINITY : (double)(float)v;
+            n = i + 1 < AXXB_GATE_BUF ? i + 1 : AXXB_GATE_BUF;
+            for (j = 0; j < n; j++) ref[j] = hist[i + 1 - n + j];
+            qsort(ref, (size_t)n, sizeof ref[0], cmp_double);
+            ck_assert_double_eq(axxb__median_of(&b),
+                                n % 2 ? ref[n / 2] : 0.5 * (ref[n / 2 - 1] + ref[n / 2]));
+            for (j = 1; j < n; j++) ck_assert(b.sorted[j - 1] <= b.sorted[j]);
+        }
+    }
+}
+END_TEST
+
 static void init_fused(axxb_calib *c, axxb_mount mount, double sigmas, double length_unit) {
     axxb_config cfg;
     axxb_config_default(&cfg);
@@ -463,6 +493,7 @@ Suite *gate_suite(void) {
     tcase_set_timeout(tc, 300);
     tcase_add_test(tc, test_median_buffer);
     tcase_add_test(tc, test_median_matches_a_sort);
+    tcase_add_test(tc, test_median_window_matches_a_sort);
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_contradicting_data_are_inconsistent);
     tcase_add_test(tc, test_outlier_majority_claims_nothing);
