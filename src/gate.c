@@ -5,12 +5,12 @@
  *   screw test     the motions to the new sample from four keyframes in the
  *                  statistics, taken in turn, and from every pending one: each that
  *                  passes rule 2 (and rule 3) must have equal rotation angles and
- *                  equal pitches k . t in the robot and the camera: A = X B X^-1 preserves both,
- *                  whatever X is, so the test needs no estimate. Thresholds are
- *                  sigmas x the robust standard deviation (1.4826 x median of the
- *                  absolute gaps: the gaps are differences of two noisy quantities
- *                  near zero) of the newest values, fed by the motions that passed
- *                  (or, while untrusted, by every rule-passing motion).
+ *                  equal pitches k . t in the robot and the camera: A = X B X^-1
+ *                  preserves both, whatever X is, so the test needs no estimate.
+ *                  Thresholds are sigmas x the robust standard deviation (1.4826 x
+ *                  median of the absolute gaps: the gaps are differences of two noisy
+ *                  quantities near zero) of the newest values, fed by the motions
+ *                  that passed (or, while untrusted, by every rule-passing motion).
  *                  The sample passes when at least one motion and at least half of
  *                  those tested pass: one bad keyframe must not veto a good sample.
  *   residual test  once enough samples make a trustworthy estimate, the sample's own
