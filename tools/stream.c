@@ -54,11 +54,13 @@ static void fill(stream_reader *r) {
         r->read_errno = errno ? errno : EIO;
 }
 
-/* Returns buf[s, e) as the next line, dropping a '\r' before the line end, and makes
- * `next` the first unread byte. */
+/* Returns buf[s, e) as the next line, dropping a '\r' before the line end and a UTF-8
+ * byte-order mark before the first line (Windows editors write one; it hid a
+ * first-line "# mount:" header), and makes `next` the first unread byte. */
 static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, const char **line,
                          size_t *len) {
     stream_event ev = STREAM_LINE;
+    if (r->line_no == 0 && e - s >= 3 && memcmp(r->buf + s, "\xEF\xBB\xBF", 3) == 0) s += 3;
     if (e > s && r->buf[e - 1] == '\r') e--;
     if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
         e = s + STREAM_MAX_LINE;

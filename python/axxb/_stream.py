@@ -1,7 +1,8 @@
 """Pose streams: the text format of DESIGN.md section 5, the CLI's input.
 
 One sample a line; fields separated by spaces, tabs or commas; '#' starts a comment;
-blank lines, CRLF line ends and a missing final newline are fine. Layouts:
+blank lines, CRLF line ends, a UTF-8 byte-order mark before the first line and a
+missing final newline are fine. Layouts:
 
     quat    t  x y z qx qy qz qw  x y z qx qy qz qw        (15 numbers, the default)
     rvec    t  x y z rx ry rz  x y z rx ry rz              (13 numbers, OpenCV tvec/rvec)
@@ -228,6 +229,8 @@ class _Reader:
         try:
             for lineno, raw in enumerate(lines, 1):
                 line = _as_bytes(raw)
+                if lineno == 1 and line.startswith(b"\xef\xbb\xbf"):
+                    line = line[3:]  # a byte-order mark, as the CLI's reader drops it
                 if len(line) > MAX_LINE:
                     if not line.lstrip(b" \t").startswith(b"#"):
                         self.report(self.name, lineno, f"line longer than {MAX_LINE} bytes", None)

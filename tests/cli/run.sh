@@ -475,6 +475,8 @@ same_X() { # NAME FILE [ARGS...]: the file's estimate is the base's, bit for bit
 }
 sed 's/$/\r/' $BASE >"$T/crlf.txt"
 same_X "CRLF line ends" "$T/crlf.txt"
+{ printf '\357\273\277'; cat $BASE; } >"$T/bom.txt"
+same_X "a UTF-8 byte-order mark before the first line" "$T/bom.txt"
 printf '%s' "$(cat $BASE)" >"$T/no-final-newline.txt"
 same_X "no final newline" "$T/no-final-newline.txt"
 printf '%s' "$(cat "$T/crlf.txt")" >"$T/crlf-no-final-newline.txt"
@@ -552,6 +554,12 @@ done
 "$SIM" --stations 400 --seed 5 --mount eye-to-hand >"$T/e2h.txt"
 "$AXXB" "$T/e2h.txt" >"$T/e2h.jsonl" 2>"$T/err"
 check "eye-to-hand from the header (auto)" test "$(summary_field "$T/e2h.jsonl" mount)" = eye-to-hand
+{ printf '\357\273\277# mount: eye-to-hand\n'; grep -v '^# mount' "$T/e2h.txt"; } >"$T/e2h-bom.txt"
+run "$AXXB" "$T/e2h-bom.txt"
+check "a first-line mount header behind a byte-order mark is read" \
+    test "$(summary_field "$T/out" mount)" = eye-to-hand
+check "a first-line mount header behind a byte-order mark: the same X" \
+    test "$(summary_X "$T/out")" = "$(summary_X "$T/e2h.jsonl")"
 check "eye-to-hand with the protocol's noise: within 2 deg, 2 cm" \
     "$SCORE" --max-rot-deg 2 --max-trans-m 0.02 "$T/e2h.txt" "$T/e2h.jsonl" >/dev/null
 run "$SCORE" --help

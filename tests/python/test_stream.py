@@ -267,6 +267,26 @@ def test_calibrate_file_mount_auto_reads_the_header(tmp_path, rng):
     assert empty.status == "too_few_motions" and empty.mount == "eye-to-hand"
 
 
+def test_a_byte_order_mark_before_the_first_line_is_dropped(tmp_path, rng):
+    """Windows editors write a UTF-8 byte-order mark; it hid a first-line mount header
+    (the line was a bad sample line, and the stream ran eye-in-hand). As the CLI's
+    reader does, it is dropped before the first line only."""
+    X, A, B = make_data(rng, 20, "eye-to-hand")
+    lines = ["# mount: eye-to-hand"] + [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))]
+    plain = write(tmp_path / "plain.txt", lines)
+    marked = write(tmp_path / "bom.txt", ["\ufeff" + lines[0]] + lines[1:])
+    assert marked.read_bytes().startswith(b"\xef\xbb\xbf# mount")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = axxb.calibrate_file(marked)
+    assert e.mount == "eye-to-hand"
+    assert np.array_equal(bits(e.X), bits(axxb.calibrate_file(plain).X))
+    # only before the first line: elsewhere it is a bad line, as any stray bytes are
+    later = write(tmp_path / "late.txt", lines[:2] + ["\ufeff" + lines[2]] + lines[3:])
+    with pytest.warns(axxb.StreamWarning, match=":3:"):
+        assert len(list(axxb.read_stream(later))) == len(lines) - 2
+
+
 # ---- mount headers, as build/axxb reads them --------------------------------------------
 MOVEIT = REAL_DATA / "moveit-eye-to-hand.txt"
 needs_moveit = pytest.mark.skipif(not MOVEIT.is_file(), reason=f"{MOVEIT} is missing")
