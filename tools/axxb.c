@@ -46,6 +46,9 @@ static const struct {
 
 /* Progress updates at most this often (seconds). */
 #define PROGRESS_PERIOD 0.25
+/* Progress to a file or a pipe (a log): whole lines, since a \r redraw there is one
+ * line of updates run together, and fewer of them. */
+#define PROGRESS_LOG_PERIOD 10.0
 
 typedef struct {
     axxb_config cfg;
@@ -82,6 +85,7 @@ typedef struct {
     /* progress */
     double t_start, t_last;
     int progress_dirty; /* a progress line is on stderr without its newline */
+    int progress_tty;   /* stderr is a terminal: the line is redrawn in place */
 } run;
 
 /* ---- messages -------------------------------------------------------------------- */
@@ -250,7 +254,8 @@ static void print_help(void) {
         "                        quaternions printed with 6 or more decimals pass)\n"
         "  --format json|text    JSON Lines (default) or a human table\n"
         "  --progress            a live status line on stderr (samples/s, motions\n"
-        "                        accepted and rejected, status), a few updates a second\n"
+        "                        accepted and rejected, status), a few updates a second;\n"
+        "                        to a file or pipe, a line every 10 s\n"
         "  --help                this help\n"
         "  --version             the version\n"
         "\n"
@@ -742,27 +747,29 @@ static void progress_draw(run *R, double now) {
     double dt = now - R->t_start;
     double rate = dt > 0 ? (double)R->samples_read / dt : 0.0;
     /* the options' mode: R->cfg and the calibrator are set at the first valid sample */
+    const char *start = R->progress_tty ? "\r" : "", *end = R->progress_tty ? "   " : "\n";
     if (R->opt->cfg.mode == AXXB_MODE_FUSED)
         fprintf(stderr,
-                "\raxxb: %" PRIu64 " samples, %.0f samples/s, gate accepted %" PRIu64
-                " rejected %" PRIu64 ", status %s   ",
-                R->samples_read, rate, R->started ? gate_accepted(R) : 0, gate_rejected(R),
-                axxb_status_name(R->status));
+                "%saxxb: %" PRIu64 " samples, %.0f samples/s, gate accepted %" PRIu64
+                " rejected %" PRIu64 ", status %s%s",
+                start, R->samples_read, rate, R->started ? gate_accepted(R) : 0,
+                gate_rejected(R), axxb_status_name(R->status), end);
     else
         fprintf(stderr,
-                "\raxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
-                " rejected %" PRIu64 ", status %s   ",
-                R->samples_read, rate, motions_accepted(R), motions_rejected(R),
-                axxb_status_name(R->status));
+                "%saxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
+                " rejected %" PRIu64 ", status %s%s",
+                start, R->samples_read, rate, motions_accepted(R), motions_rejected(R),
+                axxb_status_name(R->status), end);
     R->t_last = now;
-    R->progress_dirty = 1;
+    R->progress_dirty = R->progress_tty;
 }
 
 static void progress_tick(run *R) {
     double now;
     if (!R->opt->progress) return;
     now = now_s();
-    if (now - R->t_last >= PROGRESS_PERIOD) progress_draw(R, now);
+    if (now - R->t_last >= (R->progress_tty ? PROGRESS_PERIOD : PROGRESS_LOG_PERIOD))
+        progress_draw(R, now);
 }
 
 /* ---- samples --------------------------------------------------------------------- */
@@ -979,6 +986,7 @@ int main(int argc, char **argv) {
     R.opt = &opt;
     R.status = AXXB_ERR_TOO_FEW_MOTIONS;
     R.t_start = R.t_last = opt.progress ? now_s() : 0.0;
+    R.progress_tty = isatty(STDERR_FILENO);
     if (opt.text) text_header(&opt.cfg);
 
     if (opt.nfiles == 0) {

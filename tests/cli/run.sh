@@ -790,6 +790,8 @@ check "a named pipe as FILE" test "$(summary_X "$T/out")" = "$base_X"
 run "$AXXB" --progress $BASE
 check "--progress: a status line on stderr" grep -q 'samples/s, gate accepted' "$T/err"
 check "--progress: stdout unchanged" test "$(summary_X "$T/out")" = "$base_X"
+check "--progress to a file: whole lines, no carriage-return redraws" \
+    sh -c "! grep -q \"\$(printf '\\r')\" '$T/err' && grep -q '^axxb: .* samples/s' '$T/err'"
 run "$AXXB" --mode paper --progress $BASE
 check "--progress, paper: the motion counts" grep -q 'samples/s, motions accepted' "$T/err"
 run "$AXXB" --format text $BASE
