@@ -747,19 +747,14 @@ static void progress_draw(run *R, double now) {
     double dt = now - R->t_start;
     double rate = dt > 0 ? (double)R->samples_read / dt : 0.0;
     /* the options' mode: R->cfg and the calibrator are set at the first valid sample */
-    const char *start = R->progress_tty ? "\r" : "", *end = R->progress_tty ? "   " : "\n";
-    if (R->opt->cfg.mode == AXXB_MODE_FUSED)
-        fprintf(stderr,
-                "%saxxb: %" PRIu64 " samples, %.0f samples/s, gate accepted %" PRIu64
-                " rejected %" PRIu64 ", status %s%s",
-                start, R->samples_read, rate, R->started ? gate_accepted(R) : 0,
-                gate_rejected(R), axxb_status_name(R->status), end);
-    else
-        fprintf(stderr,
-                "%saxxb: %" PRIu64 " samples, %.0f samples/s, motions accepted %" PRIu64
-                " rejected %" PRIu64 ", status %s%s",
-                start, R->samples_read, rate, motions_accepted(R), motions_rejected(R),
-                axxb_status_name(R->status), end);
+    int fused = R->opt->cfg.mode == AXXB_MODE_FUSED;
+    uint64_t accepted = fused ? (R->started ? gate_accepted(R) : 0) : motions_accepted(R);
+    uint64_t rejected = fused ? gate_rejected(R) : motions_rejected(R);
+    fprintf(stderr,
+            "%saxxb: %" PRIu64 " samples, %.0f samples/s, %s accepted %" PRIu64
+            " rejected %" PRIu64 ", status %s%s",
+            R->progress_tty ? "\r" : "", R->samples_read, rate, fused ? "gate" : "motions",
+            accepted, rejected, axxb_status_name(R->status), R->progress_tty ? "   " : "\n");
     R->t_last = now;
     R->progress_dirty = R->progress_tty;
 }
