@@ -6,7 +6,7 @@
 # bench-cli` runs it (not `make test`). Targets: axxb's time within 1.5x of the floor's,
 # and at least 300,000 samples/s.
 #
-#   BUILD=build N=200000 BIG=10000000 RUNS=3 sh bench/cli_throughput.sh
+#   BUILD=build N=200000 BIG=10000000 RUNS=3 MODES="fused paper" sh bench/cli_throughput.sh
 #
 # Two streams, since what axxb costs beyond parsing is the library's solves:
 #   stations     axxb-sim's default, the seed's protocol: every sample a new station,
@@ -20,6 +20,8 @@ BUILD=${BUILD:-build}
 N=${N:-200000}
 BIG=${BIG:-10000000}
 RUNS=${RUNS:-3}
+# fused is the default mode; paper, the seed's, solves each calibration from two motions
+MODES=${MODES:-fused paper}
 T=$BUILD/bench
 mkdir -p "$T"
 
@@ -52,18 +54,23 @@ throughput() { # NAME SIM-ARGS...
     "$BUILD/axxb-sim" --stations "$N" --seed 1 "$@" >"$f"
     cat "$f" >/dev/null # into the page cache for both
     floor=$(best_of "$BUILD/parse_floor" "$f")
-    axxb=$(best_of "$BUILD/axxb" "$f")
-    calibs=$("$BUILD/axxb" "$f" | sed -n 's/.*"event":"summary".*"calibrations":\([0-9]*\).*/\1/p')
-    awk -v name="$name" -v n="$N" -v f="$floor" -v a="$axxb" -v c="$calibs" -v bytes="$(wc -c <"$f")" 'BEGIN {
-        fr = n / (f / 1e9); ar = n / (a / 1e9); ratio = a / f
-        printf "%-12s %d samples (%.1f MB), %d calibrations (1 in %.0f samples)\n",
-               name, n, bytes / 1e6, c, (c > 0 ? n / c : 0)
-        printf "  parse floor  %8.3f s  %9.0f samples/s\n", f / 1e9, fr
-        printf "  axxb         %8.3f s  %9.0f samples/s   (target >= 300000: %s)\n", a / 1e9, ar,
-               (ar >= 300000 ? "met" : "NOT met")
-        printf "  axxb / floor %8.2fx                        (target <= 1.5x: %s)\n", ratio,
-               (ratio <= 1.5 ? "met" : "NOT met")
+    awk -v name="$name" -v n="$N" -v f="$floor" -v bytes="$(wc -c <"$f")" 'BEGIN {
+        printf "%-12s %d samples (%.1f MB)\n", name, n, bytes / 1e6
+        printf "  parse floor   %8.3f s  %9.0f samples/s\n", f / 1e9, n / (f / 1e9)
     }'
+    for mode in $MODES; do
+        axxb=$(best_of "$BUILD/axxb" --mode "$mode" "$f")
+        calibs=$("$BUILD/axxb" --mode "$mode" "$f" |
+            sed -n 's/.*"event":"summary".*"calibrations":\([0-9]*\).*/\1/p')
+        awk -v mode="$mode" -v n="$N" -v f="$floor" -v a="$axxb" -v c="$calibs" 'BEGIN {
+            ar = n / (a / 1e9); ratio = a / f
+            printf "  axxb %-8s %8.3f s  %9.0f samples/s   (target >= 300000: %s)\n", mode, a / 1e9,
+                   ar, (ar >= 300000 ? "met" : "NOT met")
+            printf "    / floor     %8.2fx                        (target <= 1.5x: %s)", ratio,
+                   (ratio <= 1.5 ? "met" : "NOT met")
+            printf "   %d calibrations (1 in %.0f samples)\n", c, (c > 0 ? n / c : 0)
+        }'
+    done
 }
 
 echo "axxb CLI throughput: best of $RUNS runs, output to /dev/null (events flushed one by one)"
