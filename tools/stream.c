@@ -20,6 +20,7 @@ void stream_init(stream_reader *r, stream_read_fn read, void *ctx) {
     r->start = r->end = 0;
     r->eof = 0;
     r->read_errno = 0;
+    r->after_cr = 0;
 }
 
 long stream_read_fd(void *ctx, char *buf, size_t n) {
@@ -54,14 +55,22 @@ static void fill(stream_reader *r) {
         r->read_errno = errno ? errno : EIO;
 }
 
-/* Returns buf[s, e) as the next line, dropping a '\r' before the line end and a UTF-8
- * byte-order mark before the first line (Windows editors write one; it hid a
- * first-line "# mount:" header), and makes `next` the first unread byte. */
+/* The first line end in [from, to): a '\n' or a '\r', whichever comes first (a '\n'
+ * right after a '\r' is the second half of a CRLF: stream_next skips it). Two
+ * memchr scans: the second stops where the first found its '\n'. */
+static const char *line_end(const char *from, const char *to) {
+    const char *nl = memchr(from, '\n', (size_t)(to - from));
+    const char *cr = memchr(from, '\r', (size_t)((nl != NULL ? nl : to) - from));
+    return cr != NULL ? cr : nl;
+}
+
+/* Returns buf[s, e) as the next line, dropping a UTF-8 byte-order mark before the
+ * first line (Windows editors write one; it hid a first-line "# mount:" header), and
+ * makes `next` the first unread byte. */
 static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, const char **line,
                          size_t *len) {
     stream_event ev = STREAM_LINE;
     if (r->line_no == 0 && e - s >= 3 && memcmp(r->buf + s, "\xEF\xBB\xBF", 3) == 0) s += 3;
-    if (e > s && r->buf[e - 1] == '\r') e--;
     if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
         e = s + STREAM_MAX_LINE;
         ev = STREAM_LONG_LINE;
@@ -86,9 +95,10 @@ static stream_event skip_long(stream_reader *r, const char **line, size_t *len) 
         const char *nl;
         r->start = r->end = scratch;
         fill(r); /* start > 0 and the tail holds a chunk: no move, prefix intact */
-        nl = memchr(r->buf + r->start, '\n', r->end - r->start);
+        nl = line_end(r->buf + r->start, r->buf + r->end);
         if (nl != NULL) {
             r->start = (size_t)(nl - r->buf) + 1;
+            r->after_cr = *nl == '\r';
             break;
         }
     }
@@ -99,18 +109,28 @@ static stream_event skip_long(stream_reader *r, const char **line, size_t *len) 
     return STREAM_LONG_LINE;
 }
 
+/* Lines end at a '\n', a "\r\n" or a lone '\r' (files from old Mac editors and some
+ * serial-port loggers end lines so), as Python's universal newlines end them. A line
+ * is returned as soon as its '\r' is read: whether a '\n' follows is settled on the
+ * next call (after_cr), so that a live stream never waits a line for it. */
 stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
-    size_t scanned = 0; /* bytes after start known to hold no '\n' */
+    size_t scanned = 0; /* bytes after start known to hold no line end */
     for (;;) {
         const char *from = r->buf + r->start + scanned;
-        const char *nl = memchr(from, '\n', r->end - r->start - scanned);
+        const char *nl;
+        if (r->after_cr && r->start < r->end) { /* nothing scanned yet: scanned is 0 */
+            r->after_cr = 0;
+            if (r->buf[r->start] == '\n') r->start++;
+            continue;
+        }
+        nl = line_end(from, r->buf + r->end);
         if (nl != NULL) {
             size_t e = (size_t)(nl - r->buf);
+            r->after_cr = *nl == '\r';
             return emit(r, r->start, e, e + 1, line, len);
         }
         scanned = r->end - r->start;
-        /* + 1: room for the '\r' of a CRLF line of exactly the limit */
-        if (scanned > STREAM_MAX_LINE + 1) return skip_long(r, line, len);
+        if (scanned > STREAM_MAX_LINE) return skip_long(r, line, len);
         if (r->eof) {
             if (scanned == 0) return STREAM_END;
             return emit(r, r->start, r->end, r->end, line, len);

@@ -2,7 +2,7 @@
  * stream.h -- the line reader and number parser of pose streams (DESIGN.md section 5).
  *
  * One job: turn bytes into lines and lines into numbers. It knows the stream syntax
- * (separators, '#' comments, blank lines, CR before LF) and nothing about poses,
+ * (separators, '#' comments, blank lines, LF, CRLF or CR line ends) and nothing about poses,
  * layouts or the calibrator. axxb, the parse-only floor (bench/parse_floor.c) and the
  * fuzz target all read through it, so the floor measures exactly what axxb pays.
  *
@@ -44,12 +44,13 @@ typedef struct {
     size_t start, end; /* unread bytes are buf[start, end) */
     int eof;           /* the read function returned 0 */
     int read_errno;    /* errno of a failed read, 0 if none */
+    int after_cr;      /* the last line ended at a '\r': a '\n' next is its CRLF's */
     /* one full line, its terminator, a chunk, and a NUL after the last line */
     char buf[STREAM_MAX_LINE + 1 + STREAM_CHUNK + 1];
 } stream_reader;
 
 typedef enum {
-    STREAM_LINE,      /* a line: NUL-terminated, without '\n' and a '\r' before it */
+    STREAM_LINE,      /* a line: NUL-terminated, without its line end */
     STREAM_LONG_LINE, /* a line over STREAM_MAX_LINE, consumed whole; its first
                          STREAM_MAX_LINE bytes are returned (NUL-terminated) */
     STREAM_END,       /* end of input */

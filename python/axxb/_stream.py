@@ -1,8 +1,8 @@
 """Pose streams: the text format of DESIGN.md section 5, the CLI's input.
 
 One sample a line; fields separated by spaces, tabs or commas; '#' starts a comment;
-blank lines, CRLF line ends, a UTF-8 byte-order mark before the first line and a
-missing final newline are fine. Layouts:
+blank lines, LF, CRLF and lone CR line ends, a UTF-8 byte-order mark before the
+first line and a missing final newline are fine. Layouts:
 
     quat    t  x y z qx qy qz qw  x y z qx qy qz qw        (15 numbers, the default)
     rvec    t  x y z rx ry rz  x y z rx ry rz              (13 numbers, OpenCV tvec/rvec)
@@ -19,12 +19,12 @@ the same X bit for bit, and the same bad-line reports through Python and through
   (axxb_tf_from_quat with quat_tol, axxb_tf_from_rvec);
 - a line longer than 65536 bytes (a comment excepted) or holding a NUL byte is bad.
 
-The lines are those the source yields. A path, a binary file ("rb") or an iterable of
-bytes gives the CLI's lines byte for byte. A file opened in text mode gives Python's
-lines instead: its universal newlines end a line at a lone CR too (the CLI reads a CR
-that no LF follows as a character of the line, a bad field), and its encoding decides
-the bytes (str lines are encoded to UTF-8 here); open files in binary mode, or pass
-the path, for the CLI's results on such files.
+A line ends at an LF, a CRLF or a lone CR (as Python's universal newlines and the
+CLI's reader end it), and at the end of each item the source yields. A path, a binary
+file ("rb") or an iterable of bytes gives the CLI's lines byte for byte. A file opened
+in text mode gives the same lines, but its encoding decides their bytes (str lines are
+encoded to UTF-8 here); open files in binary mode, or pass the path, for the CLI's
+results on files that are not UTF-8.
 
 Bad lines never stop a stream. By default each is skipped with a StreamWarning (a
 UserWarning of the warnings module) whose text is the CLI's report,
@@ -174,15 +174,36 @@ def _open(source: Source) -> Tuple[Iterable[Any], str, Optional[Any]]:
 
 def _as_bytes(raw: Any) -> bytes:
     if isinstance(raw, str):
-        raw = raw.encode("utf-8", errors="surrogateescape")
-    elif not isinstance(raw, (bytes, bytearray)):
+        return raw.encode("utf-8", errors="surrogateescape")
+    if not isinstance(raw, (bytes, bytearray)):
         raise TypeError(f"a pose stream yields lines of str or bytes, not {type(raw).__name__}")
-    raw = bytes(raw)
-    if raw.endswith(b"\n"):
-        raw = raw[:-1]
-    if raw.endswith(b"\r"):
-        raw = raw[:-1]
-    return raw
+    return bytes(raw)
+
+
+_LINE_END = re.compile(rb"\r\n|\r|\n")
+
+
+def _lines_of(items: Iterable[Any]) -> Iterator[bytes]:
+    """The lines of the items, without their ends: tools/stream.c's rule, a line ends
+    at an LF, a CRLF or a lone CR. A binary file's items are split at LF only, so a CR
+    inside one ends a line too; an LF that starts an item after one that ended with a
+    CR is that CR's CRLF."""
+    after_cr = False
+    for raw in items:
+        line = _as_bytes(raw)
+        if after_cr and line.startswith(b"\n"):
+            line = line[1:]
+            if not line:
+                after_cr = False
+                continue
+        after_cr = line.endswith(b"\r")
+        if b"\r" not in line:  # the common case: one line, LF-ended or not
+            yield line[:-1] if line.endswith(b"\n") else line
+            continue
+        parts = _LINE_END.split(line)
+        if line.endswith((b"\n", b"\r")):
+            parts.pop()  # the empty text after the last line end
+        yield from parts
 
 
 def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]], None]:
@@ -227,8 +248,7 @@ class _Reader:
     def __iter__(self) -> Iterator[Tuple[int, Sample]]:
         lines, self.name, to_close = _open(self.source)
         try:
-            for lineno, raw in enumerate(lines, 1):
-                line = _as_bytes(raw)
+            for lineno, line in enumerate(_lines_of(lines), 1):
                 if lineno == 1 and line.startswith(b"\xef\xbb\xbf"):
                     line = line[3:]  # a byte-order mark, as the CLI's reader drops it
                 if len(line) > MAX_LINE:

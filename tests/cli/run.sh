@@ -384,12 +384,10 @@ bad_cases() { # BIN
     bad_case "$1" nul-byte 'NUL byte at byte 6 \(binary data\?\)'
     head -c 3000 "$SIM" >"$T/line" # an ELF binary: NUL bytes, no line structure
     printf '\n' >>"$T/line"
-    tr -d '\n' <"$T/line" >"$T/line2" && printf '\n' >>"$T/line2" && mv "$T/line2" "$T/line"
+    tr -d '\n\r' <"$T/line" >"$T/line2" && printf '\n' >>"$T/line2" && mv "$T/line2" "$T/line"
     bad_case "$1" binary-garbage 'NUL byte at byte [0-9]+ \(binary data\?\)'
     printf '\377\376\001garbage 1 2\n' >"$T/line"
     bad_case "$1" high-bytes 'field 1 is not a number: "\\xff\\xfe\\x01garbage"'
-    printf '5 0.1\r0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
-    bad_case "$1" lone-cr 'field 2 is not a number: "0\.1\\x0d0\.2"'
     awk 'BEGIN { for (i = 0; i < 20000; i++) printf "0.123 "; print "" }' >"$T/line"
     bad_case "$1" long-line 'line longer than 65536 bytes'
 }
@@ -477,6 +475,20 @@ sed 's/$/\r/' $BASE >"$T/crlf.txt"
 same_X "CRLF line ends" "$T/crlf.txt"
 { printf '\357\273\277'; cat $BASE; } >"$T/bom.txt"
 same_X "a UTF-8 byte-order mark before the first line" "$T/bom.txt"
+tr '\n' '\r' <$BASE >"$T/cr.txt"
+same_X "CR line ends (a lone CR ends a line)" "$T/cr.txt"
+awk '{ printf "%s%s", $0, (NR % 3 == 0 ? "\r\n" : NR % 3 == 1 ? "\r" : "\n") }' $BASE >"$T/mixed-ends.txt"
+same_X "LF, CRLF and CR line ends mixed" "$T/mixed-ends.txt"
+# A CR inside a sample line ends it: both halves are reported, each with its own number.
+{ sed -n 1,20p $BASE; printf '5 0.1\r0.2 0.3 0 0 0 1 %s\n' "$good_q"; sed -n '21,$p' $BASE; } >"$T/cr-inside.txt"
+run "$AXXB" "$T/cr-inside.txt"
+if [ "$(summary_X "$T/out")" = "$base_X" ] && [ "$(wc -l <"$T/err")" -eq 2 ] &&
+    grep -q "^axxb: $T/cr-inside.txt:21: expected 15 numbers (--layout quat), found 2\$" "$T/err" &&
+    grep -q "^axxb: $T/cr-inside.txt:22: expected 15 numbers (--layout quat), found 13\$" "$T/err"; then
+    pass
+else
+    fail "a CR inside a line: $(head -c 300 "$T/err")"
+fi
 printf '%s' "$(cat $BASE)" >"$T/no-final-newline.txt"
 same_X "no final newline" "$T/no-final-newline.txt"
 printf '%s' "$(cat "$T/crlf.txt")" >"$T/crlf-no-final-newline.txt"

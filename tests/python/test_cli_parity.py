@@ -145,6 +145,31 @@ def test_synthetic_stream_with_bad_lines(tmp_path, rng, layout, mount, mode):
     assert np.array_equal(bits(est.X), bits(final.X))
 
 
+@pytest.mark.parametrize("mode", axxb.MODES)
+def test_every_kind_of_line_end_as_the_cli_reads_it(tmp_path, rng, mode):
+    """LF, CRLF and lone CR line ends mixed, a CR inside a sample line (two bad lines),
+    a blank line made by CR CR LF: the same samples, X and reports as build/axxb."""
+    X, A, B = make_data(rng, 60, "eye-in-hand", rot_noise=1e-3, trans_noise=1e-3)
+    ends = [b"\n", b"\r\n", b"\r", b"\r\r\n"]
+    data = b""
+    for i, (a, b) in enumerate(zip(A, B)):
+        line = " ".join("%.12g" % v for v in LAYOUT_LINE["quat"](0.01 * i, a, b)).encode()
+        data += line + ends[i % len(ends)]
+        if i % 9 == 4:
+            data += b"1 2 3\r4 5 6\n"
+    p = tmp_path / "line-ends.txt"
+    p.write_bytes(data[:-1])  # and no final line end
+    events, stderr, code = run_cli("--mode", mode, p)
+    made, final, reports = python_run(p, mount="eye-in-hand", mode=mode)
+    assert final.ok and events[-1]["samples_used"] == 60
+    check_same(events, made, final, "eye-in-hand")
+    assert reports == stderr
+    assert len(reports) == 2 * len(range(4, 60, 9))
+    with open(p, "rb") as f:
+        assert np.array_equal(bits(axxb.calibrate_file(f, mode=mode, on_bad_line="skip").X),
+                              bits(final.X))
+
+
 def test_config_flags_match_keywords(tmp_path, rng):
     """Non-default thresholds, given in degrees on both sides, give the same bits."""
     X, A, B = make_data(rng, 80, max_angle=1.0, rot_noise=1e-3, trans_noise=1e-3)

@@ -457,19 +457,25 @@ def test_read_stream_checks_its_arguments_at_the_call(tmp_path):
     assert len(list(axxb.read_stream(p))) == 1
 
 
-def test_text_mode_files_end_lines_at_a_lone_cr_as_documented(tmp_path):
-    """Documented, not changed: a text-mode file yields Python's lines (universal
-    newlines), a path or a binary file the CLI's."""
+def test_a_lone_cr_ends_a_line_in_every_kind_of_source(tmp_path):
+    """A path, a binary file, a text-mode file and an iterable of lines split alike: at
+    LF, CRLF and a lone CR (tools/stream.c's rule, and Python's universal newlines)."""
     p = tmp_path / "cr.txt"
-    p.write_bytes((GOOD + "\r" + GOOD + "\n").encode())
-    with pytest.warns(axxb.StreamWarning, match=r'field 15 is not a number: "1\\x0d0"'):
-        assert len(list(axxb.read_stream(p))) == 0
-    with open(p, "rb") as f, pytest.warns(axxb.StreamWarning):
-        assert len(list(axxb.read_stream(f))) == 0
+    p.write_bytes((GOOD + "\r" + GOOD + "\r\n" + GOOD + "\r").encode())
+    assert len(list(axxb.read_stream(p))) == 3
+    with open(p, "rb") as f:
+        assert len(list(axxb.read_stream(f))) == 3
     with open(p) as f:
-        assert len(list(axxb.read_stream(f))) == 2
+        assert len(list(axxb.read_stream(f))) == 3
+    # an item ending in CR, then one starting with its LF: one line end, not two
+    items = [(GOOD + "\r").encode(), b"\n", (GOOD + "\r").encode(), ("\n" + GOOD).encode()]
+    assert len(list(axxb.read_stream(items))) == 3
+    reports = []
+    assert len(list(axxb.read_stream([b"1 2\r" + GOOD.encode()],
+                                     on_bad_line=lambda *a: reports.append(a)))) == 1
+    assert [r[1:] for r in reports] == [(1, "expected 15 numbers (--layout quat), found 2")]
     doc = axxb._stream.__doc__
-    assert "text mode" in doc and "lone CR" in doc
+    assert "lone CR" in doc
 
 
 def test_a_matrix_a_little_off_is_reported_as_the_cli_reports_it(tmp_path, rng):
