@@ -508,14 +508,29 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+# The --progress line's period, s: on a terminal, redrawn in place; to a file or a
+# pipe (a log), whole lines, as build/axxb writes them (PROGRESS_LOG_PERIOD there).
+PROGRESS_PERIOD = 0.2
+PROGRESS_LOG_PERIOD = 10.0
+
+
+def _is_terminal(f: IO[str]) -> bool:
+    try:
+        return f.isatty()
+    except (AttributeError, ValueError):  # a stand-in without isatty, or closed
+        return False
+
+
 class _Progress:
-    """The --progress line: redrawn in place at most five times a second, broken before
-    any other message so the two never share a line."""
+    """The --progress line: on a terminal, redrawn in place at most five times a second
+    and broken before any other message so the two never share a line; elsewhere a
+    whole line every PROGRESS_LOG_PERIOD seconds, and one at the end."""
 
     def __init__(self, enabled: bool, total: int, err: IO[str]) -> None:
         self.enabled = enabled
         self.total = total
         self.err = err
+        self.tty = _is_terminal(err)
         self.start = self.last = _time.monotonic()
         self.dirty = False
         self.done = self.written = self.skipped = 0
@@ -524,14 +539,16 @@ class _Progress:
         if not self.enabled:
             return
         now = _time.monotonic()
-        if not force and now - self.last < 0.2:
+        period = PROGRESS_PERIOD if self.tty else PROGRESS_LOG_PERIOD
+        if not force and now - self.last < period:
             return
         rate = self.done / (now - self.start) if now > self.start else 0.0
-        self.err.write(f"\r{PROG}: {self.done}/{self.total} robot lines, {self.written} "
-                       f"samples, {self.skipped} skipped, {rate:.1f} images/s   ")
+        lead, tail = ("\r", "   ") if self.tty else ("", "\n")
+        self.err.write(f"{lead}{PROG}: {self.done}/{self.total} robot lines, {self.written} "
+                       f"samples, {self.skipped} skipped, {rate:.1f} images/s{tail}")
         self.err.flush()
         self.last = now
-        self.dirty = True
+        self.dirty = self.tty
 
     def brk(self) -> None:
         if self.dirty:

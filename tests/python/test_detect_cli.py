@@ -292,8 +292,28 @@ def test_help_version_and_progress(folder, baseline):
     assert out == baseline
     assert f"axxb-detect: {N_IMAGES}/{N_IMAGES} robot lines, {N_IMAGES} samples, 0 skipped" \
         in err and err.endswith("\n")
+    assert "\r" not in err  # stderr is a pipe: whole lines, no redraws
     rc, out, err = run(d, "--mount", "eye-to-hand", check_rc=0)
     assert "\n# mount: eye-to-hand\n" in out
+
+
+def test_progress_redraws_in_place_only_on_a_terminal():
+    import io
+
+    from axxb.detect import _Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    for err, tty in ((Terminal(), True), (io.StringIO(), False)):
+        p = _Progress(True, 3, err)
+        p.done = p.written = 1
+        p.tick(force=True)
+        p.brk()
+        text = err.getvalue()
+        assert text.startswith("\r") == tty and text.endswith("\n")
+        assert text.count("\n") == 1 and "1/3 robot lines, 1 samples, 0 skipped" in text
 
 
 def test_installed_command(folder, baseline):
