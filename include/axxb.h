@@ -121,6 +121,13 @@ extern "C" {
 /* ---------------------------------------------------------------------------------
  * Status codes. 0 is success, every error is negative.
  * ------------------------------------------------------------------------------- */
+/* The rotation residual (RMS a component, rad) past which AXXB_ERR_INCONSISTENT says no
+ * X explains the rotations: past any pose sensor's noise (the real streams of
+ * ../shared/data/real fit to 0.001-0.022), short of what a wrong mount or an inverted
+ * transform leaves (0.13-0.30 on the same streams). An inconsistent estimate at or
+ * under it was judged by its translations. */
+#define AXXB_INCONSISTENT_ROT_RAD 0.07
+
 typedef enum {
     AXXB_OK = 0,
     /* bad input data: the sample is skipped and no state changes */
@@ -160,15 +167,22 @@ typedef enum {
     /* fused mode: the data contradict A X = X B */
     AXXB_ERR_INCONSISTENT = -17,    /* the rotations disagree, at the best X, by more
                                        than any sensor's noise (residual_rot_rad, the
-                                       residual's RMS a component, over 0.07 rad): the
+                                       residual's RMS a component, over
+                                       AXXB_INCONSISTENT_ROT_RAD, 0.07 rad): the
                                        wrong mount, or a transform inverted (T_target_
                                        camera for T_camera_target, T_gripper_base for
                                        T_base_gripper). Nothing is determined.
-                                       With every rotation about one axis, where
-                                       rotations agree under any mount: translation
-                                       residuals over a quarter of the camera
-                                       translations' own spread (not with
-                                       AXXB_NO_AXIS_TURN).
+                                       Or the translations disagree: residuals (RMS
+                                       a component) over a quarter of the camera
+                                       translations' spread and 5% of their RMS, in
+                                       quadrature (the real files fit to 1-7% of the
+                                       spread): camera translations in another unit
+                                       than the robot's (millimetres against metres),
+                                       quaternions read w first, or, with every
+                                       rotation about one axis, where rotations agree
+                                       under any mount, the wrong mount (not with
+                                       AXXB_NO_AXIS_TURN). Never with unknown_scale,
+                                       which fits the unit.
                                        Also, with camera poses as input, while the
                                        gate has rejected more samples than it
                                        accepted: the accepted ones make an X the

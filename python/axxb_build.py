@@ -32,6 +32,7 @@ CDEF = r"""
 #define AXXB_OUTCOME_COUNT ...
 static const double AXXB_DEFAULT_ORTHONORMAL_TOL;
 static const double AXXB_DEFAULT_QUATERNION_TOL;
+static const double AXXB_INCONSISTENT_ROT_RAD;
 
 typedef enum {
     AXXB_OK,

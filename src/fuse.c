@@ -45,16 +45,15 @@
  * enough above its ~1e-16 error that the shifted matrix stays positive definite,
  * small enough that one solve already damps every other direction by ~1e-8 / gap. */
 #define SHIFT_REL 1e-8
-/* The rotation residual's RMS a component beyond which no X explains the data: 0.07
- * rad (4 deg a component, 7 deg of angle) is past any pose sensor's noise (the real
- * streams of ../shared/data/real fit to 0.001-0.022 rad) and short of what a wrong
- * mount or an inverted transform leaves (0.13-0.30 rad on the same streams; the
- * rotations of such data still spread, so the spread test alone called them
- * no_motion). */
-#define INCONSISTENT_RMS 0.07
-/* The same for translations, where the rotations cannot tell (parallel axes): a
- * fraction of their own spread, as no length may be a constant here (Finding 5). */
+/* The rotation residual's RMS a component beyond which no X explains the data (axxb.h:
+ * 4 deg a component, 7 deg of angle; the rotations of a wrong mount's data still spread,
+ * so the spread test alone called them no_motion). */
+#define INCONSISTENT_RMS AXXB_INCONSISTENT_ROT_RAD
+/* The same for translations, against the camera translations themselves, as no length
+ * may be a constant here (Finding 5): a residual (RMS a component) over a quarter of
+ * their spread and 5% of their RMS, the two in quadrature (translations_contradict). */
 #define INCONSISTENT_SHARE 0.25
+#define INCONSISTENT_DISTANCE 0.05
 /* An equilibrated joint system with a smaller reciprocal condition number is
  * singular to rounding: its step would be noise. */
 #define STEP_RCOND_MIN 1e-12
@@ -367,6 +366,22 @@ static void trans_normal(const axxb__fuse_stats *f, const trans_sums *t, double 
 /* sum |tct_i - mean tct|^2: the camera translations' own spread */
 static double tct_scatter(const axxb__fuse_stats *f) {
     return f->Ttc - axxb__dot3(f->Stc, f->Stc) / f->n;
+}
+
+/* Is s2t, the translation residual's variance a component, more than noise? A wrong
+ * scale leaves residuals in proportion to the camera translations' spread (a constant
+ * part goes into X), so the spread is the yardstick, and INCONSISTENT_SHARE of it is
+ * past noise: the real streams of ../shared/data/real fit to 1-7% of theirs, while
+ * camera translations in another unit than the robot's (millimetres against metres,
+ * centimetres, inches, and the other way) leave 40-90% or more, and a mount that
+ * rotations about one axis cannot tell over 100%. The distance term keeps a camera
+ * that always looks at the target's centre, whose translations barely spread, from
+ * being judged by its noise: 5% of the distance is past any pose sensor (the real
+ * streams: 0.1-2%). Data at twice or half the scale are caught or not as the geometry
+ * has it. */
+static int translations_contradict(const axxb__fuse_stats *f, double s2t) {
+    return !(3.0 * f->n * s2t <= INCONSISTENT_SHARE * INCONSISTENT_SHARE * tct_scatter(f) +
+                                     INCONSISTENT_DISTANCE * INCONSISTENT_DISTANCE * f->Ttc);
 }
 
 /* ---- residual scales ---------------------------------------------------------------- */
@@ -1172,8 +1187,15 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
             for (i = 0; i < 6; i++) s.cov[i][i] = INFINITY;
             s.var_rho = INFINITY;
         }
-        s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
-        s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
+        /* An unknown scale is fitted, and is what such translations need. The sigmas
+         * stay infinite, the covariance 0, as for every outcome but OK. */
+        if (!unknown_scale && translations_contradict(f, s2t)) {
+            s.outcome = AXXB__FUSE_INCONSISTENT;
+            memset(s.cov, 0, sizeof s.cov);
+        } else {
+            s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
+            s.sigma_trans_m = sqrt(s.cov[3][3] + s.cov[4][4] + s.cov[5][5]);
+        }
         s.residual_rot_rad = sqrt(s2r);
         s.residual_trans_m = sqrt(s2t);
     } else {
@@ -1189,14 +1211,11 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
             s.residual_trans_m = sqrt(rss);
 #ifndef AXXB_NO_AXIS_TURN
             /* Rotations about one axis agree under any mount, and the rotation test
-             * cannot see a wrong one; the translations can: a residual of over
-             * INCONSISTENT_SHARE of the camera translations' own spread (RMS a
-             * component, both) is no noise (SCARA-like streams: 0.002 m right, 0.32 m
-             * under the wrong mount, against 0.2-0.3 m of spread). Only after the turn
-             * search: without it the translation is solved at an arbitrary turn. */
-            if (!(3.0 * f->n * rss <= INCONSISTENT_SHARE * INCONSISTENT_SHARE *
-                                          tct_scatter(f)))
-                s.outcome = AXXB__FUSE_INCONSISTENT;
+             * cannot see a wrong one; the translations can (SCARA-like streams: 0.002 m
+             * right, 0.32 m under the wrong mount, against 0.2-0.3 m of spread). Only
+             * after the turn search: without it the translation is solved at an
+             * arbitrary turn. */
+            if (translations_contradict(f, rss)) s.outcome = AXXB__FUSE_INCONSISTENT;
 #endif
         }
     }

@@ -55,9 +55,7 @@ void axxb__rt_inv(axxb_rt *out, const axxb_rt *a);
 /* out <- a^-1 * b: the motion from pose a to pose b */
 void axxb__rt_between(axxb_rt *out, const axxb_rt *a, const axxb_rt *b);
 
-static inline double axxb__dot3(const double a[3], const double b[3]) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+double axxb__dot3(const double a[3], const double b[3]);
 double axxb__norm3(const double a[3]);
 
 /* ---- rodrigues.c: rotation matrix <-> axis-angle -------------------------------- */

@@ -83,6 +83,10 @@ static double norm3_scaled(const double a[3]) {
     return m * sqrt(s);
 }
 
+double axxb__dot3(const double a[3], const double b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
 double axxb__norm3(const double a[3]) {
     double s = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
     /* The plain sum of squares overflows above ~1e154 and loses its bits to underflow

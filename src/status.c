@@ -31,7 +31,8 @@ const char *axxb_strerror(axxb_status s) {
                "determined";
     case AXXB_ERR_TOO_LARGE: return "translation coordinate beyond 1e30";
     case AXXB_ERR_INCONSISTENT:
-        return "data contradict AX = XB: wrong mount, an inverted transform, or mostly outliers?";
+        return "data contradict AX = XB: wrong mount, an inverted transform, camera and robot "
+               "translations in different units, or mostly outliers?";
     case AXXB_ERR_NO_AXIS_TRANSLATION:
         return "all rotation axes parallel: X's translation along them not determined";
     }

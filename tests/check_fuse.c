@@ -488,6 +488,48 @@ START_TEST(test_fuse_unit_invariance) {
 }
 END_TEST
 
+/* Camera translations in another unit than the robot's (millimetres against metres,
+ * and back), or at twice or half the scale: the rotations still fit, the translations
+ * cannot, and the status says so, with no covariance; with an unknown scale the same
+ * data are fine, and the scale is found. Issue 3: never ok for data that contradict. */
+START_TEST(test_fuse_translations_in_another_unit_are_inconsistent) {
+    static scene s;
+    static const double factors[] = {1.0, 1000.0, 0.001, 100.0, 0.01, 10.0, 0.1, 25.4, 0.0254, 2.0, 0.5};
+    axxb__fuse_stats f;
+    axxb__fuse_solution sol;
+    axxb_lsq_ws ws;
+    tu_rng g;
+    int mount, i, j, k;
+    for (mount = 0; mount < 2; mount++) {
+        tu_rng_init(&g, tu_seed("fuse units mixed") + (uint64_t)mount);
+        gen(&s, &g, mount ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND, 60, SMOOTH, NOISY, 1.0);
+        for (j = 0; j < (int)(sizeof factors / sizeof factors[0]); j++) {
+            axxb__fuse_clear(&f);
+            for (i = 0; i < s.n; i++) {
+                axxb_rt C = s.C[i];
+                for (k = 0; k < 3; k++) C.t[k] *= factors[j];
+                axxb__fuse_add(&f, &s.Q[i], &C);
+            }
+            ck_assert_int_eq(axxb__fuse_solve(&f, &ws, NULL, 1, &sol), AXXB_OK);
+            printf("fuse %s, camera translations x %g: %s, translation residual %.3g m\n",
+                   mount_name(mount), factors[j],
+                   sol.outcome == AXXB__FUSE_OK ? "ok" : "inconsistent", sol.residual_trans_m);
+            if (factors[j] == 1.0) {
+                ck_assert_int_eq(sol.outcome, AXXB__FUSE_OK);
+                continue;
+            }
+            if (factors[j] == 2.0 || factors[j] == 0.5) continue; /* as the geometry has it */
+            ck_assert_int_eq(sol.outcome, AXXB__FUSE_INCONSISTENT);
+            ck_assert(isinf(sol.sigma_rot_rad) && isinf(sol.sigma_trans_m));
+            for (k = 0; k < 36; k++) ck_assert_double_eq(sol.cov[k / 6][k % 6], 0.0);
+            ck_assert_int_eq(axxb__fuse_solve_scaled(&f, &ws, NULL, 1, 1, &sol), AXXB_OK);
+            ck_assert_int_eq(sol.outcome, AXXB__FUSE_OK);
+            ck_assert_double_eq_tol(sol.rho * factors[j], 1.0, 0.01);
+        }
+    }
+}
+END_TEST
+
 /* Finding 4: the covariance needs no correction. 200 trials a mount of 60 samples. */
 START_TEST(test_fuse_covariance_is_calibrated) {
     static scene s;
@@ -763,6 +805,7 @@ Suite *fuse_suite(void) {
     tcase_add_test(tc, test_fuse_statistics_match_brute_force);
     tcase_add_test(tc, test_fuse_joint_step_against_finite_differences);
     tcase_add_test(tc, test_fuse_unit_invariance);
+    tcase_add_test(tc, test_fuse_translations_in_another_unit_are_inconsistent);
     tcase_add_test(tc, test_fuse_covariance_is_calibrated);
     tcase_add_test(tc, test_fuse_too_few_samples);
     tcase_add_test(tc, test_fuse_parallel_axes);

@@ -156,6 +156,21 @@ static void unit_hint(run *R) {
             span, d, d * 1000.0);
 }
 
+/* Camera translations in another unit than the robot's contradict AX = XB at a known
+ * scale, and an unknown scale fits them: worth a word when the translations are what no
+ * X fits (not the rotations, which units leave alone, nor the gate's counts, which
+ * overrule an X that fits when outliers are the most). */
+static void scale_hint(run *R, const axxb_estimate *e) {
+    if (e->status != AXXB_ERR_INCONSISTENT || R->cfg.unknown_scale) return;
+    if (e->rejected_screw + e->rejected_residual > e->samples_accepted) return;
+    if (!(e->residual_rot_rad <= AXXB_INCONSISTENT_ROT_RAD)) return;
+    progress_break(R);
+    fputs("axxb: hint: no X fits these poses: if the camera's translations are in another "
+          "unit than the robot's (millimetres against metres), --unknown-scale fits it; "
+          "else check --mount and that no pose is inverted\n",
+          stderr);
+}
+
 /* ---- help ------------------------------------------------------------------------ */
 
 static void print_help(void) {
@@ -193,7 +208,8 @@ static void print_help(void) {
         "\"unobservable_axis\", or no_rotation), \"status\" and the counts (fused: \"gate\").\n"
         "Fused statuses: ok, too_few_motions, no_axis_translation, parallel_axes,\n"
         "no_rotation, no_motion, inconsistent (the data contradict AX = XB: the wrong\n"
-        "mount, an inverted transform, or mostly outliers), no_scale. Numbers are %%.17g;\n"
+        "mount, an inverted transform, camera translations in another unit than the\n"
+        "robot's, or mostly outliers), no_scale. Numbers are %%.17g;\n"
         "sigmas are null when unknown (an X fitted exactly by three samples).\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
         "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
@@ -1010,6 +1026,7 @@ int main(int argc, char **argv) {
         progress_break(&R);
     }
     if (est.status != AXXB_OK) unit_hint(&R);
+    scale_hint(&R, &est);
     if (opt.text)
         text_summary(&R, &est);
     else

@@ -288,12 +288,14 @@ class Estimate:
                      it only before their first calibration
     inconsistent     (fused) the data contradict A X = X B: rotation residuals beyond any
                      sensor's noise (residual_rot_rad over 0.07 rad), translation
-                     residuals over a quarter of the translations' spread when every
-                     rotation is about one axis, or (camera poses
-                     as input) a gate that has rejected more samples than it accepted
-                     (X then holds the estimate of
-                     the accepted ones, not to be trusted). The usual causes: the wrong
-                     mount, or a transform inverted (T_target_camera for T_camera_target)
+                     residuals over a quarter of the camera translations' spread and 5%
+                     of their RMS (camera translations in another unit than the
+                     robot's, quaternions read w first; never with unknown_scale), or
+                     (camera poses as input) a gate that has rejected more samples than
+                     it accepted (X then holds the estimate of the accepted ones, not to
+                     be trusted). The usual causes: the wrong mount, a transform
+                     inverted (T_target_camera for T_camera_target), or millimetres
+                     against metres
     """
 
     X: np.ndarray
@@ -934,7 +936,16 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
 
 def warn_if_units_look_wrong(est: Estimate, config: Mapping[str, Any], span: float) -> None:
     """A UnitWarning when a batch ends without an estimate and the robot's positions
-    span over 10x max_translation: the CLI's hint (tools/axxb.c, unit_hint), in its words."""
+    span over 10x max_translation, or inconsistent when no X fits (not when the gate's
+    counts overrule one): the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in
+    its words."""
+    if est.status == "inconsistent" and not config["unknown_scale"] and \
+            not est.rejected_screw + est.rejected_residual > est.samples_accepted and \
+            est.residual_rot_rad <= lib.AXXB_INCONSISTENT_ROT_RAD:
+        warn_at_caller(UnitWarning(
+            "no X fits these poses: if the camera's translations are in another unit than "
+            "the robot's (millimetres against metres), unknown_scale=True fits it; else "
+            "check the mount and that no pose is inverted"))
     d = float(config["max_translation"])
     if est.ok or config["mode"] == "traditional" or not span > 10.0 * d:
         return

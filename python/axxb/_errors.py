@@ -132,7 +132,8 @@ class DegenerateError(Error):
     """The data do not determine the result asked for: too few motions, every motion pair
     degenerate (parallel rotation axes, rotations too small), pure translations, no
     motion, camera translations that do not fix the scale, or data that contradict
-    A X = X B (status "inconsistent": the wrong mount, or a transform inverted)."""
+    A X = X B (status "inconsistent": the wrong mount, a transform inverted, or camera
+    translations in another unit than the robot's)."""
 
 
 class SolverError(Error):
@@ -158,8 +159,9 @@ class StreamWarning(UserWarning):
 class UnitWarning(UserWarning):
     """A batch gave no estimate from a robot whose positions span far more than
     max_translation (rule 3's d, a length in the poses' unit): most likely poses in
-    millimetres with d in metres, which refuses every motion. The CLI says the same on
-    stderr."""
+    millimetres with d in metres, which refuses every motion; or status "inconsistent"
+    with no X that fits, as camera translations in another unit than the robot's give
+    (unknown_scale=True fits the unit). The CLI says the same on stderr."""
 
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))

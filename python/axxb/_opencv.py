@@ -184,7 +184,9 @@ _HINTS = {
                 "centre",
     "inconsistent": "the poses contradict AX = XB: check the mount (eye-in-hand: "
                     "R_gripper2base, R_target2cam as OpenCV defines them), that no "
-                    "transform is inverted, and for outliers among few poses",
+                    "transform is inverted, that t_target2cam and t_gripper2base are in "
+                    "one unit (metres both, or pass unknown_scale=True), and for outliers "
+                    "among few poses",
 }
 _GATE_HINT = ("the outlier gate judged none of the poses (it judges them against each other "
               "from about 6 on, by their motions of gate_beta_deg or more) and uses none it "
@@ -267,8 +269,8 @@ def calibrate_hand_eye(
     - no_rotation: pure translations; no_motion: no rotation and hardly any translation
       (fused mode);
     - no_scale: with unknown_scale=True, camera translations that do not fix the scale;
-    - inconsistent: poses that contradict AX = XB, usually the wrong mount or an inverted
-      transform (fused mode).
+    - inconsistent: poses that contradict AX = XB, usually the wrong mount, an inverted
+      transform, or camera and robot translations in different units (fused mode).
     """
     if opencv_args or method is not None:
         given = "a fifth positional argument" if opencv_args else "method="

@@ -601,13 +601,15 @@ check "an explicit --mount wins" test "$(summary_field "$T/out" mount)" = eye-in
 check "the wrong mount: status inconsistent, not a degenerate motion" \
     test "$(summary_field "$T/out" status)" = inconsistent
 check "the wrong mount: exit 1 (no estimate)" test "$rc" = 1
+check "the wrong mount, rotations that contradict: no word of units" \
+    test -z "$(grep "axxb: hint: no X fits" "$T/err")"
 "$SIM" --stations 400 --seed 1 --outliers 0.5 | "$AXXB" --format text >"$T/half.txt" 2>/dev/null
 check "half the samples outliers: inconsistent, and the text says the gate rejected most" \
     grep -q "(the gate rejected [0-9]* samples and accepted [0-9]*: the X of those it accepted" \
     "$T/half.txt"
 run "$AXXB" --mount eye-in-hand --format text "$T/e2h.txt"
 check "the wrong mount: the text summary says what to check" \
-    grep -q "no estimate: data contradict AX = XB: wrong mount, an inverted transform, or mostly outliers?" "$T/out"
+    grep -q "no estimate: data contradict AX = XB: wrong mount, an inverted transform, camera and robot translations in different units, or mostly outliers?" "$T/out"
 run "$AXXB" --mount eye-to-hand "$T/e2h.txt"
 check "a matching --mount: silent" test ! -s "$T/err"
 # A line refused before the first sample does not end the header: the mount, and X,
@@ -725,6 +727,24 @@ done
 run "$AXXB" "$T/sc-poses.txt"
 check "scale 10 without --unknown-scale: no scale field" \
     test -z "$(grep '"scale"' "$T/out")"
+# camera translations in millimetres against a robot in metres (and the other way):
+# the data contradict AX = XB unless the scale is unknown, and then it is found
+for mm in 1000 0.001; do
+    "$SIM" --stations 200 --seed 33 --scale $mm >"$T/units.txt"
+    run "$AXXB" "$T/units.txt"
+    check "fused, camera translations x $mm: status inconsistent, exit 1" \
+        test "$rc" = 1 -a "$(summary_field "$T/out" status)" = inconsistent
+    check "fused, camera translations x $mm: no estimate event says ok" \
+        test -z "$(grep '"event":"estimate"' "$T/out" | grep '"status":"ok"')"
+    check "fused, camera translations x $mm: the hint names --unknown-scale" \
+        grep -q "axxb: hint: no X fits these poses: if the camera's translations are in another unit than the robot's (millimetres against metres), --unknown-scale fits it" "$T/err"
+    run "$AXXB" --unknown-scale "$T/units.txt"
+    check "fused, camera translations x $mm, --unknown-scale: no hint" test ! -s "$T/err"
+    check "fused, camera translations x $mm, --unknown-scale: ok" \
+        test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
+    check "fused, camera translations x $mm, --unknown-scale: the scale within 2%" \
+        scale_near "$T/out" $mm 0.02
+done
 "$SIM" --stations 300 --seed 32 --scale 0.1 --camera-input motions >"$T/sc-noisy.txt"
 run "$AXXB" --unknown-scale --camera-input motions <"$T/sc-noisy.txt"
 normalize "$T/out" >"$T/g7"

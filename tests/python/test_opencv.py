@@ -218,6 +218,31 @@ def test_every_degenerate_status_raises_degenerate_error(rng, status):
     assert status in str(e) and axxb.strerror(e.code) in str(e)
 
 
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_camera_translations_in_millimetres_are_inconsistent_unless_the_scale_is_unknown(
+        rng, mount):
+    """t_target2cam in millimetres against t_gripper2base in metres (a detector's board
+    size in mm): the rotations fit, the translations cannot; the error says so and names
+    the way out, and unknown_scale=True fits the unit."""
+    X, A, B = make_data(rng, 40, mount, rot_noise=1e-3, trans_noise=1e-3)
+    B = np.array(B, copy=True)
+    B[:, :3, 3] *= 1000.0
+    inputs = opencv_inputs(A, B, mount)
+    with pytest.raises(axxb.DegenerateError, match="one unit") as ei, \
+            pytest.warns(axxb.UnitWarning, match="unknown_scale=True fits it"):
+        axxb.calibrate_hand_eye(*inputs, mount=mount)
+    assert ei.value.status == "inconsistent"
+    with pytest.warns(axxb.UnitWarning, match="unknown_scale=True fits it"):
+        est = axxb.calibrate(A, B, mount=mount)
+    assert est.status == "inconsistent" and est.sigma_trans_m is None and est.covariance is None
+    assert est.residual_rot_rad <= axxb._lib.AXXB_INCONSISTENT_ROT_RAD  # the rotations fit
+    est = axxb.calibrate(A, B, mount=mount, unknown_scale=True)
+    assert est.status == "ok" and abs(est.scale / 1000.0 - 1.0) < 0.02
+    R, t = axxb.calibrate_hand_eye(*inputs, mount=mount, unknown_scale=True)
+    rot_err, trans_err = errors(R, t, X)
+    assert rot_err < 0.01 and trans_err < 0.01
+
+
 def test_every_c_status_has_its_code():
     """The status table comes from the C library: no status of the enum is missing, and
     every degenerate one maps to DegenerateError."""
