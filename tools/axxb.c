@@ -878,7 +878,12 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
             bad_line(R, line_no, "%s: %s (off by %.2g: rounding? a matrix printed with 6 "
                      "decimals can be 1.7e-6 off, with 5 1.7e-5; --orthonormal-tol takes such)",
                      pose_which_name(which), axxb_strerror(st), off);
-        else
+        else if (st == AXXB_ERR_NOT_UNIT_QUATERNION) {
+            double norm = pose_quaternion_norm(v, which);
+            bad_line(R, line_no, "%s: %s (norm %.9g, off by %.2g; --quat-tol is %g)",
+                     pose_which_name(which), axxb_strerror(st), norm, fabs(norm - 1.0),
+                     R->opt->quat_tol);
+        } else
             bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
         return;
     }

@@ -3,6 +3,7 @@
  */
 #include "pose.h"
 
+#include <math.h>
 #include <string.h>
 
 static const char *const layout_names[] = {"quat", "rvec", "matrix"};
@@ -77,6 +78,12 @@ axxb_status pose_from_numbers(pose_layout layout, const double *v, double quat_t
     if (st != AXXB_OK) return st;
     *which = POSE_CAMERA;
     return one_pose(layout, v + 1 + per_pose, quat_tol, T_camera_target);
+}
+
+double pose_quaternion_norm(const double *v, pose_which which) {
+    const double *q = v + 1 + (layout_fields[POSE_LAYOUT_QUAT] - 1) / 2 * (size_t)which + 3;
+    /* summed as axxb_tf_from_quat sums it, so that the norm reported is the one judged */
+    return sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
 }
 
 static void write_pose(FILE *f, pose_layout layout, int digits, const axxb_tf *T) {

@@ -44,6 +44,10 @@ axxb_status pose_from_numbers(pose_layout layout, const double *v, double quat_t
                               axxb_tf *T_base_gripper, axxb_tf *T_camera_target,
                               pose_which *which);
 
+/* The norm of the quaternion of the `which` pose in a quat-layout sample v (as
+ * pose_from_numbers reads it): what a not_unit_quaternion error is off by. */
+double pose_quaternion_norm(const double *v, pose_which which);
+
 /* Writes one sample line in the layout, numbers with %.*g of `digits` digits. */
 void pose_write(FILE *f, pose_layout layout, int digits, double t,
                 const axxb_tf *T_base_gripper, const axxb_tf *T_camera_target);

@@ -36,6 +36,7 @@ names the stream's mount; calibrate_file reads it (see there), read_stream ignor
 """
 from __future__ import annotations
 
+import math
 import os
 import re
 from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional, Tuple, Union
@@ -143,6 +144,10 @@ def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
         T[:3, :] = v.reshape(3, 4)
         T[3, :] = (0.0, 0.0, 0.0, 1.0)
         s = lib.AXXB_OK
+    if s == lib.AXXB_ERR_NOT_UNIT_QUATERNION:  # worded as tools/axxb.c push_sample words it
+        norm = math.sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6])
+        raise _BadLine(f"{strerror(s)} (norm {norm:.9g}, off by {abs(norm - 1.0):.2g}; "
+                       f"--quat-tol is {quat_tol:g})", s)
     if s != lib.AXXB_OK:
         raise _BadLine(strerror(s), s)
     return T

@@ -375,11 +375,11 @@ bad_cases() { # BIN
     printf '5 1e155 0.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
     bad_case "$1" too-large 'T_base_gripper: translation coordinate beyond 1e30'
     printf '5 0.1 0.2 0.3 0 0 0 1.1 %s\n' "$good_q" >"$T/line"
-    bad_case "$1" quat-norm 'T_base_gripper: quaternion is not of unit norm within tolerance'
+    bad_case "$1" quat-norm 'T_base_gripper: quaternion is not of unit norm within tolerance \(norm 1\.1, off by 0\.1; --quat-tol is 1e-06\)'
     printf '5 %s 0.1 0.2 0.3 0 0 0 1.000002\n' "$good_q" >"$T/line"
-    bad_case "$1" quat-just-over 'T_camera_target: quaternion is not of unit norm within tolerance'
+    bad_case "$1" quat-just-over 'T_camera_target: quaternion is not of unit norm within tolerance \(norm 1\.000002, off by 2e-06; --quat-tol is 1e-06\)'
     printf '5 0 0 0 0 0 0 0 %s\n' "$good_q" >"$T/line"
-    bad_case "$1" quat-zero 'T_base_gripper: quaternion is not of unit norm within tolerance'
+    bad_case "$1" quat-zero 'T_base_gripper: quaternion is not of unit norm within tolerance \(norm 0, off by 1; --quat-tol is 1e-06\)'
     printf '5 0.1\0000.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
     bad_case "$1" nul-byte 'NUL byte at byte 6 \(binary data\?\)'
     head -c 3000 "$SIM" >"$T/line" # an ELF binary: NUL bytes, no line structure

@@ -107,9 +107,14 @@ BAD_LINES = [
     ("0 0 0 0 0 0 0 1 1 2 3 0 0 -inf 1", "T_camera_target: input contains NaN or infinity"),
     ("nan 0 0 0 0 0 0 1 1 2 3 0 0 0 1", "time t is not finite"),
     ("0 0 0 0 0 0 0 1.001 1 2 3 0 0 0 1",
-     "T_base_gripper: quaternion is not of unit norm within tolerance"),
+     "T_base_gripper: quaternion is not of unit norm within tolerance "
+     "(norm 1.001, off by 0.001; --quat-tol is 1e-06)"),
     ("0 0 0 0 0 0 0 0 1 2 3 0 0 0 1",
-     "T_base_gripper: quaternion is not of unit norm within tolerance"),
+     "T_base_gripper: quaternion is not of unit norm within tolerance "
+     "(norm 0, off by 1; --quat-tol is 1e-06)"),
+    ("0 0 0 0 0 0 0 1 1 2 3 0.6 0 0 0.800002",
+     "T_camera_target: quaternion is not of unit norm within tolerance "
+     "(norm 1.0000016, off by 1.6e-06; --quat-tol is 1e-06)"),
     ("0 0 0 0 0 0 0 1 1 2 3 0 0 0 1e999", 'field 15 is out of the range of a double: "1e999"'),
     ("0 0 0 0 0 0 0 1 1 2 3 0 0 0 -0x1p99999",
      'field 15 is out of the range of a double: "-0x1p99999"'),
