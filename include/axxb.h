@@ -187,7 +187,9 @@ typedef enum {
                                        gate has rejected more samples than it
                                        accepted: the accepted ones make an X the
                                        bulk of the data contradict (X holds it; not
-                                       to be trusted) */
+                                       to be trusted, and no calibration is counted;
+                                       the push that makes acceptances overtake
+                                       again makes one, with result.calibrated) */
     /* fused mode, known scale: what the accumulated data do not determine */
     AXXB_ERR_NO_AXIS_TRANSLATION = -18 /* every rotation about one axis
                                        (unobservable_axis), and the translations fix
@@ -462,7 +464,10 @@ typedef struct {
                                  for NO_SCALE): the scale is not solved for then */
     axxb_tf X;                /* T_gripper_camera or T_base_camera, by mount */
     uint64_t sample;          /* 1-based index of the valid sample that made it */
-    uint64_t calibrations;    /* calibrations made since init/reset */
+    uint64_t calibrations;    /* calibrations made since init/reset: X's whose
+                                 status was AXXB_OK as reported (in fused mode not
+                                 the solves the gate's counts overrule, see
+                                 AXXB_ERR_INCONSISTENT) */
     /* How well the pair's two motions agree with X: the larger, over both motions,
      * of the angle of (A X)^-1 (X B) and the norm of its translation. */
     double residual_rot_rad;
@@ -520,8 +525,13 @@ typedef struct {
     axxb_outcome outcome;       /* what it did */
     int search_restarted;       /* nonzero when this sample was rejected and the search
                                    cap was reached: it is the new reference */
-    int calibrated;             /* nonzero exactly when outcome == AXXB_OUTCOME_CALIBRATED,
-                                   which is never with an estimate status but AXXB_OK */
+    int calibrated;             /* nonzero exactly when this push made a new calibration
+                                   (estimate.calibrations went up), which is never
+                                   with an estimate status but AXXB_OK: outcome
+                                   AXXB_OUTCOME_CALIBRATED, or in fused mode a
+                                   sample that waits or was rejected while the
+                                   solve it set off, of earlier samples it
+                                   verified, made one */
     axxb_status solve_status;   /* AXXB_OK, or the reason of AXXB_OUTCOME_DEGENERATE */
     /* Paper and traditional modes: the candidate motion A from the reference to this
      * sample (0 for REFERENCE; always 0 in fused mode, which has no single one). */

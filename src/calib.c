@@ -187,6 +187,20 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
     return AXXB_ERR_SOLVER;
 }
 
+/* The status as reported: the solve's, unless the gate has rejected more samples than
+ * it accepted. The accepted ones then make an X that the bulk of the data contradict
+ * (a wrong mount lets a run of neighbouring samples agree, and the gate judges the
+ * rest by their X), and it is not claimed. Only the report changes: the gate goes on
+ * judging by that X, so the status returns to ok if acceptances overtake. Camera
+ * poses only: poses composed from camera motions drift, and the residual test rejects
+ * by the drift (on odometry-like streams, up to 70% of samples, the estimate right). */
+static axxb_status reported_status(const axxb_calib *c) {
+    if (c->est.status == AXXB_OK && c->cfg.camera_input == AXXB_CAMERA_POSES &&
+        c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
+        return AXXB_ERR_INCONSISTENT;
+    return c->est.status;
+}
+
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
     c->est.status = fused_status(sol->outcome);
@@ -196,7 +210,8 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     c->est.sample = c->samples;
     c->est.scale = c->est.sigma_scale = 0.0;
     if (c->est.status == AXXB_OK) {
-        c->est.calibrations++;
+        /* an X the report does not claim is no calibration (reported_status) */
+        if (reported_status(c) == AXXB_OK) c->est.calibrations++;
         c->rho = sol->rho;
         /* scale = 1 / rho: first order, sigma_scale = sigma_rho / rho^2 */
         c->est.scale = 1.0 / sol->rho;
@@ -245,9 +260,12 @@ static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
 #define SOLVE_FRACTION 20u
 #define SOLVE_AT_MOST_EVERY 64u
 
-static int solve_due(const axxb_calib *c) {
+/* claimed: the status as reported before the sample's counts. A sample that makes the
+ * report ok again is solved at once, as the first calibration is: its X is new to the
+ * caller, and counts as a calibration (record_fused). */
+static int solve_due(const axxb_calib *c, int claimed) {
     if (c->unsolved == 0) return 0;
-    if (c->est.status != AXXB_OK) return 1;
+    if (!claimed || reported_status(c) != AXXB_OK) return 1;
     return c->unsolved >= SOLVE_AT_MOST_EVERY ||
            (uint64_t)c->unsolved * SOLVE_FRACTION >= (uint64_t)c->fuse.n;
 }
@@ -275,7 +293,8 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     axxb__gate_model model;
     axxb__gate_verdict v;
     uint32_t changed;
-    int determined = c->est.status == AXXB_OK;
+    uint64_t calibrations = c->est.calibrations;
+    int determined = c->est.status == AXXB_OK, claimed = reported_status(c) == AXXB_OK;
     if (determined) {
         axxb__rt_from_tf(&model.X, &c->est.X);
         model.Y = c->Y;
@@ -293,27 +312,14 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     c->est.keyframes_evicted = c->gate.keyframes_evicted;
     c->est.pending_dropped = c->gate.pending_dropped;
     c->unsolved += changed;
-    if (!solve_due(c)) return;
+    if (!solve_due(c, claimed)) return;
     *solve_st = fused_solve(c);
     if (*solve_st != AXXB_OK) {
         if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;
         return;
     }
-    if (v == AXXB__GATE_ACCEPT && c->est.status == AXXB_OK) sel->outcome = AXXB_OUTCOME_CALIBRATED;
-}
-
-/* The status as reported: the solve's, unless the gate has rejected more samples than
- * it accepted. The accepted ones then make an X that the bulk of the data contradict
- * (a wrong mount lets a run of neighbouring samples agree, and the gate judges the
- * rest by their X), and it is not claimed. Only the report changes: the gate goes on
- * judging by that X, so the status returns to ok if acceptances overtake. Camera
- * poses only: poses composed from camera motions drift, and the residual test rejects
- * by the drift (on odometry-like streams, up to 70% of samples, the estimate right). */
-static axxb_status reported_status(const axxb_calib *c) {
-    if (c->est.status == AXXB_OK && c->cfg.camera_input == AXXB_CAMERA_POSES &&
-        c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
-        return AXXB_ERR_INCONSISTENT;
-    return c->est.status;
+    if (v == AXXB__GATE_ACCEPT && c->est.calibrations > calibrations)
+        sel->outcome = AXXB_OUTCOME_CALIBRATED;
 }
 
 /* *e <- the estimate as reported: when reported_status overrides an ok solve, the rest
@@ -343,6 +349,7 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
     axxb__selection sel;
     axxb__pair_solution sol;
     axxb_status st, solve_st = AXXB_OK;
+    uint64_t calibrations = c->est.calibrations;
     int rebase = 0;
 
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
@@ -397,16 +404,12 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
         result->sample = c->samples;
         result->outcome = sel.outcome;
         result->search_restarted = sel.search_restarted;
-        result->calibrated = sel.outcome == AXXB_OUTCOME_CALIBRATED;
+        result->calibrated = c->est.calibrations > calibrations;
         result->solve_status = solve_st;
         result->rotation_rad = sel.rotation_rad;
         result->translation_m = sel.translation_m;
         result->axis_angle_rad = sel.axis_angle_rad;
         report(c, &result->estimate);
-        if (result->estimate.status != AXXB_OK && result->calibrated) {
-            result->outcome = AXXB_OUTCOME_ACCUMULATED; /* no calibration to use */
-            result->calibrated = 0;
-        }
     }
     return AXXB_OK;
 }

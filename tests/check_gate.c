@@ -193,6 +193,49 @@ START_TEST(test_outlier_majority_claims_nothing) {
 }
 END_TEST
 
+/* A claim withdrawn and renewed: outliers in 3 of 4 camera poses from sample 30 to 110,
+ * then clean ones again. calibrations counts only the X's the status reports ok: none
+ * while the report is inconsistent, not the final refresh's, and the push that makes
+ * the status ok again reports a calibration, as the first one does (axxb.h). */
+START_TEST(test_a_withdrawn_claim_counts_no_calibrations) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_result r;
+    axxb_estimate e;
+    axxb_status was = AXXB_ERR_TOO_FEW_MOTIONS;
+    uint64_t calibrations = 0;
+    tu_rng g;
+    int i, withdrawn = 0, renewed = 0;
+    tu_rng_init(&g, 411);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, N, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    for (i = 30; i < 110; i++)
+        if (i % 4 != 0) tu_random_tf(&g, &s.T_ct[i], 0.0, AXXB_PI, 0.5);
+    init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    for (i = 0; i < s.n; i++) {
+        ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+        ck_assert_uint_eq(r.estimate.calibrations, calibrations + (r.calibrated ? 1u : 0u));
+        if (r.estimate.status == AXXB_OK && was != AXXB_OK) {
+            ck_assert_msg(r.calibrated, "sample %d: ok again without a calibration", i + 1);
+            renewed += calibrations > 0;
+        }
+        withdrawn += was == AXXB_OK && r.estimate.status == AXXB_ERR_INCONSISTENT;
+        calibrations = r.estimate.calibrations;
+        was = r.estimate.status;
+    }
+    ck_assert_int_gt(withdrawn, 0);
+    ck_assert_int_gt(renewed, 0);
+    ck_assert_int_eq(was, AXXB_OK);
+    /* the same samples cut where the report is inconsistent: the refresh claims none */
+    init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
+    for (i = 0; i < 100; i++) ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+    ck_assert_int_eq(r.estimate.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_int_eq(axxb_refresh(&c), AXXB_ERR_INCONSISTENT);
+    ck_assert_int_eq(axxb_estimate_get(&c, &e), AXXB_ERR_INCONSISTENT);
+    ck_assert_uint_eq(e.calibrations, r.estimate.calibrations);
+}
+END_TEST
+
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
  * verified in the end, or counted as dropped (a ring too small to hold them all:
  * none at the default capacity); X is exact. */
@@ -497,6 +540,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_exact_stream_all_samples_accepted);
     tcase_add_test(tc, test_contradicting_data_are_inconsistent);
     tcase_add_test(tc, test_outlier_majority_claims_nothing);
+    tcase_add_test(tc, test_a_withdrawn_claim_counts_no_calibrations);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
     tcase_add_test(tc, test_small_batches_are_verified);

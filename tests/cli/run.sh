@@ -607,6 +607,13 @@ check "the wrong mount, rotations that contradict: no word of units" \
 check "half the samples outliers: inconsistent, and the text says the gate rejected most" \
     grep -q "(the gate rejected [0-9]* samples and accepted [0-9]*: the X of those it accepted" \
     "$T/half.txt"
+"$SIM" --stations 400 --seed 1 --outliers 0.5 >"$T/half-in.txt"
+run "$AXXB" "$T/half-in.txt"
+check "half the samples outliers: no inconsistent event carries an X" \
+    test -z "$(grep '"status":"inconsistent"' "$T/out" | grep -v '"X":null')"
+check "half the samples outliers: as many ok events as the summary's calibrations" \
+    test "$(grep -c '"event":"estimate".*"status":"ok"' "$T/out")" = \
+    "$(summary_field "$T/out" calibrations)"
 run "$AXXB" --mount eye-in-hand --format text "$T/e2h.txt"
 check "the wrong mount: the text summary says what to check" \
     grep -q "no estimate: data contradict AX = XB: wrong mount, an inverted transform, camera and robot translations in different units, or mostly outliers?" "$T/out"
