@@ -79,14 +79,6 @@ static void skew(double S[3][3], const double v[3]) {
     S[2][0] = -v[1], S[2][1] = v[0], S[2][2] = 0.0;
 }
 
-static void cross3(double c[3], const double a[3], const double b[3]) {
-    double r[3];
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-    c[0] = r[0], c[1] = r[1], c[2] = r[2];
-}
-
 /* out <- sum_i u_i x v_i, given P = sum_i u_i v_i^T. */
 static void cross_of_outer(double out[3], const double P[3][3]) {
     out[0] = P[1][2] - P[2][1];
@@ -110,10 +102,10 @@ static void complete_basis(double u[3], double v[3], const double a[3]) {
     for (i = 1; i < 3; i++)
         if (fabs(a[i]) < fabs(a[k])) k = i;
     e[k] = 1.0;
-    cross3(u, a, e);
+    axxb__cross3(u, a, e);
     n = axxb__norm3(u);
     for (i = 0; i < 3; i++) u[i] /= n;
-    cross3(v, a, u);
+    axxb__cross3(v, a, u);
 }
 
 /* The 3 x 3 or 6 x 6 system in row-major M (leading dimension ld), right-hand side b,
@@ -498,7 +490,7 @@ static int joint_system(const axxb__fuse_stats *f, const double R[3][3], const d
         for (e = 0; e < 3; e++)
             P[a][e] = R[a][0] * f->Xct[e][0] + R[a][1] * f->Xct[e][1] + R[a][2] * f->Xct[e][2];
     cross_of_outer(v, AXXB__C3(P));
-    cross3(u, t.w, tx);
+    axxb__cross3(u, t.w, tx);
     for (a = 0; a < 3; a++) v[a] = rho * v[a] + u[a];
     /* sum w_i (Rq_i^T ty')^T: P[a][e] = sum_c ty'_c sum_i w_i[a] Rq_i[c][e] */
     for (a = 0; a < 3; a++)
@@ -956,7 +948,7 @@ static void null_vector3(double v[3], const double A[3][3], double lam) {
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++) B[i][j] = A[i][j] - (i == j ? lam : 0.0);
     for (i = 0; i < 3; i++) {
-        cross3(c, B[i], B[(i + 1) % 3]);
+        axxb__cross3(c, B[i], B[(i + 1) % 3]);
         n = axxb__norm3(c);
         if (n > best)
             for (best = n, j = 0; j < 3; j++) v[j] = c[j] / n;

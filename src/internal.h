@@ -56,6 +56,8 @@ void axxb__rt_inv(axxb_rt *out, const axxb_rt *a);
 void axxb__rt_between(axxb_rt *out, const axxb_rt *a, const axxb_rt *b);
 
 double axxb__dot3(const double a[3], const double b[3]);
+/* c <- a x b; c may alias either */
+void axxb__cross3(double c[3], const double a[3], const double b[3]);
 double axxb__norm3(const double a[3]);
 
 /* ---- rodrigues.c: rotation matrix <-> axis-angle -------------------------------- */

@@ -51,10 +51,20 @@ void axxb__mat3_vec(double y[3], const double A[3][3], const double x[3]) {
     for (i = 0; i < 3; i++) y[i] = v[i];
 }
 
+void axxb__cross3(double c[3], const double a[3], const double b[3]) {
+    double r[3];
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+    c[0] = r[0], c[1] = r[1], c[2] = r[2];
+}
+
+/* The cofactor expansion along the first row, bit for bit: its middle term, negated,
+ * is the cross product's. */
 double axxb__mat3_det(const double A[3][3]) {
-    return A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
-           A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-           A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+    double c[3];
+    axxb__cross3(c, A[1], A[2]);
+    return axxb__dot3(A[0], c);
 }
 
 /* max(m, d), except that a NaN d sticks: an error measure must not hide a NaN. */

@@ -37,9 +37,7 @@ void axxb__select_reset(axxb_selector *sel) {
  * axis that does not exist (zero rotation) gives 0: it adds no information. */
 static double axis_angle(const double k1[3], const double k2[3]) {
     double c[3];
-    c[0] = k1[1] * k2[2] - k1[2] * k2[1];
-    c[1] = k1[2] * k2[0] - k1[0] * k2[2];
-    c[2] = k1[0] * k2[1] - k1[1] * k2[0];
+    axxb__cross3(c, k1, k2);
     if (axxb__norm3(k1) == 0.0 || axxb__norm3(k2) == 0.0) return 0.0;
     return atan2(axxb__norm3(c), fabs(axxb__dot3(k1, k2)));
 }
