@@ -434,14 +434,26 @@ typedef enum {
                                             verify it */
     AXXB_OUTCOME_REJECT_SCREW = 9,       /* fused mode: outlier, its motions break the
                                             screw invariants (rotation angle, pitch) */
-    AXXB_OUTCOME_REJECT_RESIDUAL = 10    /* fused mode: outlier, the sample disagrees
+    AXXB_OUTCOME_REJECT_RESIDUAL = 10,   /* fused mode: outlier, the sample disagrees
                                             with the current estimate */
+    AXXB_OUTCOME_REPEAT = 11             /* fused mode: the previous valid sample again,
+                                            bit for bit (both poses; with camera
+                                            motions, the composed camera pose), as a
+                                            logger holding its last value writes it:
+                                            no new measurement, and nothing changes
+                                            but the sample count. k copies in the
+                                            statistics would shrink the sigmas by
+                                            sqrt(k), and residual scales learnt on
+                                            copies of the few samples that fixed X
+                                            rejected every later one (a stream of
+                                            stations written 10 times each ended
+                                            inconsistent) */
 } axxb_outcome;
-#define AXXB_OUTCOME_COUNT 11
+#define AXXB_OUTCOME_COUNT 12
 
 /* "reference", "first_motion", "calibrated", "degenerate", "reject_rotation",
  * "reject_translation", "reject_axis", "accumulated", "pending", "reject_screw",
- * "reject_residual". Static, never NULL. */
+ * "reject_residual", "repeat". Static, never NULL. */
 const char *axxb_outcome_name(axxb_outcome o);
 
 typedef struct {
@@ -638,6 +650,9 @@ typedef struct {
     uint32_t chain;   /* AXXB_CAMERA_MOTIONS: nonzero while a chain runs */
     uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
                           solve */
+    uint32_t has_last; /* fused mode: nonzero once last_Q, last_P hold a sample */
+    axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
+                               repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
     axxb_estimate est;
 } axxb_calib;
 

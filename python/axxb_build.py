@@ -127,6 +127,7 @@ typedef enum {
     AXXB_OUTCOME_PENDING,
     AXXB_OUTCOME_REJECT_SCREW,
     AXXB_OUTCOME_REJECT_RESIDUAL,
+    AXXB_OUTCOME_REPEAT,
     ...
 } axxb_outcome;
 

@@ -104,6 +104,9 @@ void axxb_reset(axxb_calib *c) {
     c->gate.keyframes_evicted = c->gate.pending_dropped = 0;
     axxb__fuse_clear(&c->fuse);
     c->unsolved = 0;
+    c->has_last = 0;
+    memset(&c->last_Q, 0, sizeof c->last_Q); /* the same bytes as a fresh init's */
+    memset(&c->last_P, 0, sizeof c->last_P);
     c->rho = 1.0;
     c->chain = CHAIN_NONE;
     placeholder_estimate(&c->est);
@@ -287,6 +290,21 @@ static axxb_status fused_solve(axxb_calib *c) {
     return AXXB_OK;
 }
 
+/* The previous valid sample again, bit for bit (AXXB_OUTCOME_REPEAT)? Compared as the
+ * frames both were converted to, which the same input always gives; a -0 for a 0 is
+ * another sample, and a repeat missed costs only what repeats cost before. */
+static int is_repeat(const axxb_calib *c, const axxb_rt *Q, const axxb_rt *P) {
+    return c->has_last && memcmp(Q, &c->last_Q, sizeof *Q) == 0 &&
+           memcmp(P, &c->last_P, sizeof *P) == 0;
+}
+
+/* Fused mode has no single candidate motion, nor a search (axxb_result). */
+static void fused_outcome(axxb__selection *sel, axxb_outcome o) {
+    sel->rotation_rad = sel->translation_m = sel->axis_angle_rad = 0.0;
+    sel->search_restarted = 0;
+    sel->outcome = o;
+}
+
 static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
                        axxb__selection *sel, axxb_status *solve_st) {
     axxb__gate_rules rules;
@@ -303,9 +321,7 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     gate_rules_of(&c->cfg, &rules);
     v = axxb__gate_push(&c->gate, &rules, determined ? &model : NULL, &c->fuse, Q, P, Tct,
                         &changed);
-    sel->rotation_rad = sel->translation_m = sel->axis_angle_rad = 0.0;
-    sel->search_restarted = 0;
-    sel->outcome = outcome_of_verdict(v);
+    fused_outcome(sel, outcome_of_verdict(v));
     c->est.samples_accepted = (uint64_t)c->fuse.n;
     c->est.rejected_screw = c->gate.rejected_screw;
     c->est.rejected_residual = c->gate.rejected_residual;
@@ -372,8 +388,16 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
             axxb__gate_clear(&c->gate);
             axxb__fuse_clear(&c->fuse);
             c->unsolved = 0;
+            c->has_last = 0;
         }
-        fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
+        if (is_repeat(c, &Q, &P)) {
+            fused_outcome(&sel, AXXB_OUTCOME_REPEAT);
+        } else {
+            c->last_Q = Q;
+            c->last_P = P;
+            c->has_last = 1;
+            fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
+        }
     } else if (rebase) {
         axxb__select_rebase(&c->sel, &Q, &P, &sel);
     } else {

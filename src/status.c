@@ -77,6 +77,7 @@ const char *axxb_outcome_name(axxb_outcome o) {
     case AXXB_OUTCOME_PENDING: return "pending";
     case AXXB_OUTCOME_REJECT_SCREW: return "reject_screw";
     case AXXB_OUTCOME_REJECT_RESIDUAL: return "reject_residual";
+    case AXXB_OUTCOME_REPEAT: return "repeat";
     }
     return "unknown";
 }

@@ -427,6 +427,66 @@ START_TEST(test_bad_samples_are_as_if_absent) {
 }
 END_TEST
 
+/* A logger that holds its last value writes a sample many times while the robot
+ * dwells: in fused mode the copies are repeats (a bad sample between them does not
+ * part them: it is as if absent), and the estimate is that of the stream without
+ * them, bit for bit, sigmas and covariance too. With camera motions a copy composes a
+ * new camera pose, and only no motion (the identity) with the robot where it was is a
+ * repeat. */
+START_TEST(test_fused_repeats_change_nothing) {
+    static tu_stream s;
+    static axxb_calib once, copies;
+    axxb_result r1, rk;
+    axxb_config cfg;
+    axxb_tf nan_tf, I;
+    tu_rng g;
+    int i, k, repeats = 0;
+    tu_rng_init(&g, 113);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, 120, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    init_with(&once, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    init_with(&copies, AXXB_EYE_IN_HAND, AXXB_MODE_FUSED);
+    nan_tf = s.T_bg[0];
+    nan_tf.m[0][0] = NAN;
+    for (i = 0; i < s.n; i++) {
+        ck_assert_int_eq(axxb_push(&once, &s.T_bg[i], &s.T_ct[i], &r1), AXXB_OK);
+        for (k = 0; k <= i % 4; k++) {
+            if (k == 1 && i % 8 == 3)
+                ck_assert_int_ne(axxb_push(&copies, &nan_tf, &s.T_ct[i], &rk), AXXB_OK);
+            ck_assert_int_eq(axxb_push(&copies, &s.T_bg[i], &s.T_ct[i], &rk), AXXB_OK);
+            if (k == 0) {
+                ck_assert_int_eq(rk.outcome, r1.outcome);
+                continue;
+            }
+            ck_assert_int_eq(rk.outcome, AXXB_OUTCOME_REPEAT);
+            ck_assert_int_eq(rk.calibrated, 0);
+            repeats++;
+        }
+        ck_assert(memcmp(&rk.estimate.X, &r1.estimate.X, sizeof r1.estimate.X) == 0);
+        ck_assert(memcmp(rk.estimate.cov, r1.estimate.cov, sizeof r1.estimate.cov) == 0);
+        ck_assert(rk.estimate.sigma_trans_m == r1.estimate.sigma_trans_m ||
+                  (isinf(rk.estimate.sigma_trans_m) && isinf(r1.estimate.sigma_trans_m)));
+        ck_assert_uint_eq(rk.estimate.calibrations, r1.estimate.calibrations);
+        ck_assert_uint_eq(rk.estimate.samples_accepted, r1.estimate.samples_accepted);
+    }
+    ck_assert_int_eq(r1.estimate.status, AXXB_OK);
+    ck_assert_int_eq(repeats, 30 * (0 + 1 + 2 + 3));
+    ck_assert_str_eq(axxb_outcome_name(AXXB_OUTCOME_REPEAT), "repeat");
+    /* camera motions: a motion written twice is two motions; no motion twice, a repeat */
+    axxb_config_default(&cfg);
+    cfg.camera_input = AXXB_CAMERA_MOTIONS;
+    ck_assert_int_eq(axxb_init(&copies, &cfg), AXXB_OK);
+    axxb_tf_identity(&I);
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[0], &s.T_ct[5], &rk), AXXB_OK);
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[0], &s.T_ct[5], &rk), AXXB_OK);
+    ck_assert_int_ne(rk.outcome, AXXB_OUTCOME_REPEAT);
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[0], &I, &rk), AXXB_OK);
+    ck_assert_int_eq(rk.outcome, AXXB_OUTCOME_REPEAT);
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[1], &I, &rk), AXXB_OK);
+    ck_assert_int_ne(rk.outcome, AXXB_OUTCOME_REPEAT); /* the robot moved */
+}
+END_TEST
+
 /* A finite sample too large for the sums (one at 1e155 overflowed them, and every later
  * solve of the stream failed) is refused, in the mode that takes every sample at face
  * value: fused with the gate off. The stream's estimates are those without it. */
@@ -647,6 +707,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_bad_samples_leave_state_unchanged);
     tcase_add_test(tc, test_huge_sample_is_refused);
     tcase_add_test(tc, test_bad_samples_are_as_if_absent);
+    tcase_add_test(tc, test_fused_repeats_change_nothing);
     tcase_add_test(tc, test_deterministic_reset_and_poisoned_init);
     tcase_add_test(tc, test_aliasing);
     tcase_add_test(tc, test_bad_config_is_refused);

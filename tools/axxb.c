@@ -671,9 +671,11 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     if (R->cfg.mode == AXXB_MODE_FUSED)
         printf(",\"gate\":{\"samples_accepted\":%" PRIu64 ",\"pending\":%" PRIu64
                ",\"rejected_screw\":%" PRIu64 ",\"rejected_residual\":%" PRIu64
-               ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64 "}",
+               ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64
+               ",\"repeats\":%" PRIu64 "}",
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
-               e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
+               e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
+               R->outcomes[AXXB_OUTCOME_REPEAT]);
     if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
         printf(",\"chain_restarts\":%" PRIu64, e->chain_restarts);
     fputs("}\n", stdout);
@@ -704,9 +706,10 @@ static void text_summary(const run *R, const axxb_estimate *e) {
     } else
         printf("  gate: samples accepted %" PRIu64 ", pending %" PRIu64 ", rejected screw %"
                PRIu64 ", rejected residual %" PRIu64 ", keyframes evicted %" PRIu64
-               ", pending dropped %" PRIu64 "\n",
+               ", pending dropped %" PRIu64 ", repeats %" PRIu64 "\n",
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
-               e->rejected_residual, e->keyframes_evicted, e->pending_dropped);
+               e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
+               R->outcomes[AXXB_OUTCOME_REPEAT]);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
         if (e->status == AXXB_ERR_INCONSISTENT &&

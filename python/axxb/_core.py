@@ -413,12 +413,14 @@ class PushResult:
     sample: int
     #: axxb_outcome_name: "reference", "first_motion", "calibrated", "degenerate",
     #: "reject_rotation", "reject_translation" or "reject_axis" (paper, traditional);
-    #: "pending", "accumulated", "calibrated", "reject_screw" or "reject_residual"
-    #: (fused).
+    #: "pending", "accumulated", "calibrated", "reject_screw", "reject_residual" or
+    #: "repeat" (the previous sample again, bit for bit: no new measurement) (fused).
     outcome: str
     #: The search cap was reached and this rejected sample became the new reference.
     search_restarted: bool
-    #: A new calibration was made (outcome == "calibrated").
+    #: This push made a new calibration (estimate.calibrations went up): outcome
+    #: "calibrated", or in fused mode a sample that waits or was rejected while the
+    #: solve it set off, of earlier samples it verified, made one.
     calibrated: bool
     #: "ok", or why a "degenerate" pair gave no calibration.
     solve_status: str

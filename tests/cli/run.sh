@@ -734,6 +734,24 @@ done
 run "$AXXB" "$T/sc-poses.txt"
 check "scale 10 without --unknown-scale: no scale field" \
     test -z "$(grep '"scale"' "$T/out")"
+# a logger that holds its last value while the robot dwells writes each sample many
+# times: the copies are repeats, no new measurement, and the calibration is the one of
+# the stream without them, bit for bit (they used to end inconsistent, the gate's
+# scales learnt on copies)
+"$SIM" --stations 100 --seed 4 >"$T/dwell1.txt"
+awk '/^#/ { print; next } { for (i = 0; i < 10; i++) print }' "$T/dwell1.txt" >"$T/dwell10.txt"
+run "$AXXB" "$T/dwell1.txt"
+dwell_X=$(summary_X "$T/out")
+dwell_sigma=$(summary_field "$T/out" sigma_trans_m)
+run "$AXXB" "$T/dwell10.txt"
+check "every sample written 10 times: ok, exit 0" \
+    test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok
+check "every sample written 10 times: X and sigma as without the copies" \
+    test "$(summary_X "$T/out")" = "$dwell_X" -a "$(summary_field "$T/out" sigma_trans_m)" = "$dwell_sigma"
+check "every sample written 10 times: 900 repeats in the gate's counts" \
+    test "$(summary_field "$T/out" repeats)" = 900
+check "every sample written 10 times: samples_used counts them all" \
+    test "$(summary_field "$T/out" samples_used)" = 1000
 # camera translations in millimetres against a robot in metres (and the other way):
 # the data contradict AX = XB unless the scale is unknown, and then it is found
 for mm in 1000 0.001; do

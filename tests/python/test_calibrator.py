@@ -606,3 +606,21 @@ def test_not_orthonormal_errors_hint_at_orthonormal_tol(rng):
     with pytest.raises(axxb.InvalidInputError) as ei:
         axxb.Calibrator().push(skew, B[5])
     assert str(ei.value) == "T_base_gripper: rotation block is not orthonormal within tolerance"
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_samples_written_many_times_are_repeats_and_change_nothing(rng, mount):
+    """A logger holding its last value while the robot dwells: in fused mode every copy
+    is a "repeat", and the estimate is that of the poses without the copies, bit for
+    bit (the copies used to make the gate reject every new station)."""
+    X, A, B = make_data(rng, 60, mount, rot_noise=1e-3, trans_noise=1e-3)
+    once = axxb.calibrate(A, B, mount=mount)
+    copies = np.repeat(np.arange(len(A)), 10)
+    c = axxb.Calibrator(mount=mount)
+    c.push_many(A[copies], B[copies])
+    again = c.refresh()
+    assert once.ok and again.ok
+    assert c.outcome_counts["repeat"] == 9 * len(A)
+    assert (bits(again.X) == bits(once.X)).all()
+    assert (bits(again.covariance) == bits(once.covariance)).all()
+    assert again.samples_accepted == once.samples_accepted

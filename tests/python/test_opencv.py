@@ -176,8 +176,11 @@ def _pure_translations(rng, n=30):
 
 
 def _static(rng, n=30):
+    """A robot at rest, its poses and the camera's read anew each time (copies, bit for
+    bit, would be repeats: one sample, too_few_motions)."""
     X, A, B = make_data(rng, 1)
-    return np.repeat(A, n, axis=0), np.repeat(B, n, axis=0)
+    return (np.array([perturb(rng, A[0], 1e-7, 1e-7) for _ in range(n)]),
+            np.array([perturb(rng, B[0], 1e-7, 1e-7) for _ in range(n)]))
 
 
 def _turning_about_the_camera_centre(rng, n=30):
