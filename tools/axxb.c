@@ -74,6 +74,7 @@ typedef struct {
     uint64_t samples_read;   /* sample lines: used + skipped */
     uint64_t samples_used;   /* pushed into the calibrator */
     uint64_t lines_skipped;  /* reported on stderr */
+    uint64_t lines_of_layout[POSE_LAYOUTS]; /* skipped with another layout's count */
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
     double est_t; /* time of the sample that made the current estimate */
@@ -169,6 +170,23 @@ static void scale_hint(run *R, const axxb_estimate *e) {
           "unit than the robot's (millimetres against metres), --unknown-scale fits it; "
           "else check --mount and that no pose is inverted\n",
           stderr);
+}
+
+/* A stream none of whose lines the layout reads, with lines another layout reads: the
+ * wrong --layout, most likely (a line a report already, this says what to do). */
+static void layout_hint(run *R) {
+    size_t i, best = 0;
+    if (R->samples_used > 0) return;
+    for (i = 1; i < POSE_LAYOUTS; i++)
+        if (R->lines_of_layout[i] > R->lines_of_layout[best]) best = i;
+    if (R->lines_of_layout[best] == 0) return;
+    progress_break(R);
+    fprintf(stderr,
+            "axxb: hint: no line had the %zu numbers of --layout %s, %" PRIu64
+            " had the %zu of --layout %s: give --layout %s\n",
+            pose_layout_fields(R->opt->layout), pose_layout_name(R->opt->layout),
+            R->lines_of_layout[best], pose_layout_fields((pose_layout)best),
+            pose_layout_name((pose_layout)best), pose_layout_name((pose_layout)best));
 }
 
 /* ---- help ------------------------------------------------------------------------ */
@@ -356,10 +374,15 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
     } else if (args_match(argc, argv, i, "--gate-beta-deg", &v)) {
         o->cfg.fused_min_rotation_rad = number_in("--gate-beta-deg", v, 0, 180, 0, 0) * DEG;
     } else if (args_match(argc, argv, i, "--gate-sigmas", &v)) {
-        o->cfg.fused_gate_sigmas = number_in("--gate-sigmas", v, 0, AXXB_GATE_SIGMAS_MAX, 0, 0);
-        if (o->cfg.fused_gate_sigmas > 0.0 && o->cfg.fused_gate_sigmas < AXXB_GATE_SIGMAS_MIN)
-            die_usage("--gate-sigmas: expected 0 (the gate off) or a number in [3, 100] (a "
-                      "narrower gate shrinks its own noise scales), got '%s'", v);
+        double k;
+        need("--gate-sigmas", v);
+        /* one message for every value refused: the range has a hole */
+        if (!args_double(v, &k) ||
+            !(k == 0.0 || (k >= AXXB_GATE_SIGMAS_MIN && k <= AXXB_GATE_SIGMAS_MAX)))
+            die_usage("--gate-sigmas: expected 0 (the gate off) or a number in [%g, %g] (a "
+                      "narrower gate shrinks its own noise scales), got '%s'",
+                      AXXB_GATE_SIGMAS_MIN, AXXB_GATE_SIGMAS_MAX, v);
+        o->cfg.fused_gate_sigmas = k;
     } else if (args_match(argc, argv, i, "--camera-input", &v)) {
         need("--camera-input", v);
         if (strcmp(v, "poses") != 0 && strcmp(v, "motions") != 0)
@@ -931,6 +954,8 @@ static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) 
         return;
     }
     if (n != want) {
+        pose_layout other;
+        if (pose_layout_of_fields(n, &other)) R->lines_of_layout[other]++;
         bad_line(R, line_no, "expected %zu numbers (--layout %s), found %zu", want,
                  pose_layout_name(R->opt->layout), n);
         return;
@@ -1035,6 +1060,7 @@ int main(int argc, char **argv) {
     }
     if (est.status != AXXB_OK) unit_hint(&R);
     scale_hint(&R, &est);
+    layout_hint(&R);
     if (opt.text)
         text_summary(&R, &est);
     else

@@ -6,13 +6,12 @@
 #include <math.h>
 #include <string.h>
 
-static const char *const layout_names[] = {"quat", "rvec", "matrix"};
-static const size_t layout_fields[] = {15, 13, 25};
-#define LAYOUTS (sizeof layout_names / sizeof layout_names[0])
+static const char *const layout_names[POSE_LAYOUTS] = {"quat", "rvec", "matrix"};
+static const size_t layout_fields[POSE_LAYOUTS] = {15, 13, 25};
 
 int pose_layout_parse(const char *name, pose_layout *layout) {
     size_t i;
-    for (i = 0; i < LAYOUTS; i++)
+    for (i = 0; i < POSE_LAYOUTS; i++)
         if (strcmp(name, layout_names[i]) == 0) {
             *layout = (pose_layout)i;
             return 1;
@@ -23,6 +22,16 @@ int pose_layout_parse(const char *name, pose_layout *layout) {
 const char *pose_layout_name(pose_layout layout) { return layout_names[layout]; }
 
 size_t pose_layout_fields(pose_layout layout) { return layout_fields[layout]; }
+
+int pose_layout_of_fields(size_t n, pose_layout *layout) {
+    size_t i;
+    for (i = 0; i < POSE_LAYOUTS; i++)
+        if (layout_fields[i] == n) {
+            *layout = (pose_layout)i;
+            return 1;
+        }
+    return 0;
+}
 
 int pose_mount_parse(const char *name, axxb_mount *mount) {
     if (strcmp(name, "eye-in-hand") == 0) {

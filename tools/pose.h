@@ -21,6 +21,9 @@ int pose_layout_parse(const char *name, pose_layout *layout);
 const char *pose_layout_name(pose_layout layout);
 /* Numbers in one sample line of the layout, t included. */
 size_t pose_layout_fields(pose_layout layout);
+#define POSE_LAYOUTS 3
+/* The layout whose lines have n numbers. Returns 0 when none has. */
+int pose_layout_of_fields(size_t n, pose_layout *layout);
 
 /* "eye-in-hand", "eye-to-hand". Returns 0 for an unknown name. */
 int pose_mount_parse(const char *name, axxb_mount *mount);

@@ -123,8 +123,11 @@ usage_error --beta-deg -1
 usage_error --max-translation 0
 usage_error --max-translation 1e999
 usage_error --search-cap 0
-usage_error --gate-sigmas 2.5
-check "--gate-sigmas below 3: the range and why" grep -q 'in \[3, 100\] (a narrower gate' "$T/err"
+for k in 2.5 -1 101 1e999 x; do
+    usage_error --gate-sigmas $k
+    check "--gate-sigmas $k: the one message, with the range and why" \
+        grep -q "^axxb: --gate-sigmas: expected 0 (the gate off) or a number in \[3, 100\] (a narrower gate shrinks its own noise scales), got '$k'" "$T/err"
+done
 # zero tolerances are legal, and refuse what a decimal print gives: said at once
 run "$AXXB" --quat-tol 0 /dev/null
 check "--quat-tol 0: a warning that printed quaternions are rarely exact" \
@@ -233,6 +236,18 @@ golden "golden json" $GOLDEN/sim-eye-in-hand.jsonl "$T/g1"
 run "$AXXB" --format text $GOLDEN/sim-eye-in-hand.txt
 normalize "$T/out" >"$T/g2"
 golden "golden text" $GOLDEN/sim-eye-in-hand.text "$T/g2"
+# a stream in another layout than --layout says: every line is reported, and the end
+# says which layout reads them
+run "$AXXB" $GOLDEN/sim-eye-to-hand-rvec.txt
+check "an rvec stream read as quat: the hint names --layout rvec" \
+    grep -q "^axxb: hint: no line had the 15 numbers of --layout quat, [0-9]* had the 13 of --layout rvec: give --layout rvec$" "$T/err"
+check "an rvec stream read as quat: exit 1, too_few_motions" \
+    test "$rc" = 1 -a "$(summary_field "$T/out" status)" = too_few_motions
+run "$AXXB" --layout matrix $GOLDEN/sim-eye-in-hand.txt
+check "a quat stream read as matrix: the hint names --layout quat" \
+    grep -q "^axxb: hint: .* had the 15 of --layout quat: give --layout quat$" "$T/err"
+run "$AXXB" --layout rvec $GOLDEN/sim-eye-to-hand-rvec.txt
+check "the right layout: no hint" test -z "$(grep 'axxb: hint' "$T/err")"
 run "$AXXB" --layout rvec --mode traditional $GOLDEN/sim-eye-to-hand-rvec.txt
 normalize "$T/out" >"$T/g3"
 golden "golden rvec eye-to-hand traditional" $GOLDEN/sim-eye-to-hand-rvec.jsonl "$T/g3"
