@@ -59,7 +59,27 @@ typedef struct {
     int progress;
     char **files;
     int nfiles;
+    unsigned mode_flags_given; /* bit k: mode_flags[k] was on the command line */
 } options;
+
+/* Flags that only some modes read (bit m: AXXB_MODE m reads it): given to another
+ * mode they would be ignored without a word. */
+#define READ_BY(m) (1u << (unsigned)(m))
+static const struct {
+    const char *name;
+    unsigned modes;
+} mode_flags[] = {
+    {"--alpha-deg", READ_BY(AXXB_MODE_PAPER)},
+    {"--beta-deg", READ_BY(AXXB_MODE_PAPER)},
+    {"--search-cap", READ_BY(AXXB_MODE_PAPER)},
+    {"--max-translation", READ_BY(AXXB_MODE_PAPER) | READ_BY(AXXB_MODE_FUSED)},
+    {"--min-conditioning", READ_BY(AXXB_MODE_PAPER) | READ_BY(AXXB_MODE_TRADITIONAL)},
+    {"--keyframe-deg", READ_BY(AXXB_MODE_FUSED)},
+    {"--gate-beta-deg", READ_BY(AXXB_MODE_FUSED)},
+    {"--gate-sigmas", READ_BY(AXXB_MODE_FUSED)},
+    {"--no-refine", READ_BY(AXXB_MODE_FUSED)},
+};
+#define MODE_FLAGS (sizeof mode_flags / sizeof mode_flags[0])
 
 typedef struct {
     const options *opt;
@@ -413,8 +433,15 @@ static void parse_options(options *o, int argc, char **argv) {
     o->text = o->progress = 0;
     o->files = argv + argc; /* filled in place below */
     o->nfiles = 0;
+    o->mode_flags_given = 0;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
+        size_t k;
+        for (k = 0; k < MODE_FLAGS && !only_files; k++) {
+            size_t n = strlen(mode_flags[k].name);
+            if (strncmp(a, mode_flags[k].name, n) == 0 && (a[n] == '\0' || a[n] == '='))
+                o->mode_flags_given |= 1u << k;
+        }
         if (only_files || a[0] != '-' || strcmp(a, "-") == 0) {
             argv[o->nfiles++] = argv[i]; /* files collect at the front of argv */
         } else if (strcmp(a, "--") == 0) {
@@ -436,6 +463,14 @@ static void parse_options(options *o, int argc, char **argv) {
         }
     }
     o->files = argv;
+}
+
+static void warn_unread_flags(const options *o) {
+    size_t k;
+    for (k = 0; k < MODE_FLAGS; k++)
+        if ((o->mode_flags_given >> k & 1u) && !(mode_flags[k].modes & READ_BY(o->cfg.mode)))
+            fprintf(stderr, "axxb: warning: %s has no effect in --mode %s\n", mode_flags[k].name,
+                    mode_name(o->cfg.mode));
 }
 
 /* Checks every input before reading any, so a misspelt name is a usage error (exit 2)
@@ -1028,6 +1063,7 @@ int main(int argc, char **argv) {
         fputs("axxb: warning: --orthonormal-tol 0 accepts only rotation blocks orthonormal "
               "to the last bit, which printed or computed ones rarely are\n", stderr);
     check_files(&opt);
+    warn_unread_flags(&opt);
     R.opt = &opt;
     R.status = AXXB_ERR_TOO_FEW_MOTIONS;
     R.t_start = R.t_last = opt.progress ? now_s() : 0.0;

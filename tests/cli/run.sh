@@ -123,6 +123,21 @@ usage_error --beta-deg -1
 usage_error --max-translation 0
 usage_error --max-translation 1e999
 usage_error --search-cap 0
+# a flag the mode does not read is said so, not ignored without a word
+run "$AXXB" --mode paper --gate-sigmas 5 --no-refine $GOLDEN/sim-eye-in-hand.txt
+check "paper: --gate-sigmas and --no-refine have no effect, and stderr says so" \
+    sh -c "grep -q '^axxb: warning: --gate-sigmas has no effect in --mode paper\$' '$T/err' &&
+           grep -q '^axxb: warning: --no-refine has no effect in --mode paper\$' '$T/err'"
+run "$AXXB" --alpha-deg=20 --search-cap 10 $GOLDEN/sim-eye-in-hand.txt
+check "fused: --alpha-deg= and --search-cap have no effect, and stderr says so" \
+    sh -c "grep -q '^axxb: warning: --alpha-deg has no effect in --mode fused\$' '$T/err' &&
+           grep -q '^axxb: warning: --search-cap has no effect in --mode fused\$' '$T/err'"
+run "$AXXB" --mode traditional --max-translation 5 --min-conditioning 0.01 $GOLDEN/sim-eye-in-hand.txt
+check "traditional: --max-translation warned, --min-conditioning not" \
+    sh -c "grep -q '^axxb: warning: --max-translation has no effect in --mode traditional\$' '$T/err' &&
+           ! grep -q 'min-conditioning' '$T/err'"
+run "$AXXB" --mode paper --alpha-deg 20 --max-translation 5 $GOLDEN/sim-eye-in-hand.txt
+check "paper: its own flags, no warning" test -z "$(grep 'has no effect' "$T/err")"
 for k in 2.5 -1 101 1e999 x; do
     usage_error --gate-sigmas $k
     check "--gate-sigmas $k: the one message, with the range and why" \
