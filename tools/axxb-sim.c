@@ -55,6 +55,11 @@
 #define WORKSPACE_HALF_M 0.25
 #define STATION_TILT_RAD (60.0 * DEG)
 #define MAX_ROT_NOISE 0.3
+/* Translations are a few metres; noise and scale below these keep every coordinate
+ * written far under AXXB_MAX_COORDINATE (1e30), which axxb refuses past: 1e300 made a
+ * stream of nothing but bad lines. */
+#define MAX_TRANS_NOISE 1e6
+#define MAX_SCALE 1e12
 
 typedef struct {
     uint64_t stations;
@@ -331,11 +336,12 @@ static void print_help(void) {
         "  --mount eye-in-hand|eye-to-hand   (default eye-in-hand)\n"
         "  --rot-noise A         relative rotation noise amplitude, in [0, 0.3]\n"
         "                        (default 0.001)\n"
-        "  --trans-noise B       relative translation noise amplitude, >= 0 (default 0.01)\n"
+        "  --trans-noise B       relative translation noise amplitude, in [0, 1e6]\n"
+        "                        (default 0.01)\n"
         "  --outliers F          fraction of samples, in [0, 1], whose camera pose is\n"
         "                        replaced by a random pose (a false detection) (default 0)\n"
-        "  --scale L             camera translations multiplied by L, > 0: the unknown\n"
-        "                        scale of structure from motion (default 1)\n"
+        "  --scale L             camera translations multiplied by L, in (0, 1e12]: the\n"
+        "                        unknown scale of structure from motion (default 1)\n"
         "  --camera-input poses|motions\n"
         "                        poses: the second pose is T_camera_target (default);\n"
         "                        motions: it is B_k = P_{k-1}^-1 P_k, P = T_camera_target^-1,\n"
@@ -391,8 +397,11 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
         if (o->rot_noise > MAX_ROT_NOISE) die_usage("--rot-noise: at most %g", MAX_ROT_NOISE);
     } else if (args_match(argc, argv, i, "--trans-noise", &v)) {
         o->trans_noise = number_at_least("--trans-noise", v, 0.0, 0);
+        if (o->trans_noise > MAX_TRANS_NOISE)
+            die_usage("--trans-noise: at most %g", MAX_TRANS_NOISE);
     } else if (args_match(argc, argv, i, "--scale", &v)) {
         o->scale = number_at_least("--scale", v, 0.0, 1);
+        if (o->scale > MAX_SCALE) die_usage("--scale: at most %g", MAX_SCALE);
     } else if (args_match(argc, argv, i, "--outliers", &v)) {
         o->outliers = number_at_least("--outliers", v, 0.0, 0);
         if (o->outliers > 1.0) die_usage("--outliers: expected a fraction in [0, 1]");

@@ -172,11 +172,17 @@ usage_error "$T"
 usage_error "$T/does-not-exist.txt" tests/cli/golden/sim-eye-in-hand.txt
 usage_error --alpha-deg=
 for args in "--stations 0" "--seed -3" "--mount x" "--outliers 1.5" "--scale 0" \
-    "--camera-input maybe" "--digits 18" "--rot-noise -1" "--rot-noise 0.31" "--frobnicate"; do
+    "--camera-input maybe" "--digits 18" "--rot-noise -1" "--rot-noise 0.31" "--frobnicate" \
+    "--trans-noise 1e300" "--scale 1e40"; do
     # shellcheck disable=SC2086
     run "$SIM" $args
     check "axxb-sim $args: exit 2" test "$rc" = 2 -a ! -s "$T/out"
 done
+# the largest noise and scale allowed write lines that axxb reads (1e300 wrote none)
+"$SIM" --stations 20 --trans-noise 1e6 --scale 1e12 >"$T/sim-max.txt"
+run "$AXXB" "$T/sim-max.txt"
+check "axxb-sim at its largest --trans-noise and --scale: no line refused" \
+    test "$(summary_field "$T/out" lines_skipped)" = 0
 
 # ---- exit codes 0 and 1 ------------------------------------------------------------------
 run "$AXXB" </dev/null
