@@ -73,8 +73,18 @@ def from_quat(t: Any, q: Any, quat_tol: float = DEFAULT_QUAT_TOL) -> np.ndarray:
     s = lib.axxb_tf_from_quat(p, ffi.from_buffer("double[]", tv), ffi.from_buffer("double[]", qv),
                               tol)
     if s != lib.AXXB_OK:
-        raise from_status(s, argument="q" if s == lib.AXXB_ERR_NOT_UNIT_QUATERNION else None)
+        raise from_status(s, argument=_culprit(s, ("t", tv), ("q", qv)))
     return T
+
+
+def _culprit(status: int, *parts: Tuple[str, np.ndarray]) -> str:
+    """The argument a from_quat / from_rvec failure is about: the first with a NaN or
+    an infinity when that is the failure, else the rotation (the last)."""
+    if status == lib.AXXB_ERR_NONFINITE:
+        for name, v in parts:
+            if not np.isfinite(v).all():
+                return name
+    return parts[-1][0]
 
 
 def from_rvec(t: Any, rvec: Any) -> np.ndarray:
@@ -83,7 +93,7 @@ def from_rvec(t: Any, rvec: Any) -> np.ndarray:
     T, p = _out()
     s = lib.axxb_tf_from_rvec(p, ffi.from_buffer("double[]", tv), ffi.from_buffer("double[]", rv))
     if s != lib.AXXB_OK:
-        raise from_status(s)
+        raise from_status(s, argument=_culprit(s, ("t", tv), ("rvec", rv)))
     return T
 
 

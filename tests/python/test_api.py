@@ -53,7 +53,7 @@ def test_defaults_are_the_c_librarys_bit_for_bit():
 
 
 def test_degrees_convert_to_radians():
-    c = axxb.Calibrator(alpha_deg=45.0, beta_deg=10.0)
+    c = axxb.Calibrator(mode="paper", alpha_deg=45.0, beta_deg=10.0)
     assert c._cfg.min_axis_angle_rad == math.radians(45.0)
     assert c._cfg.min_rotation_rad == math.radians(10.0)
 
@@ -119,7 +119,7 @@ def test_wrong_type_config(kw, value):
 
 
 def test_numpy_scalars_are_accepted():
-    c = axxb.Calibrator(alpha_deg=np.float32(20), search_cap=np.int64(50))
+    c = axxb.Calibrator(mode="paper", alpha_deg=np.float32(20), search_cap=np.int64(50))
     assert c._cfg.search_cap == 50
 
 
@@ -168,9 +168,15 @@ def test_from_quat_tolerance():
     assert ei.value.status == "not_unit_quaternion"
     assert str(ei.value).endswith(axxb.strerror(lib.AXXB_ERR_NOT_UNIT_QUATERNION))
     axxb.from_quat([1, 2, 3], [0, 0, 0, 1.01], quat_tol=0.02)
-    with pytest.raises(axxb.InvalidInputError) as ei:
+    with pytest.raises(axxb.InvalidInputError, match="^t: ") as ei:
         axxb.from_quat([1, 2, float("nan")], [0, 0, 0, 1])
     assert ei.value.status == "nonfinite"
+    with pytest.raises(axxb.InvalidInputError, match="^q: input contains NaN") as ei:
+        axxb.from_quat([1, 2, 3], [0, 0, float("inf"), 1])
+    with pytest.raises(axxb.InvalidInputError, match="^rvec: input contains NaN"):
+        axxb.from_rvec([1, 2, 3], [0, float("nan"), 0])
+    with pytest.raises(axxb.InvalidInputError, match="^t: input contains NaN"):
+        axxb.from_rvec([1, float("-inf"), 3], [0, 0, 0])
     with pytest.raises(axxb.ConfigError):
         axxb.from_quat([1, 2, 3], [0, 0, 0, 1], quat_tol=-1)
     with pytest.raises(axxb.InvalidInputError):
