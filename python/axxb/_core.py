@@ -14,8 +14,8 @@ import numpy as np
 
 from ._arrays import as_pose, as_poses, as_real_array
 from ._axxb import ffi, lib
-from ._errors import (ConfigError, InvalidInputError, UnitWarning, from_status,
-                      orthonormal_hint, status_name, warn_at_caller)
+from ._errors import (ConfigError, ConfigWarning, InvalidInputError, UnitWarning,
+                      from_status, orthonormal_hint, status_name, warn_at_caller)
 
 __all__ = [
     "MOUNTS",
@@ -108,6 +108,28 @@ _FLOAT_FIELDS = {
     "gate_beta_deg": ("fused_min_rotation_rad", math.radians),
     "gate_sigmas": ("fused_gate_sigmas", float),
 }
+
+
+#: The keywords only some modes read -> those modes (tools/axxb.c, mode_flags).
+_READ_BY: Mapping[str, Tuple[str, ...]] = {
+    "alpha_deg": ("paper",),
+    "beta_deg": ("paper",),
+    "search_cap": ("paper",),
+    "max_translation": ("paper", "fused"),
+    "min_conditioning": ("paper", "traditional"),
+    "keyframe_deg": ("fused",),
+    "gate_beta_deg": ("fused",),
+    "gate_sigmas": ("fused",),
+    "refine": ("fused",),
+}
+
+
+def _warn_unread(settings: Mapping[str, Any]) -> None:
+    """A ConfigWarning for each keyword off its default that the mode does not read."""
+    for key, modes in _READ_BY.items():
+        if settings["mode"] not in modes and settings[key] != _DEFAULTS[key]:
+            warn_at_caller(ConfigWarning(
+                f"{key}={settings[key]!r} has no effect in mode={settings['mode']!r}"))
 
 
 #: The keywords that name one of a few values -> (C field, Python name -> C value).
@@ -479,7 +501,9 @@ class Calibrator:
 
     Defaults are the C library's (axxb.DEFAULTS, read-only). A value of the wrong type
     or out of range raises ConfigError, whose message states the valid values (the
-    ranges are read from the C library).
+    ranges are read from the C library). A keyword the mode does not read, off its
+    default (gate_sigmas with mode="paper", alpha_deg with mode="fused"), gives a
+    ConfigWarning: it has no effect.
 
     Bad data (a pose, or a time stamp that is not a finite real number): push() raises
     InvalidInputError (a ValueError) with the C library's message and changes nothing:
@@ -528,6 +552,7 @@ class Calibrator:
             unknown_scale=unknown_scale,
         )
         self._cfg = _make_config(settings)
+        _warn_unread(settings)
         self._settings = settings
         self._c = ffi.new("axxb_calib *")
         self._result = ffi.new("axxb_result *")

@@ -156,6 +156,12 @@ class StreamWarning(UserWarning):
         return (type(self), (self.file, self.line, self.reason), self.__dict__)
 
 
+class ConfigWarning(UserWarning):
+    """A keyword that the chosen mode does not read, given a value other than its
+    default: it has no effect (gate_sigmas in mode="paper", alpha_deg in mode="fused",
+    ...). The CLI warns the same on stderr."""
+
+
 class UnitWarning(UserWarning):
     """A batch gave no estimate from a robot whose positions span far more than
     max_translation (rule 3's d, a length in the poses' unit): most likely poses in

@@ -147,11 +147,11 @@ def test_push_many_time_stamps(rng):
 
 def test_reset_forgets_everything(rng):
     X, A, B = make_data(rng, 12)
-    c = axxb.Calibrator(mount="eye-in-hand", alpha_deg=20)
+    c = axxb.Calibrator(mount="eye-in-hand", orthonormal_tol=1e-5)
     first = c.push_many(A, B)
     c.reset()
     assert c.samples == 0 and c.last_outcome is None and not c.estimate.ok
-    assert c.config["alpha_deg"] == 20
+    assert c.config["orthonormal_tol"] == 1e-5
     again = c.push_many(A, B)
     assert np.array_equal(bits(again.X), bits(first.X))
 
@@ -530,13 +530,13 @@ def test_a_copy_is_independent_and_goes_on_bit_for_bit(rng, how, mode):
 
     X, A, B = make_data(rng, 60, rot_noise=1e-3, trans_noise=1e-3)
     t = np.arange(60.0)
-    c = axxb.Calibrator(mode=mode, alpha_deg=20)
+    c = axxb.Calibrator(mode=mode, orthonormal_tol=1e-5)
     c.push_many(A[:25], B[:25], t=t[:25])
     dup = {"copy": copy.copy, "deepcopy": copy.deepcopy,
            "pickle": lambda x: pickle.loads(pickle.dumps(x))}[how](c)
     assert dup._c != c._c and dup.config == c.config
     assert dup.samples == c.samples and dup.outcome_counts == c.outcome_counts
-    ref = axxb.Calibrator(mode=mode, alpha_deg=20)
+    ref = axxb.Calibrator(mode=mode, orthonormal_tol=1e-5)
     ref.push_many(A[:25], B[:25], t=t[:25])
     expected = _continue(ref, A[25:], B[25:], t[25:])
     assert _continue(dup, A[25:], B[25:], t[25:]) == expected
@@ -624,3 +624,20 @@ def test_samples_written_many_times_are_repeats_and_change_nothing(rng, mount):
     assert (bits(again.X) == bits(once.X)).all()
     assert (bits(again.covariance) == bits(once.covariance)).all()
     assert again.samples_accepted == once.samples_accepted
+
+
+def test_a_keyword_the_mode_does_not_read_warns():
+    """As the CLI warns on stderr: a keyword off its default that the mode ignores."""
+    with pytest.warns(axxb.ConfigWarning) as record:
+        axxb.Calibrator(mode="paper", gate_sigmas=5, refine=False)
+    assert [str(w.message) for w in record] == [
+        "gate_sigmas=5 has no effect in mode='paper'", "refine=False has no effect in mode='paper'"]
+    with pytest.warns(axxb.ConfigWarning, match="^alpha_deg=20 has no effect in mode='fused'$"):
+        axxb.Calibrator(alpha_deg=20)
+    with pytest.warns(axxb.ConfigWarning, match="max_translation=5 .* mode='traditional'"):
+        axxb.Calibrator(mode="traditional", max_translation=5, min_conditioning=0.01)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        axxb.Calibrator(mode="paper", alpha_deg=20, max_translation=5)
+        axxb.Calibrator(mode="paper", gate_sigmas=axxb.DEFAULTS["gate_sigmas"])

@@ -177,14 +177,16 @@ def test_config_flags_match_keywords(tmp_path, rng):
              for i, (a, b) in enumerate(zip(A, B))]
     p = tmp_path / "s.txt"
     p.write_text("\n".join(lines) + "\n")
-    kw = dict(alpha_deg=12.5, beta_deg=17.25, max_translation=0.4, search_cap=7,
-              orthonormal_tol=1e-5, min_conditioning=1e-4)
-    events, stderr, code = run_cli("--mount", "eye-in-hand", "--alpha-deg", "12.5",
+    kw = dict(mode="paper", alpha_deg=12.5, beta_deg=17.25, max_translation=0.4,
+              search_cap=7, orthonormal_tol=1e-5, min_conditioning=1e-4)
+    events, stderr, code = run_cli("--mode", "paper", "--mount", "eye-in-hand",
+                                   "--alpha-deg", "12.5",
                                    "--beta-deg", "17.25", "--max-translation", "0.4",
                                    "--search-cap", "7", "--orthonormal-tol", "1e-5",
                                    "--min-conditioning", "1e-4", p)
     made, final, reports = python_run(p, mount="eye-in-hand", **kw)
     assert final.ok and len(made) > 1
+    assert stderr == reports == []  # every flag read by the mode: no warning
     check_same(events, made, final, "eye-in-hand")
 
 
