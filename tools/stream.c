@@ -21,6 +21,7 @@ void stream_init(stream_reader *r, stream_read_fn read, void *ctx) {
     r->eof = 0;
     r->read_errno = 0;
     r->after_cr = 0;
+    r->bom_settled = 0;
 }
 
 long stream_read_fd(void *ctx, char *buf, size_t n) {
@@ -64,13 +65,23 @@ static const char *line_end(const char *from, const char *to) {
     return cr != NULL ? cr : nl;
 }
 
-/* Returns buf[s, e) as the next line, dropping a UTF-8 byte-order mark before the
- * first line (Windows editors write one; it hid a first-line "# mount:" header), and
- * makes `next` the first unread byte. */
+/* Drops a UTF-8 byte-order mark at the start of the input (Windows editors write one;
+ * it hid a first-line "# mount:" header). Before any line is cut, so that a first line
+ * too long for the buffer loses it as a short one does, however the reads fall: 0 while
+ * the bytes so far are the start of one and more may come. */
+static int settle_bom(stream_reader *r) {
+    static const char bom[3] = {'\xEF', '\xBB', '\xBF'};
+    size_t k = r->end - r->start;
+    if (k < 3 && memcmp(r->buf + r->start, bom, k) == 0 && !r->eof && !r->read_errno) return 0;
+    if (k >= 3 && memcmp(r->buf + r->start, bom, 3) == 0) r->start += 3;
+    r->bom_settled = 1;
+    return 1;
+}
+
+/* Returns buf[s, e) as the next line and makes `next` the first unread byte. */
 static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, const char **line,
                          size_t *len) {
     stream_event ev = STREAM_LINE;
-    if (r->line_no == 0 && e - s >= 3 && memcmp(r->buf + s, "\xEF\xBB\xBF", 3) == 0) s += 3;
     if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
         e = s + STREAM_MAX_LINE;
         ev = STREAM_LONG_LINE;
@@ -118,6 +129,10 @@ stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
     for (;;) {
         const char *from = r->buf + r->start + scanned;
         const char *nl;
+        if (!r->bom_settled && !settle_bom(r)) {
+            fill(r);
+            continue;
+        }
         if (r->after_cr && r->start < r->end) { /* nothing scanned yet: scanned is 0 */
             r->after_cr = 0;
             if (r->buf[r->start] == '\n') r->start++;

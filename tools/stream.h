@@ -45,6 +45,8 @@ typedef struct {
     int eof;           /* the read function returned 0 */
     int read_errno;    /* errno of a failed read, 0 if none */
     int after_cr;      /* the last line ended at a '\r': a '\n' next is its CRLF's */
+    int bom_settled;   /* the input's first bytes are known to be, or not to be, a
+                          UTF-8 byte-order mark (dropped) */
     /* one full line, its terminator, a chunk, and a NUL after the last line */
     char buf[STREAM_MAX_LINE + 1 + STREAM_CHUNK + 1];
 } stream_reader;

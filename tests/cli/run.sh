@@ -511,6 +511,10 @@ sed 's/$/\r/' $BASE >"$T/crlf.txt"
 same_X "CRLF line ends" "$T/crlf.txt"
 { printf '\357\273\277'; cat $BASE; } >"$T/bom.txt"
 same_X "a UTF-8 byte-order mark before the first line" "$T/bom.txt"
+# behind the mark, a first line longer than the reader's buffer: a comment still (the
+# mark was kept on such a line, and the comment became a bad long line)
+{ printf '\357\273\277# '; head -c 200000 /dev/zero | tr '\0' 'x'; printf '\n'; cat $BASE; } >"$T/bom-long.txt"
+same_X "a byte-order mark before a first comment line of 200000 bytes" "$T/bom-long.txt"
 tr '\n' '\r' <$BASE >"$T/cr.txt"
 same_X "CR line ends (a lone CR ends a line)" "$T/cr.txt"
 awk '{ printf "%s%s", $0, (NR % 3 == 0 ? "\r\n" : NR % 3 == 1 ? "\r" : "\n") }' $BASE >"$T/mixed-ends.txt"
