@@ -159,7 +159,8 @@ class StreamWarning(UserWarning):
 class ConfigWarning(UserWarning):
     """A keyword that the chosen mode does not read, given a value other than its
     default: it has no effect (gate_sigmas in mode="paper", alpha_deg in mode="fused",
-    ...). The CLI warns the same on stderr."""
+    ...); or a file calibrate_file read no sample of, whose lines have another layout's
+    count of numbers (the layout= to pass is named). The CLI says the same on stderr."""
 
 
 class UnitWarning(UserWarning):

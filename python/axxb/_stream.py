@@ -45,8 +45,8 @@ import numpy as np
 
 from ._axxb import ffi, lib
 from ._core import Calibrator, Estimate, warn_if_units_look_wrong
-from ._errors import (ConfigError, InvalidInputError, StreamError, StreamWarning, strerror,
-                      warn_at_caller)
+from ._errors import (ConfigError, ConfigWarning, InvalidInputError, StreamError,
+                      StreamWarning, strerror, warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
 
 __all__ = ["LAYOUTS", "MAX_LINE", "Sample", "read_stream", "calibrate_file"]
@@ -81,10 +81,12 @@ class Sample(NamedTuple):
 
 
 class _BadLine(Exception):
-    def __init__(self, reason: str, code: Optional[int] = None) -> None:
+    def __init__(self, reason: str, code: Optional[int] = None,
+                 found: Optional[int] = None) -> None:
         super().__init__(reason)
         self.reason = reason
         self.code = code
+        self.found = found  # the numbers of a line of the wrong count
 
 
 def _quote(tok: bytes, limit: int = 24) -> str:
@@ -127,7 +129,8 @@ def _numbers(line: bytes, layout: str) -> Optional[List[float]]:
     if not values:
         return None
     if len(values) != want:
-        raise _BadLine(f"expected {want} numbers (--layout {layout}), found {len(values)}")
+        raise _BadLine(f"expected {want} numbers (--layout {layout}), found {len(values)}",
+                       found=len(values))
     return values
 
 
@@ -249,6 +252,8 @@ class _Reader:
         self.on_header = on_header
         self.source = source
         self.name = "<stream>"
+        #: lines refused with the count of another layout, by that layout
+        self.other_layouts = {name: 0 for name in LAYOUTS}
 
     def __iter__(self) -> Iterator[Tuple[int, Sample]]:
         lines, self.name, to_close = _open(self.source)
@@ -268,6 +273,9 @@ class _Reader:
                         continue
                     sample = _sample(values, self.layout, self.tol)
                 except _BadLine as e:
+                    for name, count in LAYOUTS.items():
+                        if e.found == count:
+                            self.other_layouts[name] += 1
                     self.report(self.name, lineno, e.reason, e.code)
                     continue
                 yield lineno, sample
@@ -372,6 +380,17 @@ def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAU
     return (sample for _lineno, sample in reader)
 
 
+def _warn_if_layout_looks_wrong(reader: _Reader) -> None:
+    """The CLI's hint (tools/axxb.c, layout_hint) when no sample was read: the layout
+    that reads the most of the lines refused, if any does."""
+    best = max(reader.other_layouts, key=lambda name: reader.other_layouts[name])
+    n = reader.other_layouts[best]
+    if n:
+        warn_at_caller(ConfigWarning(
+            f"no line had the {LAYOUTS[reader.layout]} numbers of layout={reader.layout!r}, "
+            f"{n} had the {LAYOUTS[best]} of layout={best!r}: pass layout={best!r}"))
+
+
 def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                    quat_tol: float = DEFAULT_QUAT_TOL, on_bad_line: OnBadLine = "warn",
                    **config: Any) -> Estimate:
@@ -429,6 +448,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
+        _warn_if_layout_looks_wrong(reader)
     est = cal.refresh()
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))

@@ -534,3 +534,24 @@ def test_a_millimetre_stream_with_d_in_metres_gives_a_unit_warning(tmp_path):
         warnings.simplefilter("error")
         assert axxb.calibrate(A, B, max_translation=2000.0).ok
         assert axxb.calibrate_file(p, max_translation=2000.0).ok
+
+
+def test_a_file_in_another_layout_ends_with_the_layout_to_pass(tmp_path, rng):
+    """No line read, lines of another layout's count: a ConfigWarning names it, as the
+    CLI's hint does on stderr; none when any sample was read."""
+    X, A, B = make_data(rng, 12)
+    p = write(tmp_path / "r.txt", [rvec_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        est = axxb.calibrate_file(p, on_bad_line="skip")
+    assert est.status == "too_few_motions"
+    assert [str(x.message) for x in w if isinstance(x.message, axxb.ConfigWarning)] == [
+        "no line had the 15 numbers of layout='quat', 12 had the 13 of layout='rvec': "
+        "pass layout='rvec'"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", axxb.ConfigWarning)
+        assert axxb.calibrate_file(p, layout="rvec").ok
+        q = write(tmp_path / "q.txt", [rvec_line(0, A[0], B[0])] +
+                  [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))])
+        with pytest.warns(axxb.StreamWarning):
+            assert axxb.calibrate_file(q).ok  # one line refused, the rest read
