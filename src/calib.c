@@ -265,10 +265,12 @@ static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
 
 /* claimed: the status as reported before the sample's counts. A sample that makes the
  * report ok again is solved at once, as the first calibration is: its X is new to the
- * caller, and counts as a calibration (record_fused). */
+ * caller, and counts as a calibration (record_fused). While the report stays overruled
+ * the schedule is the usual one (solving every change there cost 4x). */
 static int solve_due(const axxb_calib *c, int claimed) {
     if (c->unsolved == 0) return 0;
-    if (!claimed || reported_status(c) != AXXB_OK) return 1;
+    if (c->est.status != AXXB_OK) return 1;
+    if (!claimed && reported_status(c) == AXXB_OK) return 1;
     return c->unsolved >= SOLVE_AT_MOST_EVERY ||
            (uint64_t)c->unsolved * SOLVE_FRACTION >= (uint64_t)c->fuse.n;
 }
