@@ -182,7 +182,13 @@ typedef enum {
                                        rotation about one axis, where rotations agree
                                        under any mount, the wrong mount (not with
                                        AXXB_NO_AXIS_TURN). Never with unknown_scale,
-                                       which fits the unit.
+                                       which fits the unit. Translation noise of
+                                       6-8% of the translations (axxb-sim
+                                       --trans-noise 0.06 to 0.08, eye-to-hand
+                                       first; 4-5x the residual of the noisiest
+                                       real file) reaches it too, and the first
+                                       samples of a noisy stream can pass it for
+                                       a while.
                                        Also, with camera poses as input, while the
                                        gate has rejected more samples than it
                                        accepted: the accepted ones make an X the

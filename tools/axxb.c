@@ -94,7 +94,7 @@ typedef struct {
     uint64_t samples_read;   /* sample lines: used + skipped */
     uint64_t samples_used;   /* pushed into the calibrator */
     uint64_t lines_skipped;  /* reported on stderr */
-    uint64_t lines_of_layout[POSE_LAYOUTS]; /* skipped with another layout's count */
+    uint64_t lines_of_layout[POSE_LAYOUTS]; /* sample lines by the layout of their count */
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
     double est_t; /* time of the sample that made the current estimate */
@@ -183,7 +183,9 @@ static void unit_hint(run *R) {
  * overrule an X that fits when outliers are the most). */
 static void scale_hint(run *R, const axxb_estimate *e) {
     if (e->status != AXXB_ERR_INCONSISTENT || R->cfg.unknown_scale) return;
-    if (e->rejected_screw + e->rejected_residual > e->samples_accepted) return;
+    if (R->cfg.camera_input == AXXB_CAMERA_POSES &&
+        e->rejected_screw + e->rejected_residual > e->samples_accepted)
+        return;
     if (!(e->residual_rot_rad <= AXXB_INCONSISTENT_ROT_RAD)) return;
     progress_break(R);
     fputs("axxb: hint: no X fits these poses: if the camera's translations are in another "
@@ -192,11 +194,12 @@ static void scale_hint(run *R, const axxb_estimate *e) {
           stderr);
 }
 
-/* A stream none of whose lines the layout reads, with lines another layout reads: the
- * wrong --layout, most likely (a line a report already, this says what to do). */
+/* A stream no line of which has the layout's count of numbers, with lines of another
+ * layout's: the wrong --layout, most likely (a line a report already, this says what
+ * to do). */
 static void layout_hint(run *R) {
     size_t i, best = 0;
-    if (R->samples_used > 0) return;
+    if (R->lines_of_layout[R->opt->layout] > 0) return;
     for (i = 1; i < POSE_LAYOUTS; i++)
         if (R->lines_of_layout[i] > R->lines_of_layout[best]) best = i;
     if (R->lines_of_layout[best] == 0) return;
@@ -269,21 +272,24 @@ static void print_help(void) {
         "                        outlier gate in one joint solve, with its uncertainty;\n"
         "                        paper: the seed's motion selection (Algorithm I);\n"
         "                        traditional: Eq. (7) on consecutive motions, no\n"
-        "                        selection\n"
-        "  --alpha-deg DEG       rule 1: least angle between the axes of consecutive\n"
-        "                        selected motions, degrees in [0, 90] (default %g)\n"
-        "  --beta-deg DEG        rule 2: least rotation of a motion, degrees in\n"
+        "                        selection. A flag below marked with modes is read by\n"
+        "                        those only; given to another, axxb warns\n"
+        "  --alpha-deg DEG       paper, rule 1: least angle between the axes of\n"
+        "                        consecutive selected motions, degrees in [0, 90]\n"
+        "                        (default %g)\n"
+        "  --beta-deg DEG        paper, rule 2: least rotation of a motion, degrees in\n"
         "                        [0, 180] (default %g)\n"
-        "  --max-translation M   rule 3: largest robot translation of a motion, metres,\n"
-        "                        > 0 (default %g)\n"
-        "  --search-cap N        samples searched for one motion before the search\n"
-        "                        restarts from the current sample, >= 1 (default %" PRIu32
-        ")\n"
+        "  --max-translation M   paper and fused, rule 3: largest robot translation of a\n"
+        "                        motion, metres, > 0 (default %g)\n"
+        "  --search-cap N        paper: samples searched for one motion before the\n"
+        "                        search restarts from the current sample, >= 1\n"
+        "                        (default %" PRIu32 ")\n"
         "  --orthonormal-tol TOL largest |R^T R - I| entry accepted (then re-\n"
         "                        orthonormalised), in [0, 0.1] (default %g)\n"
-        "  --min-conditioning C  a motion pair whose rotation system has sigma_8 below\n"
-        "                        C times its largest possible value (2 sqrt 2) is\n"
-        "                        degenerate, in [1e-7, 1) (default %g)\n"
+        "  --min-conditioning C  paper and traditional: a motion pair whose rotation\n"
+        "                        system has sigma_8 below C times its largest possible\n"
+        "                        value (2 sqrt 2) is degenerate, in [1e-7, 1)\n"
+        "                        (default %g)\n"
         "  --keyframe-deg DEG    fused: rotation from the newest keyframe that makes a\n"
         "                        sample a keyframe of the gate, in (0, 180] (default %g)\n"
         "  --gate-beta-deg DEG   fused: least rotation of a motion the gate tests on the\n"
@@ -776,7 +782,12 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                    ": the X of those it accepted, which the rest contradict, is not claimed)\n",
                    e->rejected_screw + e->rejected_residual, e->samples_accepted);
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
-            e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
+            R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
+            printf("  (%" PRIu64 " of the %" PRIu64 " samples repeat the one before, bit for bit:"
+                   " the robot and the camera\n   did not move between them)\n",
+                   R->outcomes[AXXB_OUTCOME_REPEAT], R->samples_used);
+        else if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
+                 e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
             printf("  (the outlier gate tests a sample on its motions from earlier ones that"
                    " rotate by\n   --gate-beta-deg (%g deg) or more, from about 6 samples on, or"
                    " on rotation angles alone\n   once %d samples none of which rotates so"
@@ -988,9 +999,11 @@ static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) 
                  pose_layout_name(R->opt->layout), STREAM_MAX_FIELDS);
         return;
     }
+    {
+        pose_layout of;
+        if (pose_layout_of_fields(n, &of)) R->lines_of_layout[of]++;
+    }
     if (n != want) {
-        pose_layout other;
-        if (pose_layout_of_fields(n, &other)) R->lines_of_layout[other]++;
         bad_line(R, line_no, "expected %zu numbers (--layout %s), found %zu", want,
                  pose_layout_name(R->opt->layout), n);
         return;

@@ -966,8 +966,10 @@ def warn_if_units_look_wrong(est: Estimate, config: Mapping[str, Any], span: flo
     span over 10x max_translation, or inconsistent when no X fits (not when the gate's
     counts overrule one): the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in
     its words."""
+    # inconsistent is fused mode's: the gate's counts are there
     if est.status == "inconsistent" and not config["unknown_scale"] and \
-            not est.rejected_screw + est.rejected_residual > est.samples_accepted and \
+            not (config["camera_input"] == "poses" and
+                 est.rejected_screw + est.rejected_residual > est.samples_accepted) and \
             est.residual_rot_rad <= lib.AXXB_INCONSISTENT_ROT_RAD:
         warn_at_caller(UnitWarning(
             "no X fits these poses: if the camera's translations are in another unit than "

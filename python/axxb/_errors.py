@@ -160,7 +160,9 @@ class ConfigWarning(UserWarning):
     """A keyword that the chosen mode does not read, given a value other than its
     default: it has no effect (gate_sigmas in mode="paper", alpha_deg in mode="fused",
     ...); or a file calibrate_file read no sample of, whose lines have another layout's
-    count of numbers (the layout= to pass is named). The CLI says the same on stderr."""
+    count of numbers (the layout= to pass is named). The CLI says the same on stderr
+    (for any flag its mode does not read, at its default too: Python cannot tell a
+    default passed from one left out)."""
 
 
 class UnitWarning(UserWarning):

@@ -211,10 +211,19 @@ def _user_names(e: InvalidInputError, poses: Dict[str, np.ndarray],
     return from_status(e.code, argument=name, index=e.index, detail=hint)
 
 
-def _degenerate(est: Estimate, n: int) -> DegenerateError:
+def _repeats(T_bg: np.ndarray, T_ct: np.ndarray) -> int:
+    """Poses that repeat the one before, both of them bit for bit (outcome "repeat")."""
+    same = np.all(T_bg[1:] == T_bg[:-1], axis=(1, 2)) & np.all(T_ct[1:] == T_ct[:-1], axis=(1, 2))
+    return int(same.sum())
+
+
+def _degenerate(est: Estimate, n: int, repeats: int = 0) -> DegenerateError:
     code = status_code(est.status)
     if n < 3:
         hint = "at least three poses are needed"
+    elif est.status == "too_few_motions" and est.mode == "fused" and n - repeats < 3:
+        hint = (f"{repeats} of the {n} poses repeat the one before, bit for bit: the robot "
+                "and the camera did not move between them")
     elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted:
         hint = _GATE_HINT
     else:
@@ -292,6 +301,6 @@ def calibrate_hand_eye(
         tol = config.get("orthonormal_tol", DEFAULTS["orthonormal_tol"])
         raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None
     if not est.ok:
-        raise _degenerate(est, T_bg.shape[0])
+        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct))
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()

@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
@@ -148,7 +149,8 @@ def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
         T[3, :] = (0.0, 0.0, 0.0, 1.0)
         s = lib.AXXB_OK
     if s == lib.AXXB_ERR_NOT_UNIT_QUATERNION:  # worded as tools/axxb.c push_sample words it
-        norm = math.sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6])
+        q = [float(x) for x in v[3:7]]  # Python floats overflow to inf without a word
+        norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
         raise _BadLine(f"{strerror(s)} (norm {norm:.9g}, off by {abs(norm - 1.0):.2g}; "
                        f"--quat-tol is {quat_tol:g})", s)
     if s != lib.AXXB_OK:
@@ -252,8 +254,8 @@ class _Reader:
         self.on_header = on_header
         self.source = source
         self.name = "<stream>"
-        #: lines refused with the count of another layout, by that layout
-        self.other_layouts = {name: 0 for name in LAYOUTS}
+        #: sample lines by the layout of their count of numbers
+        self.layout_counts = {name: 0 for name in LAYOUTS}
 
     def __iter__(self) -> Iterator[Tuple[int, Sample]]:
         lines, self.name, to_close = _open(self.source)
@@ -271,11 +273,12 @@ class _Reader:
                         if self.on_header is not None:
                             self.on_header(self.name, lineno, line)
                         continue
+                    self.layout_counts[self.layout] += 1
                     sample = _sample(values, self.layout, self.tol)
                 except _BadLine as e:
                     for name, count in LAYOUTS.items():
                         if e.found == count:
-                            self.other_layouts[name] += 1
+                            self.layout_counts[name] += 1
                     self.report(self.name, lineno, e.reason, e.code)
                     continue
                 yield lineno, sample
@@ -381,10 +384,12 @@ def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAU
 
 
 def _warn_if_layout_looks_wrong(reader: _Reader) -> None:
-    """The CLI's hint (tools/axxb.c, layout_hint) when no sample was read: the layout
-    that reads the most of the lines refused, if any does."""
-    best = max(reader.other_layouts, key=lambda name: reader.other_layouts[name])
-    n = reader.other_layouts[best]
+    """The CLI's hint (tools/axxb.c, layout_hint) when no line had the layout's count of
+    numbers: the layout that reads the most of the lines refused, if any does."""
+    if reader.layout_counts[reader.layout]:
+        return
+    best = max(reader.layout_counts, key=lambda name: reader.layout_counts[name])
+    n = reader.layout_counts[best]
     if n:
         warn_at_caller(ConfigWarning(
             f"no line had the {LAYOUTS[reader.layout]} numbers of layout={reader.layout!r}, "
@@ -421,7 +426,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                           argument="mount")
     # A bad keyword fails before any reading; the probe also checks the samples that come
     # before the mount is final, as the calibrator will (the mount does not change that).
-    probe = Calibrator(mount=_MOUNTS[0] if mount == "auto" else mount, **config)
+    with warnings.catch_warnings():  # the calibrator proper says it, once
+        warnings.simplefilter("ignore", ConfigWarning)
+        probe = Calibrator(mount=_MOUNTS[0] if mount == "auto" else mount, **config)
     chooser = _MountChooser(mount)
     reader = _Reader(source, layout, quat_tol, on_bad_line, chooser.header_line)
     cal: Optional[Calibrator] = None
@@ -448,7 +455,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
-        _warn_if_layout_looks_wrong(reader)
+    _warn_if_layout_looks_wrong(reader)
     est = cal.refresh()
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))

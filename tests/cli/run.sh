@@ -97,7 +97,8 @@ for flag in --mount --mode --alpha-deg --beta-deg --max-translation --search-cap
     --version; do
     check "--help lists $flag" grep -q -e "$flag" "$T/out"
 done
-check "--help gives units and defaults" grep -q 'degrees in \[0, 90\] (default 30)' "$T/out"
+check "--help gives units and defaults" grep -q 'degrees in \[0, 90\]$' "$T/out"
+check "--help gives defaults" grep -q '\[0, 180\] (default 30)' "$T/out"
 run "$SIM" --help
 check "axxb-sim --help" test "$rc" = 0
 for flag in --stations --substeps --seed --mount --rot-noise --trans-noise --outliers \
@@ -269,6 +270,10 @@ check "a quat stream read as matrix: the hint names --layout quat" \
     grep -q "^axxb: hint: .* had the 15 of --layout quat: give --layout quat$" "$T/err"
 run "$AXXB" --layout rvec $GOLDEN/sim-eye-to-hand-rvec.txt
 check "the right layout: no hint" test -z "$(grep 'axxb: hint' "$T/err")"
+printf '0 0 0 0 0 0 0 2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 0 0 0 0 0 0\n' >"$T/one-each.txt"
+run "$AXXB" "$T/one-each.txt"
+check "a line of the layout's count, if refused: no layout hint" \
+    test -z "$(grep 'axxb: hint: no line had' "$T/err")"
 run "$AXXB" --layout rvec --mode traditional $GOLDEN/sim-eye-to-hand-rvec.txt
 normalize "$T/out" >"$T/g3"
 golden "golden rvec eye-to-hand traditional" $GOLDEN/sim-eye-to-hand-rvec.jsonl "$T/g3"
@@ -792,6 +797,11 @@ check "every sample written 10 times: 900 repeats in the gate's counts" \
     test "$(summary_field "$T/out" repeats)" = 900
 check "every sample written 10 times: samples_used counts them all" \
     test "$(summary_field "$T/out" samples_used)" = 1000
+{ grep '^#' "$T/dwell1.txt"; grep -v '^#' "$T/dwell1.txt" | head -n 1 |
+    awk '{ for (i = 0; i < 30; i++) print }'; } >"$T/still.txt"
+run "$AXXB" --format text "$T/still.txt"
+check "a robot that never moved: the text summary says the samples repeat" \
+    grep -q "(29 of the 30 samples repeat the one before, bit for bit: the robot and the camera" "$T/out"
 # camera translations in millimetres against a robot in metres (and the other way):
 # the data contradict AX = XB unless the scale is unknown, and then it is found
 for mm in 1000 0.001; do

@@ -246,6 +246,15 @@ def test_camera_translations_in_millimetres_are_inconsistent_unless_the_scale_is
     assert rot_err < 0.01 and trans_err < 0.01
 
 
+def test_a_robot_that_never_moved_is_said_so(rng):
+    """Thirty copies of one pose are repeats: the error says the robot and the camera did
+    not move, not that the gate wants gate_sigmas=0 (which would not help)."""
+    X, A, B = make_data(rng, 1)
+    inputs = opencv_inputs(np.repeat(A, 30, axis=0), np.repeat(B, 30, axis=0), "eye-in-hand")
+    with pytest.raises(axxb.DegenerateError, match="29 of the 30 poses repeat the one before"):
+        axxb.calibrate_hand_eye(*inputs)
+
+
 def test_every_c_status_has_its_code():
     """The status table comes from the C library: no status of the enum is missing, and
     every degenerate one maps to DegenerateError."""

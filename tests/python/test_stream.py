@@ -555,3 +555,10 @@ def test_a_file_in_another_layout_ends_with_the_layout_to_pass(tmp_path, rng):
                   [quat_line(i, a, b) for i, (a, b) in enumerate(zip(A, B))])
         with pytest.warns(axxb.StreamWarning):
             assert axxb.calibrate_file(q).ok  # one line refused, the rest read
+        one_each = write(tmp_path / "e.txt", ["0 0 0 0 0 0 0 2 0 0 0 0 0 0 1",
+                                              "1 0 0 0 0 0 0 0 0 0 0 0 0"])
+        assert not axxb.calibrate_file(one_each, on_bad_line="skip").ok  # a quat line, refused
+    with warnings.catch_warnings(record=True) as w:  # said once, not by the probe too
+        warnings.simplefilter("always")
+        axxb.calibrate_file(p, layout="rvec", mode="paper", gate_sigmas=5)
+    assert [str(x.message) for x in w] == ["gate_sigmas=5 has no effect in mode='paper'"]
