@@ -484,6 +484,11 @@ START_TEST(test_fused_repeats_change_nothing) {
     ck_assert_int_eq(rk.outcome, AXXB_OUTCOME_REPEAT);
     ck_assert_int_eq(axxb_push(&copies, &s.T_bg[1], &I, &rk), AXXB_OK);
     ck_assert_int_ne(rk.outcome, AXXB_OUTCOME_REPEAT); /* the robot moved */
+    axxb_reset(&copies); /* forgets the last sample too */
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[1], &I, &rk), AXXB_OK);
+    ck_assert_int_ne(rk.outcome, AXXB_OUTCOME_REPEAT);
+    ck_assert_int_eq(axxb_push(&copies, &s.T_bg[1], &I, &rk), AXXB_OK);
+    ck_assert_int_eq(rk.outcome, AXXB_OUTCOME_REPEAT);
 }
 END_TEST
 
