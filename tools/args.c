@@ -10,15 +10,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+int args_names(const char *arg, const char *name) {
+    size_t n = strlen(name);
+    return strncmp(arg, name, n) == 0 && (arg[n] == '\0' || arg[n] == '=');
+}
+
 int args_match(int argc, char **argv, int *i, const char *name, const char **value) {
     const char *a = argv[*i];
     size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0) return 0;
+    if (!args_names(a, name)) return 0;
     if (a[n] == '=') {
         *value = a + n + 1;
         return 1;
     }
-    if (a[n] != '\0') return 0;
     if (*i + 1 < argc) {
         *i += 1;
         *value = argv[*i];

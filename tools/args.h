@@ -7,6 +7,9 @@
 
 #include <stdint.h>
 
+/* Is arg the flag `name`, alone or as "--name=value"? */
+int args_names(const char *arg, const char *name);
+
 /* Does argv[*i] name the flag `name` ("--name" or "--name=value")? Then *value is
  * the value (after '=', or argv[*i + 1], and *i advances past it), or NULL when the
  * flag has none. For flags that take a value. */

@@ -443,11 +443,8 @@ static void parse_options(options *o, int argc, char **argv) {
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         size_t k;
-        for (k = 0; k < MODE_FLAGS && !only_files; k++) {
-            size_t n = strlen(mode_flags[k].name);
-            if (strncmp(a, mode_flags[k].name, n) == 0 && (a[n] == '\0' || a[n] == '='))
-                o->mode_flags_given |= 1u << k;
-        }
+        for (k = 0; k < MODE_FLAGS && !only_files; k++)
+            if (args_names(a, mode_flags[k].name)) o->mode_flags_given |= 1u << k;
         if (only_files || a[0] != '-' || strcmp(a, "-") == 0) {
             argv[o->nfiles++] = argv[i]; /* files collect at the front of argv */
         } else if (strcmp(a, "--") == 0) {
@@ -781,19 +778,19 @@ static void text_summary(const run *R, const axxb_estimate *e) {
             printf("  (the gate rejected %" PRIu64 " samples and accepted %" PRIu64
                    ": the X of those it accepted, which the rest contradict, is not claimed)\n",
                    e->rejected_screw + e->rejected_residual, e->samples_accepted);
-        if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
-            R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
-            printf("  (%" PRIu64 " of the %" PRIu64 " samples repeat the one before, bit for bit:"
-                   " the robot and the camera\n   did not move between them)\n",
-                   R->outcomes[AXXB_OUTCOME_REPEAT], R->samples_used);
-        else if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED &&
-                 e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
-            printf("  (the outlier gate tests a sample on its motions from earlier ones that"
-                   " rotate by\n   --gate-beta-deg (%g deg) or more, from about 6 samples on, or"
-                   " on rotation angles alone\n   once %d samples none of which rotates so"
-                   " have come; it uses no sample it could not\n   test: --gate-sigmas 0 uses"
-                   " them untested)\n",
-                   R->cfg.fused_min_rotation_rad / DEG, AXXB_RING_CAP);
+        if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED) {
+            if (R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
+                printf("  (%" PRIu64 " of the %" PRIu64 " samples repeat the one before, bit for"
+                       " bit: the robot and the camera\n   did not move between them)\n",
+                       R->outcomes[AXXB_OUTCOME_REPEAT], R->samples_used);
+            else if (e->samples_accepted == 0 && R->outcomes[AXXB_OUTCOME_PENDING] > 0)
+                printf("  (the outlier gate tests a sample on its motions from earlier ones"
+                       " that rotate by\n   --gate-beta-deg (%g deg) or more, from about 6"
+                       " samples on, or on rotation angles alone\n   once %d samples none of"
+                       " which rotates so have come; it uses no sample it could not\n   test:"
+                       " --gate-sigmas 0 uses them untested)\n",
+                       R->cfg.fused_min_rotation_rad / DEG, AXXB_RING_CAP);
+        }
         if (!partly_determined(e)) return;
         printf("  the part the data determine (%s):\n",
                e->status == AXXB_ERR_NO_AXIS_TRANSLATION ? "all but the translation along the axis"
