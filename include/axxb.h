@@ -195,7 +195,9 @@ typedef enum {
                                        bulk of the data contradict (X holds it; not
                                        to be trusted, and no calibration is counted;
                                        the push that makes acceptances overtake
-                                       again makes one, with result.calibrated) */
+                                       again makes one, with result.calibrated).
+                                       axxb_estimate.contradiction says which of
+                                       the three it is */
     /* fused mode, known scale: what the accumulated data do not determine */
     AXXB_ERR_NO_AXIS_TRANSLATION = -18 /* every rotation about one axis
                                        (unobservable_axis), and the translations fix
@@ -203,6 +205,24 @@ typedef enum {
                                        arm's): X is determined but for its
                                        translation along the axis */
 } axxb_status;
+
+/* Why a fused estimate is AXXB_ERR_INCONSISTENT (axxb_estimate.contradiction): each
+ * cause points to a different fix. */
+typedef enum {
+    AXXB_CONTRADICTION_NONE = 0,         /* the status is not AXXB_ERR_INCONSISTENT */
+    AXXB_CONTRADICTION_ROTATIONS = 1,    /* no X fits the rotations (residual_rot_rad
+                                            over AXXB_INCONSISTENT_ROT_RAD): the wrong
+                                            mount, or a transform inverted */
+    AXXB_CONTRADICTION_TRANSLATIONS = 2, /* the rotations fit, the translations do
+                                            not: camera translations in another unit
+                                            than the robot's (unknown_scale fits it),
+                                            quaternions read w first, or, every rotation
+                                            about one axis, the wrong mount; or
+                                            translation noise of 6-8% */
+    AXXB_CONTRADICTION_OUTLIERS = 3      /* camera poses: the gate rejected more samples
+                                            than it accepted, and the X of those it
+                                            accepted is not claimed */
+} axxb_contradiction;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
  * unknown values give "unknown status". Never NULL. */
@@ -536,6 +556,8 @@ typedef struct {
     double sigma_scale;
     uint64_t chain_restarts;     /* AXXB_CAMERA_MOTIONS: chains broken by a refused
                                     sample (see axxb_camera_input) */
+    axxb_contradiction contradiction; /* AXXB_ERR_INCONSISTENT: which data contradict
+                                         AX = XB; AXXB_CONTRADICTION_NONE otherwise */
 } axxb_estimate;
 
 typedef struct {

@@ -58,6 +58,14 @@ typedef enum {
 } axxb_status;
 
 const char *axxb_strerror(axxb_status s);
+
+typedef enum {
+    AXXB_CONTRADICTION_NONE,
+    AXXB_CONTRADICTION_ROTATIONS,
+    AXXB_CONTRADICTION_TRANSLATIONS,
+    AXXB_CONTRADICTION_OUTLIERS,
+    ...
+} axxb_contradiction;
 const char *axxb_status_name(axxb_status s);
 
 typedef struct {
@@ -155,6 +163,7 @@ typedef struct {
     double scale;
     double sigma_scale;
     uint64_t chain_restarts;
+    axxb_contradiction contradiction;
     ...;
 } axxb_estimate;
 

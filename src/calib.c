@@ -184,7 +184,8 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
     case AXXB__FUSE_NO_ROTATION: return AXXB_ERR_NO_ROTATION;
     case AXXB__FUSE_NO_MOTION: return AXXB_ERR_NO_MOTION;
     case AXXB__FUSE_NO_SCALE: return AXXB_ERR_NO_SCALE;
-    case AXXB__FUSE_INCONSISTENT: return AXXB_ERR_INCONSISTENT;
+    case AXXB__FUSE_INCONSISTENT:
+    case AXXB__FUSE_TRANSLATIONS_CONTRADICT: return AXXB_ERR_INCONSISTENT;
     case AXXB__FUSE_NO_AXIS_TRANSLATION: return AXXB_ERR_NO_AXIS_TRANSLATION;
     }
     return AXXB_ERR_SOLVER;
@@ -208,6 +209,10 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
     c->est.status = fused_status(sol->outcome);
     if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
+    c->est.contradiction = sol->outcome == AXXB__FUSE_INCONSISTENT ? AXXB_CONTRADICTION_ROTATIONS
+                           : sol->outcome == AXXB__FUSE_TRANSLATIONS_CONTRADICT
+                               ? AXXB_CONTRADICTION_TRANSLATIONS
+                               : AXXB_CONTRADICTION_NONE;
     axxb__rt_to_tf(&c->est.X, &sol->X);
     c->Y = sol->Y;
     c->est.sample = c->samples;
@@ -346,6 +351,7 @@ static void report(const axxb_calib *c, axxb_estimate *e) {
     *e = c->est;
     e->status = reported_status(c);
     if (e->status == c->est.status) return;
+    e->contradiction = AXXB_CONTRADICTION_OUTLIERS;
     memset(e->cov, 0, sizeof e->cov);
     e->sigma_rot_rad = e->sigma_trans_m = INFINITY;
     e->scale = e->sigma_scale = 0.0;

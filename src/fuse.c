@@ -1182,7 +1182,7 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
         /* An unknown scale is fitted, and is what such translations need. The sigmas
          * stay infinite, the covariance 0, as for every outcome but OK. */
         if (!unknown_scale && translations_contradict(f, s2t)) {
-            s.outcome = AXXB__FUSE_INCONSISTENT;
+            s.outcome = AXXB__FUSE_TRANSLATIONS_CONTRADICT;
             memset(s.cov, 0, sizeof s.cov);
         } else {
             s.sigma_rot_rad = sqrt(s.cov[0][0] + s.cov[1][1] + s.cov[2][2]);
@@ -1207,7 +1207,7 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
              * right, 0.32 m under the wrong mount, against 0.2-0.3 m of spread). Only
              * after the turn search: without it the translation is solved at an
              * arbitrary turn. */
-            if (translations_contradict(f, rss)) s.outcome = AXXB__FUSE_INCONSISTENT;
+            if (translations_contradict(f, rss)) s.outcome = AXXB__FUSE_TRANSLATIONS_CONTRADICT;
 #endif
         }
     }

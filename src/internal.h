@@ -193,9 +193,12 @@ typedef enum {
                                      Rx solved; tx X_prev's, or 0 */
     AXXB__FUSE_INCONSISTENT = 6,  /* rotations that no X makes agree within any
                                      sensor's noise: nothing (X_prev, or the identity) */
-    AXXB__FUSE_NO_AXIS_TRANSLATION = 7 /* parallel axes whose turn the translations fix
+    AXXB__FUSE_NO_AXIS_TRANSLATION = 7, /* parallel axes whose turn the translations fix
                                      (axis_turn in fuse.c): all but tx along
                                      unobservable_axis (X_prev's, or 0) */
+    AXXB__FUSE_TRANSLATIONS_CONTRADICT = 8 /* the rotations fit, the translations no X
+                                     (translations_contradict in fuse.c): X solved but
+                                     not claimed, no covariance */
 } axxb__fuse_outcome;
 
 typedef struct {

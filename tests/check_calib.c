@@ -218,6 +218,7 @@ START_TEST(test_fused_single_axis_wrong_mount_is_inconsistent) {
     ck_assert_int_eq(e.status, AXXB_ERR_PARALLEL_AXES);
 #else
     ck_assert_int_eq(e.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_int_eq(e.contradiction, AXXB_CONTRADICTION_TRANSLATIONS);
 #endif
 }
 END_TEST

@@ -519,7 +519,7 @@ START_TEST(test_fuse_translations_in_another_unit_are_inconsistent) {
                 continue;
             }
             if (factors[j] == 2.0 || factors[j] == 0.5) continue; /* as the geometry has it */
-            ck_assert_int_eq(sol.outcome, AXXB__FUSE_INCONSISTENT);
+            ck_assert_int_eq(sol.outcome, AXXB__FUSE_TRANSLATIONS_CONTRADICT);
             ck_assert(isinf(sol.sigma_rot_rad) && isinf(sol.sigma_trans_m));
             for (k = 0; k < 36; k++) ck_assert_double_eq(sol.cov[k / 6][k % 6], 0.0);
             ck_assert_int_eq(axxb__fuse_solve_scaled(&f, &ws, NULL, 1, 1, &sol), AXXB_OK);

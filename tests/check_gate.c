@@ -121,15 +121,16 @@ static void run(axxb_calib *c, const tu_stream *s, run_summary *sum) {
     (void)axxb_estimate_get(c, &sum->last.estimate);
 }
 
-/* Data that contradict A X = X B (the wrong mount, a transform inverted) are a status of
- * their own, not no_motion: their rotations spread as any others, but no X makes them
- * agree. Consistent data at ten times the benchmark's rotation noise are not. */
+/* Data that contradict A X = X B (the wrong mount, a transform inverted, mixed units)
+ * are a status of their own, not no_motion: their rotations spread as any others, but
+ * no X makes them agree; contradiction says which data do. Consistent data at ten
+ * times the benchmark's rotation noise are not. */
 START_TEST(test_contradicting_data_are_inconsistent) {
-    static tu_stream s, t;
+    static tu_stream s, t, u;
     static axxb_calib c;
     run_summary sum;
     tu_rng g;
-    int i;
+    int i, j;
     tu_rng_init(&g, 409);
     tu_smooth_stream(&g, &s, AXXB_EYE_TO_HAND, N, 0.5, 0.15);
     t = s;
@@ -137,6 +138,17 @@ START_TEST(test_contradicting_data_are_inconsistent) {
     init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+    ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_NONE);
+    /* camera translations in millimetres, the robot's in metres: the rotations fit
+     * and the translations say it */
+    u = s;
+    for (i = 0; i < u.n; i++)
+        for (j = 0; j < 3; j++) u.T_ct[i].m[j][3] *= 1000.0;
+    init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
+    run(&c, &u, &sum);
+    ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_TRANSLATIONS);
+    ck_assert_double_lt(sum.last.estimate.residual_rot_rad, 0.07);
     /* the wrong mount: with the gate off every sample is in the solve, whose
      * rotation residual says it; with the gate on, a run of samples agrees and the gate
      * rejects the rest against their X, and the count of rejections says it */
@@ -144,15 +156,18 @@ START_TEST(test_contradicting_data_are_inconsistent) {
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
     ck_assert_double_gt(sum.last.estimate.residual_rot_rad, 0.07);
+    ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_ROTATIONS);
     init_fused(&c, AXXB_EYE_IN_HAND, 4.0, 1.0);
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
     ck_assert_uint_gt(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual,
                       sum.last.estimate.samples_accepted);
+    ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_OUTLIERS);
     for (i = 0; i < s.n; i++) axxb_tf_inv(&s.T_ct[i], &s.T_ct[i]); /* T_target_camera */
     init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+    ck_assert_int_ne(sum.last.estimate.contradiction, AXXB_CONTRADICTION_NONE);
     for (i = 0; i < t.n; i++) { /* 0.02 rad a component on each pose */
         tu_perturb(&g, &t.T_bg[i], 0.02, 0.002);
         tu_perturb(&g, &t.T_ct[i], 0.02, 0.002);
@@ -187,6 +202,9 @@ START_TEST(test_outlier_majority_claims_nothing) {
         ck_assert(isinf(r.estimate.sigma_rot_rad) || r.estimate.sigma_rot_rad == 0.0);
         for (k = 0; k < 36; k++) ck_assert_double_eq(r.estimate.cov[k / 6][k % 6], 0.0);
         inconsistent += r.estimate.status == AXXB_ERR_INCONSISTENT;
+        /* the accepted samples fit their X: the counts are what contradict it */
+        if (r.estimate.status == AXXB_ERR_INCONSISTENT)
+            ck_assert_int_eq(r.estimate.contradiction, AXXB_CONTRADICTION_OUTLIERS);
     }
     ck_assert_int_gt(inconsistent, 0);
     ck_assert_uint_eq(axxb_ring_capacity(), AXXB_RING_CAP);

@@ -180,13 +180,9 @@ static void unit_hint(run *R) {
 /* Camera translations in another unit than the robot's contradict AX = XB at a known
  * scale, and an unknown scale fits them: worth a word when the translations are what no
  * X fits (not the rotations, which units leave alone, nor the gate's counts, which
- * overrule an X that fits when outliers are the most). */
+ * overrule an X that fits when outliers are the most; unknown_scale never gets here). */
 static void scale_hint(run *R, const axxb_estimate *e) {
-    if (e->status != AXXB_ERR_INCONSISTENT || R->cfg.unknown_scale) return;
-    if (R->cfg.camera_input == AXXB_CAMERA_POSES &&
-        e->rejected_screw + e->rejected_residual > e->samples_accepted)
-        return;
-    if (!(e->residual_rot_rad <= AXXB_INCONSISTENT_ROT_RAD)) return;
+    if (e->contradiction != AXXB_CONTRADICTION_TRANSLATIONS) return;
     progress_break(R);
     fputs("axxb: hint: no X fits these poses: if the camera's translations are in another "
           "unit than the robot's (millimetres against metres), --unknown-scale fits it; "
@@ -250,7 +246,8 @@ static void print_help(void) {
         "Fused statuses: ok, too_few_motions, no_axis_translation, parallel_axes,\n"
         "no_rotation, no_motion, inconsistent (the data contradict AX = XB: the wrong\n"
         "mount, an inverted transform, camera translations in another unit than the\n"
-        "robot's, or mostly outliers), no_scale. Numbers are %%.17g;\n"
+        "robot's, or mostly outliers; \"contradiction\" says which data: \"rotations\",\n"
+        "\"translations\" or \"outliers\"), no_scale. Numbers are %%.17g;\n"
         "sigmas are null when unknown (an X fitted exactly by three samples).\n"
         "X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand).\n"
         "With --unknown-scale, also \"scale\" (camera length unit per metre: camera\n"
@@ -619,6 +616,25 @@ static void flush_events(void) {
     }
 }
 
+/* The JSON and text token of what contradicts AX = XB (axxb_contradiction). */
+static const char *contradiction_name(axxb_contradiction c) {
+    switch (c) {
+    case AXXB_CONTRADICTION_NONE: break;
+    case AXXB_CONTRADICTION_ROTATIONS: return "rotations";
+    case AXXB_CONTRADICTION_TRANSLATIONS: return "translations";
+    case AXXB_CONTRADICTION_OUTLIERS: return "outliers";
+    }
+    return "none";
+}
+
+/* "status" and, when inconsistent, "contradiction", as an event's or the summary's
+ * keys. */
+static void json_status(const axxb_estimate *e) {
+    printf(",\"status\":\"%s\"", axxb_status_name(e->status));
+    if (e->status == AXXB_ERR_INCONSISTENT)
+        printf(",\"contradiction\":\"%s\"", contradiction_name(e->contradiction));
+}
+
 /* An estimate event up to its "X": key, for the X to follow. */
 static void json_event_head(const run *R, uint64_t sample, const axxb_estimate *e, double t,
                             uint64_t line_no) {
@@ -626,8 +642,8 @@ static void json_event_head(const run *R, uint64_t sample, const axxb_estimate *
     json_str(R->file);
     printf(",\"line\":%" PRIu64 ",\"t\":", line_no);
     json_num(t);
-    printf(",\"status\":\"%s\",\"calibrations\":%" PRIu64 ",\"X\":",
-           axxb_status_name(e->status), e->calibrations);
+    json_status(e);
+    printf(",\"calibrations\":%" PRIu64 ",\"X\":", e->calibrations);
 }
 
 static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
@@ -650,8 +666,11 @@ static void emit_estimate(run *R, const axxb_estimate *e, double t, uint64_t lin
 static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no) {
     progress_break(R);
     if (R->opt->text) {
-        printf("%8" PRIu64 " %16.6f  status %s: no estimate from here on\n", R->samples_used,
-               t, axxb_status_name(e->status));
+        printf("%8" PRIu64 " %16.6f  status %s", R->samples_used, t,
+               axxb_status_name(e->status));
+        if (e->status == AXXB_ERR_INCONSISTENT)
+            printf(" (%s)", contradiction_name(e->contradiction));
+        fputs(": no estimate from here on\n", stdout);
     } else {
         json_event_head(R, R->samples_used, e, t, line_no);
         if (partly_determined(e))
@@ -703,7 +722,9 @@ static const axxb_outcome rejections[] = {AXXB_OUTCOME_REJECT_ROTATION,
 static void json_summary(const run *R, const axxb_estimate *e) {
     size_t i;
     int ok = e->status == AXXB_OK;
-    printf("{\"event\":\"summary\",\"status\":\"%s\",\"X\":", axxb_status_name(e->status));
+    fputs("{\"event\":\"summary\"", stdout);
+    json_status(e);
+    fputs(",\"X\":", stdout);
     if (ok || partly_determined(e))
         json_X(&e->X);
     else
@@ -749,6 +770,31 @@ static void text_X(const axxb_tf *X) {
                X->m[r][3]);
 }
 
+/* Which of the strerror's causes of inconsistent it is, with the numbers. */
+static void text_contradiction(const axxb_estimate *e) {
+    switch (e->contradiction) {
+    case AXXB_CONTRADICTION_NONE: break;
+    case AXXB_CONTRADICTION_ROTATIONS:
+        printf("  (no X fits the rotations: at the best X they disagree by %.3g deg RMS a\n"
+               "   component, past any pose sensor's noise: the wrong --mount, or a pose"
+               " inverted)\n",
+               e->residual_rot_rad / DEG);
+        break;
+    case AXXB_CONTRADICTION_TRANSLATIONS:
+        printf("  (the rotations fit, to %.3g deg RMS a component, and no X fits the"
+               " translations,\n   %.3g mm RMS a component: camera translations in another"
+               " unit than the robot's,\n   quaternions in another order than x y z w, or,"
+               " every rotation about one axis,\n   the wrong --mount)\n",
+               e->residual_rot_rad / DEG, e->residual_trans_m * 1000.0);
+        break;
+    case AXXB_CONTRADICTION_OUTLIERS:
+        printf("  (the gate rejected %" PRIu64 " samples and accepted %" PRIu64
+               ": the X of those it accepted, which the rest contradict, is not claimed)\n",
+               e->rejected_screw + e->rejected_residual, e->samples_accepted);
+        break;
+    }
+}
+
 static void text_summary(const run *R, const axxb_estimate *e) {
     size_t i;
     printf("summary: status %s, %" PRIu64 " calibrations (%s, %s)\n",
@@ -773,11 +819,7 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                R->outcomes[AXXB_OUTCOME_REPEAT]);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
-        if (e->status == AXXB_ERR_INCONSISTENT &&
-            e->rejected_screw + e->rejected_residual > e->samples_accepted)
-            printf("  (the gate rejected %" PRIu64 " samples and accepted %" PRIu64
-                   ": the X of those it accepted, which the rest contradict, is not claimed)\n",
-                   e->rejected_screw + e->rejected_residual, e->samples_accepted);
+        text_contradiction(e);
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED) {
             if (R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
                 printf("  (%" PRIu64 " of the %" PRIu64 " samples repeat the one before, bit for"

@@ -282,6 +282,13 @@ def _tf_to_array(tf: Any) -> np.ndarray:
     return np.frombuffer(ffi.buffer(ffi.addressof(tf)), dtype=np.float64).reshape(4, 4).copy()
 
 
+# axxb_contradiction's values by name, "rotations" for AXXB_CONTRADICTION_ROTATIONS, read
+# from the enum itself so that one added to axxb.h cannot be missing.
+_CONTRADICTIONS: Dict[int, str] = {
+    value: name[len("AXXB_CONTRADICTION_"):].lower()
+    for value, name in ffi.typeof("axxb_contradiction").elements.items()}
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class Estimate:
     """One estimate of the hand-eye transform X, as the C library reports it.
@@ -317,7 +324,7 @@ class Estimate:
                      it accepted (X then holds the estimate of the accepted ones, not to
                      be trusted). The usual causes: the wrong mount, a transform
                      inverted (T_target_camera for T_camera_target), or millimetres
-                     against metres
+                     against metres; contradiction says which data contradict it
     """
 
     X: np.ndarray
@@ -367,6 +374,13 @@ class Estimate:
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
     chain_restarts: Optional[int] = None
+    #: status "inconsistent" only (None otherwise), which data contradict A X = X B
+    #: (axxb_contradiction): "rotations" (no X fits them: the wrong mount, a transform
+    #: inverted), "translations" (the rotations fit: camera translations in another
+    #: unit than the robot's, quaternions in another order, or with every rotation
+    #: about one axis the wrong mount) or "outliers" (camera poses: the gate rejected
+    #: more samples than it accepted).
+    contradiction: Optional[str] = None
     #: status "no_axis_translation" or "parallel_axes" (None otherwise): the unit axis
     #: every rotation is about, shape (3,), in the frame X maps into (gripper
     #: eye-in-hand, base eye-to-hand; axxb.h: "the frame of X's rotation output");
@@ -393,6 +407,8 @@ class Estimate:
         X = np.array2string(self.X, precision=6, suppress_small=True, separator=", ",
                             prefix="         X=")
         fields = [f"status={self.status!r}", f"sample={self.sample}"]
+        if self.contradiction is not None:
+            fields.insert(1, f"contradiction={self.contradiction!r}")
         if self.t is not None:
             fields.append(f"t={self.t!r}")
         fields += [
@@ -781,6 +797,8 @@ class Calibrator:
             mode=self.mode,
             t=self._time_of(sample),
             unobservable_axis=_unobservable_axis(e),
+            contradiction=_CONTRADICTIONS.get(int(e.contradiction))
+            if e.status == lib.AXXB_ERR_INCONSISTENT else None,
             **self._uncertainty(e, ok),
         )
 
@@ -963,14 +981,10 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
 
 def warn_if_units_look_wrong(est: Estimate, config: Mapping[str, Any], span: float) -> None:
     """A UnitWarning when a batch ends without an estimate and the robot's positions
-    span over 10x max_translation, or inconsistent when no X fits (not when the gate's
-    counts overrule one): the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in
-    its words."""
-    # inconsistent is fused mode's: the gate's counts are there
-    if est.status == "inconsistent" and not config["unknown_scale"] and \
-            not (config["camera_input"] == "poses" and
-                 est.rejected_screw + est.rejected_residual > est.samples_accepted) and \
-            est.residual_rot_rad <= lib.AXXB_INCONSISTENT_ROT_RAD:
+    span over 10x max_translation, or inconsistent when the rotations fit and no X fits
+    the translations: the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in its
+    words."""
+    if est.contradiction == "translations":
         warn_at_caller(UnitWarning(
             "no X fits these poses: if the camera's translations are in another unit than "
             "the robot's (millimetres against metres), unknown_scale=True fits it; else "

@@ -182,11 +182,18 @@ _HINTS = {
     "no_motion": "the poses hardly move: rotate and translate the robot between them",
     "no_scale": "with unknown_scale=True the camera must translate, not only turn about its "
                 "centre",
-    "inconsistent": "the poses contradict AX = XB: check the mount (eye-in-hand: "
-                    "R_gripper2base, R_target2cam as OpenCV defines them), that no "
-                    "transform is inverted, that t_target2cam and t_gripper2base are in "
-                    "one unit (metres both, or pass unknown_scale=True), and for outliers "
-                    "among few poses",
+}
+#: inconsistent, by Estimate.contradiction: which poses contradict AX = XB.
+_CONTRADICTION_HINTS = {
+    "rotations": "no X fits the rotations: check the mount (eye-in-hand: R_gripper2base, "
+                 "R_target2cam as OpenCV defines them) and that no transform is inverted",
+    "translations": "the rotations fit and the translations do not: check that "
+                    "t_target2cam and t_gripper2base are in one unit (metres both, or pass "
+                    "unknown_scale=True), and, every rotation being about one axis, the "
+                    "mount",
+    "outliers": "the outlier gate rejected {rejected} of the poses and accepted "
+                "{accepted}: mostly outliers, or the wrong mount or a transform inverted, "
+                "against which a few neighbouring poses agree",
 }
 _GATE_HINT = ("the outlier gate judged none of the poses (it judges them against each other "
               "from about 6 on, by their motions of gate_beta_deg or more) and uses none it "
@@ -226,6 +233,9 @@ def _degenerate(est: Estimate, n: int, repeats: int = 0) -> DegenerateError:
                 "and the camera did not move between them")
     elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted:
         hint = _GATE_HINT
+    elif est.status == "inconsistent":
+        hint = _CONTRADICTION_HINTS[est.contradiction].format(
+            rejected=est.rejected_screw + est.rejected_residual, accepted=est.samples_accepted)
     else:
         axis = "" if est.unobservable_axis is None else \
             "({:.6f} {:.6f} {:.6f})".format(*est.unobservable_axis)
@@ -279,7 +289,9 @@ def calibrate_hand_eye(
       (fused mode);
     - no_scale: with unknown_scale=True, camera translations that do not fix the scale;
     - inconsistent: poses that contradict AX = XB, usually the wrong mount, an inverted
-      transform, or camera and robot translations in different units (fused mode).
+      transform, or camera and robot translations in different units (fused mode); the
+      message says which poses contradict it (rotations, translations, or the gate's
+      counts).
     """
     if opencv_args or method is not None:
         given = "a fifth positional argument" if opencv_args else "method="

@@ -240,8 +240,11 @@ check "an estimate lost mid-stream: an estimate event with its status, X null" \
     test "$(grep '"event":"estimate"' "$T/out" | tail -n 1 | sed -n 's/.*"status":"\([a-z_]*\)".*"X":null}$/\1/p')" = inconsistent
 check "an estimate lost mid-stream: exit 1, summary inconsistent" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = inconsistent
+cp "$T/out" "$T/out.json"
 run "$AXXB" --format text "$T/good.txt" "$T/all-outliers.txt"
-check "an estimate lost mid-stream, text: said on its row" grep -q 'status inconsistent: no estimate from here on' "$T/out"
+check "an estimate lost mid-stream, text: said on its row, with its cause" grep -q 'status inconsistent (outliers): no estimate from here on' "$T/out"
+check "an estimate lost mid-stream, json: its cause" \
+    test "$(grep '"event":"estimate"' "$T/out.json" | tail -n 1 | sed -n 's/.*"contradiction":"\([a-z]*\)".*/\1/p')" = outliers
 "$SIM" --stations 3 --seed 3 >"$T/three-apart.txt" # three stations, axes apart
 run "$AXXB" --gate-sigmas 0 "$T/three-apart.txt"
 check "three samples, gate off: ok with sigmas null (unknown)" test "$rc" = 0 -a \
@@ -648,6 +651,12 @@ check "the wrong mount: status inconsistent, not a degenerate motion" \
 check "the wrong mount: exit 1 (no estimate)" test "$rc" = 1
 check "the wrong mount, rotations that contradict: no word of units" \
     test -z "$(grep "axxb: hint: no X fits" "$T/err")"
+check "the wrong mount: the summary says what contradicts AX = XB" \
+    test "$(summary_field "$T/out" contradiction)" = outliers -o \
+    "$(summary_field "$T/out" contradiction)" = rotations
+run "$AXXB" --mount eye-in-hand --gate-sigmas 0 --format text "$T/e2h.txt"
+check "the wrong mount, gate off: the text says no X fits the rotations" \
+    grep -q "(no X fits the rotations: at the best X they disagree by [0-9.]* deg RMS a" "$T/out"
 "$SIM" --stations 400 --seed 1 --outliers 0.5 | "$AXXB" --format text >"$T/half.txt" 2>/dev/null
 check "half the samples outliers: inconsistent, and the text says the gate rejected most" \
     grep -q "(the gate rejected [0-9]* samples and accepted [0-9]*: the X of those it accepted" \
@@ -811,6 +820,8 @@ for mm in 1000 0.001; do
         test "$rc" = 1 -a "$(summary_field "$T/out" status)" = inconsistent
     check "fused, camera translations x $mm: no estimate event says ok" \
         test -z "$(grep '"event":"estimate"' "$T/out" | grep '"status":"ok"')"
+    check "fused, camera translations x $mm: the translations contradict AX = XB" \
+        test "$(summary_field "$T/out" contradiction)" = translations
     check "fused, camera translations x $mm: the hint names --unknown-scale" \
         grep -q "axxb: hint: no X fits these poses: if the camera's translations are in another unit than the robot's (millimetres against metres), --unknown-scale fits it" "$T/err"
     run "$AXXB" --unknown-scale "$T/units.txt"

@@ -239,11 +239,38 @@ def test_camera_translations_in_millimetres_are_inconsistent_unless_the_scale_is
         est = axxb.calibrate(A, B, mount=mount)
     assert est.status == "inconsistent" and est.sigma_trans_m is None and est.covariance is None
     assert est.residual_rot_rad <= axxb._lib.AXXB_INCONSISTENT_ROT_RAD  # the rotations fit
+    assert est.contradiction == "translations" and "contradiction='translations'" in repr(est)
     est = axxb.calibrate(A, B, mount=mount, unknown_scale=True)
     assert est.status == "ok" and abs(est.scale / 1000.0 - 1.0) < 0.02
     R, t = axxb.calibrate_hand_eye(*inputs, mount=mount, unknown_scale=True)
     rot_err, trans_err = errors(R, t, X)
     assert rot_err < 0.01 and trans_err < 0.01
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_contradiction_says_which_data_contradict_ax_xb(rng, mount):
+    """Rotations no X fits (the wrong mount) and a gate outvoted (camera poses random
+    after the first 12: the gate rejects them against the X of those) are told apart;
+    an ok estimate, or any other status, has no contradiction. (The translations case
+    is the test above.)"""
+    X, A, B = make_data(rng, 40, mount, rot_noise=1e-3, trans_noise=1e-3)
+    other = "eye-to-hand" if mount == "eye-in-hand" else "eye-in-hand"
+    assert axxb.calibrate(A, B, mount=mount).contradiction is None
+    est = axxb.calibrate(A, B, mount=other)
+    assert est.status == "inconsistent" and est.contradiction == "rotations"
+    assert est.residual_rot_rad > axxb._lib.AXXB_INCONSISTENT_ROT_RAD
+    with pytest.raises(axxb.DegenerateError, match="no X fits the rotations: check the mount"):
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, other), mount=other)
+    B = np.array(B, copy=True)
+    B[12:] = make_data(rng, 28, mount)[2]  # another X, another target: outliers
+    est = axxb.calibrate(A, B, mount=mount)
+    assert est.status == "inconsistent" and est.contradiction == "outliers"
+    rejected = est.rejected_screw + est.rejected_residual
+    assert rejected > est.samples_accepted
+    with pytest.raises(axxb.DegenerateError, match=f"the outlier gate rejected {rejected} of "
+                       f"the poses and accepted {est.samples_accepted}: mostly outliers"):
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, mount), mount=mount)
+    assert axxb.calibrate(*_one_joint(rng)).contradiction is None  # parallel_axes
 
 
 def test_a_robot_that_never_moved_is_said_so(rng):
