@@ -199,11 +199,14 @@ typedef enum {
                                        axxb_estimate.contradiction says which of
                                        the three it is */
     /* fused mode, known scale: what the accumulated data do not determine */
-    AXXB_ERR_NO_AXIS_TRANSLATION = -18 /* every rotation about one axis
+    AXXB_ERR_NO_AXIS_TRANSLATION = -18, /* every rotation about one axis
                                        (unobservable_axis), and the translations fix
                                        the rotation about it (planar motion, as a SCARA
                                        arm's): X is determined but for its
                                        translation along the axis */
+    /* bad input data, as -1 to -6 */
+    AXXB_ERR_LONG_ROTATION_VECTOR = -19 /* axxb_tf_from_rvec: a rotation vector longer
+                                       than AXXB_MAX_ROTATION_VECTOR */
 } axxb_status;
 
 /* Why a fused estimate is AXXB_ERR_INCONSISTENT (axxb_estimate.contradiction): each
@@ -285,8 +288,17 @@ axxb_status axxb_tf_from_quat(axxb_tf *T, const double t[3], const double q[4],
  * qz is positive, so the sign is always unique. T must be rigid. */
 void axxb_tf_to_quat(double t[3], double q[4], const axxb_tf *T);
 
+/* The longest rotation vector axxb_tf_from_rvec takes, radians. Its angle counts only
+ * modulo 2 pi, and the rounding of |rvec| is lost to that: at 1e6 rad an ulp is
+ * 1.2e-10 rad, at 1e9 it is 1.2e-7, the order of AXXB_DEFAULT_ORTHONORMAL_TOL, and
+ * past 1e16 the angle is noise. Rotation vectors from solvePnP, Rodrigues or a robot
+ * controller are at most pi or a few turns long: one this long is garbage, not a
+ * rotation. */
+#define AXXB_MAX_ROTATION_VECTOR 1e6
+
 /* T <- (t[3], rvec[3]): rotation by |rvec| radians about rvec/|rvec| (Rodrigues),
- * exact near 0. A NaN or infinity in t or rvec gives AXXB_ERR_NONFINITE, T untouched. */
+ * exact near 0. A NaN or infinity in t or rvec gives AXXB_ERR_NONFINITE, |rvec| over
+ * AXXB_MAX_ROTATION_VECTOR AXXB_ERR_LONG_ROTATION_VECTOR; T is untouched on error. */
 axxb_status axxb_tf_from_rvec(axxb_tf *T, const double t[3], const double rvec[3]);
 
 /* t[3], rvec[3] <- T, with |rvec| in [0, pi]; accurate to ~1e-15 rad over the whole

@@ -33,6 +33,7 @@ CDEF = r"""
 static const double AXXB_DEFAULT_ORTHONORMAL_TOL;
 static const double AXXB_DEFAULT_QUATERNION_TOL;
 static const double AXXB_INCONSISTENT_ROT_RAD;
+static const double AXXB_MAX_ROTATION_VECTOR;
 
 typedef enum {
     AXXB_OK,
@@ -54,6 +55,7 @@ typedef enum {
     AXXB_ERR_TOO_LARGE,
     AXXB_ERR_INCONSISTENT,
     AXXB_ERR_NO_AXIS_TRANSLATION,
+    AXXB_ERR_LONG_ROTATION_VECTOR,
     ...
 } axxb_status;
 

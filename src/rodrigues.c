@@ -138,6 +138,9 @@ axxb_status axxb_tf_from_rvec(axxb_tf *T, const double t[3], const double rvec[3
     int i;
     AXXB_ASSERT(T != NULL && t != NULL && rvec != NULL);
     if (!axxb__all_finite(t, 3) || !axxb__all_finite(rvec, 3)) return AXXB_ERR_NONFINITE;
+    /* squares that overflow to inf are rejected too, as they should be */
+    if (!(axxb__dot3(rvec, rvec) <= AXXB_MAX_ROTATION_VECTOR * AXXB_MAX_ROTATION_VECTOR))
+        return AXXB_ERR_LONG_ROTATION_VECTOR;
     axxb__rot_from_rvec(r.R, rvec);
     for (i = 0; i < 3; i++) r.t[i] = t[i];
     axxb__rt_to_tf(T, &r);

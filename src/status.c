@@ -35,6 +35,7 @@ const char *axxb_strerror(axxb_status s) {
                "translations in different units, or mostly outliers?";
     case AXXB_ERR_NO_AXIS_TRANSLATION:
         return "all rotation axes parallel: X's translation along them not determined";
+    case AXXB_ERR_LONG_ROTATION_VECTOR: return "rotation vector longer than 1e6 rad";
     }
     return "unknown status";
 }
@@ -60,6 +61,7 @@ const char *axxb_status_name(axxb_status s) {
     case AXXB_ERR_TOO_LARGE: return "too_large";
     case AXXB_ERR_INCONSISTENT: return "inconsistent";
     case AXXB_ERR_NO_AXIS_TRANSLATION: return "no_axis_translation";
+    case AXXB_ERR_LONG_ROTATION_VECTOR: return "long_rotation_vector";
     }
     return "unknown";
 }

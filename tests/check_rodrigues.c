@@ -354,6 +354,24 @@ START_TEST(test_tf_rvec) {
         ck_assert(memcmp(&T, &keep, sizeof T) == 0);
     }
 
+    /* longer than AXXB_MAX_ROTATION_VECTOR (and squares that overflow): refused, T
+     * untouched; at the limit, a rotation by its angle modulo 2 pi */
+    for (j = 0; j < 4; j++) {
+        static const double too_long[4][3] = {
+            {1e6, 1e3, 0.0}, {0.0, -7.1e5, 7.1e5}, {1e300, 0.0, 0.0}, {-1e200, 1e200, 1e200}};
+        keep = T;
+        ck_assert_int_eq(axxb_tf_from_rvec(&T, t, too_long[j]), AXXB_ERR_LONG_ROTATION_VECTOR);
+        ck_assert(memcmp(&T, &keep, sizeof T) == 0);
+    }
+    {
+        const double turns[3] = {0.0, 0.0, 1e5 * 2.0 * AXXB_PI + 0.25}, quarter[3] = {0, 0, 0.25};
+        ck_assert_int_eq(axxb_tf_from_rvec(&U, t, turns), AXXB_OK);
+        ck_assert_int_eq(axxb_tf_from_rvec(&keep, t, quarter), AXXB_OK);
+        double rot, trans;
+        axxb_tf_distance(&rot, &trans, &U, &keep);
+        ck_assert_double_le(rot, 1e-10); /* 2 pi 1e5 carries an ulp of 1.5e-11 */
+    }
+
     /* aliasing: inputs taken from T's own rows, outputs written into them */
     U = T;
     U.m[3][0] = 0.3; /* the bottom row as a scratch rvec (overwritten by the result) */

@@ -4,7 +4,7 @@
 #include "internal.h"
 #include "testutil.h"
 
-#define FIRST_STATUS AXXB_ERR_NO_AXIS_TRANSLATION /* the most negative */
+#define FIRST_STATUS AXXB_ERR_LONG_ROTATION_VECTOR /* the most negative */
 
 START_TEST(test_every_status_has_distinct_texts) {
     int a, b;

@@ -42,18 +42,24 @@ def _items(name: str, seq: Any) -> List[np.ndarray]:
     return items
 
 
-def _rvecs_to_matrices(rvecs: np.ndarray) -> np.ndarray:
-    """(k, 3, 3) rotation matrices of (k, 3) finite rotation vectors, by the C library's
-    Rodrigues (the same bits as the rotation-vector path of _poses)."""
+def _rvec_poses(name: str, rvecs: np.ndarray, t: np.ndarray,
+                index_of: Optional[List[int]] = None) -> np.ndarray:
+    """(k, 4, 4) transforms of (k, 3) finite rotation vectors and translations, by the C
+    library's Rodrigues. InvalidInputError for a rotation vector it refuses (longer than
+    AXXB_MAX_ROTATION_VECTOR), named name[index_of[i]] (name[i] without index_of)."""
     n = rvecs.shape[0]
     T = np.zeros((n, 4, 4))
     err = ffi.new("axxb_status *")
-    lib.axxbpy_tf_from_rvec_many(ffi.from_buffer("double[]", T, require_writable=True),
-                                 ffi.from_buffer("double[]", np.zeros((n, 3))),
-                                 ffi.from_buffer("double[]", np.ascontiguousarray(rvecs)), n,
-                                 err)
-    assert err[0] == lib.AXXB_OK  # the caller checked finiteness
-    return T[:, :3, :3]
+    done = int(lib.axxbpy_tf_from_rvec_many(
+        ffi.from_buffer("double[]", T, require_writable=True),
+        ffi.from_buffer("double[]", np.ascontiguousarray(t)),
+        ffi.from_buffer("double[]", np.ascontiguousarray(rvecs)), n, err))
+    if err[0] != lib.AXXB_OK:
+        detail = f"its length is {float(np.linalg.norm(rvecs[done])):g} rad" \
+            if err[0] == lib.AXXB_ERR_LONG_ROTATION_VECTOR else None
+        raise from_status(err[0], argument=name,
+                          index=done if index_of is None else index_of[done], detail=detail)
+    return T
 
 
 def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
@@ -96,7 +102,7 @@ def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
                 bad = int(np.flatnonzero(~np.isfinite(rvecs[j]))[0])
                 raise from_status(lib.AXXB_ERR_NONFINITE, argument=name, index=i,
                                   detail=f"entry [{bad}] is {rvecs[j][bad]}")
-        out[vec_at] = _rvecs_to_matrices(rvecs)
+        out[vec_at] = _rvec_poses(name, rvecs, np.zeros_like(rvecs), vec_at)[:, :3, :3]
     return np.ascontiguousarray(out), False
 
 
@@ -139,18 +145,12 @@ def _poses(R_name: str, R: Any, t_name: str, t: Any) -> np.ndarray:
     _check_counts(R_name, n, "rotations", t_name, tr.shape[0], "translations")
     check_finite(R_name, rot, batch=True)
     check_finite(t_name, tr, batch=True)
-    T = np.zeros((n, 4, 4))
     if is_rvec:
-        err = ffi.new("axxb_status *")
-        done = lib.axxbpy_tf_from_rvec_many(ffi.from_buffer("double[]", T, require_writable=True),
-                                            ffi.from_buffer("double[]", tr),
-                                            ffi.from_buffer("double[]", rot), n, err)
-        if err[0] != lib.AXXB_OK:  # pragma: no cover - finiteness was checked above
-            raise from_status(err[0], argument=R_name, index=int(done))
-    else:
-        T[:, :3, :3] = rot
-        T[:, :3, 3] = tr
-        T[:, 3, 3] = 1.0
+        return _rvec_poses(R_name, rot, tr)
+    T = np.zeros((n, 4, 4))
+    T[:, :3, :3] = rot
+    T[:, :3, 3] = tr
+    T[:, 3, 3] = 1.0
     return T
 
 

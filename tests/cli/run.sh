@@ -471,6 +471,8 @@ for bin in "$AXXB" "$ASAN"; do
     layout_case "$bin" matrix fields 'expected 25 numbers \(--layout matrix\), found 13'
     printf '5 0.1 0.2 0.3 0 nan 0 0.1 0.2 0.3 0 0 0\n' >"$T/line"
     layout_case "$bin" rvec nan 'T_base_gripper: input contains NaN or infinity'
+    printf '5 0.1 0.2 0.3 0 0 0 0.1 0.2 0.3 0 -1e300 0\n' >"$T/line"
+    layout_case "$bin" rvec long 'T_camera_target: rotation vector longer than 1e6 rad'
     printf '5 0.1 0.2 0.3 0 0 0 1 0.1 0.2 0.3 0 0 0 1\n' >"$T/line"
     layout_case "$bin" rvec quat-line 'expected 13 numbers \(--layout rvec\), found 15'
 done

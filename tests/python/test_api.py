@@ -177,6 +177,15 @@ def test_from_quat_tolerance():
         axxb.from_rvec([1, 2, 3], [0, float("nan"), 0])
     with pytest.raises(axxb.InvalidInputError, match="^t: input contains NaN"):
         axxb.from_rvec([1, float("-inf"), 3], [0, 0, 0])
+    # an angle whose rounding modulo 2 pi passes 1e-10 rad is garbage, not a rotation
+    for rvec in ([0, 0, 1.0000001e6], [1e300, 1e300, 0]):
+        with pytest.raises(axxb.InvalidInputError,
+                           match="^rvec: rotation vector longer than 1e6 rad$") as ei:
+            axxb.from_rvec([1, 2, 3], rvec)
+        assert ei.value.status == "long_rotation_vector"
+    turns = 1e5 * 2 * np.pi
+    np.testing.assert_allclose(axxb.from_rvec([1, 2, 3], [0, 0, turns + 0.5]),
+                               axxb.from_rvec([1, 2, 3], [0, 0, 0.5]), atol=1e-10)
     with pytest.raises(axxb.ConfigError):
         axxb.from_quat([1, 2, 3], [0, 0, 0, 1], quat_tol=-1)
     with pytest.raises(axxb.InvalidInputError):

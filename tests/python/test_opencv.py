@@ -484,6 +484,15 @@ def test_mixed_rotation_vector_shapes_and_matrices_are_accepted(rng):
         axxb.calibrate_hand_eye(nan, tg, Rt, tt)
     assert (ei.value.status, ei.value.argument, ei.value.index) == \
         ("nonfinite", "R_gripper2base", 6)
+    # a rotation vector too long to be a rotation: named by the list's own index, in a
+    # list of vectors only and in a mix (where the vectors are converted apart)
+    for R_in in (rv, [Rg[i] if i % 2 else v for i, v in enumerate(mixed)]):
+        long = [r.copy() for r in R_in]
+        long[8] = np.array([0.0, 3e6, 0.0])
+        with pytest.raises(axxb.InvalidInputError, match=r"^R_gripper2base\[8\]: rotation "
+                           r"vector longer than 1e6 rad \(its length is 3e\+06 rad\)$") as ei:
+            axxb.calibrate_hand_eye(long, tg, Rt, tt)
+        assert (ei.value.status, ei.value.index) == ("long_rotation_vector", 8)
 
 
 def test_translations_as_strings_are_refused(rng):

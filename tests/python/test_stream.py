@@ -144,6 +144,17 @@ def test_bad_lines_warn_and_are_skipped(tmp_path):
         assert str(m) == f"axxb: {p}:{m.line}: {m.reason}"
 
 
+def test_a_long_rotation_vector_is_a_bad_line(tmp_path):
+    """layout="rvec": a rotation vector longer than 1e6 rad is reported, as the CLI
+    reports it, and skipped; the lines around it are read."""
+    good = "0 0.1 0.2 0.3 0 0 0.5 0.1 0.2 0.3 0.5 0 0"
+    p = write(tmp_path / "r.txt", [good, "1 0.1 0.2 0.3 0 2e6 0 0.1 0.2 0.3 0 0 0", good])
+    with pytest.warns(axxb.StreamWarning) as record:
+        samples = list(axxb.read_stream(p, layout="rvec"))
+    assert len(samples) == 2 and [w.message.line for w in record] == [2]
+    assert record[0].message.reason == "T_base_gripper: rotation vector longer than 1e6 rad"
+
+
 def test_on_bad_line_options(tmp_path):
     p = write(tmp_path / "b.txt", [GOOD, "1 2 3", GOOD, "x"])
     with warnings.catch_warnings():
