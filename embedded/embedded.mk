@@ -33,7 +33,8 @@ endef
 #   check_builtin, check_builtin_cap3  the Check suites of test-c over the builtin
 #                                      back end, linked without LAPACK: that they
 #                                      link at all shows it needs nothing but libm
-#                                      (cap3 also with AXXB_NO_AXIS_TURN, as the
+#                                      (cap3 also with AXXB_NO_AXIS_TURN and
+#                                      AXXB_NO_STATUS_SENTENCES, as the
 #                                      Cortex-M4F is built)
 #   check_lapack                       the same suites over LAPACK
 #   backend_agree                      tests/backend_agree.c, which links the library
@@ -42,7 +43,8 @@ endef
 #                                      axxb_* symbols are renamed bi_axxb_*
 define backend_tests
 $(1)/check_builtin $(1)/check_builtin_cap3: $$(CORE_DEPS) $$(TEST_SRC) tests/testutil.h | $(1)/bi
-	$(2) $$(ALLCFLAGS) $$(if $$(findstring cap3,$$@),-DAXXB_RING_CAP=3 -DAXXB_NO_AXIS_TURN) \
+	$(2) $$(ALLCFLAGS) $$(if $$(findstring cap3,$$@),-DAXXB_RING_CAP=3 -DAXXB_NO_AXIS_TURN \
+	  -DAXXB_NO_STATUS_SENTENCES) \
 	  -Isrc -Itests \
 	  $$(CORE_SRC) src/solve_builtin.c $$(TEST_SRC) -o $$@ $$($(4)) -lm
 
@@ -97,9 +99,10 @@ ARM_PKGS := gcc-arm-none-eabi libnewlib-arm-none-eabi
 ARM_TARGETS := cortex-m4 cortex-m7
 # The Cortex-M4F computes doubles in software, and the whole library is 1.5 KB over
 # its 32 KiB: its build leaves out the turn about a parallel axis (AXXB_NO_AXIS_TURN
-# in axxb.h), as check_builtin_cap3 does, which tests that configuration.
+# in axxb.h) and the status sentences (AXXB_NO_STATUS_SENTENCES: axxb_strerror gives
+# the token), as check_builtin_cap3 does, which tests that configuration.
 ARM_FLAGS_cortex-m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
-                       -DAXXB_NO_AXIS_TURN
+                       -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES
 ARM_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
 FW_CFLAGS := $(WARN) -ffp-contract=off -Os -fstack-usage -fcallgraph-info=su \
              -ffunction-sections -fdata-sections \

@@ -228,7 +228,10 @@ typedef enum {
 } axxb_contradiction;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
- * unknown values give "unknown status". Never NULL. */
+ * unknown values give "unknown status". Never NULL. A library built with
+ * -DAXXB_NO_STATUS_SENTENCES returns axxb_status_name's token instead ("unknown" for
+ * unknown values): a firmware with no stdio to print them saves the sentences' 1.1 KB
+ * (embedded/embedded.mk builds the Cortex-M4F so). */
 const char *axxb_strerror(axxb_status s);
 
 /* A lower-case token for every status, as the CLI prints it: "ok", "nonfinite",

@@ -5,6 +5,9 @@
  */
 #include "internal.h"
 
+#ifdef AXXB_NO_STATUS_SENTENCES
+const char *axxb_strerror(axxb_status s) { return axxb_status_name(s); }
+#else
 const char *axxb_strerror(axxb_status s) {
     switch (s) {
     case AXXB_OK: return "success";
@@ -39,6 +42,7 @@ const char *axxb_strerror(axxb_status s) {
     }
     return "unknown status";
 }
+#endif
 
 const char *axxb_status_name(axxb_status s) {
     switch (s) {

@@ -14,7 +14,11 @@ START_TEST(test_every_status_has_distinct_texts) {
         ck_assert_ptr_nonnull(name);
         ck_assert_ptr_nonnull(msg);
         ck_assert_str_ne(name, "unknown");
+#ifdef AXXB_NO_STATUS_SENTENCES
+        ck_assert_str_eq(msg, name);
+#else
         ck_assert_str_ne(msg, "unknown status");
+#endif
         for (b = FIRST_STATUS; b < a; b++) {
             ck_assert_str_ne(name, axxb_status_name((axxb_status)b));
             ck_assert_str_ne(msg, axxb_strerror((axxb_status)b));
@@ -24,9 +28,15 @@ START_TEST(test_every_status_has_distinct_texts) {
 }
 END_TEST
 
+#ifdef AXXB_NO_STATUS_SENTENCES
+#define UNKNOWN_SENTENCE "unknown"
+#else
+#define UNKNOWN_SENTENCE "unknown status"
+#endif
+
 START_TEST(test_unknown_status_is_said_so) {
-    ck_assert_str_eq(axxb_strerror((axxb_status)(FIRST_STATUS - 1)), "unknown status");
-    ck_assert_str_eq(axxb_strerror((axxb_status)1), "unknown status");
+    ck_assert_str_eq(axxb_strerror((axxb_status)(FIRST_STATUS - 1)), UNKNOWN_SENTENCE);
+    ck_assert_str_eq(axxb_strerror((axxb_status)1), UNKNOWN_SENTENCE);
     ck_assert_str_eq(axxb_status_name((axxb_status)(FIRST_STATUS - 1)), "unknown");
     ck_assert_str_eq(axxb_outcome_name((axxb_outcome)AXXB_OUTCOME_COUNT), "unknown");
 }
