@@ -639,7 +639,8 @@ typedef struct {
     axxb_median_buf resid_trans; /* and its translation residual */
     uint64_t rejected_screw, rejected_residual, keyframes_evicted, pending_dropped;
     uint32_t rotated;    /* nonzero once a motion has passed rules 2 and 3 */
-    uint32_t retro_done; /* nonzero once the first keyframes were judged (gate.c) */
+    uint32_t retro_done; /* what was judged again once its scales were trusted
+                            (bits, gate.c) */
     uint32_t turn;       /* where in the ring the next screw test starts (gate.c) */
 } axxb_gate;
 

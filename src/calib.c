@@ -318,7 +318,7 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     axxb__gate_model model;
     axxb__gate_verdict v;
     uint32_t changed;
-    uint64_t calibrations = c->est.calibrations;
+    uint64_t calibrations = c->est.calibrations, evicted = c->gate.keyframes_evicted;
     int determined = c->est.status == AXXB_OK, claimed = reported_status(c) == AXXB_OK;
     if (determined) {
         axxb__rt_from_tf(&model.X, &c->est.X);
@@ -335,7 +335,11 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     c->est.keyframes_evicted = c->gate.keyframes_evicted;
     c->est.pending_dropped = c->gate.pending_dropped;
     c->unsolved += changed;
-    if (!solve_due(c, claimed)) return;
+    /* An eviction found out a sample the gate's estimate was fitted to (an outlier
+     * that slipped in early): solved at once, or the gate goes on judging by that
+     * estimate, and rejects the good samples that would move it (a 1 m camera
+     * translation among the first 30 locked a scale 55% off in so). */
+    if (!solve_due(c, claimed) && c->gate.keyframes_evicted == evicted) return;
     *solve_st = fused_solve(c);
     if (*solve_st != AXXB_OK) {
         if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;

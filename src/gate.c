@@ -42,6 +42,9 @@
 #define SCREW_TESTS 4u      /* motions a sample is tested on (screw_test); one bad
                                keyframe among four is outvoted */
 #define VERIFY_TESTS 3u     /* votes before a pending keyframe is promoted */
+/* Bits of axxb_gate.retro_done: what was judged again once its scales were trusted. */
+#define RETRO_SCREW 1u    /* the motions between the first keyframes (retro_votes) */
+#define RETRO_RESIDUAL 2u /* the samples in the statistics (recheck_limits) */
 #define MAD_TO_SIGMA 1.4826 /* robust standard deviation of a Gaussian from its MAD */
 #define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
 
@@ -336,24 +339,60 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
     return ok;
 }
 
+/* The samples that entered the statistics before the residual scales were trusted
+ * passed a residual test that passes everything, and screw tests that with an unknown
+ * scale compare angles only: a camera translation that is off passes both (one 1 m
+ * off among the first 30 put the scale 11% off, reported ok). So once, at the first
+ * sample that finds the scales trusted, those the ring holds are tested again
+ * (tend_keyframes), against limits from their own residuals' medians: robust to the
+ * few that are off, and in the fit as they are (the running scales, from the 8
+ * samples since, are not: against an estimate an outlier has bent, every keyframe
+ * failed those). *L <- those limits; nonzero when there is anything to test. */
+static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
+                          const axxb__gate_model *m, limits *L) {
+    double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP], floor, scale;
+    uint32_t i, n = 0;
+    axxb_rt Tct;
+    for (i = 0; i < g->ring.size; i++) {
+        const axxb_keyframe *k = &g->ring.kf[i];
+        if (!k->in_stats) continue;
+        axxb__rt_inv(&Tct, &k->P);
+        residuals(m, &k->Q, &Tct, &vr[n], &vt[n], &floor);
+        n++;
+    }
+    if (n == 0) return 0;
+    scale = rules->sigmas / NORM3_MEDIAN;
+    L->rot = scale * median_in_place(vr, n);
+    L->trans = scale * median_in_place(vt, n);
+    return 1;
+}
+
 /* Votes from an accepted sample; evictions; promotions of verified pending keyframes
- * into the statistics. An evicted keyframe already in the statistics leaves them
+ * into the statistics; with recheck (recheck_limits), samples in the statistics that
+ * fail the residual test against those limits are evicted too. An evicted keyframe
+ * already in the statistics leaves them
  * again: the early samples, judged by scales from a handful of values, are the ones
  * an outlier slips in with, and they are all keyframes; later votes find it out.
  * Returns the number of samples added or taken out. */
 static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
                                const axxb__gate_model *m, axxb__fuse_stats *f,
-                               const unsigned char vote[AXXB_RING_CAP], int accepted) {
+                               const unsigned char vote[AXXB_RING_CAP], int accepted,
+                               const limits *recheck) {
     uint32_t i = 0, j = 0, changed = 0, size = g->ring.size;
     axxb_rt Tct;
     /* vote[] is indexed by the ring as it was; j walks it while i walks the ring as
      * evictions shift it. */
     for (j = 0; j < size; j++) {
         axxb_keyframe *k = &g->ring.kf[i];
+        int evict;
         if (accepted) count_vote(k, vote[j]);
-        if (k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests) {
+        evict = k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests;
+        if (k->in_stats && (evict || recheck != NULL)) {
+            axxb__rt_inv(&Tct, &k->P);
+            if (!evict) evict = !residual_ok(g, recheck, m, f, &k->Q, &Tct, 0);
+        }
+        if (evict) {
             if (k->in_stats) {
-                axxb__rt_inv(&Tct, &k->P);
                 axxb__fuse_remove(f, &k->Q, &Tct);
                 changed++;
             }
@@ -380,25 +419,35 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
                                    uint32_t *changed) {
     unsigned char vote[AXXB_RING_CAP];
     axxb__gate_verdict v;
-    limits L;
+    limits L, early;
+    const limits *recheck = NULL;
     int keyframe;
     if (rules->sigmas == 0.0) {
         v = AXXB__GATE_ACCEPT;
         *changed = 0;
     } else {
         limits_of(g, rules, &L);
-        if (!g->retro_done && g->angle_gap.n >= SCREW_TRUSTED) {
-            g->retro_done = 1;
+        if (!(g->retro_done & RETRO_SCREW) && g->angle_gap.n >= SCREW_TRUSTED) {
+            g->retro_done |= RETRO_SCREW;
             retro_votes(g, rules, &L);
+        }
+        if (!(g->retro_done & RETRO_RESIDUAL) && model != NULL &&
+            g->resid_rot.n >= RESID_TRUSTED) {
+            g->retro_done |= RETRO_RESIDUAL;
+            if (recheck_limits(g, rules, model, &early)) recheck = &early;
         }
         v = screw_test(g, rules, &L, Q, P, vote);
         if (v != AXXB__GATE_REJECT_SCREW) {
             if (!residual_ok(g, &L, model, f, Q, Tct, 1))
                 v = AXXB__GATE_REJECT_RESIDUAL;
-            else if (v == AXXB__GATE_PENDING && model != NULL && f->n >= RESID_WARM)
-                v = AXXB__GATE_ACCEPT; /* the residual test alone vouches for it */
+            else if (v == AXXB__GATE_PENDING && model != NULL && f->n >= RESID_WARM &&
+                     g->resid_rot.n >= RESID_TRUSTED)
+                v = AXXB__GATE_ACCEPT; /* the residual test alone vouches for it (not
+                                          while its scales are untrusted and it passes
+                                          everything: a glitch 2.5 m off, whose motions
+                                          rule 3 leaves untested, got in so) */
         }
-        *changed = tend_keyframes(g, &L, model, f, vote, v == AXXB__GATE_ACCEPT);
+        *changed = tend_keyframes(g, &L, model, f, vote, v == AXXB__GATE_ACCEPT, recheck);
     }
     if (v == AXXB__GATE_REJECT_SCREW) g->rejected_screw++;
     if (v == AXXB__GATE_REJECT_RESIDUAL) g->rejected_residual++;

@@ -254,6 +254,76 @@ START_TEST(test_a_withdrawn_claim_counts_no_calibrations) {
 }
 END_TEST
 
+/* One bad sample among the first 30, while the residual test cannot judge yet (its
+ * scales learn from the samples after the 20th), must not stay in the statistics:
+ * a copy of sample `at` with the robot 2.5 m off (its motions too long for rule 3 to
+ * let the screw test judge), or, with an unknown scale (screw tests on angles only),
+ * with the camera 1 m off. The stream ends ok, with X within a fifth of a sigma of the
+ * clean stream's (and the scale within 0.5%). It used to end inconsistent (a robot
+ * glitch accepted untested, after the 20th sample), or ok with the scale 11% off. */
+static void run_with_glitch(axxb_calib *c, const tu_stream *s, int at, int robot,
+                            axxb_estimate *e) {
+    axxb_result r;
+    axxb_tf bad;
+    int i;
+    for (i = 0; i < s->n; i++) {
+        ck_assert_int_eq(axxb_push(c, &s->T_bg[i], &s->T_ct[i], &r), AXXB_OK);
+        if (i != at) continue;
+        bad = robot ? s->T_bg[i] : s->T_ct[i];
+        bad.m[0][3] += robot ? 2.5 : 1.0;
+        ck_assert_int_eq(robot ? axxb_push(c, &bad, &s->T_ct[i], &r)
+                               : axxb_push(c, &s->T_bg[i], &bad, &r),
+                         AXXB_OK);
+    }
+    (void)axxb_refresh(c);
+    (void)axxb_estimate_get(c, e);
+}
+
+START_TEST(test_an_early_glitch_does_not_stay) {
+    static tu_stream s;
+    static axxb_calib c;
+    static const int at[] = {12, 25, 29};
+    axxb_config cfg;
+    axxb_estimate clean, e;
+    tu_rng g;
+    int k, m, robot;
+    double rot, trans;
+    if (AXXB_RING_CAP < 32) { /* the early samples must still be in the ring */
+        printf("gate early glitch: skipped at ring capacity %d (< 32)\n", AXXB_RING_CAP);
+        return;
+    }
+    for (m = 0; m < 2; m++) {
+        axxb_mount mount = m ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND;
+        tu_rng_init(&g, 420 + (uint64_t)m);
+        tu_smooth_stream(&g, &s, mount, 150, 0.5, 0.15);
+        tu_add_benchmark_noise(&g, &s);
+        for (robot = 0; robot < 2; robot++) {
+            axxb_config_default(&cfg);
+            cfg.mount = mount;
+            cfg.unknown_scale = !robot;
+            ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+            run_with_glitch(&c, &s, -1, robot, &clean);
+            ck_assert_int_eq(clean.status, AXXB_OK);
+            for (k = 0; k < 3; k++) {
+                ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+                run_with_glitch(&c, &s, at[k], robot, &e);
+                tu_tf_error(&e.X, &clean.X, &rot, &trans);
+                printf("gate early glitch (%s, %s at sample %d): %s, %.3g sigma rotation, "
+                       "%.3g sigma translation from the clean X, scale %.6g (clean %.6g)\n",
+                       m ? "eye-to-hand" : "eye-in-hand",
+                       robot ? "robot 2.5 m off" : "camera 1 m off, unknown scale",
+                       at[k] + 1, axxb_status_name(e.status), rot / clean.sigma_rot_rad,
+                       trans / clean.sigma_trans_m, e.scale, clean.scale);
+                ck_assert_int_eq(e.status, AXXB_OK);
+                ck_assert_double_le(rot, 0.2 * clean.sigma_rot_rad);
+                ck_assert_double_le(trans, 0.2 * clean.sigma_trans_m);
+                ck_assert_double_le(fabs(e.scale / clean.scale - 1.0), 0.005);
+            }
+        }
+    }
+}
+END_TEST
+
 /* Noise-free: the gate rejects nothing, and every sample it held back as pending is
  * verified in the end, or counted as dropped (a ring too small to hold them all:
  * none at the default capacity); X is exact. */
@@ -561,6 +631,7 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_a_withdrawn_claim_counts_no_calibrations);
     tcase_add_test(tc, test_noisy_stream_few_false_rejections);
     tcase_add_test(tc, test_gross_outliers_are_rejected);
+    tcase_add_test(tc, test_an_early_glitch_does_not_stay);
     tcase_add_test(tc, test_small_batches_are_verified);
     tcase_add_test(tc, test_gate_off_accepts_every_sample);
     tcase_add_test(tc, test_gate_is_unit_invariant);

@@ -239,11 +239,11 @@ def test_calibrate_file_bad_lines_change_nothing(tmp_path, rng, layout, mount):
     if layout == "matrix":
         assert any(r == "T_base_gripper: rotation block is not orthonormal within tolerance"
                    for r in reasons)
-    # calibrate_file is read_stream + Calibrator.push
+    # calibrate_file is read_stream + Calibrator.push, and the refresh batches end with
     c = axxb.Calibrator(mount=mount)
     for s in axxb.read_stream(clean, layout=layout):
         c.push(s.T_base_gripper, s.T_camera_target, t=s.t)
-    assert np.array_equal(bits(c.estimate.X), bits(e1.X))
+    assert np.array_equal(bits(c.refresh().X), bits(e1.X))
 
 
 def test_number_forms_strtod_accepts():
