@@ -559,7 +559,9 @@ typedef struct {
     uint64_t samples_accepted;
     uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
-    uint64_t keyframes_evicted;  /* keyframes later samples voted out (most tests failed) */
+    uint64_t keyframes_evicted;  /* keyframes later samples voted out (most tests
+                                    failed), or that failed the residual test once
+                                    its scales were trusted (they entered before) */
     uint64_t pending_dropped;    /* pending samples pushed out of the ring unverified */
     /* unknown_scale: the camera's length unit per metre, camera translations = scale x
      * metric translations (divide the camera's by it to get metres): a stream made by

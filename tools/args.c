@@ -36,9 +36,10 @@ int args_double(const char *s, double *out) {
     char *end;
     double v;
     if (*s == '\0') return 0;
-    errno = 0;
     v = strtod(s, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return 0;
+    /* ERANGE on underflow comes with the nearest subnormal or 0, which is the value
+     * meant (the stream reader takes it so too); on overflow v is inf, refused below */
+    if (*end != '\0' || !isfinite(v)) return 0;
     *out = v;
     return 1;
 }

@@ -822,7 +822,10 @@ static void text_summary(const run *R, const axxb_estimate *e) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
         text_contradiction(e);
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED) {
-            if (R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
+            if (R->samples_used < 3)
+                printf("  (%" PRIu64 " samples used: an estimate needs three at least)\n",
+                       R->samples_used);
+            else if (R->samples_used - R->outcomes[AXXB_OUTCOME_REPEAT] < 3)
                 printf("  (%" PRIu64 " of the %" PRIu64 " samples repeat the one before, bit for"
                        " bit: the robot and the camera\n   did not move between them)\n",
                        R->outcomes[AXXB_OUTCOME_REPEAT], R->samples_used);

@@ -160,6 +160,11 @@ check "--min-conditioning below the library's 1e-7: the range is named" \
 usage_error --max-translation inf
 check "--max-translation inf: the message does not offer inf" \
     grep -q "expected a finite number in (0, inf), got 'inf'" "$T/err"
+# a subnormal value is a value (strtod's ERANGE on underflow is no error), as in lines
+run "$AXXB" --alpha-deg 1e-320 --mode paper /dev/null
+check "a subnormal flag value is taken, as the stream reader takes it" \
+    sh -c "[ $rc = 1 ] && ! grep -q 'expected a finite number' '$T/err'"
+usage_error --alpha-deg 1e999
 usage_error --search-cap 4294967296
 usage_error --search-cap -1
 usage_error --orthonormal-tol 0.2
@@ -813,6 +818,15 @@ check "every sample written 10 times: samples_used counts them all" \
 run "$AXXB" --format text "$T/still.txt"
 check "a robot that never moved: the text summary says the samples repeat" \
     grep -q "(29 of the 30 samples repeat the one before, bit for bit: the robot and the camera" "$T/out"
+grep -v '^#' "$T/dwell1.txt" | head -n 2 >"$T/two.txt"
+run "$AXXB" --format text "$T/two.txt"
+check "two samples: the text summary says three are needed, not that they repeat" \
+    sh -c "grep -q '(2 samples used: an estimate needs three at least)' '$T/out' &&
+           ! grep -q 'repeat the one before' '$T/out'"
+run "$AXXB" --format text /dev/null
+check "no samples: no word of repeats" \
+    sh -c "grep -q '(0 samples used: an estimate needs three at least)' '$T/out' &&
+           ! grep -q 'repeat the one before' '$T/out'"
 # camera translations in millimetres against a robot in metres (and the other way):
 # the data contradict AX = XB unless the scale is unknown, and then it is found
 for mm in 1000 0.001; do
