@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 import re
 from dataclasses import dataclass, field
@@ -293,35 +294,96 @@ def _fail(path: Optional[str], msg: str, line: Optional[int] = None) -> InputFil
     return InputFileError(msg, path=path, line=line)
 
 
-def _make_camera(K: Any, dist: Any, width: Any, height: Any, path: str) -> Camera:
+def _short(v: Any, limit: int = 40) -> str:
+    text = repr(v)  # a 400-digit integer: the message needs its first digits
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def _real(v: Any) -> Optional[float]:
+    """v as a finite float when it is a real number (an int, a float, a numpy scalar);
+    None for a bool, a string, None, NaN, an infinity or an int beyond the doubles. A
+    string is refused rather than parsed, as everywhere in the package: "fx": "607" is
+    a file written wrong, not a number."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        return None
+    try:
+        f = float(v)
+    except OverflowError:
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _number_key(d: Mapping[str, Any], key: str, path: str) -> float:
+    """d[key], a finite number, or InputFileError naming the file and the key."""
+    v = _real(d[key])
+    if v is None:
+        raise _fail(path, f"{key} {_short(d[key])}: expected a finite number")
+    return v
+
+
+def _numbers(v: Any, what: str, path: str) -> List[float]:
+    """A list (nested lists too) of finite numbers, flattened, or InputFileError naming
+    what. Checked element by element: numpy would read [true, 0] as [1.0, 0.0] and
+    "1e400" as infinity without a word."""
+    out: List[float] = []
+
+    def walk(x: Any) -> None:
+        if isinstance(x, (list, tuple)):
+            for y in x:
+                walk(y)
+            return
+        f = _real(x)
+        if f is None:
+            bad = "NaN or infinity" if isinstance(x, float) else _short(x)
+            raise _fail(path, f"{what} holds {bad}: expected finite numbers")
+        out.append(f)
+
+    walk(v)
+    return out
+
+
+# OpenCV's images are int-sized: a larger "width" is a file written wrong.
+_MAX_IMAGE_SIDE = 2 ** 31 - 1
+
+
+def _pixels(v: Any, key: str, path: str) -> Optional[int]:
+    """An image width or height: a whole number of pixels, None when unknown (absent,
+    null, or 0 as ROS writes it)."""
+    if v is None:
+        return None
+    f = _real(v)
+    if f is None or f != int(f) or not 0 <= f <= _MAX_IMAGE_SIDE:
+        raise _fail(path, f"{key} {_short(v)} is not a whole number of pixels")
+    return int(f) or None
+
+
+def _make_camera(K: Any, dist: Any, width: Any, height: Any, path: str,
+                 keys: Tuple[str, str, str, str] = ("K", "dist", "width", "height")) -> Camera:
+    """A checked Camera; keys name K, dist, width and height in the file's own words."""
     try:
         Km = np.array(K, dtype=np.float64).reshape(3, 3)
-    except (TypeError, ValueError):
-        raise _fail(path, "the camera matrix is not 3x3 numbers") from None
+    except (TypeError, ValueError, OverflowError):
+        raise _fail(path, f"{keys[0]}: the camera matrix is not 3x3 numbers") from None
     try:
         d = np.array([] if dist is None else dist, dtype=np.float64).ravel()
-    except (TypeError, ValueError):
-        raise _fail(path, "the distortion coefficients are not numbers") from None
-    if not np.isfinite(Km).all() or not np.isfinite(d).all():
-        raise _fail(path, "the intrinsics hold NaN or infinity")
+    except (TypeError, ValueError, OverflowError):
+        raise _fail(path, f"{keys[1]}: the distortion coefficients are not numbers") from None
+    if not np.isfinite(Km).all():
+        raise _fail(path, f"{keys[0]}: the camera matrix holds NaN or infinity")
+    if not np.isfinite(d).all():
+        raise _fail(path, f"{keys[1]}: the distortion coefficients hold NaN or infinity")
     if not (Km[0, 0] > 0 and Km[1, 1] > 0):
         raise _fail(path, f"fx and fy must be > 0 (fx {Km[0, 0]:g}, fy {Km[1, 1]:g})")
     if Km[1, 0] != 0 or Km[2, 0] != 0 or Km[2, 1] != 0 or Km[2, 2] != 1:
-        raise _fail(path, "the camera matrix is not [[fx s cx] [0 fy cy] [0 0 1]]")
+        raise _fail(path, f"{keys[0]}: the camera matrix is not [[fx s cx] [0 fy cy] [0 0 1]]")
     if d.size not in _DIST_SIZES:
-        raise _fail(path, f"{d.size} distortion coefficients: OpenCV's model takes "
+        raise _fail(path, f"{keys[1]}: {d.size} distortion coefficients: OpenCV's model takes "
                           "0, 4, 5, 8, 12 or 14")
-    size = []
-    for name, v in (("width", width), ("height", height)):
-        if v is None:
-            size.append(None)
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 0:
-            raise _fail(path, f"image {name} {v!r} is not a whole number of pixels")
-        size.append(int(v) if v else None)  # ROS writes 0 for "unknown"
+    w = _pixels(width, keys[2], path)
+    h = _pixels(height, keys[3], path)
     Km.flags.writeable = False
     d.flags.writeable = False
-    return Camera(Km, d, size[0], size[1], path)
+    return Camera(Km, d, w, h, path)
 
 
 def _matrix(v: Any, rows: int, cols: int, what: str, path: str) -> np.ndarray:
@@ -332,10 +394,9 @@ def _matrix(v: Any, rows: int, cols: int, what: str, path: str) -> np.ndarray:
         data = v["data"]
     else:
         data = v
-    try:
-        a = np.array(data, dtype=np.float64).ravel()
-    except (TypeError, ValueError):
-        raise _fail(path, f"{what}: not a list of numbers") from None
+    if not isinstance(data, (list, tuple)):
+        raise _fail(path, f"{what}: not a list of numbers")
+    a = np.array(_numbers(data, what, path), dtype=np.float64)
     if rows and cols and a.size != rows * cols:
         raise _fail(path, f"{what}: {a.size} numbers, expected {rows * cols}")
     return a
@@ -362,29 +423,35 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
         model = d.get("model", "pinhole")
         if str(model).lower() != "pinhole":
             raise _fail(path, f"model {model!r} is not supported (expected \"pinhole\")")
-        try:
-            fx, fy, cx, cy = (float(d[k]) for k in ("fx", "fy", "cx", "cy"))
-        except KeyError as e:
-            raise _fail(path, f"missing key {e.args[0]!r} (fx, fy, cx, cy are needed)") from None
-        except (TypeError, ValueError):
-            raise _fail(path, "fx, fy, cx and cy must be numbers") from None
-        skew = float(d.get("skew", 0.0))
-        dist = d.get("dist", d.get("distortion", ()))
+        for k in ("fx", "fy", "cx", "cy"):
+            if k not in d:
+                raise _fail(path, f"missing key {k!r} (fx, fy, cx, cy are needed)")
+        fx, fy, cx, cy = (_number_key(d, k, path) for k in ("fx", "fy", "cx", "cy"))
+        skew = _number_key(d, "skew", path) if "skew" in d else 0.0
+        dkey = "dist" if "dist" in d or "distortion" not in d else "distortion"
+        dist = d.get(dkey)
+        if dist is not None and not isinstance(dist, (list, tuple)):
+            raise _fail(path, f"{dkey} {_short(dist)}: expected a list of numbers")
+        if dist is not None and any(isinstance(x, (list, tuple)) for x in dist):
+            raise _fail(path, f"{dkey}: expected a flat list [k1, k2, p1, p2, ...]")
+        dist = _numbers(dist or [], dkey, path)
         return _make_camera([[fx, skew, cx], [0, fy, cy], [0, 0, 1]], dist, d.get("width"),
-                            d.get("height"), path)
+                            d.get("height"), path, ("fx, fy, cx, cy", dkey, "width", "height"))
     if "camera_matrix" in d:  # OpenCV's calibration output, ROS's calibration file
         _check_model(d.get("distortion_model"), path)
         K = _matrix(d["camera_matrix"], 3, 3, "camera_matrix", path)
         dist = d.get("distortion_coefficients", d.get("dist_coeffs", ()))
         dist = _matrix(dist, 0, 0, "distortion_coefficients", path) if dist is not None else ()
-        return _make_camera(K, dist, d.get("image_width"), d.get("image_height"), path)
+        return _make_camera(K, dist, d.get("image_width"), d.get("image_height"), path,
+                            ("camera_matrix", "distortion_coefficients", "image_width",
+                             "image_height"))
     for k, dk in (("K", "D"), ("k", "d")):  # sensor_msgs/CameraInfo as echoed
         if k in d:
             _check_model(d.get("distortion_model"), path)
             K = _matrix(d[k], 3, 3, k, path)
             dist = d.get(dk, d.get("D", d.get("d", ())))
             return _make_camera(K, _matrix(dist or [], 0, 0, dk, path), d.get("width"),
-                                d.get("height"), path)
+                                d.get("height"), path, (k, dk, "width", "height"))
     raise _fail(path, "no intrinsics found: expected fx/fy/cx/cy (axxb JSON), camera_matrix "
                       "(OpenCV or ROS calibration file) or K (ROS camera_info)")
 

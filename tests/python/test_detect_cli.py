@@ -264,6 +264,11 @@ def test_no_sample_exits_1(folder, tmp_path):
 @pytest.mark.parametrize("which,content,words", [
     ("camera", None, "cannot read the camera file"),
     ("camera", '{"fx": 1}', "missing key"),
+    # a traceback and exit 1 before the values were checked
+    ("camera", '{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "width": NaN}',
+     "camera.json: width nan is not a whole number of pixels"),
+    ("camera", '{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "skew": "abc"}',
+     "camera.json: skew 'abc': expected a finite number"),
     ("target", '{"type": "chessboard"}', "'inner_corners' is missing"),
     ("robot", None, "cannot read the robot file"),
 ])
@@ -273,7 +278,7 @@ def test_usage_errors_exit_2(folder, tmp_path, which, content, words):
     if content is not None:
         p.write_text(content)
     rc, out, err = run(d, check_rc=2, **{which: p})
-    assert words in err and out == ""
+    assert words in err and out == "" and "Traceback" not in err
 
 
 def test_bad_option_value_exits_2(folder):

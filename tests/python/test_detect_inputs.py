@@ -169,6 +169,51 @@ def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
     assert isinstance(e.value, axxb.Error) and isinstance(e.value, ValueError)
 
 
+GOOD_JSON = {"model": "pinhole", "width": 640, "height": 480, "fx": 605.1, "fy": 604.8,
+             "cx": 325.5, "cy": 244.9, "dist": D5}
+
+
+# Each of these crashed (ValueError, OverflowError, TypeError) or was read as something
+# else (true as 1, "607" parsed) before the values were checked key by key.
+@pytest.mark.parametrize("key,text,words", [
+    ("width", "NaN", "width nan is not a whole number"),
+    ("width", "1e400", "width inf is not a whole number"),
+    ("height", "Infinity", "height inf is not a whole number"),
+    ("width", "true", "width True is not a whole number"),
+    ("width", '"640"', "width '640' is not a whole number"),
+    ("width", "1e12", "width 1000000000000.0 is not a whole number"),
+    ("skew", '"abc"', "skew 'abc': expected a finite number"),
+    ("skew", "null", "skew None: expected a finite number"),
+    ("skew", "1e400", "skew inf: expected a finite number"),
+    ("fx", "true", "fx True: expected a finite number"),
+    ("fy", '"604.8"', "fy '604.8': expected a finite number"),
+    ("cx", "[325.5]", "cx [325.5]: expected a finite number"),
+    ("dist", '"abc"', "dist 'abc': expected a list of numbers"),
+    ("dist", "[0.1, true, 0, 0]", "dist holds True"),
+    ("dist", "[[0.1, 0], [0, 0]]", "dist: expected a flat list"),
+    ("dist", "[0.1, 1e400, 0, 0]", "dist holds NaN or infinity"),
+])
+def test_bad_camera_values_name_the_file_and_the_key(tmp_path, key, text, words):
+    base = json.dumps({k: v for k, v in GOOD_JSON.items() if k != key})
+    p = write(tmp_path, "camera.json", base[:-1] + f', "{key}": {text}' + "}")
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    assert str(e.value) == f"{p}: " + e.value.reason and words in e.value.reason
+
+
+@pytest.mark.parametrize("old,new,words", [
+    ("K: [605.1,", "K: [true,", "K holds True"),
+    ("K: [605.1,", "K: [.nan,", "K holds '.nan'"),
+    ("width: 640", "width: .inf", "width '.inf' is not a whole number"),
+    ("D: [0.1,", "D: [null,", "D holds None"),
+])
+def test_bad_camera_info_values_name_the_key(tmp_path, old, new, words):
+    p = write(tmp_path, "camera_info.yaml", ROS1_ECHO.replace(old, new, 1))
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    assert str(p) in str(e.value) and words in str(e.value)
+
+
 def test_missing_camera_file(tmp_path):
     with pytest.raises(detect.InputFileError, match="cannot read the camera file"):
         detect.load_camera(tmp_path / "nope.json")
