@@ -196,15 +196,28 @@ def _is_image_file(p: str) -> bool:
     return os.path.splitext(p)[1].lower() in IMAGE_EXTENSIONS
 
 
-def _expand(images: Iterable[PathLike]) -> List[str]:
+def _expand(images: Union[PathLike, Iterable[PathLike]]) -> List[str]:
+    """The image files of IMAGE arguments (files or folders), each file once: a folder
+    and one of its files, or overlapping globs, name some files twice, and a second copy
+    would be matched by no robot line and reported as unnamed although it was used. A
+    file is the same file by its resolved path (symbolic links followed); the first
+    occurrence is kept, so the order is the arguments'."""
+    if isinstance(images, (str, os.PathLike)):
+        images = [images]  # one file or folder, not a sequence of one-letter names
     out: List[str] = []
+    seen = set()
     for im in images:
         p = os.fspath(im)
         if os.path.isdir(p):
-            out += sorted(os.path.join(p, f) for f in os.listdir(p)
-                          if _is_image_file(f) and os.path.isfile(os.path.join(p, f)))
+            found = sorted(os.path.join(p, f) for f in os.listdir(p)
+                           if _is_image_file(f) and os.path.isfile(os.path.join(p, f)))
         else:
-            out.append(p)
+            found = [p]
+        for f in found:
+            key = os.path.normcase(os.path.realpath(f))
+            if key not in seen:
+                seen.add(key)
+                out.append(f)
     return out
 
 
@@ -251,7 +264,7 @@ def _check_options(max_rms_px: Optional[float], ambiguity_ratio: float, ambiguit
 
 def iter_detections(robot: PathLike, camera: Union[Camera, PathLike],
                     target: Union[Target, PathLike, Mapping[str, Any]],
-                    images: Optional[Iterable[PathLike]] = None, *,
+                    images: Union[None, PathLike, Iterable[PathLike]] = None, *,
                     max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
                     ambiguity_ratio: float = AMBIGUITY_RATIO,
                     ambiguity_px: float = AMBIGUITY_PX, reject_ambiguous: bool = False,
@@ -343,7 +356,7 @@ def _skip_handler(on_skip: OnSkip) -> Callable[[Skipped], None]:
 
 def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
                  target: Union[Target, PathLike, Mapping[str, Any]],
-                 images: Optional[Iterable[PathLike]] = None, *,
+                 images: Union[None, PathLike, Iterable[PathLike]] = None, *,
                  max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
                  ambiguity_ratio: float = AMBIGUITY_RATIO, ambiguity_px: float = AMBIGUITY_PX,
                  reject_ambiguous: bool = False, time: str = "name", quat_tol: float = 1e-3,
@@ -353,8 +366,9 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
 
     robot: the robot log ("image-name x y z qx qy qz qw" lines). camera: a Camera or an
     intrinsics file (load_camera). target: a Target, a target JSON file, JSON text or a
-    mapping (load_target). images: image files or folders; None (default) reads each
-    robot line's image from ROBOT's folder.
+    mapping (load_target). images: an image file or folder, or a sequence of them (a
+    file named twice is read once); None (default) reads each robot line's image from
+    ROBOT's folder.
 
     max_rms_px: images whose reprojection RMS is over it are skipped (None: none).
     ambiguity_ratio, ambiguity_px: a pose whose other planar solution's RMS is under

@@ -157,6 +157,32 @@ def test_images_given_as_a_folder_or_files(folder, baseline):
     assert run(d, *files, check_rc=0)[1] == baseline
 
 
+def test_an_image_given_twice_is_read_once(folder, baseline, tmp_path):
+    """A folder and one of its files, a file twice, a symbolic link to a file given:
+    one image, used, and not reported as named by no robot line (it was, once)."""
+    d, _ = folder
+    rc, out, err = run(d, ".", "image-3.png", "./image-3.png", d / "image-5.png",
+                       check_rc=0)
+    assert out == baseline and err == ""
+    link = tmp_path / "image-4.png"
+    link.symlink_to(d / "image-4.png")
+    files = sorted(p.name for p in d.glob("*.png"))
+    rc, out, err = run(d, *files, link, check_rc=0)
+    assert out == baseline and err == ""
+
+
+def test_api_takes_one_path_as_one_file_or_folder(folder, baseline):
+    """images="folder" was read letter by letter, images=Path(...) was a TypeError."""
+    d, _ = folder
+    args = (d / "robot.txt", d / "camera.json", d / "target.json")
+    for images in (str(d), d, [d, d / "image-2.png"]):
+        dets = detect.detect_poses(*args, images=images, on_skip="raise")
+        assert sample_lines("\n".join(dets.lines())) == sample_lines(baseline)
+    dets = detect.detect_poses(*args, images=d / "image-2.png", on_skip="skip")
+    assert [x.name for x in dets] == ["image-2.png"]
+    assert {s.kind for s in dets.skipped} == {"no_image"} and len(dets.skipped) == 7
+
+
 def test_unreadable_image(folder, baseline, tmp_path):
     d, _ = folder
     work = copy_folder(d, tmp_path)
