@@ -35,7 +35,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from ._detect_errors import InputFileError
-from ._tf import from_quat
+from ._tf import check_quat_tol, from_quat
 
 __all__ = ["Camera", "Target", "RobotLine", "TARGET_TYPES", "TARGET_SCHEMA", "load_camera",
            "load_target", "read_robot", "parse_robot_line"]
@@ -744,7 +744,8 @@ _WRITE_AS_IS_TOL = 1e-6
 def parse_robot_line(text: str, quat_tol: float = 1e-3) -> Optional[Tuple[str, Tuple[float, ...]]]:
     """(name, (x y z qx qy qz qw)) of a robot line, the quaternion normalised unless it
     is within 1e-6 of unit norm already; None for a blank or comment line; ValueError
-    with the reason for a bad one."""
+    with the reason for a bad one (ConfigError, also a ValueError, for a bad quat_tol)."""
+    quat_tol = check_quat_tol(quat_tol)  # NaN or -1 would refuse every line, "1e-3" crash
     body = text.split("#", 1)[0] if not text.lstrip().startswith("#") else ""
     fields = [f for f in _SEP.split(body.strip()) if f]
     if not fields:
@@ -779,7 +780,10 @@ def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
     when its norm is within quat_tol of 1 (robot logs often print 4-6 decimals); a line
     beyond that, with a wrong field count or a field that is not a finite number is bad:
     on_bad_line(line, reason) is called and the line skipped (by default InputFileError
-    is raised). Raises InputFileError if the file cannot be read."""
+    is raised). Raises InputFileError if the file cannot be read, ConfigError for a
+    quat_tol that is not a number >= 0."""
+    # checked before the lines: a bad tolerance is the caller's error, not every line's
+    quat_tol = check_quat_tol(quat_tol)
     p = os.fspath(path)
     text = _read_text(p, "robot")
     out: List[RobotLine] = []

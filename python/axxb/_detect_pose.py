@@ -33,7 +33,8 @@ import numpy as np
 
 from ._detect_errors import ImageError
 from ._detect_inputs import Camera, Target
-from ._tf import from_quat, to_quat
+from ._errors import ConfigError
+from ._tf import _tolerance, from_quat, to_quat
 
 __all__ = ["TargetPose", "AMBIGUITY_RATIO", "AMBIGUITY_PX", "detect_target", "find_points",
            "solve_planar", "read_gray"]
@@ -53,6 +54,22 @@ AMBIGUITY_PX = 0.5
 GAP_FRACTION = 0.9
 # Two refined solutions closer than this are one pose (the two basins of IPPE merged).
 _SAME_POSE_RAD = 1e-3
+
+
+def check_number(name: str, value: Any, least: float, strict: bool = False,
+                 also: str = "") -> float:
+    """A numeric option as the package checks its keywords (axxb.Calibrator's, and
+    check_quat_tol's, whose rule this reuses): a real number, numpy scalars included,
+    not a bool or a string, not NaN, and >= least (> least when strict). ConfigError
+    naming the option otherwise (also: the other values accepted, for the message)."""
+    expected = f"a number {'>' if strict else '>='} {least:g}{also}"
+    try:
+        v = _tolerance(name, value, math.inf)  # the type rule; its range is [0, inf]
+    except ConfigError:
+        v = math.nan
+    if not (v > least if strict else v >= least):
+        raise ConfigError(f"{name}={value!r}: expected {expected}", argument=name)
+    return v
 
 
 def _cv2() -> Any:
@@ -335,8 +352,13 @@ def detect_target(image: Any, camera: Camera, target: Target, *,
 
     Raises ImageError: "no_image"/"unreadable" (a path that gives no image),
     "size_mismatch" (the camera's width x height is known and differs), "not_found",
-    and "over_threshold" when max_rms_px is given and the RMS is over it."""
+    and "over_threshold" when max_rms_px is given and the RMS is over it; ConfigError
+    for an option out of its range."""
     cv2 = _cv2()
+    ambiguity_ratio = check_number("ambiguity_ratio", ambiguity_ratio, 1.0)
+    ambiguity_px = check_number("ambiguity_px", ambiguity_px, 0.0)
+    if max_rms_px is not None:
+        max_rms_px = check_number("max_rms_px", max_rms_px, 0.0, strict=True, also=", or None")
     name = ""
     if isinstance(image, (str, os.PathLike)):
         name = os.fspath(image)

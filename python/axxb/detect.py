@@ -43,9 +43,10 @@ from ._detect_errors import (PROG, SKIP_KINDS, DetectError, DetectWarning, Image
                              InputFileError)
 from ._detect_inputs import (TARGET_SCHEMA, TARGET_TYPES, Camera, RobotLine, Target,
                              load_camera, load_target, read_robot)
-from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, detect_target,
-                           find_points, read_gray)
+from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, check_number,
+                           detect_target, find_points, read_gray)
 from ._errors import ConfigError, warn_at_caller
+from ._tf import check_quat_tol
 
 __all__ = [
     "Camera", "Target", "RobotLine", "TargetPose", "Detection", "Skipped", "Detections",
@@ -246,19 +247,19 @@ class _Matcher:
 Event = Union[Detection, Skipped]
 
 
-def _check_options(max_rms_px: Optional[float], ambiguity_ratio: float, ambiguity_px: float,
-                   time_from: str) -> None:
-    if max_rms_px is not None and not (isinstance(max_rms_px, (int, float))
-                                       and max_rms_px > 0):
-        raise ConfigError(f"max_rms_px={max_rms_px!r}: expected a number of pixels > 0, or "
-                          "None", argument="max_rms_px")
-    if not (isinstance(ambiguity_ratio, (int, float)) and ambiguity_ratio >= 1.0):
-        raise ConfigError(f"ambiguity_ratio={ambiguity_ratio!r}: expected a number >= 1",
-                          argument="ambiguity_ratio")
-    if not (isinstance(ambiguity_px, (int, float)) and ambiguity_px >= 0.0):
-        raise ConfigError(f"ambiguity_px={ambiguity_px!r}: expected a number of pixels >= 0",
-                          argument="ambiguity_px")
-    if time_from not in ("name", "index"):
+def _check_options(max_rms_px: Any, ambiguity_ratio: Any, ambiguity_px: Any,
+                   reject_ambiguous: Any, time_from: Any, quat_tol: Any) -> None:
+    """The keywords of detect_poses, by the package's own checks (a numpy scalar is a
+    number, a bool is not, NaN is out of every range), before any file is read."""
+    if max_rms_px is not None:
+        check_number("max_rms_px", max_rms_px, 0.0, strict=True, also=", or None")
+    check_number("ambiguity_ratio", ambiguity_ratio, 1.0)
+    check_number("ambiguity_px", ambiguity_px, 0.0)
+    check_quat_tol(quat_tol)
+    if not isinstance(reject_ambiguous, (bool, np.bool_)):  # as Calibrator's refine
+        raise ConfigError(f"reject_ambiguous={reject_ambiguous!r}: expected True or False",
+                          argument="reject_ambiguous")
+    if not isinstance(time_from, str) or time_from not in ("name", "index"):
         raise ConfigError(f"time={time_from!r}: expected 'name' or 'index'", argument="time")
 
 
@@ -272,7 +273,8 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike],
     """The events of detect_poses as they happen: a Detection for each sample, a Skipped
     for each image or robot line that gives none. Images that no robot line names come
     first, then ROBOT's bad lines, then ROBOT's lines in order."""
-    _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, time)
+    _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
+                   quat_tol)
     cam = camera if isinstance(camera, Camera) else load_camera(camera)
     tgt = load_target(target)
     rpath = os.fspath(robot)
@@ -384,7 +386,10 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
 
     Raises InputFileError when ROBOT, the camera or the target file cannot be used.
     """
-    if mount not in (None, "eye-in-hand", "eye-to-hand"):
+    _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
+                   quat_tol)
+    if mount is not None and (not isinstance(mount, str)
+                              or mount not in ("eye-in-hand", "eye-to-hand")):
         raise ConfigError(f"mount={mount!r}: expected 'eye-in-hand', 'eye-to-hand' or None",
                           argument="mount")
     handle = _skip_handler(on_skip)

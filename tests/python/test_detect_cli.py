@@ -396,3 +396,38 @@ def test_api_skips_warn_raise_or_call(folder, tmp_path):
     assert e.value.kind == "unreadable" and isinstance(e.value, axxb.Error)
     with pytest.raises(axxb.ConfigError):
         detect.detect_poses(*args, on_skip="ignore")
+
+
+# Each was taken as given before: quat_tol=-1 or NaN refused every robot line with a
+# nonsense reason, "1e-3" was a TypeError, True was 1 px, and a numpy scalar a
+# ConfigError. The package's own checks now (Calibrator's keywords, check_quat_tol).
+@pytest.mark.parametrize("kw", [
+    {"quat_tol": -1.0}, {"quat_tol": float("nan")}, {"quat_tol": "1e-3"},
+    {"quat_tol": True}, {"max_rms_px": True}, {"max_rms_px": 0}, {"max_rms_px": "2"},
+    {"max_rms_px": float("nan")}, {"ambiguity_ratio": 0.5}, {"ambiguity_ratio": np.nan},
+    {"ambiguity_ratio": np.bool_(True)}, {"ambiguity_px": -0.1}, {"ambiguity_px": None},
+    {"reject_ambiguous": "no"}, {"reject_ambiguous": 1}, {"time": ["name"]},
+    {"mount": ["eye-in-hand"]},
+], ids=repr)
+def test_bad_numeric_options_are_config_errors(folder, kw):
+    d, _ = folder
+    args = (d / "robot.txt", d / "camera.json", d / "target.json")
+    (key, value), = kw.items()
+    with pytest.raises(axxb.ConfigError) as e:
+        detect.detect_poses(*args, **kw)
+    assert e.value.argument == key and str(e.value).startswith(f"{key}=")
+    if key != "mount":  # not an option of iter_detections
+        with pytest.raises(axxb.ConfigError):
+            next(detect.iter_detections(*args, **kw))
+
+
+def test_numpy_scalars_are_numbers(folder, baseline):
+    d, _ = folder
+    args = (d / "robot.txt", d / "camera.json", d / "target.json")
+    dets = detect.detect_poses(*args, max_rms_px=np.float32(1.0), ambiguity_ratio=np.float32(2),
+                               ambiguity_px=np.int64(0), quat_tol=np.float64(1e-3),
+                               reject_ambiguous=np.bool_(False), on_skip="raise")
+    assert sample_lines("\n".join(dets.lines())) == sample_lines(baseline)
+    with pytest.raises(axxb.ConfigError, match="ambiguity_ratio"):
+        detect.detect_target(d / "image-1.png", detect.load_camera(d / "camera.json"),
+                             detect.load_target(TARGET), ambiguity_ratio=-1)

@@ -305,6 +305,13 @@ def test_read_robot(tmp_path):
     assert bad == [(4, "expected 8 fields (an image name, then x y z qx qy qz qw), found 2")]
     with pytest.raises(detect.InputFileError, match=r"robot.txt:4: expected 8 fields"):
         detect.read_robot(p)
+    # a bad tolerance is the caller's error, not every line's (NaN refused them all)
+    for tol in (-1.0, float("nan"), "1e-3", True):
+        with pytest.raises(axxb.ConfigError, match="quat_tol"):
+            detect.read_robot(p, quat_tol=tol)
+        with pytest.raises(axxb.ConfigError, match="quat_tol"):
+            parse_robot_line("a.png 1 2 3 0 0 0 1", tol)
+    assert len(detect.read_robot(p, quat_tol=np.float32(1e-3), on_bad_line=print)) == 2
 
 
 def test_exported_at_the_top_and_loaded_lazily():
