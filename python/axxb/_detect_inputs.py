@@ -4,7 +4,7 @@ Intrinsics (load_camera) are read from any of:
 
 - axxb's JSON (../shared/data/images/*/camera.json):
   {"model": "pinhole", "width": 640, "height": 480, "fx": .., "fy": .., "cx": .., "cy": ..,
-   "dist": [k1, k2, p1, p2, k3]}            (model, width, height and dist optional)
+   "dist": [k1, k2, p1, p2, k3]}            (model, width, height, dist, skew optional)
 - OpenCV FileStorage (YAML beginning "%YAML:1.0", XML, or JSON) with camera_matrix and
   distortion_coefficients, and optionally image_width and image_height, as OpenCV's
   calibration sample writes it;
@@ -265,9 +265,10 @@ def parse_yaml(text: str) -> Any:
 
 @dataclass(frozen=True)
 class Camera:
-    """Pinhole intrinsics: K (3x3 float64), dist (OpenCV's distortion coefficients,
-    float64 of 0, 4, 5, 8, 12 or 14), and the image size they are for, when known
-    (width, height; None otherwise). source names the file they came from."""
+    """Pinhole intrinsics: K (3x3 float64, [[fx s cx] [0 fy cy] [0 0 1]]; the skew s is
+    applied, though OpenCV's own solvers ignore it), dist (OpenCV's distortion
+    coefficients, float64 of 0, 4, 5, 8, 12 or 14), and the image size they are for,
+    when known (width, height; None otherwise). source names the file they came from."""
 
     K: np.ndarray
     dist: np.ndarray

@@ -303,34 +303,74 @@ def find_points(image: Any, target: Target) -> Tuple[np.ndarray, np.ndarray]:
     return _marker(gray, target)
 
 
+# Skew. OpenCV's camera model has none: solvePnP, solvePnPRefineLM and projectPoints read
+# fx, fy, cx, cy and ignore K[0, 1], so a skewed camera handed to them gives the pose of
+# an unskewed one. K = [[fx s cx] [0 fy cy] [0 0 1]] is the unskewed K0 followed by a
+# shear of the pixels: u = u0 + (s / fy) (v0 - cy), v = v0 (u0, v0 the pixels K0 makes
+# of the same distorted normalised point). So the detected points are unsheared, solved
+# with K0 and the distortion as OpenCV models them, and the solution's projections
+# sheared back to measure the RMS in the image's own pixels. The refinement minimises
+# the residuals in unsheared pixels, which differ from the image's by the shear
+# [[1 s/fy] [0 1]] (a few percent for any real skew): a second-order change of the
+# weighting, not of the model. A camera without skew takes none of these steps, and
+# its poses are what they were, bit for bit.
+
+
+def _shear(camera: Camera) -> float:
+    return float(camera.K[0, 1] / camera.K[1, 1])
+
+
+def _unskewed(camera: Camera) -> np.ndarray:
+    K0 = camera.K.copy()
+    K0[0, 1] = 0.0
+    return K0
+
+
+def _skew_points(pts: np.ndarray, camera: Camera, sign: float) -> np.ndarray:
+    """Pixels of K0 -> pixels of K (sign 1), or back (sign -1); N x 2."""
+    out = np.array(pts, dtype=np.float64).reshape(-1, 2)
+    out[:, 0] += sign * _shear(camera) * (out[:, 1] - camera.K[1, 2])
+    return out
+
+
 def _rms(obj: np.ndarray, pts: np.ndarray, rvec: np.ndarray, tvec: np.ndarray,
          camera: Camera) -> float:
+    """Reprojection RMS in the image's pixels (pts are the detected points)."""
     cv2 = _cv2()
-    proj, _ = cv2.projectPoints(obj, rvec, tvec, camera.K, camera.dist)
-    return float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - pts) ** 2, axis=1))))
+    if camera.K[0, 1] == 0:
+        proj, _ = cv2.projectPoints(obj, rvec, tvec, camera.K, camera.dist)
+        proj = proj.reshape(-1, 2)
+    else:
+        proj, _ = cv2.projectPoints(obj, rvec, tvec, _unskewed(camera), camera.dist)
+        proj = _skew_points(proj, camera, 1.0)
+    return float(np.sqrt(np.mean(np.sum((proj - pts) ** 2, axis=1))))
 
 
 def solve_planar(image_points: np.ndarray, object_points: np.ndarray, camera: Camera, *,
                  square: bool = False) -> List[Tuple[float, np.ndarray, np.ndarray]]:
     """The planar PnP solutions, refined, best first: [(rms_px, rvec, tvec), ...], one or
     two of them (two refined solutions within 1e-3 rad of each other count as one).
-    square: the four corners of one marker in IPPE_SQUARE's order."""
+    square: the four corners of one marker in IPPE_SQUARE's order. The camera's skew is
+    applied (see above); rms_px is in the image's pixels."""
     cv2 = _cv2()
     obj = np.ascontiguousarray(object_points, dtype=np.float64).reshape(-1, 1, 3)
     pts = np.ascontiguousarray(image_points, dtype=np.float64).reshape(-1, 1, 2)
+    p2 = pts.reshape(-1, 2)
+    K = camera.K
+    if camera.K[0, 1] != 0:  # what OpenCV's model can take: unsheared points, K0
+        K = _unskewed(camera)
+        pts = np.ascontiguousarray(_skew_points(p2, camera, -1.0).reshape(-1, 1, 2))
     flag = cv2.SOLVEPNP_IPPE_SQUARE if square else cv2.SOLVEPNP_IPPE
     try:
-        n, rvecs, tvecs, _errs = cv2.solvePnPGeneric(obj, pts, camera.K, camera.dist,
-                                                     flags=flag)
+        n, rvecs, tvecs, _errs = cv2.solvePnPGeneric(obj, pts, K, camera.dist, flags=flag)
     except cv2.error:
         return []
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 200, 1e-12)
     sols: List[Tuple[float, np.ndarray, np.ndarray]] = []
-    p2 = pts.reshape(-1, 2)
     for rv, tv in zip(rvecs[:n], tvecs[:n]):
         rv = np.array(rv, dtype=np.float64).reshape(3, 1)
         tv = np.array(tv, dtype=np.float64).reshape(3, 1)
-        rv, tv = cv2.solvePnPRefineLM(obj, pts, camera.K, camera.dist, rv, tv, crit)
+        rv, tv = cv2.solvePnPRefineLM(obj, pts, K, camera.dist, rv, tv, crit)
         if not (np.isfinite(rv).all() and np.isfinite(tv).all()) or tv[2, 0] <= 0:
             continue
         sols.append((_rms(obj, p2, rv, tv, camera), rv.ravel().copy(), tv.ravel().copy()))

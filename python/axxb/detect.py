@@ -182,11 +182,13 @@ def stream_header(camera: Camera, target: Target, mount: Optional[str] = None) -
     """The comment lines that begin the stream (and its '# mount:' line when mount is
     given, which build/axxb's --mount auto takes)."""
     K = camera.K
+    skew = f" skew {K[0, 1]:.6g}" if K[0, 1] != 0 else ""  # said only when there is one
     lines = [
         f"# {PROG}: t  T_base_gripper (x y z qx qy qz qw)  T_camera_target "
         "(x y z qx qy qz qw); metres",
         f"# camera {camera.source}: fx {K[0, 0]:.6g} fy {K[1, 1]:.6g} cx {K[0, 2]:.6g} "
-        f"cy {K[1, 2]:.6g}, {camera.dist.size} distortion terms; target: {target.describe()}",
+        f"cy {K[1, 2]:.6g}{skew}, {camera.dist.size} distortion terms; target: "
+        f"{target.describe()}",
     ]
     if mount is not None:
         lines.append(f"# mount: {mount}")

@@ -95,11 +95,13 @@ def marker_texture(dictionary, marker_id: int, size: float, texels: int = 64) ->
 
 def render(tex: Texture, T_camera_target: np.ndarray, *, blur_sigma: float = 0.8,
            noise_sigma: float = 2.0, rng: Optional[np.random.Generator] = None,
-           background: float = 128.0) -> np.ndarray:
-    """The 8-bit grey W x H image of the texture at T_camera_target (pinhole K, no
-    distortion), blurred (Gaussian, pixels) and with Gaussian noise (grey levels)."""
+           background: float = 128.0, camera_matrix: Optional[np.ndarray] = None) -> np.ndarray:
+    """The 8-bit grey W x H image of the texture at T_camera_target (pinhole
+    camera_matrix, K by default, skew included; no distortion), blurred (Gaussian,
+    pixels) and with Gaussian noise (grey levels)."""
     R, t = T_camera_target[:3, :3], T_camera_target[:3, 3]
-    H_board = K @ np.column_stack([R[:, 0], R[:, 1], t])  # board (x, y, 1) -> pixels
+    Kr = K if camera_matrix is None else np.asarray(camera_matrix, dtype=np.float64)
+    H_board = Kr @ np.column_stack([R[:, 0], R[:, 1], t])  # board (x, y, 1) -> pixels
     H_lo = H_board @ tex.texel_to_board()
     # pixel centre u of the final image is u * SS + (SS - 1) / 2 of the fine one
     S = np.array([[SS, 0, (SS - 1) / 2.0], [0, SS, (SS - 1) / 2.0], [0, 0, 1]])

@@ -174,6 +174,64 @@ def test_distortion_is_applied(rng):
     assert plain[0] > 0.5
 
 
+def skewed(K, skew):
+    Ks = np.array(K, dtype=float)
+    Ks[0, 1] = skew
+    return Ks
+
+
+def project_skewed(obj, T, Ks, dist):
+    """Pixels of a camera with skew: OpenCV's distortion on normalised points, then the
+    whole K (projectPoints itself ignores K[0, 1])."""
+    rv = cv2.Rodrigues(T[:3, :3])[0]
+    xd, _ = cv2.projectPoints(obj, rv, T[:3, 3], np.eye(3), dist)
+    xd = np.column_stack([xd.reshape(-1, 2), np.ones(len(obj))])
+    return (Ks @ xd.T).T[:, :2]
+
+
+def test_skew_is_applied(rng):
+    """Points projected through a skewed K and a distortion: with the skew the pose is
+    exact and the RMS (in the image's pixels) zero; without it (as OpenCV's solvers
+    read K, ignoring K[0, 1]) the pose is off."""
+    tgt = detect.load_target(CHESS)
+    T = dr.board_pose(rng, CHESS_OUTLINE)
+    dist = np.array([-0.25, 0.1, 0.001, -0.0005, 0.0])
+    Ks = skewed(dr.K, 20.0)
+    img = project_skewed(tgt.object_points, T, Ks, dist)
+    best = axxb._detect_pose.solve_planar(img, tgt.object_points,
+                                          detect.Camera.from_matrix(Ks, dist, dr.W, dr.H))[0]
+    R = cv2.Rodrigues(best[1])[0]
+    assert dr.rotation_angle_deg(R, T[:3, :3]) < 1e-6 and best[0] < 1e-6
+    assert np.linalg.norm(best[2] - T[:3, 3]) < 1e-9
+    plain = axxb._detect_pose.solve_planar(img, tgt.object_points,
+                                           detect.Camera.from_matrix(dr.K, dist, dr.W, dr.H))[0]
+    assert plain[0] > 0.5
+
+
+@pytest.mark.parametrize("skew", [5.0, 20.0])
+def test_skewed_camera_images(rng, skew):
+    """Boards rendered through a skewed K: the pose as accurate as without skew (the
+    synthetic chessboard row of docs/detect.md, measured for skews 0, 5 and 20 px on
+    the same 30 poses: 0.023 deg and 0.06 mm at worst each), the reported RMS the
+    reprojection RMS in the image's pixels, and skew ignored would be degrees off."""
+    tgt = detect.load_target(CHESS)
+    tex = dr.chessboard_texture(9, 6, 0.025)
+    Ks = skewed(dr.K, skew)
+    cam = detect.Camera.from_matrix(Ks, [], dr.W, dr.H)
+    for _ in range(3):
+        T = dr.board_pose(rng, CHESS_OUTLINE)
+        img = dr.render(tex, T, rng=rng, camera_matrix=Ks)
+        p = detect.detect_target(img, cam, tgt)
+        r, t = dr.pose_error(T, p.T_camera_target)
+        print(f"skew {skew:g}: {r:.4f} deg, {t:.4f} mm, {p.rms_px:.3f} px")
+        assert r < 0.1 and t < 1.0 and p.rms_px < 0.2
+        proj = project_skewed(p.object_points, p.T_camera_target, Ks, None)
+        rms = math.sqrt(np.mean(np.sum((proj - p.image_points) ** 2, axis=1)))
+        assert p.rms_px == pytest.approx(rms, rel=1e-6, abs=1e-9)
+        ignored = detect.detect_target(img, CAMERA, tgt)
+        assert dr.pose_error(T, ignored.T_camera_target)[0] > 5 * max(r, 0.01)
+
+
 def test_small_marker_seen_far_away_is_flagged_ambiguous():
     """Measured (docs/detect.md): a tag 18-32 px wide, tilted, often has two poses that
     fit its four corners; those must come out flagged, and reject_ambiguous drops them."""
