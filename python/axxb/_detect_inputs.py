@@ -517,11 +517,17 @@ def _read_mapping(path: str, what: str) -> Any:
         raise _fail(path, f"cannot read it as YAML: {e.message}", e.line) from None
 
 
-def load_camera(path: PathLike) -> Camera:
+def load_camera(source: Union[PathLike, Mapping[str, Any], Camera]) -> Camera:
     """Intrinsics from a file: axxb's camera.json, OpenCV FileStorage (camera_matrix,
-    distortion_coefficients), or ROS camera_info YAML (see the module docstring).
+    distortion_coefficients), or ROS camera_info YAML (see the module docstring); or
+    from a mapping in any of those layouts; a Camera is returned as it is (so that
+    every function taking a camera takes all three, as load_target does for targets).
     Raises InputFileError naming the file when it cannot be used."""
-    p = os.fspath(path)
+    if isinstance(source, Camera):
+        return source
+    if isinstance(source, Mapping):
+        return camera_from_mapping(source, "<camera>")
+    p = os.fspath(source)
     return camera_from_mapping(_read_mapping(p, "camera"), p)
 
 

@@ -27,12 +27,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from typing import Any, List, Optional, Tuple, Union
+from typing import Any, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from ._detect_errors import ImageError
-from ._detect_inputs import Camera, Target
+from ._detect_inputs import Camera, Target, load_camera, load_target
 from ._errors import ConfigError
 from ._tf import _tolerance, from_quat, to_quat
 
@@ -384,17 +384,25 @@ def solve_planar(image_points: np.ndarray, object_points: np.ndarray, camera: Ca
     return sols
 
 
-def detect_target(image: Any, camera: Camera, target: Target, *,
+PathOrMapping = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def detect_target(image: Any, camera: Union[Camera, PathOrMapping],
+                  target: Union[Target, PathOrMapping], *,
                   ambiguity_ratio: float = AMBIGUITY_RATIO,
                   ambiguity_px: float = AMBIGUITY_PX,
                   max_rms_px: Optional[float] = None) -> TargetPose:
     """T_camera_target of the target in one image (an ndarray, grey or BGR, or a path).
+    camera and target as detect_poses takes them: a Camera or Target, a file, or a
+    mapping (load_camera, load_target; a target also as JSON text).
 
     Raises ImageError: "no_image"/"unreadable" (a path that gives no image),
     "size_mismatch" (the camera's width x height is known and differs), "not_found",
     and "over_threshold" when max_rms_px is given and the RMS is over it; ConfigError
     for an option out of its range."""
     cv2 = _cv2()
+    camera = load_camera(camera)  # a Camera or a Target comes back as it is
+    target = load_target(target)
     ambiguity_ratio = check_number("ambiguity_ratio", ambiguity_ratio, 1.0)
     ambiguity_px = check_number("ambiguity_px", ambiguity_px, 0.0)
     if max_rms_px is not None:

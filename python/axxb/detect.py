@@ -265,7 +265,7 @@ def _check_options(max_rms_px: Any, ambiguity_ratio: Any, ambiguity_px: Any,
         raise ConfigError(f"time={time_from!r}: expected 'name' or 'index'", argument="time")
 
 
-def iter_detections(robot: PathLike, camera: Union[Camera, PathLike],
+def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, Any]],
                     target: Union[Target, PathLike, Mapping[str, Any]],
                     images: Union[None, PathLike, Iterable[PathLike]] = None, *,
                     max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
@@ -277,7 +277,7 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike],
     first, then ROBOT's bad lines, then ROBOT's lines in order."""
     _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
                    quat_tol)
-    cam = camera if isinstance(camera, Camera) else load_camera(camera)
+    cam = load_camera(camera)
     tgt = load_target(target)
     rpath = os.fspath(robot)
     bad: List[Skipped] = []
@@ -358,7 +358,7 @@ def _skip_handler(on_skip: OnSkip) -> Callable[[Skipped], None]:
                       argument="on_skip")
 
 
-def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
+def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, Any]],
                  target: Union[Target, PathLike, Mapping[str, Any]],
                  images: Union[None, PathLike, Iterable[PathLike]] = None, *,
                  max_rms_px: Optional[float] = DEFAULT_MAX_RMS_PX,
@@ -368,8 +368,8 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
                  on_skip: OnSkip = "warn") -> Detections:
     """The samples of a folder of target images, as axxb-detect writes them.
 
-    robot: the robot log ("image-name x y z qx qy qz qw" lines). camera: a Camera or an
-    intrinsics file (load_camera). target: a Target, a target JSON file, JSON text or a
+    robot: the robot log ("image-name x y z qx qy qz qw" lines). camera: a Camera, an
+    intrinsics file or a mapping (load_camera). target: a Target, a target JSON file, JSON text or a
     mapping (load_target). images: an image file or folder, or a sequence of them (a
     file named twice is read once); None (default) reads each robot line's image from
     ROBOT's folder.
@@ -395,7 +395,7 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike],
         raise ConfigError(f"mount={mount!r}: expected 'eye-in-hand', 'eye-to-hand' or None",
                           argument="mount")
     handle = _skip_handler(on_skip)
-    cam = camera if isinstance(camera, Camera) else load_camera(camera)
+    cam = load_camera(camera)
     tgt = load_target(target)
     out = Detections(header=stream_header(cam, tgt, mount), mount=mount)
     for ev in iter_detections(robot, cam, tgt, images, max_rms_px=max_rms_px,

@@ -431,3 +431,22 @@ def test_numpy_scalars_are_numbers(folder, baseline):
     with pytest.raises(axxb.ConfigError, match="ambiguity_ratio"):
         detect.detect_target(d / "image-1.png", detect.load_camera(d / "camera.json"),
                              detect.load_target(TARGET), ambiguity_ratio=-1)
+
+
+def test_detect_target_takes_what_detect_poses_takes(folder, baseline):
+    """Paths and mappings for the camera and the target (they were an AttributeError),
+    each the same pose as the loaded objects give."""
+    d, _ = folder
+    cam_json = json.loads((d / "camera.json").read_text())
+    ref = detect.detect_target(d / "image-1.png", detect.load_camera(d / "camera.json"),
+                               detect.load_target(TARGET))
+    for camera, target in [(d / "camera.json", d / "target.json"),
+                           (str(d / "camera.json"), json.dumps(TARGET)),
+                           (cam_json, TARGET)]:
+        p = detect.detect_target(str(d / "image-1.png"), camera, target)
+        assert p.pose == ref.pose and p.rms_px == ref.rms_px
+    with pytest.raises(detect.InputFileError, match="<camera>: missing key 'cy'"):
+        detect.detect_target(d / "image-1.png", {"fx": 1, "fy": 1, "cx": 1}, TARGET)
+    dets = detect.detect_poses(d / "robot.txt", cam_json, TARGET, on_skip="raise")
+    assert sample_lines("\n".join(dets.lines())) == sample_lines(baseline)
+    assert "# camera <camera>: fx 600" in dets.header[1]
