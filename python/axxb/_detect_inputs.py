@@ -564,7 +564,9 @@ TARGET_SCHEMA = """\
     show exactly one marker of the dictionary. Frame: OpenCV's marker frame, origin at
     the centre, x to the right, y up, z out of the marker (ViSP's AprilTag frame is this
     one turned 180 degrees about z). Families: 16h5, 25h9, 36h10, 36h11 (a "tag" prefix
-    is fine). Dictionaries: cv2.aruco's DICT_* names (the prefix is optional).
+    is fine). Dictionaries: cv2.aruco's DICT_* names (the prefix is optional). An id
+    beyond the dictionary, or a ChArUco board with more markers (COLS * ROWS // 2) than
+    its dictionary has, is refused: no image can show it.
 Keys "description", "comment" and "name" are free text; any other key is an error.
 """
 
@@ -628,6 +630,13 @@ def _dictionary_name(v: Any, path: Optional[str]) -> str:
     return name
 
 
+def _dictionary_size(name: str) -> int:
+    """How many markers a cv2.aruco dictionary has (their ids are 0 to size - 1)."""
+    import cv2
+
+    return int(cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, name)).bytesList.shape[0])
+
+
 def _positive(p: Mapping[str, Any], key: str, path: Optional[str]) -> float:
     v = p[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
@@ -676,6 +685,13 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
         if p["marker_m"] >= p["square_m"]:
             raise _fail(path, "marker_m must be smaller than square_m")
         p["dictionary"] = _dictionary_name(d["dictionary"], path)
+        # a board has a marker in every other square, ids 0 up; OpenCV builds a board
+        # with more than its dictionary holds without a word, and finds it in no image
+        need, have = (c * r) // 2, _dictionary_size(p["dictionary"])
+        if need > have:
+            raise _fail(path, f"a {c}x{r} ChArUco board has {need} markers and "
+                              f"{p['dictionary']} only {have}: no such board exists (a "
+                              "larger dictionary or fewer squares)")
         legacy = d.get("legacy", False)
         if not isinstance(legacy, bool):
             raise _fail(path, f"legacy {legacy!r}: expected true or false")
@@ -700,6 +716,9 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
         mid = d.get("id")
         if mid is not None and (isinstance(mid, bool) or not isinstance(mid, int) or mid < 0):
             raise _fail(path, f"id {mid!r}: expected a marker id, a whole number >= 0")
+        have = _dictionary_size(p["dictionary"])
+        if mid is not None and mid >= have:  # no image can show it
+            raise _fail(path, f"id {mid}: {p['dictionary']} has ids 0 to {have - 1}")
         p["id"] = mid
     return Target(kind, p)
 

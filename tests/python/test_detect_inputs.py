@@ -241,6 +241,14 @@ TARGETS = [
 ]
 
 
+def test_targets_at_the_dictionarys_limits():
+    # the last id of a dictionary, and a board that uses every marker of it
+    assert detect.load_target({"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.05,
+                               "id": 49}).params["id"] == 49
+    assert detect.load_target({"type": "charuco", "squares": [10, 10], "square_m": 0.04,
+                               "marker_m": 0.03, "dictionary": "DICT_4X4_50"}).type == "charuco"
+
+
 @pytest.mark.parametrize("d,described", TARGETS, ids=[t[0]["type"] for t in TARGETS])
 def test_targets(tmp_path, d, described):
     p = write(tmp_path, "target.json", json.dumps(d))
@@ -269,6 +277,16 @@ def test_chessboard_object_points():
     ({"type": "aruco", "dictionary": "DICT_9X9_1", "size_m": 0.05}, "unknown dictionary"),
     ({"type": "apriltag", "family": "41h12", "size_m": 0.05}, "family"),
     ({"type": "apriltag", "family": "36h11", "size_m": 0.05, "id": -2}, "id -2"),
+    # never detectable, and accepted before
+    ({"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.05, "id": 50},
+     "id 50: DICT_4X4_50 has ids 0 to 49"),
+    ({"type": "apriltag", "family": "16h5", "size_m": 0.05, "id": 30},
+     "id 30: DICT_APRILTAG_16h5 has ids 0 to 29"),
+    ({"type": "charuco", "squares": [30, 30], "square_m": 0.04, "marker_m": 0.03,
+      "dictionary": "DICT_4X4_50"}, "a 30x30 ChArUco board has 450 markers and DICT_4X4_50 "
+                                    "only 50"),
+    ({"type": "charuco", "squares": [11, 10], "square_m": 0.04, "marker_m": 0.03,
+      "dictionary": "DICT_4X4_50"}, "has 55 markers"),
 ])
 def test_bad_targets(tmp_path, d, words):
     p = write(tmp_path, "target.json", json.dumps(d))
