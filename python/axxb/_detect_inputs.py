@@ -555,8 +555,9 @@ TARGET_SCHEMA = """\
 {"type": "charuco", "squares": [COLS, ROWS], "square_m": S, "marker_m": M,
   "dictionary": "DICT_5X5_100" [, "legacy": false] [, "min_corners": 6]}
     COLS x ROWS squares (cv2.aruco.CharucoBoard's size), squares S and markers M metres
-    wide; legacy: the pattern of OpenCV before 4.6 (boards with an even number of rows
-    printed from old code). Frame: OpenCV's CharucoBoard frame. Partial views are used
+    wide; legacy: true for a board printed with OpenCV's legacy pattern (what OpenCV
+    before 4.6 printed for an even number of rows; setLegacyPattern(true)), false (the
+    default) for one printed by 4.6 or later. Frame: OpenCV's CharucoBoard frame. Partial views are used
     when at least min_corners (default 6) corners are seen.
 {"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": S [, "id": N]}
 {"type": "apriltag", "family": "36h11", "size_m": S [, "id": N]}
@@ -567,7 +568,8 @@ TARGET_SCHEMA = """\
     is fine). Dictionaries: cv2.aruco's DICT_* names (the prefix is optional). An id
     beyond the dictionary, or a ChArUco board with more markers (COLS * ROWS // 2) than
     its dictionary has, is refused: no image can show it.
-Keys "description", "comment" and "name" are free text; any other key is an error.
+Keys "description", "comment" and "name" are free text (strings); any other key is an
+error.
 """
 
 
@@ -667,6 +669,9 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
         if k not in required and k not in optional and k not in _FREE_KEYS:
             raise _fail(path, f"unknown key {k!r} for a {kind} target (expected "
                               f"{', '.join(required + optional)})")
+        if k in _FREE_KEYS and k != "type" and not isinstance(d[k], str):
+            # free text is text: a number or an object there is a file written wrong
+            raise _fail(path, f"{k} {_short(d[k])}: expected text (a JSON string)")
     p: Dict[str, Any] = {}
     if kind == "chessboard":
         c, r = _pair(d, "inner_corners", 2, path)

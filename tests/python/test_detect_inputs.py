@@ -241,6 +241,12 @@ TARGETS = [
 ]
 
 
+def test_free_text_keys():
+    t = detect.load_target({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02,
+                            "description": "A4 print", "comment": "", "name": "board 1"})
+    assert t.describe() == "chessboard 9x6 inner corners, 0.02 m squares"
+
+
 def test_targets_at_the_dictionarys_limits():
     # the last id of a dictionary, and a board that uses every marker of it
     assert detect.load_target({"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.05,
@@ -278,6 +284,10 @@ def test_chessboard_object_points():
     ({"type": "apriltag", "family": "41h12", "size_m": 0.05}, "family"),
     ({"type": "apriltag", "family": "36h11", "size_m": 0.05, "id": -2}, "id -2"),
     # never detectable, and accepted before
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02, "description": 5},
+     "description 5: expected text"),
+    ({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02,
+      "comment": {"square_m": 0.03}}, "comment {'square_m': 0.03}: expected text"),
     ({"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.05, "id": 50},
      "id 50: DICT_4X4_50 has ids 0 to 49"),
     ({"type": "apriltag", "family": "16h5", "size_m": 0.05, "id": 30},

@@ -101,6 +101,28 @@ def test_charuco_partly_out_of_view(rng):
     assert r < 0.1 and t < 1.0
 
 
+def test_charuco_legacy_means_the_legacy_pattern(rng):
+    """"legacy": true reads a board printed with OpenCV's legacy pattern (OpenCV before
+    4.6, an even number of rows), false one printed by 4.6 or later; the wrong setting
+    finds no corner (docs/detect.md had the two the wrong way round)."""
+    cam = detect.Camera.from_matrix(dr.K, [], dr.W, dr.H)
+    d = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_5X5_100)
+    for printed_legacy in (False, True):
+        board = cv2.aruco.CharucoBoard((7, 6), 0.04, 0.03, d)
+        board.setLegacyPattern(printed_legacy)
+        T = dr.board_pose(rng, dr.outline_of(0.0, 0.0, 0.28, 0.24))
+        img = dr.render(dr.charuco_texture(board), T, rng=rng)
+        for legacy in (False, True):
+            tgt = detect.load_target(dict(CHARUCO, squares=[7, 6], legacy=legacy))
+            if legacy != printed_legacy:
+                with pytest.raises(detect.ImageError, match="0 corners"):
+                    detect.detect_target(img, cam, tgt)
+                continue
+            p = detect.detect_target(img, cam, tgt)
+            r, t = dr.pose_error(T, p.T_camera_target)
+            assert p.n_points == 30 and r < 0.1 and t < 1.0
+
+
 @pytest.mark.parametrize("target", [
     {"type": "apriltag", "family": "36h11", "size_m": 0.1, "id": 3},
     {"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 0.1},
