@@ -557,8 +557,8 @@ TARGET_SCHEMA = """\
     COLS x ROWS squares (cv2.aruco.CharucoBoard's size), squares S and markers M metres
     wide; legacy: true for a board printed with OpenCV's legacy pattern (what OpenCV
     before 4.6 printed for an even number of rows; setLegacyPattern(true)), false (the
-    default) for one printed by 4.6 or later. Frame: OpenCV's CharucoBoard frame. Partial views are used
-    when at least min_corners (default 6) corners are seen.
+    default) for one printed by 4.6 or later. Frame: OpenCV's CharucoBoard frame.
+    Partial views are used when at least min_corners (default 6) corners are seen.
 {"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": S [, "id": N]}
 {"type": "apriltag", "family": "36h11", "size_m": S [, "id": N]}
     One square marker, S metres along the black outer edge. Without "id" the image must

@@ -169,6 +169,16 @@ def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
     assert isinstance(e.value, axxb.Error) and isinstance(e.value, ValueError)
 
 
+def test_skew_is_read_and_shown(tmp_path):
+    p = write(tmp_path, "camera.json", json.dumps(dict(GOOD_JSON, skew=1.5)))
+    cam = detect.load_camera(p)
+    assert cam.K[0, 1] == 1.5
+    tgt = detect.load_target({"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02})
+    assert "cy 244.9 skew 1.5, 5 distortion terms" in detect.stream_header(cam, tgt)[1]
+    plain = detect.load_camera(write(tmp_path, "c0.json", json.dumps(GOOD_JSON)))
+    assert "cy 244.9, 5 distortion terms" in detect.stream_header(plain, tgt)[1]
+
+
 GOOD_JSON = {"model": "pinhole", "width": 640, "height": 480, "fx": 605.1, "fy": 604.8,
              "cx": 325.5, "cy": 244.9, "dist": D5}
 
