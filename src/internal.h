@@ -220,8 +220,8 @@ typedef struct {
     double residual_trans_m;
     /* The degeneracy test (study, Finding 6): eigenvalues, descending, of
      * Gr = I - Rbar^T Rbar, Rbar = sum Rq / n (0 for identical rotations, up to 1),
-     * and the threshold each must reach, max(100 s2r0, 1e-10), s2r0 the unconstrained
-     * rotation residual scale. All unit-free. */
+     * and the threshold each must reach, max(s2r0 max(100 / n, 10), 1e-10), s2r0 the
+     * unconstrained rotation residual scale. All unit-free. */
     double rotation_spread[3];
     double spread_threshold;
     /* AXXB__FUSE_PARALLEL_AXES: the unit axis (sign: largest component > 0) in the
