@@ -954,6 +954,16 @@ def _push_result(r: Any) -> PushResult:
     )
 
 
+def check_keywords(function: str, config: Mapping[str, Any]) -> None:
+    """TypeError, in function's name, for a keyword that is no Calibrator keyword: the
+    batch functions pass theirs on, and Python's own message would name
+    Calibrator.__init__ instead."""
+    unknown = [k for k in config if k not in _DEFAULTS]
+    if unknown:
+        raise TypeError(f"{function}() got an unexpected keyword argument {unknown[0]!r} "
+                        f"(axxb's keywords: {', '.join(_DEFAULTS)})")
+
+
 def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
               t: Optional[Sequence[float]] = None, **config: Any) -> Estimate:
     """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
@@ -969,6 +979,7 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     argument and index (a batch with bad poses in it is most likely a bug upstream; to
     skip them, push them one by one with a Calibrator and catch the error).
     """
+    check_keywords("calibrate", config)
     c = Calibrator(**config)
     a = as_poses("T_base_gripper", T_base_gripper)  # once: push_many takes it as it is
     c.push_many(a, T_camera_target, t=t)

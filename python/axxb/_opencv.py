@@ -13,7 +13,7 @@ import numpy as np
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
-from ._core import DEFAULTS, MODES, Estimate, calibrate
+from ._core import DEFAULTS, MODES, Estimate, calibrate, check_keywords
 from ._errors import (DegenerateError, InvalidInputError, from_status, orthonormal_hint,
                       status_code, strerror)
 
@@ -121,8 +121,8 @@ def _translations(name: str, t: Any) -> np.ndarray:
     if arr.ndim == 3 and arr.shape[1:] in ((3, 1), (1, 3)):
         arr = arr.reshape(-1, 3)
     if arr.ndim != 2 or arr.shape[1] != 3:
-        raise InvalidInputError(f"{name}: expected a list of 3-vectors (3 or 3x1), got an array "
-                                f"of shape {arr.shape}", argument=name)
+        raise InvalidInputError(f"{name}: expected a list of 3-vectors (3, 3x1 or 1x3), got "
+                                f"an array of shape {arr.shape}", argument=name)
     return np.ascontiguousarray(arr)
 
 
@@ -299,6 +299,13 @@ def calibrate_hand_eye(
             f"axxb.calibrate_hand_eye takes no OpenCV method argument (got {given}): drop "
             "it; axxb's solver is chosen with mode= (" + ", ".join(repr(m) for m in MODES)
             + ")")
+    # cv2's output arguments, as a cv2 call may name them: None is what they mean there
+    for out in ("R_cam2gripper", "t_cam2gripper"):
+        if config.get(out, None) is not None:
+            raise TypeError(f"axxb.calibrate_hand_eye: {out}= would be an array for cv2 to "
+                            "fill; axxb returns new arrays: drop it")
+        config.pop(out, None)
+    check_keywords("calibrate_hand_eye", config)
     mount = config.get("mount", "eye-in-hand")
     T_passed = _poses("R_gripper2base", R_gripper2base, "t_gripper2base", t_gripper2base)
     T_ct = _poses("R_target2cam", R_target2cam, "t_target2cam", t_target2cam)

@@ -45,7 +45,7 @@ from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional
 import numpy as np
 
 from ._axxb import ffi, lib
-from ._core import Calibrator, Estimate, warn_if_units_look_wrong
+from ._core import Calibrator, Estimate, check_keywords, warn_if_units_look_wrong
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, StreamError,
                       StreamWarning, strerror, warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
@@ -421,6 +421,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     contradicts the mount in use (after the first sample, or any header when mount= is
     given).
     """
+    check_keywords("calibrate_file", config)
     if mount not in ("auto", *_MOUNTS):
         raise ConfigError(f"mount={mount!r}: expected 'auto', 'eye-in-hand' or 'eye-to-hand'",
                           argument="mount")

@@ -495,6 +495,25 @@ def test_mixed_rotation_vector_shapes_and_matrices_are_accepted(rng):
         assert (ei.value.status, ei.value.index) == ("long_rotation_vector", 8)
 
 
+def test_keywords_are_checked_in_the_callers_name(rng, tmp_path):
+    """A keyword that is no axxb keyword is a TypeError naming the function called, not
+    Calibrator.__init__; cv2's output arguments as None (a cv2 call may pass them so)
+    are taken, as arrays for cv2 to fill they are refused."""
+    X, A, B = make_data(rng, 10)
+    inputs = opencv_inputs(A, B, "eye-in-hand")
+    for call, name in ((lambda **k: axxb.calibrate_hand_eye(*inputs, **k), "calibrate_hand_eye"),
+                       (lambda **k: axxb.calibrate(A, B, **k), "calibrate"),
+                       (lambda **k: axxb.calibrate_file(tmp_path / "none.txt", **k),
+                        "calibrate_file")):
+        with pytest.raises(TypeError, match=rf"^{name}\(\) got an unexpected keyword argument "
+                                            r"'alpha' \(axxb's keywords: mount, mode, "):
+            call(alpha=10)
+    R, t = axxb.calibrate_hand_eye(*inputs, R_cam2gripper=None, t_cam2gripper=None)
+    np.testing.assert_allclose(R, X[:3, :3], atol=1e-9)
+    with pytest.raises(TypeError, match="R_cam2gripper= would be an array for cv2 to fill"):
+        axxb.calibrate_hand_eye(*inputs, R_cam2gripper=np.eye(3))
+
+
 def test_translations_as_strings_are_refused(rng):
     """The review's bug_t_strings: translations from an unparsed CSV were parsed."""
     X, A, B = make_data(rng, 10)
