@@ -270,10 +270,8 @@ def main(argv=None):
             "samples take it ~36 s a stream). Errors are against the true X; the "
             "relative scale error is against the scale of the last step (with a drift or "
             "segments, the one the final estimate should have). `failed`: no estimate "
-            "(axxb: a status other than ok, here parallel_axes, or with the scale known "
-            "no_axis_translation, on streams whose rotations the odometry's drift leaves "
-            "too close to one axis; OpenCV: NaN in X); the "
-            "medians are over the others.",
+            "(axxb: a status other than ok; OpenCV: NaN in X); the medians are over the "
+            "others.",
             "",
             "`drift`: the scale grows by 30% over the stream. `segments`: three segments "
             "with their own scales (0.5x to 2x apart), as after odometry re-initialisations; "

@@ -697,6 +697,8 @@ typedef struct {
     uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
                           solve */
     uint32_t has_last; /* fused mode: nonzero once last_Q, last_P hold a sample */
+    uint32_t gate_model; /* fused mode: nonzero while est.X is ok and precise enough for
+                            the gate to judge samples by (fuse.c, precise) */
     axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
                                repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
     axxb_estimate est;

@@ -16,7 +16,9 @@
  *   residual test  once enough samples make a trustworthy estimate, the sample's own
  *                  residual of A X = Y B (rotation angle, translation norm), against
  *                  sigmas / 1.538 x its running median (the median of a 3-dof
- *                  Gaussian norm is 1.538 sigma).
+ *                  Gaussian norm is 1.538 sigma); when that median is first trusted,
+ *                  the samples in the statistics are tested too, against their own
+ *                  (recheck_limits).
  * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
  * regardless of spacing (while the ring has room), and enters the statistics once three screw tests from later
  * accepted samples have voted on it with a pass rate of at least 3/4 (and it passes
@@ -370,10 +372,10 @@ static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
 /* Votes from an accepted sample; evictions; promotions of verified pending keyframes
  * into the statistics; with recheck (recheck_limits), samples in the statistics that
  * fail the residual test against those limits are evicted too. An evicted keyframe
- * already in the statistics leaves them
- * again: the early samples, judged by scales from a handful of values, are the ones
- * an outlier slips in with, and they are all keyframes; later votes find it out.
- * Returns the number of samples added or taken out. */
+ * already in the statistics leaves them again: the early samples, judged by scales
+ * from a handful of values, are the ones an outlier slips in with, and they are all
+ * keyframes; later votes find it out. Returns the number of samples added or taken
+ * out. */
 static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
                                const axxb__gate_model *m, axxb__fuse_stats *f,
                                const unsigned char vote[AXXB_RING_CAP], int accepted,

@@ -224,6 +224,13 @@ typedef struct {
      * unconstrained rotation residual scale. All unit-free. */
     double rotation_spread[3];
     double spread_threshold;
+    /* Every spread also clears KAPPA s2r0 (the study's test, past the status's for
+     * n > 10): X is precise enough for the outlier gate to judge single samples by.
+     * Below it an ok X, weakly excited about some axis, has a sigma that says so but
+     * would make the residual test reject good samples that disagree with it (camera
+     * motions: the median rotation error of docs/SCALE.md's streams went from 0.88
+     * to 1.39 deg while the gate judged by such X's). */
+    int precise;
     /* AXXB__FUSE_PARALLEL_AXES: the unit axis (sign: largest component > 0) in the
      * frame of X's rotation output (gripper for eye-in-hand, base for eye-to-hand);
      * 0 otherwise. */

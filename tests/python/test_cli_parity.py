@@ -67,7 +67,9 @@ def python_run(path, **kw):
 
 
 def check_same(events, made, final, mount):
-    est_events = [e for e in events if e["event"] == "estimate"]
+    # the CLI also says at once when an ok estimate stops being one (X null or a part):
+    # a calibration it is not, and push returns None then
+    est_events = [e for e in events if e["event"] == "estimate" and e["status"] == "ok"]
     summary = events[-1]
     assert summary["mount"] == mount
     assert len(est_events) == len(made)
