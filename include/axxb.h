@@ -446,7 +446,12 @@ typedef struct {
      * compares rotation angles only (a pitch k . t in camera units cannot be compared
      * with the robot's before the scale is known, and comparing it at the current
      * estimate would let an early wrong scale confirm itself); translation outliers
-     * are left to the residual test, which uses the estimated scale. Only fused mode
+     * are left to the residual test, which uses the estimated scale, and which tests
+     * the samples the statistics took before it could (once at the first estimate from
+     * 20 of them, once when its scales are trusted): those still in the ring, so an
+     * outlier among the first samples of a stream that is ok only after 32 more stays
+     * (a smooth start, the camera 1 m off at the second sample: the scale came out
+     * 36% off). Only fused mode
      * can tell that the camera translations do not excite the scale (AXXB_ERR_NO_SCALE,
      * against the residuals' noise); a pair has no noise to judge by, so paper and
      * traditional modes solve a scale from whatever translations the camera has, noise
@@ -697,8 +702,6 @@ typedef struct {
     uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
                           solve */
     uint32_t has_last; /* fused mode: nonzero once last_Q, last_P hold a sample */
-    uint32_t gate_model; /* fused mode: nonzero while est.X is ok and precise enough for
-                            the gate to judge samples by (fuse.c, precise) */
     axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
                                repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
     axxb_estimate est;

@@ -105,7 +105,6 @@ void axxb_reset(axxb_calib *c) {
     axxb__fuse_clear(&c->fuse);
     c->unsolved = 0;
     c->has_last = 0;
-    c->gate_model = 0;
     memset(&c->last_Q, 0, sizeof c->last_Q); /* the same bytes as a fresh init's */
     memset(&c->last_P, 0, sizeof c->last_P);
     c->rho = 1.0;
@@ -209,7 +208,6 @@ static axxb_status reported_status(const axxb_calib *c) {
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
     c->est.status = fused_status(sol->outcome);
-    c->gate_model = c->est.status == AXXB_OK && sol->precise;
     if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
     c->est.contradiction = sol->outcome == AXXB__FUSE_INCONSISTENT ? AXXB_CONTRADICTION_ROTATIONS
                            : sol->outcome == AXXB__FUSE_TRANSLATIONS_CONTRADICT
@@ -262,9 +260,8 @@ static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
  * rotation left arbitrary about an axis is no start for Newton's method, so not after
  * a degenerate one). */
 /* Fused mode solves its statistics again only when enough has changed since the last
- * solve: at once while X is not determined precisely enough for the gate to judge by
- * (gate_model), then whenever the changes reach 1/20 of the samples in them, and at
- * least every SOLVE_AT_MOST_EVERY changes. A camera-rate stream
+ * solve: at once while X is not determined, then whenever the changes reach 1/20 of the
+ * samples in them, and at least every SOLVE_AT_MOST_EVERY changes. A camera-rate stream
  * adds a sample every few milliseconds that moves the optimum by a hair; solving each
  * time made the filter 20x slower than its parser (a solve is ~40 us). The estimate lags
  * by at most 5% of the data or 64 samples; axxb_refresh brings it up to date. */
@@ -277,7 +274,7 @@ static axxb_outcome outcome_of_verdict(axxb__gate_verdict v) {
  * the schedule is the usual one (solving every change there cost 4x). */
 static int solve_due(const axxb_calib *c, int claimed) {
     if (c->unsolved == 0) return 0;
-    if (!c->gate_model) return 1; /* the gate waits for it: at once, as until it is ok */
+    if (c->est.status != AXXB_OK) return 1;
     if (!claimed && reported_status(c) == AXXB_OK) return 1;
     return c->unsolved >= SOLVE_AT_MOST_EVERY ||
            (uint64_t)c->unsolved * SOLVE_FRACTION >= (uint64_t)c->fuse.n;
@@ -322,14 +319,14 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     axxb__gate_verdict v;
     uint32_t changed;
     uint64_t calibrations = c->est.calibrations, evicted = c->gate.keyframes_evicted;
-    int claimed = reported_status(c) == AXXB_OK;
-    if (c->gate_model) {
+    int determined = c->est.status == AXXB_OK, claimed = reported_status(c) == AXXB_OK;
+    if (determined) {
         axxb__rt_from_tf(&model.X, &c->est.X);
         model.Y = c->Y;
         model.rho = c->rho;
     }
     gate_rules_of(&c->cfg, &rules);
-    v = axxb__gate_push(&c->gate, &rules, c->gate_model ? &model : NULL, &c->fuse, Q, P, Tct,
+    v = axxb__gate_push(&c->gate, &rules, determined ? &model : NULL, &c->fuse, Q, P, Tct,
                         &changed);
     fused_outcome(sel, outcome_of_verdict(v));
     c->est.samples_accepted = (uint64_t)c->fuse.n;
@@ -404,7 +401,6 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
             axxb__fuse_clear(&c->fuse);
             c->unsolved = 0;
             c->has_last = 0;
-            c->gate_model = 0; /* its Y is the old chain's target frame */
         }
         if (is_repeat(c, &Q, &P)) {
             fused_outcome(&sel, AXXB_OUTCOME_REPEAT);

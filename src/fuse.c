@@ -40,16 +40,6 @@
 /* Study, Finding 6: a rotation spread below KAPPA s2r is noise, and below
  * SPREAD_FLOOR rounding (it decides on noise-free data, where s2r is ~0). */
 #define KAPPA 100.0
-/* The rotation spread test of the status asks less, SPREAD_KAPPA s2r, once
- * n SPREAD_KAPPA >= KAPPA (the gate still asks KAPPA s2r of the X it judges by:
- * axxb__fuse_solution.precise):
- * noise alone spreads the rotations by 0.4-0.5 s2r (the tests' noisy single-axis and
- * pure-translation streams), 20x under it, and the information about a turn grows
- * with n (its variance ~ s2r / (n spread)), so past n = 10 the KAPPA of the study only
- * asked for precision. It had ur3e-eye-to-hand.txt with --unknown-scale (rotation
- * residual 0.045 rad a component, rotations over 58 deg about every axis, spread 23 s2r)
- * reported parallel_axes, and with the gate off no_motion. */
-#define SPREAD_KAPPA 10.0
 #define SPREAD_FLOOR 1e-10
 /* Inverse iteration shifts the top eigenvalue of K^T K / n^2 (~1) up by this much:
  * enough above its ~1e-16 error that the shifted matrix stays positive definite,
@@ -1132,10 +1122,8 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     st = eig3(ws, AXXB__C3(Gr));
     if (st != AXXB_OK) return st;
     for (i = 0; i < 3; i++) s.rotation_spread[i] = ws->s[i];
-    thr = s2r0 * (KAPPA > SPREAD_KAPPA * f->n ? KAPPA / f->n : SPREAD_KAPPA);
-    if (!(thr > SPREAD_FLOOR)) thr = SPREAD_FLOOR;
+    thr = KAPPA * s2r0 > SPREAD_FLOOR ? KAPPA * s2r0 : SPREAD_FLOOR;
     s.spread_threshold = thr;
-    s.precise = s.rotation_spread[2] >= KAPPA * s2r0 && s.rotation_spread[2] >= SPREAD_FLOOR;
 
     if (!(s.rotation_spread[1] >= thr)) {
         st = pure_translation(f, ws, X_prev, unknown_scale, &s, tys);

@@ -16,8 +16,9 @@
  *   residual test  once enough samples make a trustworthy estimate, the sample's own
  *                  residual of A X = Y B (rotation angle, translation norm), against
  *                  sigmas / 1.538 x its running median (the median of a 3-dof
- *                  Gaussian norm is 1.538 sigma); when that median is first trusted,
- *                  the samples in the statistics are tested too, against their own
+ *                  Gaussian norm is 1.538 sigma); at the first estimate from 20
+ *                  samples, and again when that median is first trusted, the samples
+ *                  in the statistics are tested too, against their own medians
  *                  (recheck_limits).
  * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
  * regardless of spacing (while the ring has room), and enters the statistics once three screw tests from later
@@ -44,9 +45,10 @@
 #define SCREW_TESTS 4u      /* motions a sample is tested on (screw_test); one bad
                                keyframe among four is outvoted */
 #define VERIFY_TESTS 3u     /* votes before a pending keyframe is promoted */
-/* Bits of axxb_gate.retro_done: what was judged again once its scales were trusted. */
-#define RETRO_SCREW 1u    /* the motions between the first keyframes (retro_votes) */
-#define RETRO_RESIDUAL 2u /* the samples in the statistics (recheck_limits) */
+/* Bits of axxb_gate.retro_done: what was judged again once it could be. */
+#define RETRO_SCREW 1u          /* the motions between the first keyframes (retro_votes) */
+#define RETRO_RESIDUAL_WARM 2u  /* the samples in the statistics, at RESID_WARM of them */
+#define RETRO_RESIDUAL_TRUST 4u /* and again once the residual scales are trusted */
 #define MAD_TO_SIGMA 1.4826 /* robust standard deviation of a Gaussian from its MAD */
 #define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
 
@@ -344,12 +346,16 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
 /* The samples that entered the statistics before the residual scales were trusted
  * passed a residual test that passes everything, and screw tests that with an unknown
  * scale compare angles only: a camera translation that is off passes both (one 1 m
- * off among the first 30 put the scale 11% off, reported ok). So once, at the first
- * sample that finds the scales trusted, those the ring holds are tested again
- * (tend_keyframes), against limits from their own residuals' medians: robust to the
- * few that are off, and in the fit as they are (the running scales, from the 8
- * samples since, are not: against an estimate an outlier has bent, every keyframe
- * failed those). *L <- those limits; nonzero when there is anything to test. */
+ * off among the first 30 put the scale 11% off, reported ok). So those the ring holds
+ * are tested again (tend_keyframes), against limits from their own residuals' medians:
+ * robust to the few that are off, and in the fit as they are (the running scales,
+ * from the 8 samples since, are not: against an estimate an outlier has bent, every
+ * keyframe failed those). Twice: as soon as the statistics hold RESID_WARM samples
+ * and there is an estimate, while the ring still holds the first ones (at the second
+ * time, after the scales' 8 samples, the first sample had left a full ring: the scale
+ * stayed 19% off), and once the scales are trusted, for those that came in between.
+ * A ring too small to hold them (AXXB_RING_CAP under 32) cannot look back that far.
+ * *L <- those limits; nonzero when there is anything to test. */
 static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
                           const axxb__gate_model *m, limits *L) {
     double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP], floor, scale;
@@ -433,10 +439,12 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
             g->retro_done |= RETRO_SCREW;
             retro_votes(g, rules, &L);
         }
-        if (!(g->retro_done & RETRO_RESIDUAL) && model != NULL &&
-            g->resid_rot.n >= RESID_TRUSTED) {
-            g->retro_done |= RETRO_RESIDUAL;
-            if (recheck_limits(g, rules, model, &early)) recheck = &early;
+        if (model != NULL && f->n >= RESID_WARM) {
+            uint32_t due = RETRO_RESIDUAL_WARM;
+            if (g->resid_rot.n >= RESID_TRUSTED) due |= RETRO_RESIDUAL_TRUST;
+            if (due & ~g->retro_done && recheck_limits(g, rules, model, &early))
+                recheck = &early;
+            g->retro_done |= due;
         }
         v = screw_test(g, rules, &L, Q, P, vote);
         if (v != AXXB__GATE_REJECT_SCREW) {

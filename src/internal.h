@@ -220,17 +220,10 @@ typedef struct {
     double residual_trans_m;
     /* The degeneracy test (study, Finding 6): eigenvalues, descending, of
      * Gr = I - Rbar^T Rbar, Rbar = sum Rq / n (0 for identical rotations, up to 1),
-     * and the threshold each must reach, max(s2r0 max(100 / n, 10), 1e-10), s2r0 the
-     * unconstrained rotation residual scale. All unit-free. */
+     * and the threshold each must reach, max(100 s2r0, 1e-10), s2r0 the unconstrained
+     * rotation residual scale. All unit-free. */
     double rotation_spread[3];
     double spread_threshold;
-    /* Every spread also clears KAPPA s2r0 (the study's test, past the status's for
-     * n > 10): X is precise enough for the outlier gate to judge single samples by.
-     * Below it an ok X, weakly excited about some axis, has a sigma that says so but
-     * would make the residual test reject good samples that disagree with it (camera
-     * motions: the median rotation error of docs/SCALE.md's streams went from 0.88
-     * to 1.39 deg while the gate judged by such X's). */
-    int precise;
     /* AXXB__FUSE_PARALLEL_AXES: the unit axis (sign: largest component > 0) in the
      * frame of X's rotation output (gripper for eye-in-hand, base for eye-to-hand);
      * 0 otherwise. */

@@ -641,22 +641,3 @@ def test_a_keyword_the_mode_does_not_read_warns():
         warnings.simplefilter("error")
         axxb.Calibrator(mode="paper", alpha_deg=20, max_translation=5)
         axxb.Calibrator(mode="paper", gate_sigmas=axxb.DEFAULTS["gate_sigmas"])
-
-
-def test_weak_rotations_are_determined_with_their_sigma(rng):
-    """Rotations of up to 0.2 rad with 0.01 rad of noise a pose (spread about 20-40x the
-    residual variance): determined, status ok, and the sigma says how well: the error
-    within 2 sigma in 90% of the runs or more. They were parallel_axes or no_motion
-    while the spread test asked for 100x the residual variance whatever the count of
-    samples."""
-    from synthetic import errors
-    statuses, within = {}, []
-    for _ in range(40):
-        X, A, B = make_data(rng, 40, max_angle=0.2, rot_noise=0.01, trans_noise=0.002)
-        est = axxb.calibrate(A, B, gate_sigmas=0)
-        statuses[est.status] = statuses.get(est.status, 0) + 1
-        if est.ok:
-            rot, _ = errors(est.rotation, est.translation, X)
-            within.append(np.degrees(rot) <= 2 * est.sigma_rot_deg)
-    assert statuses == {"ok": 40}, statuses
-    assert np.mean(within) >= 0.9

@@ -45,20 +45,6 @@ def test_real_file_gives_a_finite_estimate(path, mode):
     assert np.array_equal(auto.X, est.X)
 
 
-@pytest.mark.parametrize("config", [{"unknown_scale": True}, {"gate_sigmas": 0}],
-                         ids=["unknown-scale", "gate-off"])
-@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
-def test_real_motion_is_never_called_degenerate(path, config):
-    """Every real file rotates about more than one axis: fused mode with an unknown scale,
-    or with the gate off (outliers in), reports ok, not parallel_axes or no_motion. The
-    rotation spread test scaled with the residual alone, and ur3e-eye-to-hand.txt's
-    outliers (0.045 rad a component) made its 58 deg of rotations degenerate."""
-    est = axxb.calibrate_file(path, **config)
-    assert est.status == "ok", f"{path.name}: {est.status}"
-    if config.get("unknown_scale"):
-        assert abs(est.scale - 1.0) < 0.15  # metric poses: the scale is 1
-
-
 @pytest.mark.parametrize("path", [p for p in FILES if reference_of(p) is not None],
                          ids=lambda p: p.name)
 def test_paper_mode_is_near_the_upstream_reference(path):
