@@ -335,10 +335,11 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     c->est.keyframes_evicted = c->gate.keyframes_evicted;
     c->est.pending_dropped = c->gate.pending_dropped;
     c->unsolved += changed;
-    /* An eviction found out a sample the gate's estimate was fitted to (an outlier
-     * that slipped in early): solved at once, or the gate goes on judging by that
-     * estimate, and rejects the good samples that would move it (a 1 m camera
-     * translation among the first 30 locked a scale 55% off in so). */
+    /* An eviction most often takes out a sample the gate's estimate was fitted to (an
+     * outlier that slipped in early; a pending keyframe's costs a needless solve):
+     * solved at once, or the gate goes on judging by that estimate, and rejects the
+     * good samples that would move it (a 1 m camera translation among the first 30
+     * locked a scale 55% off in so). */
     if (!solve_due(c, claimed) && c->gate.keyframes_evicted == evicted) return;
     *solve_st = fused_solve(c);
     if (*solve_st != AXXB_OK) {
