@@ -387,17 +387,30 @@ def _make_camera(K: Any, dist: Any, width: Any, height: Any, path: str,
     return Camera(Km, d, w, h, path)
 
 
+def _listed(v: Any) -> Any:
+    """v, with a numpy array (a mapping a program builds) as the nested lists a file
+    gives."""
+    return v.tolist() if isinstance(v, np.ndarray) else v
+
+
 def _matrix(v: Any, rows: int, cols: int, what: str, path: str) -> np.ndarray:
-    """A matrix from a {rows, cols, data} mapping, a nested list or a flat list."""
+    """A matrix from a {rows, cols, data} mapping (rows and cols checked when given), a
+    nested list or a flat list (rows, cols 0: any size)."""
     if isinstance(v, Mapping):
         if "data" not in v:
             raise _fail(path, f"{what}: a mapping without 'data'")
-        data = v["data"]
+        data = _listed(v["data"])
     else:
-        data = v
+        data = _listed(v)
     if not isinstance(data, (list, tuple)):
         raise _fail(path, f"{what}: not a list of numbers")
     a = np.array(_numbers(data, what, path), dtype=np.float64)
+    if isinstance(v, Mapping) and "rows" in v and "cols" in v:
+        r, c = v["rows"], v["cols"]
+        sized = isinstance(r, int) and isinstance(c, int) and r * c == a.size
+        if not sized or (rows and cols and (r, c) != (rows, cols)):
+            raise _fail(path, f"{what}: rows {_short(r)}, cols {_short(c)} for {a.size} "
+                              "numbers" + (f", expected {rows} x {cols}" if rows else ""))
     if rows and cols and a.size != rows * cols:
         raise _fail(path, f"{what}: {a.size} numbers, expected {rows * cols}")
     return a
@@ -430,12 +443,12 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
         fx, fy, cx, cy = (_number_key(d, k, path) for k in ("fx", "fy", "cx", "cy"))
         skew = _number_key(d, "skew", path) if "skew" in d else 0.0
         dkey = "dist" if "dist" in d or "distortion" not in d else "distortion"
-        dist = d.get(dkey)
+        dist = _listed(d.get(dkey))
         if dist is not None and not isinstance(dist, (list, tuple)):
             raise _fail(path, f"{dkey} {_short(dist)}: expected a list of numbers")
         if dist is not None and any(isinstance(x, (list, tuple)) for x in dist):
             raise _fail(path, f"{dkey}: expected a flat list [k1, k2, p1, p2, ...]")
-        dist = _numbers(dist or [], dkey, path)
+        dist = _numbers([] if dist is None else dist, dkey, path)
         return _make_camera([[fx, skew, cx], [0, fy, cy], [0, 0, 1]], dist, d.get("width"),
                             d.get("height"), path, ("fx, fy, cx, cy", dkey, "width", "height"))
     if "camera_matrix" in d:  # OpenCV's calibration output, ROS's calibration file
@@ -451,7 +464,8 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
             _check_model(d.get("distortion_model"), path)
             K = _matrix(d[k], 3, 3, k, path)
             dist = d.get(dk, d.get("D", d.get("d", ())))
-            return _make_camera(K, _matrix(dist or [], 0, 0, dk, path), d.get("width"),
+            return _make_camera(K, _matrix([] if dist is None else dist, 0, 0, dk, path),
+                                d.get("width"),
                                 d.get("height"), path, (k, dk, "width", "height"))
     raise _fail(path, "no intrinsics found: expected fx/fy/cx/cy (axxb JSON), camera_matrix "
                       "(OpenCV or ROS calibration file) or K (ROS camera_info)")

@@ -60,14 +60,15 @@ def check_number(name: str, value: Any, least: float, strict: bool = False,
                  also: str = "") -> float:
     """A numeric option as the package checks its keywords (axxb.Calibrator's, and
     check_quat_tol's, whose rule this reuses): a real number, numpy scalars included,
-    not a bool or a string, not NaN, and >= least (> least when strict). ConfigError
-    naming the option otherwise (also: the other values accepted, for the message)."""
-    expected = f"a number {'>' if strict else '>='} {least:g}{also}"
+    not a bool or a string, finite (as the command's options are), and >= least
+    (> least when strict). ConfigError naming the option otherwise (also: the other
+    values accepted, for the message)."""
+    expected = f"a finite number {'>' if strict else '>='} {least:g}{also}"
     try:
         v = _tolerance(name, value, math.inf)  # the type rule; its range is [0, inf]
     except ConfigError:
         v = math.nan
-    if not (v > least if strict else v >= least):
+    if not (math.isfinite(v) and (v > least if strict else v >= least)):
         raise ConfigError(f"{name}={value!r}: expected {expected}", argument=name)
     return v
 

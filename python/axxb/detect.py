@@ -29,6 +29,7 @@ ImageError; skipped images are DetectWarning warnings by default.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import sys
@@ -200,11 +201,12 @@ def _is_image_file(p: str) -> bool:
 
 
 def _expand(images: Union[PathLike, Iterable[PathLike]]) -> List[str]:
-    """The image files of IMAGE arguments (files or folders), each file once: a folder
-    and one of its files, or overlapping globs, name some files twice, and a second copy
-    would be matched by no robot line and reported as unnamed although it was used. A
-    file is the same file by its resolved path (symbolic links followed); the first
-    occurrence is kept, so the order is the arguments'."""
+    """The image files of IMAGE arguments (files or folders), each path once: a folder
+    and one of its files, or overlapping globs, name some paths twice, and a second copy
+    would be matched by no robot line and reported as unnamed although it was used. The
+    first occurrence is kept, so the order is the arguments'. Another name of the same
+    file (a symbolic link) stays: a robot line may name either, and the
+    other name is then neither read nor reported (iter_detections)."""
     if isinstance(images, (str, os.PathLike)):
         images = [images]  # one file or folder, not a sequence of one-letter names
     out: List[str] = []
@@ -217,11 +219,16 @@ def _expand(images: Union[PathLike, Iterable[PathLike]]) -> List[str]:
         else:
             found = [p]
         for f in found:
-            key = os.path.normcase(os.path.realpath(f))
+            key = os.path.normcase(os.path.abspath(f))
             if key not in seen:
                 seen.add(key)
                 out.append(f)
     return out
+
+
+def _real(path: str) -> str:
+    """The file a path names, symbolic links followed, as _expand compares paths."""
+    return os.path.normcase(os.path.realpath(path))
 
 
 class _Matcher:
@@ -290,8 +297,11 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
     if images is not None:
         matcher = _Matcher(_expand(images), robot_dir)
         wanted = {matcher.find(r.name) for r in lines}
+        used = {_real(matcher.images[i]) for i in wanted if i is not None}
         for i, p in enumerate(matcher.images):
-            if i in wanted:
+            # another name of a file a robot line uses (a link and its target given):
+            # read once, under the name the line gives, and not reported
+            if i in wanted or _real(p) in used:
                 continue
             if os.path.exists(p):
                 yield Skipped(p, "no_robot_line", f"no line of {rpath} names this image; "
@@ -477,9 +487,9 @@ def _number(least: float, strict: bool) -> Callable[[str], float]:
             v = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not (v > least if strict else v >= least) or v != v or v == float("inf"):
-            raise argparse.ArgumentTypeError(f"{text} is not {'>' if strict else '>='} "
-                                             f"{least:g}")
+        if not (math.isfinite(v) and (v > least if strict else v >= least)):
+            raise argparse.ArgumentTypeError(f"{text} is not a finite number "
+                                             f"{'>' if strict else '>='} {least:g}")
         return v
     return parse
 
@@ -509,7 +519,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--max-rms", type=_number(0.0, True), default=DEFAULT_MAX_RMS_PX, metavar="PX",
                    help="reject images whose reprojection RMS is over PX pixels, > 0 "
                         f"(default {DEFAULT_MAX_RMS_PX:g})")
-    p.add_argument("--ambiguity-ratio", type=_number(1.0, False), default=AMBIGUITY_RATIO, metavar="R",
+    p.add_argument("--ambiguity-ratio", type=_number(1.0, False), default=AMBIGUITY_RATIO,
+                   metavar="R",
                    help="flag a pose whose other planar solution's RMS is under R times "
                         f"the best one's, >= 1 (default {AMBIGUITY_RATIO:g})")
     p.add_argument("--ambiguity-px", type=_number(0.0, False), default=AMBIGUITY_PX, metavar="PX",

@@ -169,6 +169,13 @@ def test_an_image_given_twice_is_read_once(folder, baseline, tmp_path):
     files = sorted(p.name for p in d.glob("*.png"))
     rc, out, err = run(d, *files, link, check_rc=0)
     assert out == baseline and err == ""
+    # a link under a name no robot line uses, sorted before the name one does: the named
+    # one is read (it was skipped, and its robot line with it, while the link was kept)
+    (tmp_path / "with-link").mkdir()
+    work = copy_folder(d, tmp_path / "with-link")
+    (work / "a-copy.png").symlink_to(work / "image-3.png")
+    rc, out, err = run(work, ".", check_rc=0)
+    assert sample_lines(out) == sample_lines(baseline) and err == ""
 
 
 def test_api_takes_one_path_as_one_file_or_folder(folder, baseline):
@@ -310,7 +317,15 @@ def test_usage_errors_exit_2(folder, tmp_path, which, content, words):
 def test_bad_option_value_exits_2(folder):
     d, _ = folder
     rc, out, err = run(d, "--max-rms", "-1", check_rc=2)
-    assert "argument --max-rms: -1 is not > 0" in err and out == ""
+    assert "argument --max-rms: -1 is not a finite number > 0" in err and out == ""
+    rc, out, err = run(d, "--max-rms", "inf", check_rc=2)
+    assert "argument --max-rms: inf is not a finite number > 0" in err and out == ""
+    # the Python API refuses what the command refuses
+    args = (d / "robot.txt", d / "camera.json", d / "target.json")
+    for kw in ({"max_rms_px": float("inf")}, {"ambiguity_ratio": float("inf")},
+               {"ambiguity_px": float("inf")}):
+        with pytest.raises(axxb.ConfigError, match="expected a finite number"):
+            detect.detect_poses(*args, **kw)
 
 
 def test_help_version_and_progress(folder, baseline):

@@ -367,3 +367,32 @@ def test_exported_at_the_top_and_loaded_lazily():
     assert p.returncode == 0, p.stderr
     with pytest.raises(AttributeError):
         axxb.no_such_name  # noqa: B018
+
+
+def test_a_camera_mapping_may_hold_numpy_arrays():
+    """A program builds the mapping with arrays (K, D from cv2.calibrateCamera): read as
+    the lists of a file are (D's `dist or []` was a bare ValueError, K's array "not a
+    list of numbers")."""
+    K = np.array([[600.0, 0, 320], [0, 610, 240], [0, 0, 1]])
+    D = np.array([0.1, -0.05, 0.001, 0.002, 0.0])
+    for d in ({"K": K, "D": D}, {"K": K.ravel(), "D": D.reshape(1, 5)},
+              {"camera_matrix": {"rows": 3, "cols": 3, "data": K.ravel()},
+               "distortion_coefficients": {"rows": 1, "cols": 5, "data": D}},
+              {"fx": np.float64(600), "fy": 610, "cx": 320, "cy": 240, "dist": D}):
+        cam = detect.load_camera(d)
+        np.testing.assert_array_equal(cam.K, K)
+        np.testing.assert_array_equal(np.ravel(cam.dist), D)
+
+
+def test_a_matrix_mapping_must_have_the_rows_and_cols_it_says():
+    """camera_matrix: {rows, cols, data}: rows and cols are checked against the data and
+    against 3 x 3 (they were read and never looked at)."""
+    data = [600, 0, 320, 0, 600, 240, 0, 0, 1]
+    with pytest.raises(detect.InputFileError, match=r"camera_matrix: rows 2, cols 3 for 9 "
+                                                     r"numbers, expected 3 x 3"):
+        detect.load_camera({"camera_matrix": {"rows": 2, "cols": 3, "data": data}})
+    with pytest.raises(detect.InputFileError, match=r"distortion_coefficients: rows 1, "
+                                                     r"cols 4 for 5 numbers"):
+        detect.load_camera({"camera_matrix": {"rows": 3, "cols": 3, "data": data},
+                            "distortion_coefficients": {"rows": 1, "cols": 4,
+                                                        "data": [0, 0, 0, 0, 0]}})
