@@ -442,7 +442,7 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
         if (model != NULL && f->n >= RESID_WARM) {
             uint32_t due = RETRO_RESIDUAL_WARM;
             if (g->resid_rot.n >= RESID_TRUSTED) due |= RETRO_RESIDUAL_TRUST;
-            if (due & ~g->retro_done && recheck_limits(g, rules, model, &early))
+            if ((due & ~g->retro_done) != 0 && recheck_limits(g, rules, model, &early))
                 recheck = &early;
             g->retro_done |= due;
         }
