@@ -59,14 +59,19 @@ $(BUILD)/obj/%.o: src/%.c src/internal.h include/axxb.h | $(BUILD)/obj
 $(BUILD)/libaxxb.a: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
 	rm -f $@ && ar rcs $@ $^
 
-# The shared library's soname carries the major version: a program linked against 0.x
-# refuses a 1.x library at load time instead of misreading its structs.
+# The shared library's soname carries the version the structs change with: the major,
+# and before 1.0 the minor too (0.2 grew axxb_calib, 0.3 axxb_estimate), so that a
+# program linked against one refuses another at load time instead of misreading its
+# structs.
 VERSION := $(shell sed -n 's/^\#define AXXB_VERSION_STRING "\(.*\)"/\1/p' include/axxb.h)
-SOVERSION := $(firstword $(subst ., ,$(VERSION)))
+VERSION_WORDS := $(subst ., ,$(VERSION))
+SOVERSION := $(if $(filter 0,$(word 1,$(VERSION_WORDS))),0.$(word 2,$(VERSION_WORDS)),$(word 1,$(VERSION_WORDS)))
 $(BUILD)/libaxxb.so: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o) Makefile
 	$(CC) -shared -Wl,-soname,libaxxb.so.$(SOVERSION) -o $@ $(filter %.o,$^) $(LAPACK_LIBS) -lm
 
-$(BUILD)/obj $(BUILD)/cap3:
+# Everything compiled here needs deps' headers: on a fresh machine make bench or make demo
+# would fail on lapacke.h. Order-only, so the dpkg check runs but never forces a rebuild.
+$(BUILD)/obj $(BUILD)/cap3: | deps
 	mkdir -p $@
 
 # The core must not allocate, print, read a clock or draw random numbers.

@@ -137,6 +137,7 @@ def run_axxb(mode, T_bg, B, breaks, unknown_scale):
     lastc = ffi.new("int64_t *")
     counts = ffi.new("uint64_t[]", lib.AXXB_OUTCOME_COUNT)
     err = ffi.new("axxb_status *")
+    cal = ffi.new("axxb_estimate *")  # the estimate of the last calibration, unused here
     T_bg = np.ascontiguousarray(T_bg, dtype=np.float64)
     B = np.ascontiguousarray(B, dtype=np.float64)
     edges = [0] + list(breaks) + [len(B)]
@@ -145,7 +146,7 @@ def run_axxb(mode, T_bg, B, breaks, unknown_scale):
             lib.axxb_chain_break(c)
         n = lib.axxbpy_push_many(c, ffi.from_buffer("double[]", T_bg[a:b]),
                                  ffi.from_buffer("double[]", B[a:b]), b - a, res, lastc,
-                                 counts, err)
+                                 cal, counts, err)
         assert n == b - a, (n, err[0])
     est = ffi.new("axxb_estimate *")
     st = lib.axxb_estimate_get(c, est)

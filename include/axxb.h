@@ -75,9 +75,9 @@ extern "C" {
 #endif
 
 #define AXXB_VERSION_MAJOR 0
-#define AXXB_VERSION_MINOR 1
+#define AXXB_VERSION_MINOR 3
 #define AXXB_VERSION_PATCH 0
-#define AXXB_VERSION_STRING "0.1.0"
+#define AXXB_VERSION_STRING "0.3.0"
 
 /* The range of axxb_config.fused_gate_sigmas, besides 0 (the gate off). */
 #define AXXB_GATE_SIGMAS_MIN 3.0
@@ -144,7 +144,13 @@ typedef enum {
                                        the scale of vec(Rx) */
     AXXB_ERR_SOLVER = -10,          /* the least-squares back end failed (SVD diverged) */
     AXXB_ERR_TOO_FEW_MOTIONS = -11, /* no calibration has been made yet */
-    /* fused mode: what the accumulated data do not determine (X holds the rest) */
+    /* fused mode: what the accumulated data do not determine (X holds the rest).
+     * Judged against the noise: a spread of the rotations (the eigenvalues of
+     * I - Rm^T Rm, Rm their mean) under 100 times the square of the rotation residual
+     * (or under 1e-10, rounding) is noise, and likewise for the translations, so
+     * rotation noise of degrees a pose hides any motion (axxb-sim --rot-noise 0.1,
+     * 3.4 deg a component: no_motion). residual_rot_rad, set with these statuses,
+     * says how large that residual is */
     AXXB_ERR_PARALLEL_AXES = -12,   /* every rotation about one axis (unobservable_axis),
                                        and the translations do not fix the rotation
                                        about it (one joint turning alone, or
@@ -337,7 +343,7 @@ typedef enum {
      * they change. The gate tests each sample's motions to keyframes (earlier samples
      * at least fused_keyframe_rotation_rad apart, up to AXXB_RING_CAP of them: four of
      * those in the statistics, in turn round the ring, and every pending one) on the
-     * screw invariants, and the sample against the current estimate, both against
+     * screw invariants, and the sample against the last ok estimate, both against
      * robust running noise scales; samples it cannot test yet wait in the ring as
      * pending until later samples verify them (the first few, which come before the
      * noise scales can be trusted, are judged against each other once they can: a
@@ -451,7 +457,14 @@ typedef struct {
      * 20 of them, once when its scales are trusted): those still in the ring, so an
      * outlier among the first samples of a stream that is ok only after 32 more stays
      * (a smooth start, the camera 1 m off at the second sample: the scale came out
-     * 36% off). Only fused mode
+     * 36% off; one of 40 samples, ok only at the last, 2.0 times the clean one).
+     * Keeping such keyframes in the ring until then was tried: it made 30 of 196
+     * odometry streams of docs/SCALE.md move, one 32 mm worse. With
+     * AXXB_CAMERA_MOTIONS a motion that is off moves every later composed pose, and
+     * one while the residual scales learn (samples 20-28 or so) is taken into the
+     * scale: 50-sample streams of scale 3, a motion 1 m off at sample 10 or 25, ended
+     * ok with the scale 3.56-4.87 and sigma_scale 0.15-0.30 (later ones are rejected;
+     * known scale: inconsistent). Only fused mode
      * can tell that the camera translations do not excite the scale (AXXB_ERR_NO_SCALE,
      * against the residuals' noise); a pair has no noise to judge by, so paper and
      * traditional modes solve a scale from whatever translations the camera has, noise
@@ -509,8 +522,11 @@ typedef struct {
                                  mode AXXB_ERR_NO_AXIS_TRANSLATION /
                                  _PARALLEL_AXES / _NO_ROTATION (X holds the
                                  determined part, see there) / _NO_MOTION /
-                                 _INCONSISTENT (X is no estimate then: it holds
-                                 the X of an earlier solve, or the identity), or
+                                 _INCONSISTENT (X is no estimate then: with
+                                 contradiction ROTATIONS it holds the X of an
+                                 earlier solve, or the identity; with
+                                 TRANSLATIONS or OUTLIERS, the fit the data
+                                 contradict), or
                                  with unknown_scale AXXB_ERR_NO_SCALE (X holds the
                                  rotation; its translation is not determined: the
                                  last determined one, or 0; paper and
@@ -546,7 +562,10 @@ typedef struct {
      * camera-to-target distance, and where that rivals the translation noise the
      * rotation sigma is low (1.17x at 1 mrad / 1 mm a pose, 1.5x at 1 mrad / 10 um).
      * In fused mode residual_rot_rad and residual_trans_m are the residual scales per
-     * component over all samples. */
+     * component over all samples; with AXXB_ERR_NO_MOTION residual_rot_rad is the one
+     * its rotations were judged against (before any rotation is solved), with
+     * _PARALLEL_AXES and _NO_ROTATION the one at the X reported (within a few percent
+     * of it), and residual_trans_m is infinite where no translation was solved. */
     double cov[6][6];
     double sigma_rot_rad;
     double sigma_trans_m;
@@ -565,9 +584,24 @@ typedef struct {
     uint64_t rejected_screw;     /* outcomes AXXB_OUTCOME_REJECT_SCREW */
     uint64_t rejected_residual;  /* outcomes AXXB_OUTCOME_REJECT_RESIDUAL */
     uint64_t keyframes_evicted;  /* keyframes later samples voted out (most tests
-                                    failed), or that failed the residual test once
-                                    its scales were trusted (they entered before) */
+                                    failed, or the last three; or, leaving a full
+                                    ring, most of two to four fresh motions to the
+                                    newest keyframes), or that failed the residual
+                                    test when it looked back (at the first estimate
+                                    from 20 samples, against their own residuals'
+                                    median, and once its scales were trusted) */
     uint64_t pending_dropped;    /* pending samples pushed out of the ring unverified */
+    uint64_t stats_restarts;     /* times the statistics contradicted AX = XB
+                                    (AXXB_ERR_INCONSISTENT, rotations over 10x the
+                                    gate's noise) and were summed again from the
+                                    ring's 8 or more keyframes in them alone, the
+                                    samples that had left the ring dropped, good ones
+                                    too (outliers let in while the gate's scales
+                                    learnt; a wrong mount restarts too, about once
+                                    a ring, and stays inconsistent). Gate on, ring
+                                    capacity 8 or more; at most once the statistics
+                                    hold twice what a restart keeps. A push's outcome
+                                    says what its sample did before a restart */
     /* unknown_scale: the camera's length unit per metre, camera translations = scale x
      * metric translations (divide the camera's by it to get metres): a stream made by
      * axxb-sim --scale L has scale L. 0 unless status is AXXB_OK; then 1 when the
@@ -618,7 +652,8 @@ typedef struct {
     axxb_rt Q, P;
     uint32_t tests;   /* screw tests from later accepted samples and keyframes */
     uint32_t passes;  /* of which passed */
-    uint32_t in_stats; /* nonzero once its sample is in the statistics */
+    uint16_t in_stats; /* nonzero once its sample is in the statistics */
+    uint16_t failed_in_row; /* of the latest tests, how many failed in a row (gate.c) */
 } axxb_keyframe;
 
 /* The keyframe ring: up to AXXB_RING_CAP keyframes, oldest first. */
@@ -695,13 +730,15 @@ typedef struct {
     axxb_gate gate;
     axxb_lsq_ws ws;
     axxb_fuse_stats fuse;
-    axxb_rt Y;        /* fused mode: the eliminated Y of the last solve (gate.c) */
-    double rho;       /* fused mode: metres per camera unit of the last solve (1/scale) */
+    axxb_rt X_model, Y; /* fused mode: X and the eliminated Y of the last ok solve,
+                           which the gate judges by (calib.c, fused_step) */
+    double rho;       /* fused mode: metres per camera unit of that solve (1/scale) */
     axxb_rt P_chain;  /* AXXB_CAMERA_MOTIONS: the last valid sample's composed P */
     uint32_t chain;   /* AXXB_CAMERA_MOTIONS: nonzero while a chain runs */
     uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
                           solve */
     uint32_t has_last; /* fused mode: nonzero once last_Q, last_P hold a sample */
+    uint32_t has_model; /* fused mode: nonzero while X_model, Y, rho hold an ok solve */
     axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
                                repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
     axxb_estimate est;

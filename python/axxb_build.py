@@ -162,6 +162,7 @@ typedef struct {
     uint64_t rejected_residual;
     uint64_t keyframes_evicted;
     uint64_t pending_dropped;
+    uint64_t stats_restarts;
     double scale;
     double sigma_scale;
     uint64_t chain_restarts;
@@ -197,6 +198,7 @@ void axxb_chain_break(axxb_calib *c);
 int64_t axxbpy_push_many(axxb_calib *c, const double *T_base_gripper,
                          const double *T_camera_target, int64_t n,
                          axxb_result *last, int64_t *last_calibrated,
+                         axxb_estimate *calibrated_estimate,
                          uint64_t *outcome_counts, axxb_status *error);
 int64_t axxbpy_tf_from_rvec_many(double *T, const double *t, const double *rvec,
                                  int64_t n, axxb_status *error);
@@ -218,10 +220,13 @@ const char *axxbpy_backend(void) { return AXXBPY_BACKEND; }
  * after the samples before it). Returns n and sets *error = AXXB_OK when all went in.
  * *last <- the result of the last accepted sample (untouched if none);
  * *last_calibrated <- index of the last sample that made a calibration, or -1;
+ * *calibrated_estimate <- the estimate that calibration made (untouched if none: later
+ * samples may change the calibrator's estimate without a calibration of their own);
  * outcome_counts[AXXB_OUTCOME_COUNT] += outcomes of the accepted samples. */
 int64_t axxbpy_push_many(axxb_calib *c, const double *T_base_gripper,
                          const double *T_camera_target, int64_t n,
                          axxb_result *last, int64_t *last_calibrated,
+                         axxb_estimate *calibrated_estimate,
                          uint64_t *outcome_counts, axxb_status *error) {
     axxb_tf a, b;
     axxb_result r;
@@ -239,7 +244,10 @@ int64_t axxbpy_push_many(axxb_calib *c, const double *T_base_gripper,
         }
         if ((int)r.outcome >= 0 && (int)r.outcome < AXXB_OUTCOME_COUNT)
             outcome_counts[r.outcome]++;
-        if (r.calibrated) *last_calibrated = i;
+        if (r.calibrated) {
+            *last_calibrated = i;
+            *calibrated_estimate = r.estimate;
+        }
         *last = r;
     }
     return n;

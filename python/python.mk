@@ -31,13 +31,13 @@ PY_STAMP    := $(VENV)/.axxb-package-$(AXXB_BACKEND)
 venv: $(PY_STAMP)
 
 # The interpreter and the pinned dependencies; redone when the pins change.
-$(VENV)/.axxb-deps: python/python.mk
+$(VENV)/.axxb-deps: python/python.mk | deps
 	test -x $(VENV_PY) || $(PYTHON) -m venv $(VENV)
 	$(VENV_PIP) install $(PY_PINS)
 	touch $@
 
 # The package, rebuilt from a clean build folder whenever a Python or C source changes.
-$(PY_STAMP): $(VENV)/.axxb-deps $(PY_PKG_SRC)
+$(PY_STAMP): $(VENV)/.axxb-deps $(PY_PKG_SRC) | deps
 	rm -rf python/build python/axxb.egg-info $(VENV)/.axxb-package-*
 	AXXB_BACKEND=$(AXXB_BACKEND) $(VENV_PIP) install --no-deps --no-build-isolation \
 	  --force-reinstall ./python

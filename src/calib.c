@@ -104,9 +104,11 @@ void axxb_reset(axxb_calib *c) {
     c->gate.keyframes_evicted = c->gate.pending_dropped = 0;
     axxb__fuse_clear(&c->fuse);
     c->unsolved = 0;
-    c->has_last = 0;
+    c->has_last = c->has_model = 0;
     memset(&c->last_Q, 0, sizeof c->last_Q); /* the same bytes as a fresh init's */
     memset(&c->last_P, 0, sizeof c->last_P);
+    memset(&c->X_model, 0, sizeof c->X_model);
+    memset(&c->Y, 0, sizeof c->Y);
     c->rho = 1.0;
     c->chain = CHAIN_NONE;
     placeholder_estimate(&c->est);
@@ -214,12 +216,14 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
                                ? AXXB_CONTRADICTION_TRANSLATIONS
                                : AXXB_CONTRADICTION_NONE;
     axxb__rt_to_tf(&c->est.X, &sol->X);
-    c->Y = sol->Y;
     c->est.sample = c->samples;
     c->est.scale = c->est.sigma_scale = 0.0;
     if (c->est.status == AXXB_OK) {
         /* an X the report does not claim is no calibration (reported_status) */
         if (reported_status(c) == AXXB_OK) c->est.calibrations++;
+        c->X_model = sol->X;
+        c->Y = sol->Y;
+        c->has_model = 1;
         c->rho = sol->rho;
         /* scale = 1 / rho: first order, sigma_scale = sigma_rho / rho^2 */
         c->est.scale = 1.0 / sol->rho;
@@ -281,20 +285,43 @@ static int solve_due(const axxb_calib *c, int claimed) {
 }
 
 /* Solve the fused statistics, from the last determined X when there is one. AXXB_OK
- * (the estimate recorded, whatever the data determine) or the solver's failure. */
+ * (the estimate recorded, whatever the data determine) or the solver's failure.
+ * Statistics whose rotations contradict AX = XB far beyond the noise the gate now
+ * measures are restarted from the ring's keyframes in them (axxb__gate_restart_stats),
+ * and solved again: every one of those has been voted on by later samples, and a
+ * sample that has left the ring can never be taken out again. With 30% of the camera
+ * poses random, the first screw scales are learnt from gaps most of which involve an
+ * outlier (a motion is clean only when both its ends are: 0.7^2 = 49%), every sample
+ * passes until the scales settle some 30 samples later, and the outliers let in then
+ * stayed: 3 of 60 axxb-sim streams of 300 samples ended inconsistent or no_motion, for
+ * good, though the gate judged every sample right for the last 200 (23 of 60 at 40%).
+ * Restarted: 0 of 60 at 30% and at 40%, 5 of 60 at 45%; at ring capacity 8, 0 of 60
+ * at 20, 30 and 40% (9, 11 and 34 before). Only then, and at most once the statistics
+ * have doubled (axxb__gate_restart_stats): an estimate that is ok, or degenerate (it
+ * keeps its determined part), keeps all its samples, and so do translations that
+ * contradict (a unit mixed up is no outlier), noise, and the gate off
+ * (fused_gate_sigmas 0: every sample, as a batch would). */
 static axxb_status fused_solve(axxb_calib *c) {
     axxb__fuse_solution sol;
     axxb_rt X_prev;
     axxb_status st;
-    int determined = c->est.status == AXXB_OK;
-    if (determined) axxb__rt_from_tf(&X_prev, &c->est.X);
-    st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &X_prev : NULL,
-                                 c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
-    if (st != AXXB_OK && st != AXXB_ERR_TOO_FEW_MOTIONS) return st; /* tried again next time */
-    c->unsolved = 0;
-    if (st == AXXB_ERR_TOO_FEW_MOTIONS) return AXXB_OK;
-    record_fused(c, &sol);
-    return AXXB_OK;
+    for (;;) {
+        int determined = c->est.status == AXXB_OK;
+        if (determined) axxb__rt_from_tf(&X_prev, &c->est.X);
+        st = axxb__fuse_solve_scaled(&c->fuse, &c->ws, determined ? &X_prev : NULL,
+                                     c->cfg.fused_refine, c->cfg.unknown_scale, &sol);
+        if (st != AXXB_OK && st != AXXB_ERR_TOO_FEW_MOTIONS) return st; /* again next time */
+        c->unsolved = 0;
+        if (st == AXXB_ERR_TOO_FEW_MOTIONS) return AXXB_OK;
+        record_fused(c, &sol);
+        /* at most once: the restarted statistics hold the ring's keyframes only */
+        if (c->est.status != AXXB_ERR_INCONSISTENT ||
+            !axxb__gate_restart_stats(&c->gate, &c->fuse, c->est.residual_rot_rad))
+            return AXXB_OK;
+        c->est.stats_restarts++;
+        c->est.samples_accepted = (uint64_t)c->fuse.n;
+        c->unsolved = 1;
+    }
 }
 
 /* The previous valid sample again, bit for bit (AXXB_OUTCOME_REPEAT)? Compared as the
@@ -319,14 +346,25 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
     axxb__gate_verdict v;
     uint32_t changed;
     uint64_t calibrations = c->est.calibrations, evicted = c->gate.keyframes_evicted;
-    int determined = c->est.status == AXXB_OK, claimed = reported_status(c) == AXXB_OK;
-    if (determined) {
-        axxb__rt_from_tf(&model.X, &c->est.X);
+    int claimed = reported_status(c) == AXXB_OK;
+    /* Camera poses: by the last ok solve's X, not only while the estimate is ok: a
+     * sample that makes it degenerate (an outlier let in while the residual scales
+     * learn, say) would otherwise switch off the residual test that could find it out,
+     * for good (one camera translation 1 m off among 50 samples of unknown scale left
+     * the scale at 2.41 +- 0.24, reported ok; 1.002 without it). Not with camera
+     * motions: their composed poses drift away from a Y that is no longer solved, and
+     * the test rejected the samples that would have made the estimate ok again (4 of
+     * the 100 odometry streams of docs/SCALE.md ended parallel_axes or
+     * no_axis_translation). */
+    int judge = c->has_model && (c->est.status == AXXB_OK ||
+                                 c->cfg.camera_input == AXXB_CAMERA_POSES);
+    if (judge) {
+        model.X = c->X_model;
         model.Y = c->Y;
         model.rho = c->rho;
     }
     gate_rules_of(&c->cfg, &rules);
-    v = axxb__gate_push(&c->gate, &rules, determined ? &model : NULL, &c->fuse, Q, P, Tct,
+    v = axxb__gate_push(&c->gate, &rules, judge ? &model : NULL, &c->fuse, Q, P, Tct,
                         &changed);
     fused_outcome(sel, outcome_of_verdict(v));
     c->est.samples_accepted = (uint64_t)c->fuse.n;
@@ -401,7 +439,7 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
             axxb__gate_clear(&c->gate);
             axxb__fuse_clear(&c->fuse);
             c->unsolved = 0;
-            c->has_last = 0;
+            c->has_last = c->has_model = 0; /* Y was the old target's */
         }
         if (is_repeat(c, &Q, &P)) {
             fused_outcome(&sel, AXXB_OUTCOME_REPEAT);

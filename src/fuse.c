@@ -372,8 +372,13 @@ static double tct_scatter(const axxb__fuse_stats *f) {
  * streams: 0.1-2%). Data at twice or half the scale are caught or not as the geometry
  * has it. */
 static int translations_contradict(const axxb__fuse_stats *f, double s2t) {
+    /* Every camera translation zero (the target at the camera's centre, synthetic data):
+     * the yardstick is 0 while s2t sits at its floor, and the robot's translations are
+     * the only lengths left to be 5% of; every translation zero: nothing to contradict. */
+    double distance2 = f->Ttc > 0.0 ? f->Ttc : f->Ttq;
+    if (!(distance2 > 0.0)) return 0;
     return !(3.0 * f->n * s2t <= INCONSISTENT_SHARE * INCONSISTENT_SHARE * tct_scatter(f) +
-                                     INCONSISTENT_DISTANCE * INCONSISTENT_DISTANCE * f->Ttc);
+                                     INCONSISTENT_DISTANCE * INCONSISTENT_DISTANCE * distance2);
 }
 
 /* ---- residual scales ---------------------------------------------------------------- */
@@ -391,14 +396,18 @@ static double rot_scale(const axxb__fuse_stats *f, double cost) {
  * data leave only rounding, and the joint weights 1/s2 must stay finite: s2r is kept
  * at or above DBL_EPSILON (the rounding of 3 - |Zbar|^2) and s2t at or above
  * DBL_EPSILON times the mean square of the terms rss is summed from, a length^2 of
- * the data's own (Finding 5). -1 when that scale is 0 (every translation zero). */
+ * the data's own (Finding 5), or at DBL_EPSILON when every translation is zero. -1 when
+ * a scale is not finite. */
 static int residual_scales(const axxb__fuse_stats *f, int nu, double cost, double rss,
                            double scale_t, double *s2r, double *s2t) {
     double fit = 9.0 + (double)nu;
     double dof_t = 3.0 * f->n - fit > 1.0 ? 3.0 * f->n - fit : 1.0;
     double r = rot_scale(f, cost);
     double t = (rss > 0.0 ? rss : 0.0) / dof_t;
-    double t_floor = DBL_EPSILON * scale_t / f->n;
+    /* Every length of the data zero (rotations about the camera centre, exact): no
+     * length to be relative to, and none needed, since a floor is then the same in
+     * every unit; DBL_EPSILON keeps the weights finite, as for s2r. */
+    double t_floor = scale_t > 0.0 ? DBL_EPSILON * scale_t / f->n : DBL_EPSILON;
     *s2r = r > DBL_EPSILON ? r : DBL_EPSILON;
     *s2t = t > t_floor ? t : t_floor;
     return (*s2t > 0.0 && *s2t <= DBL_MAX && *s2r <= DBL_MAX) ? 0 : -1;
@@ -1124,6 +1133,9 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
     for (i = 0; i < 3; i++) s.rotation_spread[i] = ws->s[i];
     thr = KAPPA * s2r0 > SPREAD_FLOOR ? KAPPA * s2r0 : SPREAD_FLOOR;
     s.spread_threshold = thr;
+    /* what a degenerate outcome was judged against (axxb.h): noise of degrees makes
+     * any motion look like none, and the status alone would not say so */
+    s.residual_rot_rad = sqrt(s2r0);
 
     if (!(s.rotation_spread[1] >= thr)) {
         st = pure_translation(f, ws, X_prev, unknown_scale, &s, tys);
@@ -1207,7 +1219,10 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
              * right, 0.32 m under the wrong mount, against 0.2-0.3 m of spread). Only
              * after the turn search: without it the translation is solved at an
              * arbitrary turn. */
-            if (translations_contradict(f, rss)) s.outcome = AXXB__FUSE_TRANSLATIONS_CONTRADICT;
+            if (translations_contradict(f, rss)) {
+                s.outcome = AXXB__FUSE_TRANSLATIONS_CONTRADICT;
+                memset(s.unobservable_axis, 0, sizeof s.unobservable_axis); /* axxb.h */
+            }
 #endif
         }
     }

@@ -21,11 +21,14 @@
  *                  in the statistics are tested too, against their own medians
  *                  (recheck_limits).
  * A sample none of whose motions can be tested yet is pending: it becomes a keyframe
- * regardless of spacing (while the ring has room), and enters the statistics once three screw tests from later
- * accepted samples have voted on it with a pass rate of at least 3/4 (and it passes
- * the residual test); a keyframe whose tests failed more often than not is evicted
- * (below 3/4, as the study had it, a single unlucky test among the first three
- * evicted a good sample in a third of 25-pose batches). Accepting untestable
+ * regardless of spacing (while the ring has room), and enters the statistics once
+ * three screw tests from later accepted samples (or the retro votes) have passed it
+ * while it is not evicted, so with at least half of its tests passed (and it passes
+ * the residual test); a keyframe whose tests failed more often than not, or the last
+ * three of them, is evicted (below 3/4, as the study had it, a single unlucky test
+ * among the first three evicted a good sample in a third of 25-pose batches), and one
+ * in the statistics leaving a full ring leaves them too when most of its motions to
+ * the newest keyframes fail (departure_fails). Accepting untestable
  * samples outright let one or two outliers a run leak in during warm-up (study,
  * Finding 3); dropping them lost the first ~14 good samples of every stream.
  *
@@ -45,6 +48,14 @@
 #define SCREW_TESTS 4u      /* motions a sample is tested on (screw_test); one bad
                                keyframe among four is outvoted */
 #define VERIFY_TESTS 3u     /* votes before a pending keyframe is promoted */
+#define FAILS_IN_ROW 3u     /* failed votes in a row that evict any keyframe: an
+                               outlier among the first samples, voted in by scales
+                               that outliers inflated, keeps a majority of those
+                               early passes long after the scales are trusted;
+                               three 4-sigma tests in a row fail a good one with
+                               odds of 1e-12 for Gaussian gaps, and of about 4e-8
+                               at the 1 in 300 that a single test failed on clean
+                               streams (departure_fails) */
 /* Bits of axxb_gate.retro_done: what was judged again once it could be. */
 #define RETRO_SCREW 1u          /* the motions between the first keyframes (retro_votes) */
 #define RETRO_RESIDUAL_WARM 2u  /* the samples in the statistics, at RESID_WARM of them */
@@ -276,6 +287,8 @@ NOINLINE void count_vote(axxb_keyframe *k, int vote) {
     if (vote != PASSED && vote != FAILED) return;
     if (k->tests < UINT32_MAX) k->tests++;
     if (vote == PASSED && k->passes < UINT32_MAX) k->passes++;
+    k->failed_in_row =
+        vote == PASSED ? 0u : (uint16_t)(k->failed_in_row + (k->failed_in_row < FAILS_IN_ROW));
 }
 
 /* The keyframes that arrive before the scales are trusted are pending, and wait for
@@ -297,6 +310,7 @@ static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limit
             count_vote(a, vote);
             count_vote(b, vote);
         }
+    for (i = 0; i < g->ring.size; i++) g->ring.kf[i].failed_in_row = 0;
 }
 
 /* The sample's residual of A X = Y B in the statistics' form (fuse.c):
@@ -394,7 +408,8 @@ static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
         axxb_keyframe *k = &g->ring.kf[i];
         int evict;
         if (accepted) count_vote(k, vote[j]);
-        evict = k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests;
+        evict = (k->tests >= VERIFY_TESTS && 2u * (uint64_t)k->passes < (uint64_t)k->tests) ||
+                k->failed_in_row >= FAILS_IN_ROW;
         if (k->in_stats && (evict || recheck != NULL)) {
             axxb__rt_inv(&Tct, &k->P);
             if (!evict) evict = !residual_ok(g, recheck, m, f, &k->Q, &Tct, 0);
@@ -419,6 +434,44 @@ static uint32_t tend_keyframes(axxb_gate *g, const limits *L,
         i++;
     }
     return changed;
+}
+
+/* A keyframe in the statistics that leaves a full ring can never be taken out of them
+ * again, so it is judged once more on its way out, by its motions to the newest
+ * keyframes in the statistics and to the sample taking its place when that was
+ * accepted, at most SCREW_TESTS of them tested: it leaves the statistics too when
+ * more than half fail, of two or more (a ring of 2 or 3 often has one to test).
+ * An outlier voted in early (FAILS_IN_ROW) is tested by trusted scales only every
+ * AXXB_RING_CAP / SCREW_TESTS samples or so, and could leave before its third failure.
+ * A majority, not one failure: the scales pool motions of every size, whose gaps are
+ * not of one spread, and one failure evicted 1.3 good samples of 400 a stream (25
+ * clean streams of bench/python_batch.py), as against 0.24 without the rule.
+ * Measured on axxb-sim streams of 300 samples, seeds 1-30 of both mounts, with
+ * these two rules and the last ok estimate (calib.c): 0 of the 60 with 20% outliers
+ * end inconsistent or no_motion (12 before), 3 of 60 with 30% (12 before); on seeds
+ * 1-180, 1, 5 and 19 of 360 at 20, 25 and 30%, which the statistics restart of
+ * calib.c (fused_solve) takes to 0 of 360 at each. */
+static int departure_fails(axxb_gate *g, const axxb__gate_rules *rules, const limits *L,
+                           const axxb_rt *Q, const axxb_rt *P, int accepted) {
+    const axxb_keyframe *k = &g->ring.kf[0];
+    double ea, ep;
+    uint32_t i = g->ring.size, tested = 0, failed = 0;
+    if (g->angle_gap.n < SCREW_TRUSTED) return 0; /* nothing to judge by */
+    while (tested < SCREW_TESTS) {
+        int vote;
+        if (accepted) {
+            vote = judge_motion(g, rules, L, 0, &k->Q, &k->P, Q, P, &ea, &ep);
+            accepted = 0;
+        } else {
+            if (--i == 0) break;
+            if (!g->ring.kf[i].in_stats) continue;
+            vote = judge_motion(g, rules, L, 0, &k->Q, &k->P, &g->ring.kf[i].Q,
+                                &g->ring.kf[i].P, &ea, &ep);
+        }
+        tested += vote == PASSED || vote == FAILED;
+        failed += vote == FAILED;
+    }
+    return tested >= 2u && 2u * failed > tested;
 }
 
 axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
@@ -479,12 +532,63 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
             keyframe = axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad;
         }
         if (keyframe) {
+            const axxb_keyframe *oldest = &g->ring.kf[0];
+            if (g->ring.size == AXXB_RING_CAP && oldest->in_stats && rules->sigmas != 0.0 &&
+                departure_fails(g, rules, &L, Q, P, v == AXXB__GATE_ACCEPT)) {
+                axxb_rt Tct_oldest;
+                axxb__rt_inv(&Tct_oldest, &oldest->P);
+                axxb__fuse_remove(f, &oldest->Q, &Tct_oldest);
+                (*changed)++;
+                g->keyframes_evicted++;
+            }
             if (axxb__ring_append(&g->ring, Q, P, v == AXXB__GATE_ACCEPT)) g->pending_dropped++;
         } else if (v == AXXB__GATE_PENDING) {
             g->pending_dropped++;
         }
     }
     return v;
+}
+
+/* A restart keeps at least this many keyframes: three fit any X exactly, and a ring of
+ * three restarted to them made a wrong mount ok, 98-167 deg off, on 28 of 40 streams
+ * (a review); from eight a wrong X leaves its residual (none of 150 streams a mount at
+ * ring capacity 8, 16 or 32 was ok). So a ring under 8 has no restart. */
+#define RESTART_KEEPS_AT_LEAST 8u
+/* A restart needs statistics whose rotation residual is this many times the screw
+ * tests' noise scale, once that is trusted. A sample's residual, per component, is the
+ * noise of two poses; an angle gap is that of four, sqrt 2 times it, so consistent
+ * data sit near 0.7: measured 0.40-1.49, median 0.67-0.71, on axxb-sim streams whose
+ * rotation noise (--rot-noise 0.12, 0.16) makes them inconsistent by itself (up to
+ * 4.3 and 6.1 at samples 7-11, before the scale is trusted: a review). Outliers let
+ * in at the start of streams with 30-40% of them: 10-600, median 300, with 11 of some
+ * 2000 decisions between 2 and 10 (seeds 1-30). Noise is not helped by a restart, and
+ * keeping its samples keeps it averaging out (0.02 rad a component on every pose,
+ * tests/check_gate.c: inconsistent at samples 30-32, ok at 200). */
+#define RESTART_NOISE_RATIO 10.0
+
+int axxb__gate_restart_stats(const axxb_gate *g, axxb__fuse_stats *f, double residual_rot_rad) {
+    uint32_t i, kept = 0;
+    axxb_rt Tct;
+    /* (the gate off has no gaps, so no trusted scale, and no restart) */
+    if (g->angle_gap.n < SCREW_TRUSTED ||
+        !(residual_rot_rad > RESTART_NOISE_RATIO * MAD_TO_SIGMA * axxb__median_of(&g->angle_gap)))
+        return 0;
+    for (i = 0; i < g->ring.size; i++) kept += g->ring.kf[i].in_stats != 0;
+    /* Once the statistics hold twice what a restart keeps, not at every solve: data
+     * that stay inconsistent whatever is dropped, a wrong mount (the ring's own
+     * motions contradict it), restarted at 268 of 300 samples, which halved the
+     * filter's speed; now 8 times in 300, and the outliers of a poisoned start go as
+     * before (0 of 120 streams not ok at 30 and 40%, seeds 1-60). */
+    if (kept < RESTART_KEEPS_AT_LEAST || !(f->n >= 2.0 * (double)kept)) return 0;
+    /* summed afresh, not by taking the others out: their number has no bound, nor
+     * has the rounding that taking them out would leave behind */
+    axxb__fuse_clear(f);
+    for (i = 0; i < g->ring.size; i++)
+        if (g->ring.kf[i].in_stats) {
+            axxb__rt_inv(&Tct, &g->ring.kf[i].P);
+            axxb__fuse_add(f, &g->ring.kf[i].Q, &Tct);
+        }
+    return 1;
 }
 
 void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, double *rot_rad,

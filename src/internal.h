@@ -45,6 +45,11 @@ void axxb__so3_polish(double R[3][3]);
 void axxb__rot_from_quat(double R[3][3], const double q[4]);
 /* Are all n entries of a finite? */
 int axxb__all_finite(const double *a, int n);
+/* The exponent e with max |a_i| in [2^(e-1), 2^e), or 0 when all n are zero; and
+ * a[0..n) <- a * 2^e, exact (no digit changes) unless it overflows or goes subnormal:
+ * the scalings that equilibrate a system without moving its solution. */
+int axxb__max_exponent(const double *a, int n);
+void axxb__scale_pow2(double *a, int n, int e);
 
 void axxb__rt_from_tf(axxb_rt *out, const axxb_tf *T);
 void axxb__rt_to_tf(axxb_tf *T, const axxb_rt *in);
@@ -341,6 +346,12 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
                                    const axxb__gate_model *model, axxb__fuse_stats *f,
                                    const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
                                    uint32_t *changed);
+
+/* Statistics whose rotation residual (rad a component) is far above the noise the
+ * screw tests measure hold samples the gate would not take now: f <- the statistics
+ * of the ring's keyframes in f, alone. Nonzero when it did: f held at least twice
+ * as many samples as those, and those are at least eight. */
+int axxb__gate_restart_stats(const axxb_gate *g, axxb__fuse_stats *f, double residual_rot_rad);
 
 /* The consistency residual of X (axxb_estimate.consistency_rot_rad, _trans_m): medians
  * over the motions from the newest keyframe in the statistics to each other one, the

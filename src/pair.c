@@ -90,7 +90,7 @@ static axxb_status rotation_conditioning(axxb_lsq_ws *ws, const axxb_rt *A1, con
 /* The joint 24 x 12 solve of Eq. (7); M <- vec(Rx) reshaped (not yet a rotation). */
 static axxb_status joint_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt *B1,
                                const axxb_rt *A2, const axxb_rt *B2, double M[3][3]) {
-    double x[12], rcond;
+    double x[12], rcond, scale[12];
     int c, r;
     axxb_status st;
     for (c = 9; c < 12; c++)
@@ -100,13 +100,27 @@ static axxb_status joint_solve(axxb_lsq_ws *ws, const axxb_rt *A1, const axxb_rt
     put_rotation_rows(ws->a, 24, 12, A2, B2);
     put_translation_rows(ws->a, ws->b, 24, 21, A2, B2);
     for (r = 0; r < 9; r++) ws->b[r] = ws->b[12 + r] = 0.0;
+    /* The vec(Rx) columns hold unitless rotation rows and the camera's translations,
+     * the tx columns unitless rows only, so the condition number grew with the unit
+     * and the rank test called well-posed pairs singular (micrometres: every pair).
+     * Each column is scaled by the power of two that brings its largest entry into
+     * [0.5, 1): exact, and the LAPACK back end's Householder QR commutes with it, so
+     * its solution is the unscaled one bit for bit (every stream of the tests, in
+     * metres: the builtin Jacobi SVD's moves by rounding) and only the rank test
+     * changes. */
+    for (c = 0; c < 12; c++) {
+        double *column = &AT(ws->a, 24, 0, c);
+        int e = axxb__max_exponent(column, 24);
+        axxb__scale_pow2(column, 24, -e);
+        scale[c] = ldexp(1.0, -e);
+    }
     st = axxb__lsq_solve(ws, 24, 12, x, &rcond);
     if (st != AXXB_OK) return st;
     /* The rotation rows fix vec(Rx) only up to scale; the translation rows
      * (I3 (x) tb^T) are what fix it. With no usable camera translation the scale is
      * free and the system singular. */
     if (!(rcond > JOINT_RANK_TOL)) return AXXB_ERR_NO_TRANSLATION;
-    for (r = 0; r < 9; r++) M[r / 3][r % 3] = x[r];
+    for (r = 0; r < 9; r++) M[r / 3][r % 3] = x[r] * scale[r];
     return AXXB_OK;
 }
 

@@ -31,5 +31,6 @@ int axxb__ring_append(axxb_ring *ring, const axxb_rt *Q, const axxb_rt *P, int i
     k->P = *P;
     k->tests = k->passes = 0;
     k->in_stats = in_stats ? 1u : 0u;
+    k->failed_in_row = 0;
     return dropped_pending;
 }

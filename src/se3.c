@@ -81,18 +81,6 @@ double axxb__orthonormality_error(const double R[3][3]) {
     return e;
 }
 
-static double norm3_scaled(const double a[3]) {
-    double m = 0.0, s = 0.0;
-    int i;
-    for (i = 0; i < 3; i++)
-        if (fabs(a[i]) > m) m = fabs(a[i]);
-    /* m == 0 (all zero or all NaN) or m infinite: the plain sum is the right answer
-     * (0, NaN or Inf) and dividing by m would turn it into NaN. */
-    if (!(m > 0.0) || m > DBL_MAX) return a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-    for (i = 0; i < 3; i++) s += (a[i] / m) * (a[i] / m);
-    return m * sqrt(s);
-}
-
 double axxb__dot3(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
@@ -103,7 +91,10 @@ double axxb__norm3(const double a[3]) {
      * below ~1e-154 (tiny rotation vectors do reach there); rescale only then, so the
      * common case stays three products and a square root. */
     if (s >= DBL_MIN && s <= DBL_MAX) return sqrt(s);
-    return norm3_scaled(a);
+    /* NaN in, NaN out (hypot(inf, NaN) is inf: a norm must not hide a NaN); an
+     * infinity, a zero, and the rest by hypot, which scales as it must */
+    if (isnan(s)) return s;
+    return hypot(hypot(a[0], a[1]), a[2]);
 }
 
 /* ---- nearest rotation -------------------------------------------------------------- */
@@ -401,6 +392,20 @@ int axxb__all_finite(const double *a, int n) {
     for (i = 0; i < n; i++)
         if (!isfinite(a[i])) return 0;
     return 1;
+}
+
+int axxb__max_exponent(const double *a, int n) {
+    double amax = 0.0;
+    int i, e = 0;
+    for (i = 0; i < n; i++)
+        if (fabs(a[i]) > amax) amax = fabs(a[i]);
+    if (amax > 0.0) (void)frexp(amax, &e);
+    return e;
+}
+
+void axxb__scale_pow2(double *a, int n, int e) {
+    int i;
+    for (i = 0; i < n; i++) a[i] = ldexp(a[i], e);
 }
 
 /* The threshold of AXXB_ERR_ZERO_ROTATION, as documented in axxb.h. */

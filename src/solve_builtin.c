@@ -35,22 +35,6 @@ typedef char axxb__builtin_work_is_large_enough
  * AXXB_ERR_SOLVER instead of a hang. */
 #define MAX_SWEEPS 40
 
-/* The exponent e with max |a_ij| in [2^(e-1), 2^e), or 0 for a zero matrix. */
-static int scale_exponent(const double *a, int len) {
-    double amax = 0.0;
-    int i, e = 0;
-    for (i = 0; i < len; i++)
-        if (fabs(a[i]) > amax) amax = fabs(a[i]);
-    if (amax > 0.0) (void)frexp(amax, &e);
-    return e;
-}
-
-/* a[0..len) <- a * 2^e: exact, so scaling changes no digit of the answer. */
-static void scale(double *a, int len, int e) {
-    int i;
-    for (i = 0; i < len; i++) a[i] = ldexp(a[i], e);
-}
-
 /* Column j of the column-major a with leading dimension ld. */
 static double *col(double *a, int ld, int j) { return a + (size_t)j * (size_t)ld; }
 
@@ -188,10 +172,10 @@ static int scaled_svd(axxb_lsq_ws *ws, int m, int n, int *e) {
     /* An infinity has no exponent to scale by, and a NaN would stop the sweeps at once
      * (no comparison with it holds) and come out in x: both are refused up front. */
     if (!axxb__all_finite(ws->a, m * n)) return -1;
-    *e = scale_exponent(ws->a, m * n);
+    *e = axxb__max_exponent(ws->a, m * n);
     /* A / 2^e has entries in [-1, 1]: no column's squared norm can overflow or
      * underflow to zero while the column matters. */
-    scale(ws->a, m * n, -*e);
+    axxb__scale_pow2(ws->a, m * n, -*e);
     set_identity(ws->work, n);
     if (jacobi(ws->a, ws->work, m, n) != 0) return -1;
     singular_values(ws->a, ws->work, ws->s, m, n);
@@ -206,7 +190,7 @@ axxb_status axxb__lsq_solve(axxb_lsq_ws *ws, int m, int n, double x[], double *r
     if (!axxb__all_finite(ws->b, m) || scaled_svd(ws, m, n, &e) != 0) return AXXB_ERR_SOLVER;
     min_norm_solution(ws->a, v, ws->s, ws->b, m, n, numerical_rank(ws->s, m, n), z, zc, xs);
     /* A = 2^e A', so x = x' / 2^e; the ratio of singular values needs no unscaling. */
-    scale(xs, n, -e);
+    axxb__scale_pow2(xs, n, -e);
     for (i = 0; i < n; i++)
         if (!(xs[i] - xs[i] == 0.0)) return AXXB_ERR_SOLVER;
     *rcond = ws->s[0] > 0.0 ? ws->s[n - 1] / ws->s[0] : 0.0;
@@ -218,6 +202,6 @@ axxb_status axxb__psd_eigenvalues(axxb_lsq_ws *ws, int n) {
     int e;
     AXXB_ASSERT(n >= 1 && n <= AXXB_LSQ_MAX_COLS);
     if (scaled_svd(ws, n, n, &e) != 0) return AXXB_ERR_SOLVER;
-    scale(ws->s, n, e);
+    axxb__scale_pow2(ws->s, n, e);
     return AXXB_OK;
 }

@@ -27,8 +27,11 @@ const char *axxb_strerror(axxb_status s) {
     case AXXB_ERR_PARALLEL_AXES:
         return "all rotation axes parallel, and the rotation about them not determined";
     case AXXB_ERR_NO_ROTATION:
-        return "pure translations: only X's rotation is determined";
-    case AXXB_ERR_NO_MOTION: return "no rotation and no spread of translations: X is not determined";
+        return "pure translations (no rotation beyond the noise): only X's rotation is "
+               "determined";
+    case AXXB_ERR_NO_MOTION:
+        return "neither rotations nor translations spread beyond their noise: X is not "
+               "determined";
     case AXXB_ERR_NO_SCALE:
         return "camera translations never excite the unknown scale: only X's rotation is "
                "determined";

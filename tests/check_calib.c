@@ -208,7 +208,9 @@ START_TEST(test_fused_single_axis_is_parallel_axes) {
 END_TEST
 
 /* The same stream read with the wrong mount: rotations about one axis agree under any
- * mount, so only the translations can say the data contradict AX = XB, and they do. */
+ * mount, so only the translations can say the data contradict AX = XB, and they do.
+ * No part of X is determined then, and no axis is left unobservable (axxb.h: it kept
+ * the axis of the solve before the translations were judged). */
 START_TEST(test_fused_single_axis_wrong_mount_is_inconsistent) {
     static axxb_calib c;
     axxb_tf X;
@@ -219,6 +221,8 @@ START_TEST(test_fused_single_axis_wrong_mount_is_inconsistent) {
 #else
     ck_assert_int_eq(e.status, AXXB_ERR_INCONSISTENT);
     ck_assert_int_eq(e.contradiction, AXXB_CONTRADICTION_TRANSLATIONS);
+    ck_assert(e.unobservable_axis[0] == 0.0 && e.unobservable_axis[1] == 0.0 &&
+              e.unobservable_axis[2] == 0.0);
 #endif
 }
 END_TEST
@@ -265,6 +269,7 @@ START_TEST(test_fused_pure_translation_is_no_rotation) {
     ck_assert_int_eq(e.status, AXXB_ERR_NO_ROTATION);
     ck_assert_uint_ge(e.samples_accepted, 40);
     ck_assert(isinf(e.sigma_trans_m));
+    ck_assert_double_lt(e.residual_rot_rad, 3e-3); /* what the spread was judged against */
 }
 END_TEST
 
@@ -272,6 +277,47 @@ START_TEST(test_fused_translation_along_a_line_is_no_motion) {
     axxb_estimate e;
     run_translations(1, &e);
     ck_assert_int_eq(e.status, AXXB_ERR_NO_MOTION);
+    ck_assert_double_lt(e.residual_rot_rad, 3e-3);
+}
+END_TEST
+
+/* Fused mode, every translation exactly zero (rotations about the camera centre,
+ * noise-free): X is determined, its translation 0, and the status says so. The
+ * translation noise scale had no length to be relative to, so every solve failed and
+ * the estimate stayed too_few_motions, with 30 samples accepted. And every camera
+ * translation zero, the robot's not (the target at the camera's centre, X's
+ * translation 0.1 m): X is determined too; it was inconsistent, the camera's
+ * translations a yardstick of 0. */
+START_TEST(test_fused_zero_translations_are_determined) {
+    static axxb_calib c;
+    axxb_tf X, W, T_bg, T_ct;
+    axxb_result r;
+    tu_rng g;
+    int i, m;
+    for (m = 0; m < 3; m++) {
+        axxb_mount mount = m == 1 ? AXXB_EYE_TO_HAND : AXXB_EYE_IN_HAND;
+        tu_rng_init(&g, 131 + (uint64_t)m);
+        tu_random_tf(&g, &X, 0.3, 2.0, 0.0);
+        tu_random_tf(&g, &W, 0.3, 2.0, 0.0);
+        if (m == 2) X.m[0][3] = 0.02, X.m[1][3] = 0.03, X.m[2][3] = 0.1;
+        init_with(&c, mount, AXXB_MODE_FUSED);
+        for (i = 0; i < 30; i++) {
+            tu_random_tf(&g, &T_bg, 0.3, 2.0, 0.0);
+            if (m == 2) { /* the camera's centre, T_bg X's origin, at W's: tq = -Rq tx */
+                int a;
+                for (a = 0; a < 3; a++)
+                    T_bg.m[a][3] = -(T_bg.m[a][0] * X.m[0][3] + T_bg.m[a][1] * X.m[1][3] +
+                                     T_bg.m[a][2] * X.m[2][3]);
+            }
+            tu_camera_pose(&T_ct, mount, &X, &W, &T_bg);
+            ck_assert_int_eq(axxb_push(&c, &T_bg, &T_ct, &r), AXXB_OK);
+        }
+        (void)axxb_refresh(&c);
+        (void)axxb_estimate_get(&c, &r.estimate);
+        ck_assert_int_eq(r.estimate.status, AXXB_OK);
+        ck_assert_double_le(tu_tf_maxdiff(&r.estimate.X, &X), 1e-9);
+        ck_assert(isfinite(r.estimate.sigma_rot_rad) && isfinite(r.estimate.sigma_trans_m));
+    }
 }
 END_TEST
 
@@ -709,6 +755,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_fused_pure_translation_is_no_rotation);
     tcase_add_test(tc, test_fused_translation_along_a_line_is_no_motion);
     tcase_add_test(tc, test_fused_two_samples_are_too_few);
+    tcase_add_test(tc, test_fused_zero_translations_are_determined);
     tcase_add_test(tc, test_no_estimate_before_calibration);
     tcase_add_test(tc, test_bad_samples_leave_state_unchanged);
     tcase_add_test(tc, test_huge_sample_is_refused);

@@ -326,6 +326,51 @@ START_TEST(test_an_early_glitch_does_not_stay) {
 }
 END_TEST
 
+/* A glitch that unsettles the estimate (camera 1 m off, unknown scale, on short smooth
+ * streams: the scale's solve has little to go on) must not switch off the residual
+ * test that finds it out: the gate judges by the last ok estimate while the current
+ * one is not. Every one of these 12 streams, glitched at any sample from the 13th
+ * to the fourth-last, ends ok with the scale within 0.5% of the clean stream's. It
+ * used to end no_scale (79), or ok with the scale up to 2.5 times the clean one (25),
+ * on 104 of the 420. A glitch earlier than the 13th comes before the first estimate
+ * (axxb.h, unknown_scale). */
+START_TEST(test_a_glitch_that_unsettles_the_estimate_does_not_stay) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_config cfg;
+    axxb_estimate clean, e;
+    tu_rng g;
+    int at, m, seed, n, failed = 0;
+    if (AXXB_RING_CAP < 32) { /* the recheck finds it among the keyframes */
+        printf("gate unsettling glitch: skipped at ring capacity %d (< 32)\n", AXXB_RING_CAP);
+        return;
+    }
+    for (n = 40; n <= 60; n += 20)
+        for (seed = 0; seed < 6; seed++) {
+            m = seed % 2;
+            tu_rng_init(&g, 700 + (uint64_t)seed);
+            tu_smooth_stream(&g, &s, (axxb_mount)m, n, 0.5, 0.15);
+            tu_add_benchmark_noise(&g, &s);
+            axxb_config_default(&cfg);
+            cfg.mount = (axxb_mount)m;
+            cfg.unknown_scale = 1;
+            ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+            run_with_glitch(&c, &s, -1, 0, &clean);
+            ck_assert_int_eq(clean.status, AXXB_OK);
+            for (at = 12; at < n - 3; at++) {
+                ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+                run_with_glitch(&c, &s, at, 0, &e);
+                if (e.status == AXXB_OK && fabs(e.scale / clean.scale - 1.0) <= 0.005) continue;
+                printf("gate unsettling glitch: %d samples, seed %d, at sample %d: %s, scale "
+                       "%.4g (clean %.4g)\n", n, seed, at + 1, axxb_status_name(e.status),
+                       e.scale, clean.scale);
+                failed++;
+            }
+        }
+    ck_assert_int_eq(failed, 0);
+}
+END_TEST
+
 /* The same on a stream whose X is determined from the first samples on (robot poses
  * scattered, every motion informative): the statistics are tested again as soon as
  * they hold 20 samples and an X, while the ring still holds the first one. A camera
@@ -533,6 +578,107 @@ START_TEST(test_small_batches_are_verified) {
 }
 END_TEST
 
+/* A share of the camera poses random, on streams whose every motion the gate can
+ * test, 60 streams of 300 samples: every one ends ok, X as good as a clean stream's;
+ * *restarts <- the statistics restarts of all of them. */
+static void run_outlier_streams(double share, uint64_t *restarts) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    double rot, trans, worst_rot = 0.0, worst_trans = 0.0;
+    tu_rng g;
+    int i, mount, seed, outliers;
+    *restarts = 0;
+    for (mount = 0; mount < 2; mount++)
+        for (seed = 1; seed <= 30; seed++) {
+            tu_scattered_stream(&s, (axxb_mount)mount, 300, 500 + (uint64_t)seed);
+            tu_rng_init(&g, 600 + (uint64_t)(seed + 100 * mount));
+            tu_add_benchmark_noise(&g, &s);
+            for (i = outliers = 0; i < s.n; i++)
+                if (tu_uniform(&g, 0.0, 1.0) < share) {
+                    tu_random_tf(&g, &s.T_ct[i], 0.0, AXXB_PI, 0.5);
+                    outliers += i < 8;
+                }
+            init_fused(&c, (axxb_mount)mount, 4.0, 1.0);
+            run(&c, &s, &sum);
+            tu_tf_error(&sum.last.estimate.X, &s.X, &rot, &trans);
+            if (sum.last.estimate.status != AXXB_OK)
+                printf("gate outliers %.0f%%: %s, seed %d, %d outliers among the first 8: %s\n",
+                       100.0 * share, mount ? "eye-to-hand" : "eye-in-hand", seed, outliers,
+                       axxb_status_name(sum.last.estimate.status));
+            ck_assert_int_eq(sum.last.estimate.status, AXXB_OK);
+            if (rot > worst_rot) worst_rot = rot;
+            if (trans > worst_trans) worst_trans = trans;
+            *restarts += sum.last.estimate.stats_restarts;
+        }
+    printf("gate outliers (60 streams, %.0f%% random camera poses): worst X error "
+           "%.3g rad, %.3g mm, %llu statistics restarts\n", 100.0 * share, worst_rot,
+           1e3 * worst_trans, (unsigned long long)*restarts);
+    ck_assert_double_le(worst_rot, 1e-3);
+    ck_assert_double_le(worst_trans, 1e-3);
+}
+
+/* 20%: the outliers that come among the first samples, before the noise scales are
+ * worth anything, are voted in by scales they inflated themselves, and must still be
+ * found out. It used to end inconsistent on 4 of these 60 streams: such a keyframe
+ * kept a majority of passes from its first votes, or left the ring still in the
+ * statistics, for good. */
+START_TEST(test_early_outliers_do_not_stay) {
+    uint64_t restarts;
+    if (AXXB_RING_CAP < 32) { /* the votes need the early samples in the ring */
+        printf("gate early outliers: skipped at ring capacity %d (< 32)\n", AXXB_RING_CAP);
+        return;
+    }
+    run_outlier_streams(0.2, &restarts);
+}
+END_TEST
+
+/* 40%: a motion is clean only when both its ends are (36%), so the first screw scales
+ * are learnt mostly from outliers' gaps and the gate passes everything for the first
+ * few dozen samples; the outliers let in then leave the ring still in the statistics.
+ * The statistics, inconsistent, are restarted from the ring once the gate has found
+ * its feet (calib.c, fused_solve). Without the restart 12 of these 60 streams ended
+ * inconsistent. */
+START_TEST(test_a_poisoned_start_is_restarted) {
+    uint64_t restarts;
+    if (AXXB_RING_CAP < 32) {
+        printf("gate poisoned start: skipped at ring capacity %d (< 32)\n", AXXB_RING_CAP);
+        return;
+    }
+    run_outlier_streams(0.4, &restarts);
+    ck_assert_uint_gt(restarts, 0);
+}
+END_TEST
+
+/* A wrong mount is never ok, at any ring capacity: the statistics restart (calib.c,
+ * fused_solve) drops the samples that left the ring, and a ring of 3 restarted to
+ * its 3 keyframes, which any X fits exactly, made it ok, 98-167 deg off, on 28 of 40
+ * streams (a review); a restart keeps 8 or more. */
+START_TEST(test_a_wrong_mount_is_never_ok) {
+    static tu_stream s;
+    static axxb_calib c;
+    run_summary sum;
+    tu_rng g;
+    int mount, seed, ok_pushes;
+    for (mount = 0; mount < 2; mount++)
+        for (seed = 1; seed <= 20; seed++) {
+            int i;
+            tu_scattered_stream(&s, (axxb_mount)mount, 300, 700 + (uint64_t)seed);
+            tu_rng_init(&g, 800 + (uint64_t)(seed + 100 * mount));
+            tu_add_benchmark_noise(&g, &s);
+            init_fused(&c, (axxb_mount)(1 - mount), 4.0, 1.0);
+            for (i = ok_pushes = 0; i < s.n; i++) {
+                ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &sum.last), AXXB_OK);
+                ok_pushes += sum.last.estimate.status == AXXB_OK && i >= 50;
+            }
+            (void)axxb_refresh(&c);
+            (void)axxb_estimate_get(&c, &sum.last.estimate);
+            ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
+            ck_assert_int_eq(ok_pushes, 0);
+        }
+}
+END_TEST
+
 /* fused_gate_sigmas = 0: every sample goes straight into the statistics. */
 START_TEST(test_gate_off_accepts_every_sample) {
     static tu_stream s;
@@ -670,7 +816,11 @@ Suite *gate_suite(void) {
     tcase_add_test(tc, test_gross_outliers_are_rejected);
     tcase_add_test(tc, test_an_early_glitch_does_not_stay);
     tcase_add_test(tc, test_a_glitch_at_the_start_does_not_stay);
+    tcase_add_test(tc, test_a_glitch_that_unsettles_the_estimate_does_not_stay);
     tcase_add_test(tc, test_small_batches_are_verified);
+    tcase_add_test(tc, test_early_outliers_do_not_stay);
+    tcase_add_test(tc, test_a_poisoned_start_is_restarted);
+    tcase_add_test(tc, test_a_wrong_mount_is_never_ok);
     tcase_add_test(tc, test_gate_off_accepts_every_sample);
     tcase_add_test(tc, test_gate_is_unit_invariant);
     tcase_add_test(tc, test_sigmas_are_calibrated);

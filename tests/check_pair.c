@@ -136,20 +136,27 @@ START_TEST(test_pair_reversed_translations_are_refused) {
 }
 END_TEST
 
+/* X and an exact pair of well-posed motions for it, from seed; (a, b) in metres. */
+static void exact_pair(uint64_t seed, axxb_tf *X, axxb_rt *a1, axxb_rt *b1, axxb_rt *a2,
+                       axxb_rt *b2) {
+    axxb_tf A1, A2;
+    tu_rng g;
+    tu_rng_init(&g, seed);
+    tu_random_tf(&g, X, 0.5, 2.0, 0.2);
+    tu_random_tf(&g, &A1, 0.5, 2.0, 0.5);
+    tu_random_tf(&g, &A2, 0.5, 2.0, 0.5);
+    motion_pair(&A1, X, a1, b1);
+    motion_pair(&A2, X, a2, b2);
+}
+
 /* The conditioning measure has no unit: metres or millimetres, the same number. */
 START_TEST(test_pair_conditioning_is_unit_free) {
     axxb_lsq_ws ws;
     axxb__pair_solution sol_m, sol_mm;
-    axxb_tf X, A1, A2;
+    axxb_tf X;
     axxb_rt a1, b1, a2, b2;
-    tu_rng g;
     int k;
-    tu_rng_init(&g, 11);
-    tu_random_tf(&g, &X, 0.5, 2.0, 0.2);
-    tu_random_tf(&g, &A1, 0.5, 2.0, 0.5);
-    tu_random_tf(&g, &A2, 0.5, 2.0, 0.5);
-    motion_pair(&A1, &X, &a1, &b1);
-    motion_pair(&A2, &X, &a2, &b2);
+    exact_pair(11, &X, &a1, &b1, &a2, &b2);
     ck_assert_int_eq(axxb__pair_solve(&ws, &a1, &b1, &a2, &b2, 1e-6, &sol_m), AXXB_OK);
     for (k = 0; k < 3; k++)
         a1.t[k] *= 1000, b1.t[k] *= 1000, a2.t[k] *= 1000, b2.t[k] *= 1000;
@@ -157,6 +164,30 @@ START_TEST(test_pair_conditioning_is_unit_free) {
     ck_assert_double_eq_tol(sol_m.conditioning, sol_mm.conditioning, 1e-14);
     for (k = 0; k < 3; k++)
         ck_assert_double_eq_tol(sol_mm.X.t[k], 1000 * X.m[k][3], 1e-6);
+}
+END_TEST
+
+/* Micrometres and nanometres: the rank test of the joint system no more calls a
+ * well-posed pair singular as the unit shrinks (its columns are equilibrated by powers
+ * of two; it did in micrometres), and the solution is the metres one, scaled (to
+ * 2e-9 m in nanometres: the rows are not equilibrated, as the seed weighs them). */
+START_TEST(test_pair_rank_test_is_unit_free) {
+    static const double units[] = {1e6, 1e9};
+    axxb_lsq_ws ws;
+    axxb__pair_solution sol_m, sol_u;
+    axxb_tf X;
+    axxb_rt a1, b1, a2, b2;
+    int k, u;
+    exact_pair(12, &X, &a1, &b1, &a2, &b2);
+    ck_assert_int_eq(axxb__pair_solve(&ws, &a1, &b1, &a2, &b2, 1e-6, &sol_m), AXXB_OK);
+    for (u = 0; u < 2; u++) {
+        axxb_rt c1 = a1, d1 = b1, c2 = a2, d2 = b2;
+        for (k = 0; k < 3; k++)
+            c1.t[k] *= units[u], d1.t[k] *= units[u], c2.t[k] *= units[u], d2.t[k] *= units[u];
+        ck_assert_int_eq(axxb__pair_solve(&ws, &c1, &d1, &c2, &d2, 1e-6, &sol_u), AXXB_OK);
+        for (k = 0; k < 3; k++)
+            ck_assert_double_le(fabs(sol_u.X.t[k] / units[u] - X.m[k][3]), 1e-8);
+    }
 }
 END_TEST
 
@@ -169,6 +200,7 @@ Suite *pair_suite(void) {
     tcase_add_test(tc, test_pair_without_camera_translation);
     tcase_add_test(tc, test_pair_reversed_translations_are_refused);
     tcase_add_test(tc, test_pair_conditioning_is_unit_free);
+    tcase_add_test(tc, test_pair_rank_test_is_unit_free);
     suite_add_tcase(s, tc);
     return s;
 }

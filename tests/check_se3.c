@@ -135,7 +135,7 @@ END_TEST
 START_TEST(test_norm3) {
     double a[3] = {3, 4, 12}, big[3] = {3e300, 4e300, 12e300}, tiny[3] = {3e-300, 4e-300, 0};
     double sub[3] = {3e-320, 4e-320, 0}, z[3] = {0, 0, 0}, inf[3] = {1, INFINITY, 0};
-    double nan3[3] = {1, NAN, 0};
+    double nan3[3] = {1, NAN, 0}, inf_nan[3] = {INFINITY, NAN, 0};
     ck_assert_double_eq(axxb__norm3(a), 13.0);
     ck_assert_double_eq_tol(axxb__norm3(big) / 13e300, 1.0, 1e-15);
     ck_assert_double_eq_tol(axxb__norm3(tiny) / 5e-300, 1.0, 1e-15);
@@ -143,6 +143,7 @@ START_TEST(test_norm3) {
     ck_assert_double_eq(axxb__norm3(z), 0.0);
     ck_assert(isinf(axxb__norm3(inf)));
     ck_assert(isnan(axxb__norm3(nan3)));
+    ck_assert(isnan(axxb__norm3(inf_nan))); /* hypot alone would say inf */
 }
 END_TEST
 

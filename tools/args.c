@@ -55,6 +55,18 @@ int args_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out) {
     return 1;
 }
 
+void args_flush_stdout(const char *prog) {
+    /* errno is not cleared first: when only ferror tells (the write that failed was
+     * earlier, and stdio dropped what it held), the cause is still in errno, since the
+     * output calls after it set errno only when they fail too */
+    if (fflush(stdout) == 0 && !ferror(stdout)) return;
+    if (errno != 0)
+        fprintf(stderr, "%s: write error: %s\n", prog, strerror(errno));
+    else
+        fprintf(stderr, "%s: write error\n", prog);
+    exit(1);
+}
+
 void args_die_usage(const char *prog, const char *fmt, ...) {
     va_list ap;
     fprintf(stderr, "%s: ", prog);

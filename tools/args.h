@@ -1,6 +1,7 @@
 /*
  * args.h -- strict command-line value parsing shared by the tools: a flag's value is
- * taken whole or refused, never half-read (strtod's "3abc" is an error, not 3).
+ * taken whole or refused, never half-read (strtod's "3abc" is an error, not 3); and the
+ * ways every tool ends, the same for all of them.
  */
 #ifndef AXXB_TOOLS_ARGS_H
 #define AXXB_TOOLS_ARGS_H
@@ -28,5 +29,11 @@ void args_die_usage(const char *prog, const char *fmt, ...)
     __attribute__((format(printf, 2, 3), noreturn))
 #endif
     ;
+
+/* Flushes stdout; when that or an earlier write to it failed, says "PROG: write error:
+ * <why>" on stderr and exits with status 1. Every output goes through it before the
+ * program ends (--help and --version too): with SIGPIPE ignored, or on a full disk, a
+ * failed write shows nowhere else. */
+void args_flush_stdout(const char *prog);
 
 #endif

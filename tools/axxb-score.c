@@ -7,8 +7,9 @@
  * axxb-sim writes and some files of ../shared/data/real carry); OUTPUT is axxb's JSON
  * Lines (standard input when absent or '-'). It prints the final estimate, the
  * reference and the difference. Exit status: 0 the estimate is within the bounds given
- * (or none were given), 1 it is not, or there is no estimate; 2 usage error or no
- * reference. It exists for `make demo` and the CLI tests.
+ * (or none were given), 1 it is not, or there is no estimate, or the output could not
+ * be written; 2 usage error, no reference, or an input that could not be read. It exists
+ * for `make demo` and the CLI tests.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -45,6 +46,13 @@ static int open_input(const char *path) {
     return fd;
 }
 
+/* A failed read is said as such, exit 2: a stream or an output read in part would
+ * say "no reference" or "no summary" of a file that has them. */
+static void read_failed(const char *path, const stream_reader *rd) {
+    die(2, "%s: read error: %s", strcmp(path, "-") == 0 ? "<stdin>" : path,
+        strerror(rd->read_errno));
+}
+
 /* The reference of the stream's header: *name <- "T_gripper_camera" or similar. */
 static int read_reference(const char *path, axxb_tf *X, char name[64]) {
     static stream_reader rd;
@@ -57,6 +65,7 @@ static int read_reference(const char *path, axxb_tf *X, char name[64]) {
         double p[7];
         char *end;
         int i, n;
+        if (ev == STREAM_READ_ERROR) read_failed(path, &rd);
         if (ev != STREAM_LINE || !stream_comment_value(line, len, "reference ", &v)) continue;
         for (n = 0; n < 63 && v[n] != ':' && v[n] != '\0'; n++) name[n] = v[n];
         name[n] = '\0';
@@ -78,6 +87,7 @@ static int read_summary(const char *path, char *buf, size_t cap) {
     stream_event ev;
     stream_init(&rd, stream_read_fd, &fd);
     while ((ev = stream_next(&rd, &line, &len)) != STREAM_END) {
+        if (ev == STREAM_READ_ERROR) read_failed(path, &rd);
         if (ev != STREAM_LINE || strstr(line, "\"event\":\"summary\"") == NULL) continue;
         if (len >= cap) len = cap - 1;
         memcpy(buf, line, len);
@@ -133,8 +143,9 @@ static void print_pose(const char *label, const axxb_tf *T) {
     "  --max-rot-deg D   exit 1 when the rotation error is above D degrees\n"             \
     "  --max-trans-m M   exit 1 when the translation error is above M metres\n"           \
     "Exit status: 0 within the bounds given (or none given), 1 over one or no estimate\n"  \
-    "(a status other than ok, even with part of X), 2 usage error, no reference in\n"    \
-    "STREAM, or a reference of the other mount than axxb's summary.\n"
+    "(a status other than ok, even with part of X) or the output could not be written,\n" \
+    "2 usage error, no reference in STREAM, a reference of the other mount than\n"      \
+    "axxb's summary, or an input that could not be read.\n"
 
 int main(int argc, char **argv) {
     static char summary[1 << 16];
@@ -147,6 +158,7 @@ int main(int argc, char **argv) {
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             printf("%s\n%s", USAGE, HELP);
+            args_flush_stdout("axxb-score");
             return 0;
         } else if (args_match(argc, argv, &i, "--max-rot-deg", &v)) {
             if (v == NULL || !args_double(v, &max_rot_deg) || max_rot_deg < 0.0)
@@ -185,6 +197,7 @@ int main(int argc, char **argv) {
             printf("  the part determined, against %s: rotation %.4g deg\n", name,
                    rot * 180.0 / PI);
         }
+        args_flush_stdout("axxb-score");
         return 1;
     }
     if (!summary_X(summary, &X)) die(1, "a summary of status ok without an X");
@@ -203,5 +216,6 @@ int main(int argc, char **argv) {
         printf("  over the bound: translation error above %g m\n", max_trans);
         over = 1;
     }
+    args_flush_stdout("axxb-score");
     return over;
 }

@@ -427,9 +427,11 @@ static void parse_options(options *o, int argc, char **argv) {
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             print_help();
+            args_flush_stdout("axxb-sim");
             exit(0);
         } else if (strcmp(argv[i], "--version") == 0) {
             printf("axxb-sim %s\n", AXXB_VERSION_STRING);
+            args_flush_stdout("axxb-sim");
             exit(0);
         } else if (!parse_valued(o, argc, argv, &i)) {
             die_usage("unknown argument '%s'", argv[i]);
@@ -497,9 +499,6 @@ int main(int argc, char **argv) {
          * not after 10^8 stations (stdio's buffer makes the check cheap) */
         if (ferror(stdout)) break;
     }
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        fputs("axxb-sim: write error\n", stderr);
-        return 1;
-    }
+    args_flush_stdout("axxb-sim");
     return 0;
 }

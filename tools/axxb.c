@@ -29,6 +29,10 @@
 #define EXIT_ESTIMATE 0
 #define EXIT_NO_ESTIMATE 1
 #define EXIT_USAGE 2
+/* An input that could not be read, wholly or in part, is the unreadable FILE of a usage
+ * error found late: the estimate is of the part read, and a script must not take it for
+ * the whole. */
+#define EXIT_INPUT 2
 
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
@@ -89,11 +93,15 @@ typedef struct {
     int started;             /* axxb_init done with the final mount */
     int header_seen;         /* a "# mount:" header was read before the first sample */
     axxb_mount header_mount; /* what it said */
-    uint64_t header_line;    /* and where */
+    uint64_t header_line;    /* and where: its line, */
+    const char *header_file; /* the name of its input */
+    int header_input;        /* and that input's number (a name may be given twice) */
     const char *file;        /* display name of the input being read */
+    int input;               /* 1-based number of that input among the FILEs */
     uint64_t samples_read;   /* sample lines: used + skipped */
     uint64_t samples_used;   /* pushed into the calibrator */
     uint64_t lines_skipped;  /* reported on stderr */
+    uint64_t read_errors;    /* inputs cut short by a failed read, or gone before read */
     uint64_t lines_of_layout[POSE_LAYOUTS]; /* sample lines by the layout of their count */
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
@@ -227,10 +235,10 @@ static void print_help(void) {
         "  matrix t  [R|t] row-major (12)  [R|t] row-major (12)  (25 numbers)\n"
         "The first pose is T_base_gripper, the second T_camera_target (as solvePnP\n"
         "gives it); metres and radians. A bad line (wrong field count, not a number,\n"
-        "overflow, NaN or Inf, a translation coordinate beyond 1e30, non-unit\n"
+        "overflow, NaN or Inf, a translation coordinate beyond 1e30, non-unit or zero\n"
         "quaternion, rotation vector longer than 1e6 rad, non-rigid matrix, NUL bytes,\n"
-        "longer than %d bytes) is reported as\n"
-        "'axxb: FILE:LINE: reason' on stderr and skipped.\n"
+        "longer than %d bytes with no '#' in them: a comment's length is free) is\n"
+        "reported as 'axxb: FILE:LINE: reason' on stderr and skipped.\n"
         "\n"
         "Output (--format json): {\"event\":\"estimate\", ...} each time a calibration is\n"
         "made, with \"sample\" (1-based index among the samples used, i.e. not counting\n"
@@ -319,7 +327,8 @@ static void print_help(void) {
         "  --version             the version\n"
         "\n"
         "Exit status: 0 an estimate was produced, 1 the input ended without one (or\n"
-        "the output could not be written), 2 usage error (bad flag, unreadable FILE).\n",
+        "the output could not be written), 2 usage error (bad flag, unreadable FILE) or\n"
+        "a read error on an input (the summary, of the part read, counts \"read_errors\").\n",
         d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
         d.max_translation_m, d.search_cap, d.orthonormal_tol, d.min_pair_conditioning,
         d.fused_keyframe_rotation_rad / DEG, d.fused_min_rotation_rad / DEG,
@@ -343,6 +352,23 @@ static double number_in(const char *flag, const char *value, double lo, double h
         die_usage("%s: expected a finite number in %c%g, %g%c, got '%s'", flag,
                   open_lo ? '(' : '[', lo, hi, open_hi ? ')' : ']', value);
     return v;
+}
+
+/* A flag in degrees, as the radians the library takes. An open low end: the library's
+ * "> 0" is in radians (axxb_config: at least the least positive double), and degrees so
+ * few that they round to 0 radians would pass here, to be refused there as "the options"
+ * by no name. */
+static double degrees_in(const char *flag, const char *value, double lo, double hi,
+                         int open_lo) {
+    double rad = number_in(flag, value, lo, hi, open_lo, 0) * DEG;
+    if (open_lo && !(rad > lo * DEG)) {
+        double least = lo; /* the fewest degrees that are more than lo in radians */
+        while (!(least * DEG > lo * DEG)) least = nextafter(least, hi);
+        die_usage("%s: expected a finite number in (%g, %g] that is more than %g in radians, "
+                  "as the library needs: %.5g or more, got '%s'",
+                  flag, lo, hi, lo * DEG, least, value);
+    }
+    return rad;
 }
 
 static void parse_mode(options *o, const char *value) {
@@ -394,7 +420,7 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
     } else if (args_match(argc, argv, i, "--min-conditioning", &v)) {
         o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 1e-7, 1, 0, 1);
     } else if (args_match(argc, argv, i, "--keyframe-deg", &v)) {
-        o->cfg.fused_keyframe_rotation_rad = number_in("--keyframe-deg", v, 0, 180, 1, 0) * DEG;
+        o->cfg.fused_keyframe_rotation_rad = degrees_in("--keyframe-deg", v, 0, 180, 1);
     } else if (args_match(argc, argv, i, "--gate-beta-deg", &v)) {
         o->cfg.fused_min_rotation_rad = number_in("--gate-beta-deg", v, 0, 180, 0, 0) * DEG;
     } else if (args_match(argc, argv, i, "--gate-sigmas", &v)) {
@@ -449,9 +475,11 @@ static void parse_options(options *o, int argc, char **argv) {
             only_files = 1;
         } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             print_help();
+            args_flush_stdout("axxb");
             exit(EXIT_ESTIMATE);
         } else if (strcmp(a, "--version") == 0) {
             printf("axxb %s\n", AXXB_VERSION_STRING);
+            args_flush_stdout("axxb");
             exit(EXIT_ESTIMATE);
         } else if (strcmp(a, "--progress") == 0) {
             o->progress = 1;
@@ -589,6 +617,15 @@ static int has_axis(const axxb_estimate *e) {
     return e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_AXIS_TRANSLATION;
 }
 
+/* The statuses whose rotations were judged against their noise, of about
+ * residual_rot_rad (axxb.h): a user told no_motion of a robot that turned needs to see
+ * that it was. */
+static int judged_against_noise(const axxb_estimate *e) {
+    return (e->status == AXXB_ERR_PARALLEL_AXES || e->status == AXXB_ERR_NO_ROTATION ||
+            e->status == AXXB_ERR_NO_MOTION) &&
+           isfinite(e->residual_rot_rad);
+}
+
 static void text_header(const axxb_config *cfg) {
     printf("%8s %16s %5s %11s %11s  %10s %10s %10s  %10s %10s %10s %10s", "sample", "t",
            "calib", "res_rot_deg", "res_trans_m", "x", "y", "z", "qx", "qy", "qz", "qw");
@@ -611,10 +648,7 @@ static void text_estimate(const axxb_config *cfg, const axxb_estimate *e, double
  * reader that went away shows only as a failed write: stop there, or a live input
  * would be read for ever. */
 static void flush_events(void) {
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, "axxb: write error: %s\n", strerror(errno));
-        exit(EXIT_NO_ESTIMATE);
-    }
+    args_flush_stdout("axxb"); /* its exit status, 1, is EXIT_NO_ESTIMATE's, as --help says */
 }
 
 /* The JSON and text token of what contradicts AX = XB (axxb_contradiction). */
@@ -733,6 +767,7 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     if (has_axis(e))
         printf(",\"unobservable_axis\":[%.17g,%.17g,%.17g]", e->unobservable_axis[0],
                e->unobservable_axis[1], e->unobservable_axis[2]);
+    if (judged_against_noise(e)) printf(",\"residual_rot_rad\":%.17g", e->residual_rot_rad);
     if (ok) {
         printf(",\"sample\":%" PRIu64 ",\"t\":", e->sample);
         json_num(R->est_t);
@@ -742,10 +777,12 @@ static void json_summary(const run *R, const axxb_estimate *e) {
     printf(",\"calibrations\":%" PRIu64, e->calibrations);
     if (ok) json_quality(&R->cfg, e);
     printf(",\"mount\":\"%s\",\"mode\":\"%s\",\"samples_read\":%" PRIu64
-           ",\"samples_used\":%" PRIu64 ",\"lines_skipped\":%" PRIu64
-           ",\"motions_accepted\":%" PRIu64 ",\"motions_rejected\":{",
+           ",\"samples_used\":%" PRIu64 ",\"lines_skipped\":%" PRIu64,
            pose_mount_name(R->cfg.mount), mode_name(R->cfg.mode), R->samples_read,
-           R->samples_used, R->lines_skipped, motions_accepted(R));
+           R->samples_used, R->lines_skipped);
+    /* only when there were: a summary of a complete input is as it always was */
+    if (R->read_errors > 0) printf(",\"read_errors\":%" PRIu64, R->read_errors);
+    printf(",\"motions_accepted\":%" PRIu64 ",\"motions_rejected\":{", motions_accepted(R));
     for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
         printf("%s\"%s\":%" PRIu64, i ? "," : "", axxb_outcome_name(rejections[i]),
                R->outcomes[rejections[i]]);
@@ -755,10 +792,10 @@ static void json_summary(const run *R, const axxb_estimate *e) {
         printf(",\"gate\":{\"samples_accepted\":%" PRIu64 ",\"pending\":%" PRIu64
                ",\"rejected_screw\":%" PRIu64 ",\"rejected_residual\":%" PRIu64
                ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64
-               ",\"repeats\":%" PRIu64 "}",
+               ",\"repeats\":%" PRIu64 ",\"stats_restarts\":%" PRIu64 "}",
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
-               R->outcomes[AXXB_OUTCOME_REPEAT]);
+               R->outcomes[AXXB_OUTCOME_REPEAT], e->stats_restarts);
     if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
         printf(",\"chain_restarts\":%" PRIu64, e->chain_restarts);
     fputs("}\n", stdout);
@@ -803,6 +840,9 @@ static void text_summary(const run *R, const axxb_estimate *e) {
            mode_name(R->cfg.mode));
     printf("  samples read %" PRIu64 ", used %" PRIu64 ", lines skipped %" PRIu64 "\n",
            R->samples_read, R->samples_used, R->lines_skipped);
+    if (R->read_errors > 0)
+        printf("  read errors %" PRIu64 ": the input was read in part only, and this is of "
+               "that part\n", R->read_errors);
     if (R->cfg.mode != AXXB_MODE_FUSED) {
         printf("  motions accepted %" PRIu64 ", rejected", motions_accepted(R));
         for (i = 0; i < sizeof rejections / sizeof rejections[0]; i++)
@@ -814,12 +854,17 @@ static void text_summary(const run *R, const axxb_estimate *e) {
     } else
         printf("  gate: samples accepted %" PRIu64 ", pending %" PRIu64 ", rejected screw %"
                PRIu64 ", rejected residual %" PRIu64 ", keyframes evicted %" PRIu64
-               ", pending dropped %" PRIu64 ", repeats %" PRIu64 "\n",
+               ", pending dropped %" PRIu64 ", repeats %" PRIu64
+               ", statistics restarts %" PRIu64 "\n",
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
-               R->outcomes[AXXB_OUTCOME_REPEAT]);
+               R->outcomes[AXXB_OUTCOME_REPEAT], e->stats_restarts);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
+        if (judged_against_noise(e))
+            printf("  (rotation residual %.4g deg a component: a spread of the rotations under"
+                   " about 100\n   times its square is taken for noise)\n",
+                   e->residual_rot_rad / DEG);
         text_contradiction(e);
         if (e->status == AXXB_ERR_TOO_FEW_MOTIONS && R->cfg.mode == AXXB_MODE_FUSED) {
             if (R->samples_used < 3)
@@ -939,14 +984,24 @@ static void header_line(run *R, const char *line, size_t len, uint64_t line_no) 
         return;
     }
     if (!R->started && R->opt->mount_auto) {
-        if (R->header_seen && m != R->header_mount)
+        /* the earlier header by its line in this input, by file and line in another:
+         * a bare line number would point into the wrong file */
+        if (R->header_seen && m != R->header_mount && R->header_input == R->input)
             warn_line(R, line_no,
                       "warning: the stream said %s (line %" PRIu64
                       "), this header says %s; the later one counts",
                       pose_mount_name(R->header_mount), R->header_line, pose_mount_name(m));
+        else if (R->header_seen && m != R->header_mount)
+            warn_line(R, line_no,
+                      "warning: the stream said %s (%s:%" PRIu64
+                      "), this header says %s; the later one counts",
+                      pose_mount_name(R->header_mount), R->header_file, R->header_line,
+                      pose_mount_name(m));
         R->header_seen = 1;
         R->header_mount = m;
         R->header_line = line_no;
+        R->header_file = R->file;
+        R->header_input = R->input;
         return;
     }
     in_use = R->started ? R->cfg.mount : R->opt->cfg.mount;
@@ -995,9 +1050,15 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
                      pose_which_name(which), axxb_strerror(st), off);
         else if (st == AXXB_ERR_NOT_UNIT_QUATERNION) {
             double norm = pose_quaternion_norm(v, which);
-            bad_line(R, line_no, "%s: %s (norm %.9g, off by %.2g; --quat-tol is %g)",
-                     pose_which_name(which), axxb_strerror(st), norm, fabs(norm - 1.0),
-                     R->opt->quat_tol);
+            /* refused whatever the tolerance: "off by 1" within a --quat-tol of 1 or
+             * more read as a contradiction (a tracker that lost the target writes one) */
+            if (norm == 0.0)
+                bad_line(R, line_no, "%s: quaternion is zero (norm 0): no rotation, whatever "
+                         "--quat-tol", pose_which_name(which));
+            else
+                bad_line(R, line_no, "%s: %s (norm %.9g, off by %.2g; --quat-tol is %g)",
+                         pose_which_name(which), axxb_strerror(st), norm, fabs(norm - 1.0),
+                         R->opt->quat_tol);
         } else
             bad_line(R, line_no, "%s: %s", pose_which_name(which), axxb_strerror(st));
         return;
@@ -1073,12 +1134,19 @@ static void read_input(run *R, int fd) {
             progress_tick(R);
             break;
         case STREAM_LONG_LINE:
-            if (!is_comment(line, len))
+            /* '#' within the bytes kept: the sample before it is whole, and what is cut
+             * is comment, which has no length limit (a logger's long note after a good
+             * sample cost the sample). A comment line so long is no header. */
+            if (memchr(line, '#', len) == NULL)
                 bad_line(R, rd.line_no, "line longer than %d bytes", STREAM_MAX_LINE);
+            else if (!is_comment(line, len))
+                handle_line(R, line, len, rd.line_no);
+            progress_tick(R);
             break;
         case STREAM_READ_ERROR:
             progress_break(R);
             fprintf(stderr, "axxb: %s: read error: %s\n", R->file, strerror(rd.read_errno));
+            R->read_errors++;
             break;
         case STREAM_END: return;
         }
@@ -1087,6 +1155,7 @@ static void read_input(run *R, int fd) {
 
 static void read_file(run *R, const char *path) {
     int fd;
+    R->input++;
     if (strcmp(path, "-") == 0) {
         R->file = "<stdin>";
         read_input(R, STDIN_FILENO);
@@ -1097,6 +1166,7 @@ static void read_file(run *R, const char *path) {
     if (fd < 0) { /* it opened in check_files: it went away since */
         progress_break(R);
         fprintf(stderr, "axxb: cannot open '%s': %s\n", path, strerror(errno));
+        R->read_errors++;
         return;
     }
     read_input(R, fd);
@@ -1158,5 +1228,6 @@ int main(int argc, char **argv) {
     else
         json_summary(&R, &est);
     flush_events();
+    if (R.read_errors > 0) return EXIT_INPUT;
     return est.status == AXXB_OK ? EXIT_ESTIMATE : EXIT_NO_ESTIMATE;
 }

@@ -8,6 +8,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,7 +30,18 @@ long stream_read_fd(void *ctx, char *buf, size_t n) {
     for (;;) {
         ssize_t got = read(fd, buf, n);
         if (got >= 0) return (long)got;
-        if (errno != EINTR) return -1;
+        if (errno == EAGAIN || errno == EWOULDBLOCK) {
+            /* A non-blocking descriptor (a stdin some launcher left O_NONBLOCK) has no
+             * data yet: that is a live stream waiting, not an error. poll blocks where
+             * read would not; its own failure (other than EINTR) is the error. */
+            struct pollfd p;
+            p.fd = fd;
+            p.events = POLLIN;
+            p.revents = 0;
+            if (poll(&p, 1, -1) < 0 && errno != EINTR) return -1;
+        } else if (errno != EINTR) {
+            return -1;
+        }
     }
 }
 

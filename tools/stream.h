@@ -8,7 +8,9 @@
  *
  * Memory is constant: a reader owns one fixed buffer and holds at most one line of
  * STREAM_MAX_LINE bytes. A longer line is not truncated: it is consumed whole and
- * reported as STREAM_LONG_LINE, so the caller can report and skip it.
+ * reported as STREAM_LONG_LINE with its first STREAM_MAX_LINE bytes, so the caller can
+ * report and skip it, or parse what comes before a '#' among those bytes (the rest is
+ * comment).
  */
 #ifndef AXXB_TOOLS_STREAM_H
 #define AXXB_TOOLS_STREAM_H
@@ -63,7 +65,9 @@ typedef enum {
  * statically or on the heap rather than on a small stack. */
 void stream_init(stream_reader *r, stream_read_fn read, void *ctx);
 
-/* The read function of a POSIX file descriptor; ctx points to the int fd. */
+/* The read function of a POSIX file descriptor; ctx points to the int fd. An
+ * interrupted read is retried, and an fd in non-blocking mode with no data yet is
+ * waited on (poll): neither is an error. */
 long stream_read_fd(void *ctx, char *buf, size_t n);
 
 /* The next line. *line and *len stay valid until the next call. The line may contain

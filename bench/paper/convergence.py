@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The convergence figure: for one long stream (axxb-sim, 2000 stations, seed 1), the
 error of the fused estimate against the true X and its reported 1-sigma, against the
-sample index, with every accepted and rejected motion marked.
+sample index, with every accepted and rejected motion marked; and, since that stream's
+final error in sigmas is one draw, the same at the end of the streams of seeds 1-50.
 
 It needs an estimator that reports a 1-sigma: the first mode of common.SIGMA_MODES that
 is also in common.MODES ("fused", once it exists). Until then it writes
@@ -27,6 +28,9 @@ import common as C  # noqa: E402
 
 STATIONS = 2000
 SEED = 1
+# One stream's final error against its sigma is one draw: the coverage over seeds of the
+# same protocol says whether the sigma is calibrated at this length.
+COVERAGE_SEEDS = range(1, 51)
 
 
 def trace(mode, stream):
@@ -51,6 +55,28 @@ def trace(mode, stream):
     # the end of the stream: what the deferred solves left out counts now
     rows[-1] = scored(rows[-1], cal.refresh())
     return rows
+
+
+def coverage(mode):
+    """The final estimate's error in sigmas on each of COVERAGE_SEEDS' streams."""
+    import axxb
+    ratios = []
+    for seed in COVERAGE_SEEDS:
+        mount, X, T_bg, T_ct = C.read_stream(C.sim_stream(seed, STATIONS))
+        est = axxb.calibrate(T_bg, T_ct, mount=mount, mode=mode)
+        if not est.ok or est.sigma_trans_m is None:
+            ratios.append(None)
+            continue
+        err_rot = np.degrees(C.rot_angle(est.X[:3, :3].T @ X[:3, :3]))
+        err_trans = np.linalg.norm(est.X[:3, 3] - X[:3, 3])
+        ratios.append((float(err_rot / est.sigma_rot_deg), float(err_trans / est.sigma_trans_m)))
+    ok = np.array([r for r in ratios if r is not None], float).reshape(-1, 2)
+    return {"seeds": [COVERAGE_SEEDS[0], COVERAGE_SEEDS[-1]], "runs": len(ratios),
+            "no_estimate": sum(r is None for r in ratios),
+            "within_1": (ok <= 1).mean(0).tolist() if len(ok) else None,
+            "within_2": (ok <= 2).mean(0).tolist() if len(ok) else None,
+            "rms_ratio": np.sqrt((ok ** 2).mean(0)).tolist() if len(ok) else None,
+            "max_ratio": ok.max(0).tolist() if len(ok) else None}
 
 
 def draw(mode, rows, paper_rows, out_png):
@@ -114,14 +140,16 @@ def main():
     out = (C.FIGURES if args.mode is None else C.WORK / "figures") / "convergence.png"
     draw(mode, rows, paper_rows, out)
     last = next((r for r in reversed(rows) if "err_rot_deg" in r), {})
+    cover = coverage(mode) if "sigma_rot_deg" in last else None
     counts = {}
     for r in rows:
         counts[r["outcome"]] = counts.get(r["outcome"], 0) + 1
     C.write_json("convergence.json", {"pending": False, "mode": mode, "stations": STATIONS,
                                       "seed": SEED, "final": last, "outcomes": counts,
+                                      "coverage": cover,
                                       "figure": str(out.relative_to(C.ROOT))
                                       if out.is_relative_to(C.ROOT) else str(out)})
-    print(f"convergence: {mode}, final {last}")
+    print(f"convergence: {mode}, final {last}, over seeds: {cover}")
 
 
 if __name__ == "__main__":

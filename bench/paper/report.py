@@ -147,13 +147,25 @@ def convergence_section(cv, out):
         "by one to two orders of magnitude and keeps improving with the stream. The strip "
         "shows the outlier gate's decisions: "
         + ", ".join(f"{n} {name}" for name, n in sorted(cv.get("outcomes", {}).items()))
-        + " (accumulated: accepted, with the solve deferred, axxb_refresh). To read "
-        "honestly: on this protocol, whose noise is uniform on matrix entries rather than "
-        "Gaussian on the tangent space, the reported sigma runs below the true error late "
-        f"in the stream (here by a factor {f3(fin['err_rot_deg'] / fin['sigma_rot_deg'])} "
-        f"in rotation, {f3(fin['err_trans_mm'] / fin['sigma_trans_mm'])} in translation); "
-        "the calibration of sigma is tested on Gaussian noise (tests/check_gate.c, "
-        "tests/check_fuse.c), where it holds.\n")
+        + " (accumulated: accepted, with the solve deferred, axxb_refresh).")
+    cover = cv.get("coverage")
+    if cover and cover.get("within_1"):
+        pct = lambda v: f"{100 * v:.0f}%"  # noqa: E731
+        out[-1] += (
+            f" Seed {cv['seed']} ends {f3(fin['err_rot_deg'] / fin['sigma_rot_deg'])} sigma off in "
+            f"rotation and {f3(fin['err_trans_mm'] / fin['sigma_trans_mm'])} in translation, "
+            f"one draw: over seeds {cover['seeds'][0]}-{cover['seeds'][1]} of the same "
+            f"protocol and length the final error is within 1 sigma in "
+            f"{pct(cover['within_1'][0])} of the streams in rotation and "
+            f"{pct(cover['within_1'][1])} in translation, within 2 sigma in "
+            f"{pct(cover['within_2'][0])} and {pct(cover['within_2'][1])} (for a Gaussian "
+            f"error whose RMS is the sigma: 61-68% and 95-99%), its RMS "
+            f"{cover['rms_ratio'][0]:.2f} and {cover['rms_ratio'][1]:.2f} sigma, at most "
+            f"{cover['max_ratio'][0]:.2f} and {cover['max_ratio'][1]:.2f}"
+            + (f"; {cover['no_estimate']} of {cover['runs']} streams ended without an "
+               f"estimate" if cover["no_estimate"] else "")
+            + ".")
+    out[-1] += "\n"
 
 
 def mustshow_section(ms, sw_ctx, out):

@@ -5,6 +5,8 @@ the index of the sample at fault.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any, Optional, Tuple
 
 import numpy as np
@@ -12,7 +14,20 @@ import numpy as np
 from ._axxb import lib
 from ._errors import InvalidInputError, from_status
 
-__all__ = ["as_real_array", "as_pose", "as_poses", "check_finite"]
+__all__ = ["as_real_array", "as_pose", "as_poses", "check_finite", "real_scalar"]
+
+
+def real_scalar(value: Any) -> Optional[float]:
+    """value as a float when it is a real number (an int, a float, a numpy real scalar),
+    else None: a bool or a string is refused rather than taken as a number, as everywhere
+    in the package ("607" is a value written wrong). An int beyond the doubles is an
+    infinity of its sign; the range is the caller's to check."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        return None
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
 
 
 def as_real_array(name: str, a: Any) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._arrays import as_pose, as_poses, as_real_array
+from ._arrays import as_pose, as_poses, as_real_array, real_scalar
 from ._axxb import ffi, lib
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, UnitWarning,
                       from_status, orthonormal_hint, status_name, warn_at_caller)
@@ -201,7 +201,9 @@ def _float_range(key: str) -> str:
                 f"{')' if hi_open else ']'}")
     if zero_alone:
         text += ", or 0"
-    return ("degrees " if key.endswith("_deg") else "a number ") + text
+    # an infinity is refused by every field, but "> 0" alone says that it is accepted
+    finite = "finite " if accepts(sys.float_info.max) and not accepts(math.inf) else ""
+    return ("degrees " if key.endswith("_deg") else f"a {finite}number ") + text
 
 
 def _range_text(key: str) -> Optional[str]:
@@ -247,7 +249,7 @@ def _set_field(cfg: Any, key: str, value: Any) -> None:
             raise ConfigError(f"{key}={value!r}: expected True or False", argument=key)
         setattr(cfg, "fused_refine" if key == "refine" else "unknown_scale", 1 if value else 0)
     elif key in _FLOAT_FIELDS:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        if real_scalar(value) is None:
             raise ConfigError(f"{key}={value!r}: expected a real number", argument=key)
         c_field, conv = _FLOAT_FIELDS[key]
         try:
@@ -311,6 +313,9 @@ class Estimate:
     no_motion        (fused) no rotation and translations along one line at most:
                      nothing is determined (X is what it held before, the identity at
                      first)
+                     These three are judged against the noise: a spread of the rotations
+                     under about 100 times the square of residual_rot_rad (set with
+                     them) is noise, so rotation noise of degrees a pose hides any motion
     no_scale         (unknown_scale) the camera translations never excite the scale:
                      X's rotation is determined; its translation is not (the last
                      determined one, or 0), nor the scale. paper and traditional report
@@ -333,14 +338,20 @@ class Estimate:
     #: 1-based index, among valid samples since init/reset, of the sample that made X
     #: (0 when there is no estimate).
     sample: int
-    #: Calibrations made since init/reset (each accepted motion pair solved is one).
+    #: Calibrations made since init/reset: X's reported with status "ok" (paper and
+    #: traditional: each accepted motion pair solved; fused: each solve of the
+    #: statistics that came out ok and was not overruled by the gate's counts).
     calibrations: int
-    #: How well the pair's two motions agree with X: the larger, over both motions, of
-    #: the angle (radians) and the translation norm (metres) of (A X)^-1 (X B).
+    #: Paper and traditional: how well the pair's two motions agree with X, the larger,
+    #: over both motions, of the angle (radians) and the translation norm (metres) of
+    #: (A X)^-1 (X B). Fused: the residual scales per component over all samples in the
+    #: statistics (consistency_* are the medians of |A X - X B| over motions); with
+    #: parallel_axes, no_rotation and no_motion, residual_rot_rad is about the one
+    #: their rotations were judged against (include/axxb.h).
     residual_rot_rad: float
     residual_trans_m: float
-    #: sigma_8 of the pair's 18x9 rotation block over its largest possible value
-    #: 2 sqrt 2 (unit-free, in [0, 1]).
+    #: Paper and traditional: sigma_8 of the pair's 18x9 rotation block over its largest
+    #: possible value 2 sqrt 2 (unit-free, in [0, 1]). 0 in fused mode.
     pair_conditioning: float
     #: Mount and mode of the calibrator that made it.
     mount: str
@@ -356,7 +367,8 @@ class Estimate:
     # (m) of (A X)^-1 (X B); samples_accepted, the samples in the statistics; and the
     # outlier gate's counts (rejected_screw, rejected_residual: samples rejected by the
     # screw and by the residual test; keyframes_evicted; pending_dropped: samples
-    # never verified).
+    # never verified; stats_restarts: times statistics that contradicted A X = X B were
+    # summed again from the keyframe ring alone, dropping the samples that had left it).
     # unknown_scale=True only (None otherwise): scale, the camera's length unit per metre
     # (camera translations = scale x metric ones; 0 unless ok), and scale_sigma, its
     # 1-sigma (fused mode; 0 in the others). camera_input="motions" only:
@@ -371,6 +383,7 @@ class Estimate:
     rejected_residual: Optional[int] = None
     keyframes_evicted: Optional[int] = None
     pending_dropped: Optional[int] = None
+    stats_restarts: Optional[int] = None
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
     chain_restarts: Optional[int] = None
@@ -434,7 +447,14 @@ class Estimate:
                              f"consistency_trans_m={self.consistency_trans_m:.3g}")
             lines.append(f"samples_accepted={self.samples_accepted}, "
                          f"rejected_screw={self.rejected_screw}, "
-                         f"rejected_residual={self.rejected_residual}")
+                         f"rejected_residual={self.rejected_residual}"
+                         + (f", stats_restarts={self.stats_restarts}"
+                            if self.stats_restarts else ""))
+            # the noise these were judged against, as the CLI shows it: no_motion of a
+            # robot that turned is what noise of degrees gives (include/axxb.h)
+            if self.status in ("parallel_axes", "no_rotation", "no_motion") and \
+                    np.isfinite(self.residual_rot_rad):
+                lines.append(f"residual_rot_rad={self.residual_rot_rad:.3g}")
         if self.unobservable_axis is not None:
             axis = np.array2string(self.unobservable_axis, precision=6, suppress_small=True,
                                    separator=", ")
@@ -747,11 +767,12 @@ class Calibrator:
             raise
         first = self.samples + 1
         last_cal = ffi.new("int64_t *")
+        cal_est = ffi.new("axxb_estimate *")
         err = ffi.new("axxb_status *")
         counts = ffi.new("uint64_t[]", lib.AXXB_OUTCOME_COUNT)
         done = lib.axxbpy_push_many(self._c, ffi.from_buffer("double[]", a),
                                     ffi.from_buffer("double[]", b), n, self._result,
-                                    last_cal, counts, err)
+                                    last_cal, cal_est, counts, err)
         for i in range(lib.AXXB_OUTCOME_COUNT):
             self._counts[i] += counts[i]
         if done > 0:
@@ -766,7 +787,8 @@ class Calibrator:
             raise self._push_error(err[0], pa + done, pb + done, int(done))
         if last_cal[0] < 0:
             return None
-        return self._estimate_from(self._current())
+        # what push() returned for that sample, which later ones may have changed since
+        return self._estimate_from(cal_est[0], t=None if ts is None else float(ts[last_cal[0]]))
 
     def _push_error(self, status: int, pa: Any, pb: Any, index: Optional[int]) -> Exception:
         # axxb_push does not say which matrix was at fault; the first one that fails
@@ -782,7 +804,9 @@ class Calibrator:
     def _status(self) -> str:
         return status_name(lib.axxb_estimate_get(self._c, self._est))
 
-    def _estimate_from(self, e: Any) -> Estimate:
+    def _estimate_from(self, e: Any, t: Optional[float] = None) -> Estimate:
+        """An Estimate of the C estimate e; t: its sample's time stamp, when that is not
+        one the calibrator keeps (_time_of)."""
         ok = e.status == lib.AXXB_OK
         sample = int(e.sample)
         return Estimate(
@@ -795,7 +819,7 @@ class Calibrator:
             pair_conditioning=float(e.pair_conditioning),
             mount=self.mount,
             mode=self.mode,
-            t=self._time_of(sample),
+            t=self._time_of(sample) if t is None else t,
             unobservable_axis=_unobservable_axis(e),
             contradiction=_CONTRADICTIONS.get(int(e.contradiction))
             if e.status == lib.AXXB_ERR_INCONSISTENT else None,
@@ -817,7 +841,8 @@ class Calibrator:
             rejected_screw=int(e.rejected_screw),
             rejected_residual=int(e.rejected_residual),
             keyframes_evicted=int(e.keyframes_evicted),
-            pending_dropped=int(e.pending_dropped))
+            pending_dropped=int(e.pending_dropped),
+            stats_restarts=int(e.stats_restarts))
         if ok:
             d.update(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
                      sigma_rot_deg=math.degrees(e.sigma_rot_rad),
@@ -887,13 +912,10 @@ def _time(t: Any) -> Optional[float]:
         t = t.item()
     if t is None:
         return None
-    if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real):
+    value = real_scalar(t)
+    if value is None:
         raise InvalidInputError(f"t={t!r}: expected a real number (the time stamp) or None",
                                 argument="t")
-    try:
-        value = float(t)
-    except OverflowError:  # an int beyond the doubles
-        value = math.inf
     if not math.isfinite(value):
         raise InvalidInputError(f"t={t!r}: time t is not finite", code=lib.AXXB_ERR_NONFINITE,
                                 argument="t")

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import json
 import math
-import numbers
 import os
 import re
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from ._detect_errors import InputFileError
+from ._arrays import real_scalar
 from ._tf import check_quat_tol, from_quat
 
 __all__ = ["Camera", "Target", "RobotLine", "TARGET_TYPES", "TARGET_SCHEMA", "load_camera",
@@ -305,13 +305,8 @@ def _real(v: Any) -> Optional[float]:
     None for a bool, a string, None, NaN, an infinity or an int beyond the doubles. A
     string is refused rather than parsed, as everywhere in the package: "fx": "607" is
     a file written wrong, not a number."""
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
-        return None
-    try:
-        f = float(v)
-    except OverflowError:
-        return None
-    return f if math.isfinite(f) else None
+    f = real_scalar(v)
+    return f if f is not None and math.isfinite(f) else None
 
 
 def _number_key(d: Mapping[str, Any], key: str, path: str) -> float:
@@ -515,20 +510,29 @@ def _read_text(path: str, what: str) -> str:
         raise _fail(path, f"the {what} file is not UTF-8 text") from None
 
 
+def _json(text: str, path: Optional[str]) -> Any:
+    """json.loads, or InputFileError naming the file (path None: a JSON text given)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise _fail(path, f"invalid JSON: {e.msg}", e.lineno if path else None) from None
+    except RecursionError:  # nested deeper than Python's stack: no camera or target is
+        raise _fail(path, "invalid JSON: nested too deeply") from None
+
+
 def _read_mapping(path: str, what: str) -> Any:
     text = _read_text(path, what)
     head = text.lstrip()
     if head.startswith("%YAML:") or head.startswith("<?xml") or head.startswith("<opencv"):
         return _filestorage(path)  # OpenCV's own writer: read by OpenCV's own reader
     if head.startswith("{") or head.startswith("["):
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as e:
-            raise _fail(path, f"invalid JSON: {e.msg}", e.lineno) from None
+        return _json(text, path)
     try:
         return parse_yaml(text)
     except _YamlError as e:
         raise _fail(path, f"cannot read it as YAML: {e.message}", e.line) from None
+    except RecursionError:
+        raise _fail(path, "cannot read it as YAML: nested too deeply") from None
 
 
 def load_camera(source: Union[PathLike, Mapping[str, Any], Camera]) -> Camera:
@@ -751,16 +755,8 @@ def load_target(source: Union[PathLike, Mapping[str, Any]]) -> Target:
         return target_from_mapping(source, None)
     s = os.fspath(source)
     if s.lstrip().startswith("{"):
-        try:
-            return target_from_mapping(json.loads(s), None)
-        except json.JSONDecodeError as e:
-            raise _fail(None, f"invalid JSON: {e.msg}") from None
-    text = _read_text(s, "target")
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise _fail(s, f"invalid JSON: {e.msg}", e.lineno) from None
-    return target_from_mapping(d, s)
+        return target_from_mapping(_json(s, None), None)
+    return target_from_mapping(_json(_read_text(s, "target"), s), s)
 
 
 # ---------------------------------------------------------------------------------------
@@ -810,6 +806,8 @@ def parse_robot_line(text: str, quat_tol: float = 1e-3) -> Optional[Tuple[str, T
         vals.append(v)
     q = np.array(vals[3:])
     n = float(np.linalg.norm(q))
+    if not n > 0.0:  # a tolerance of 1 or more would let it by, to a division by zero
+        raise ValueError("quaternion is zero: is the line x y z qx qy qz qw?")
     if not abs(n - 1.0) <= quat_tol:
         raise ValueError(f"quaternion norm {n:.6g} is not 1 (within {quat_tol:g}): is the "
                          "line x y z qx qy qz qw?")
@@ -835,15 +833,16 @@ def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
     for no, raw in enumerate(text.splitlines(), 1):
         try:
             parsed = parse_robot_line(raw, quat_tol)
+            if parsed is None:
+                continue
+            name, pose = parsed
+            # by the C library, from the numbers written to the stream: the pose the CLI
+            # reads (its refusals are InvalidInputErrors, ValueErrors: a bad line too)
+            T = from_quat(pose[:3], pose[3:])
         except ValueError as e:
             if on_bad_line is None:
                 raise _fail(p, str(e), no) from None
             on_bad_line(no, str(e))
             continue
-        if parsed is None:
-            continue
-        name, pose = parsed
-        # by the C library, from the numbers written to the stream: the pose the CLI reads
-        T = from_quat(pose[:3], pose[3:])
         out.append(RobotLine(name, T, pose, no, len(out) + 1))
     return out

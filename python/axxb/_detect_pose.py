@@ -33,8 +33,9 @@ import numpy as np
 
 from ._detect_errors import ImageError
 from ._detect_inputs import Camera, Target, load_camera, load_target
-from ._errors import ConfigError
-from ._tf import _tolerance, from_quat, to_quat
+from ._errors import ConfigError, InvalidInputError
+from ._arrays import real_scalar
+from ._tf import from_quat, to_quat
 
 __all__ = ["TargetPose", "AMBIGUITY_RATIO", "AMBIGUITY_PX", "detect_target", "find_points",
            "solve_planar", "read_gray"]
@@ -58,17 +59,13 @@ _SAME_POSE_RAD = 1e-3
 
 def check_number(name: str, value: Any, least: float, strict: bool = False,
                  also: str = "") -> float:
-    """A numeric option as the package checks its keywords (axxb.Calibrator's, and
-    check_quat_tol's, whose rule this reuses): a real number, numpy scalars included,
-    not a bool or a string, finite (as the command's options are), and >= least
-    (> least when strict). ConfigError naming the option otherwise (also: the other
-    values accepted, for the message)."""
+    """A numeric option as the package checks its keywords (_arrays.real_scalar: a real
+    number, numpy scalars included, not a bool or a string), finite (as the command's
+    options are), and >= least (> least when strict). ConfigError naming the option
+    otherwise (also: the other values accepted, for the message)."""
     expected = f"a finite number {'>' if strict else '>='} {least:g}{also}"
-    try:
-        v = _tolerance(name, value, math.inf)  # the type rule; its range is [0, inf]
-    except ConfigError:
-        v = math.nan
-    if not (math.isfinite(v) and (v > least if strict else v >= least)):
+    v = real_scalar(value)
+    if not (v is not None and math.isfinite(v) and (v > least if strict else v >= least)):
         raise ConfigError(f"{name}={value!r}: expected {expected}", argument=name)
     return v
 
@@ -124,14 +121,32 @@ def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
 
 
 def _as_gray(image: Any) -> np.ndarray:
+    """image as 8-bit grey; InvalidInputError (argument "image") unless it is a non-empty
+    H x W, H x W x 1, 3 (BGR) or 4 (BGRA) array of real numbers (OpenCV's own assertion
+    otherwise, or a complex image cast with a warning)."""
     cv2 = _cv2()
-    a = np.asarray(image)
+    try:
+        a = np.asarray(image)
+    except (ValueError, TypeError) as e:  # ragged nested sequences
+        raise InvalidInputError(f"image: not an array of numbers ({e})",
+                                argument="image") from None
+    if a.dtype.kind not in "buif":
+        raise InvalidInputError(f"image: expected an array of real numbers, got dtype "
+                                f"{a.dtype}", argument="image")
+    if a.size == 0:
+        raise InvalidInputError(f"image: empty ({'x'.join(map(str, a.shape))})",
+                                argument="image")
+    if a.dtype.kind == "b":
+        a = a.astype(np.uint8) * 255
     if a.ndim == 3 and a.shape[2] == 1:
         a = a[:, :, 0]
     if a.ndim == 3 and a.shape[2] in (3, 4):
+        if a.dtype not in (np.uint8, np.uint16, np.float32):  # what cvtColor takes
+            a = a.astype(np.float32)
         a = cv2.cvtColor(a, cv2.COLOR_BGR2GRAY if a.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
     if a.ndim != 2:
-        raise ValueError(f"an image is H x W (grey) or H x W x 3 (BGR), not {a.shape}")
+        raise InvalidInputError(f"image: an image is H x W (grey), H x W x 3 (BGR) or "
+                                f"H x W x 4 (BGRA), not {a.shape}", argument="image")
     if a.dtype != np.uint8:  # 16-bit and float images: scaled to their own range
         f = a.astype(np.float64)
         lo, hi = float(f.min()), float(f.max())
@@ -400,7 +415,8 @@ def detect_target(image: Any, camera: Union[Camera, PathOrMapping],
     Raises ImageError: "no_image"/"unreadable" (a path that gives no image),
     "size_mismatch" (the camera's width x height is known and differs), "not_found",
     and "over_threshold" when max_rms_px is given and the RMS is over it; ConfigError
-    for an option out of its range."""
+    for an option out of its range; InvalidInputError for an array that is no image
+    (empty, complex, of another shape)."""
     cv2 = _cv2()
     camera = load_camera(camera)  # a Camera or a Target comes back as it is
     target = load_target(target)

@@ -17,7 +17,8 @@ the same X bit for bit, and the same bad-line reports through Python and through
   makes the line bad;
 - quaternions and rotation vectors become matrices through the C library
   (axxb_tf_from_quat with quat_tol, axxb_tf_from_rvec);
-- a line longer than 65536 bytes (a comment excepted) or holding a NUL byte is bad.
+- a line longer than 65536 bytes with no '#' in them (a comment may be of any length:
+  the sample before it is read) or holding a NUL byte is bad.
 
 A line ends at an LF, a CRLF or a lone CR (as Python's universal newlines and the
 CLI's reader end it), and at the end of each item the source yields. A path, a binary
@@ -135,7 +136,7 @@ def _numbers(line: bytes, layout: str) -> Optional[List[float]]:
     return values
 
 
-def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
+def _pose(v: np.ndarray, layout: str, quat_tol: float, finite_matrix: bool) -> np.ndarray:
     T = np.empty((4, 4))
     pT = ffi.from_buffer("axxb_tf *", T, require_writable=True)
     if layout == "quat":
@@ -144,13 +145,18 @@ def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
     elif layout == "rvec":
         s = lib.axxb_tf_from_rvec(pT, ffi.from_buffer("double[]", v[0:3]),
                                   ffi.from_buffer("double[]", v[3:6]))
-    else:  # as read; the calibrator checks rigidity (and finiteness) when it is pushed
+    else:  # as read; the calibrator checks rigidity when it is pushed
         T[:3, :] = v.reshape(3, 4)
         T[3, :] = (0.0, 0.0, 0.0, 1.0)
-        s = lib.AXXB_OK
+        # finiteness too, where the calibrator will check the line's poses in its order
+        # (calibrate_file): the first fully, then the second, as the CLI reports them
+        s = lib.AXXB_ERR_NONFINITE if finite_matrix and not np.isfinite(v).all() \
+            else lib.AXXB_OK
     if s == lib.AXXB_ERR_NOT_UNIT_QUATERNION:  # worded as tools/axxb.c push_sample words it
         q = [float(x) for x in v[3:7]]  # Python floats overflow to inf without a word
         norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        if norm == 0.0:  # refused whatever quat_tol: "off by 1" within a tolerance of 1
+            raise _BadLine("quaternion is zero (norm 0): no rotation, whatever --quat-tol", s)
         raise _BadLine(f"{strerror(s)} (norm {norm:.9g}, off by {abs(norm - 1.0):.2g}; "
                        f"--quat-tol is {quat_tol:g})", s)
     if s != lib.AXXB_OK:
@@ -158,7 +164,7 @@ def _pose(v: np.ndarray, layout: str, quat_tol: float) -> np.ndarray:
     return T
 
 
-def _sample(values: List[float], layout: str, quat_tol: float) -> Sample:
+def _sample(values: List[float], layout: str, quat_tol: float, finite_matrix: bool) -> Sample:
     v = np.array(values)
     if not np.isfinite(v[0]):
         raise _BadLine("time t is not finite")
@@ -166,7 +172,7 @@ def _sample(values: List[float], layout: str, quat_tol: float) -> Sample:
     poses = []
     for name, part in (("T_base_gripper", v[1:1 + k]), ("T_camera_target", v[1 + k:])):
         try:
-            poses.append(_pose(np.ascontiguousarray(part), layout, quat_tol))
+            poses.append(_pose(np.ascontiguousarray(part), layout, quat_tol, finite_matrix))
         except _BadLine as e:
             raise _BadLine(f"{name}: {e.reason}", e.code) from None
     return Sample(float(v[0]), poses[0], poses[1])
@@ -207,7 +213,9 @@ def _lines_of(items: Iterable[Any]) -> Iterator[bytes]:
                 after_cr = False
                 continue
         after_cr = line.endswith(b"\r")
-        if b"\r" not in line:  # the common case: one line, LF-ended or not
+        if b"\r" not in line and line.find(b"\n") in (-1, len(line) - 1):
+            # the common case: one line, LF-ended or not (a str or bytes item may hold
+            # many, as read() returns them)
             yield line[:-1] if line.endswith(b"\n") else line
             continue
         parts = _LINE_END.split(line)
@@ -241,10 +249,13 @@ _HeaderHook = Callable[[str, int, bytes], None]
 
 class _Reader:
     """Lines -> samples. Lines with no numbers (comments, blank lines) go to
-    on_header(file, line, text), when given, in their place among the samples."""
+    on_header(file, line, text), when given, in their place among the samples.
+    finite_matrix: a matrix-layout line with NaN or Inf is bad here (else the caller's
+    calibrator refuses it)."""
 
     def __init__(self, source: Source, layout: str, quat_tol: Any,
-                 on_bad_line: OnBadLine, on_header: Optional[_HeaderHook] = None) -> None:
+                 on_bad_line: OnBadLine, on_header: Optional[_HeaderHook] = None,
+                 finite_matrix: bool = True) -> None:
         if layout not in LAYOUTS:
             raise ConfigError(f"layout={layout!r}: expected one of "
                               f"{', '.join(map(repr, LAYOUTS))}", argument="layout")
@@ -252,6 +263,7 @@ class _Reader:
         self.tol = check_quat_tol(quat_tol)
         self.report = _reporter(on_bad_line)
         self.on_header = on_header
+        self.finite_matrix = finite_matrix
         self.source = source
         self.name = "<stream>"
         #: sample lines by the layout of their count of numbers
@@ -264,9 +276,14 @@ class _Reader:
                 if lineno == 1 and line.startswith(b"\xef\xbb\xbf"):
                     line = line[3:]  # a byte-order mark, as the CLI's reader drops it
                 if len(line) > MAX_LINE:
-                    if not line.lstrip(b" \t").startswith(b"#"):
+                    # as the CLI keeps a long line's first MAX_LINE bytes: a '#' among them
+                    # makes the rest comment, and the sample before it is read
+                    if b"#" not in line[:MAX_LINE]:
                         self.report(self.name, lineno, f"line longer than {MAX_LINE} bytes", None)
-                    continue
+                        continue
+                    if line.lstrip(b" \t").startswith(b"#"):
+                        continue  # a comment line so long is no header, as in the CLI
+                    line = line[:MAX_LINE]
                 try:
                     values = _numbers(line, self.layout)
                     if values is None:
@@ -274,7 +291,7 @@ class _Reader:
                             self.on_header(self.name, lineno, line)
                         continue
                     self.layout_counts[self.layout] += 1
-                    sample = _sample(values, self.layout, self.tol)
+                    sample = _sample(values, self.layout, self.tol, self.finite_matrix)
                 except _BadLine as e:
                     for name, count in LAYOUTS.items():
                         if e.found == count:
@@ -373,8 +390,10 @@ def read_stream(source: Source, layout: str = "quat", *, quat_tol: float = DEFAU
     skip), "skip", "raise" (StreamError) or a callable f(file, line, reason).
 
     Comment lines, "# mount:" headers included, are skipped. Only the format is checked
-    here; whether a matrix of the matrix layout is a rigid transform is checked when the
-    sample is pushed (calibrate_file reports such lines the same way).
+    here (NaN and Inf included); whether a matrix of the matrix layout is a rigid
+    transform is checked when the sample is pushed (calibrate_file reports such lines
+    the same way, and as the CLI does a line whose first matrix is not rigid and whose
+    second holds NaN: by the first).
 
     The arguments are checked at the call (ConfigError for a bad layout, quat_tol or
     on_bad_line); the source is opened and read as the samples are asked for.
@@ -431,7 +450,8 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         warnings.simplefilter("ignore", ConfigWarning)
         probe = Calibrator(mount=_MOUNTS[0] if mount == "auto" else mount, **config)
     chooser = _MountChooser(mount)
-    reader = _Reader(source, layout, quat_tol, on_bad_line, chooser.header_line)
+    reader = _Reader(source, layout, quat_tol, on_bad_line, chooser.header_line,
+                     finite_matrix=False)
     cal: Optional[Calibrator] = None
     report = reader.report
 

@@ -3,12 +3,11 @@ here is bit for bit the pose the CLI converts)."""
 from __future__ import annotations
 
 import math
-import numbers
 from typing import Any, Tuple
 
 import numpy as np
 
-from ._arrays import as_pose, as_real_array
+from ._arrays import as_pose, as_real_array, real_scalar
 from ._axxb import ffi, lib
 from ._errors import ConfigError, InvalidInputError, from_status, orthonormal_hint
 
@@ -38,15 +37,11 @@ MAX_ORTHONORMAL_TOL = 0.1
 def _tolerance(name: str, value: Any, hi: float) -> float:
     """A tolerance argument as a float in [0, hi]; ConfigError otherwise. Checked here
     because the C functions only assert their range, and the extension is built with
-    NDEBUG: an out-of-range tolerance would be used as given. A string is refused rather
-    than parsed, as everywhere in the package."""
+    NDEBUG: an out-of-range tolerance would be used as given."""
     expected = "a number >= 0" if hi == math.inf else f"a number in [0, {hi:g}]"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    tol = real_scalar(value)
+    if tol is None:
         raise ConfigError(f"{name}={value!r}: expected {expected}", argument=name)
-    try:
-        tol = float(value)
-    except OverflowError:  # an int beyond the doubles
-        tol = math.inf
     if not 0.0 <= tol <= hi:  # NaN too
         raise ConfigError(f"{name}={value!r}: out of range, expected {expected}",
                           argument=name)

@@ -106,6 +106,23 @@ for flag in --stations --substeps --seed --mount --rot-noise --trans-noise --out
     check "axxb-sim --help lists $flag" grep -q -e "$flag" "$T/out"
 done
 
+# --help and --version are output like any other: a write that fails is said, exit 1
+# (they exited 0 with nothing written). /dev/full fails every write with ENOSPC.
+if [ -w /dev/full ]; then
+    for cmd in "$AXXB --help" "$AXXB --version" "$SIM --help" "$SIM --version" "$SCORE --help"; do
+        prog=$(basename "${cmd% *}")
+        # shellcheck disable=SC2086
+        $cmd >/dev/full 2>"$T/err"
+        rc=$?
+        check "$prog ${cmd##* } to a full disk: exit 1 and a write error" \
+            sh -c "[ $rc = 1 ] && grep -q '^$prog: write error: No space left on device\$' '$T/err'"
+    done
+    "$SCORE" $GOLDEN/sim-eye-in-hand.txt $GOLDEN/sim-eye-in-hand.jsonl >/dev/full 2>"$T/err"
+    rc=$?
+    check "axxb-score's comparison (a pass) to a full disk: exit 1 and a write error" \
+        sh -c "[ $rc = 1 ] && grep -q '^axxb-score: write error: No space left on device\$' '$T/err'"
+fi
+
 usage_error() { # ARGS...: axxb must exit 2, say why on stderr, print nothing on stdout
     run "$AXXB" "$@" </dev/null
     if [ "$rc" = 2 ] && [ ! -s "$T/out" ] && grep -q "^axxb: " "$T/err"; then
@@ -157,6 +174,14 @@ check "a usual --quat-tol: no warning" test ! -s "$T/err"
 usage_error --min-conditioning 1e-8
 check "--min-conditioning below the library's 1e-7: the range is named" \
     grep -q "^axxb: --min-conditioning: expected a finite number in \[1e-07, 1), got '1e-8'" "$T/err"
+# degrees so few that they are 0 in radians, which the library refuses: refused by the
+# flag, with the range and the least value taken (it was "the library refused the
+# options", naming no flag)
+usage_error --keyframe-deg 4.9e-324
+check "--keyframe-deg 4.9e-324: 0 in radians, the flag and its range named" \
+    grep -q "^axxb: --keyframe-deg: expected a finite number in (0, 180\] that is more than 0 in radians, as the library needs: 1.4328e-322 or more, got '4.9e-324'\$" "$T/err"
+run "$AXXB" --keyframe-deg 1.4328e-322 /dev/null
+check "--keyframe-deg at the least value the message gives: taken" test "$rc" = 1 -a ! -s "$T/err"
 usage_error --max-translation inf
 check "--max-translation inf: the message does not offer inf" \
     grep -q "expected a finite number in (0, inf), got 'inf'" "$T/err"
@@ -205,7 +230,7 @@ check "three samples: exit 1" test "$rc" = 1 -a "$(summary_field "$T/out" sample
 # with SIGPIPE ignored, a reader that went away stops both programs at their next
 # write (they ran on through all of their input, or for ever on a live one)
 (trap '' PIPE; "$SIM" --stations 100000000 2>"$T/sim-err" | head -n 1 >/dev/null)
-check "axxb-sim, SIGPIPE ignored: stops at the failed write" grep -q '^axxb-sim: write error$' "$T/sim-err"
+check "axxb-sim, SIGPIPE ignored: stops at the failed write" grep -q '^axxb-sim: write error: Broken pipe$' "$T/sim-err"
 "$SIM" --stations 20000 >"$T/long.txt"
 (trap '' PIPE; "$AXXB" "$T/long.txt" 2>"$T/axxb-err" | head -n 1 >/dev/null)
 check "axxb, SIGPIPE ignored: stops at the failed write" grep -q '^axxb: write error: Broken pipe$' "$T/axxb-err"
@@ -226,6 +251,24 @@ check "a file name that is not UTF-8: U+FFFD in the JSON, no raw byte" sh -c \
 mkdir -p "$T/a-dir"
 run "$AXXB" - <"$T/a-dir"
 check "a read error names its cause" grep -q '^axxb: <stdin>: read error: Is a directory$' "$T/err"
+# and it is an input error: exit 2 and the summary counts it, whatever the part read
+# gave (an ok estimate from the part before exited 0, as if the input had been whole)
+run "$AXXB" $GOLDEN/sim-eye-in-hand.txt - <"$T/a-dir"
+check "a read error after an ok estimate: exit 2, the summary counts it" \
+    test "$rc" = 2 -a "$(summary_field "$T/out" read_errors)" = 1 -a \
+    "$(summary_field "$T/out" status)" = ok
+check "a read error: said on stderr, naming the input" \
+    test "$(cat "$T/err")" = "axxb: <stdin>: read error: Is a directory"
+run "$AXXB" --format text $GOLDEN/sim-eye-in-hand.txt - <"$T/a-dir"
+check "a read error, text: exit 2, the summary says the input was read in part" \
+    sh -c "[ $rc = 2 ] && grep -q '^  read errors 1: the input was read in part only' '$T/out'"
+run "$AXXB" $GOLDEN/sim-eye-in-hand.txt
+check "no read error: no read_errors key" test -z "$(grep read_errors "$T/out")"
+# axxb-score too: a stream or an output it cannot read is a read error, exit 2 (it said
+# "no summary in axxb's output" of an unreadable output, exit 1)
+run "$SCORE" $GOLDEN/sim-eye-in-hand.txt - <"$T/a-dir"
+check "axxb-score: an unreadable output is a read error, exit 2" \
+    sh -c "[ $rc = 2 ] && grep -q '^axxb-score: <stdin>: read error: Is a directory\$' '$T/err'"
 # a stream in millimetres with rule 3's d in metres: no motion is used, and the
 # summary's stderr says why
 "$SIM" --stations 100 --seed 4 | awk '!/^#/ && NF >= 15 {
@@ -323,6 +366,17 @@ check "fused, translations only: status no_rotation, exit 1" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = no_rotation
 check "fused, translations only: the rotation is reported" \
     grep -q '"status":"no_rotation","X":\[\[1,' "$T/out"
+# rotation noise of degrees a pose hides motions of tens: no_motion, and the residual the
+# rotations were judged against is reported, so that the status is not read as "the
+# robot did not move"
+"$SIM" --rot-noise 0.1 --stations 300 >"$T/noisy.txt"
+run "$AXXB" "$T/noisy.txt"
+check "fused, rotation noise 0.1: no_motion, with the rotation residual" \
+    sh -c "[ \"$(summary_field "$T/out" status)\" = no_motion ] &&
+           grep -q '\"residual_rot_rad\":0\.05' '$T/out'"
+run "$AXXB" --format text "$T/noisy.txt"
+check "fused, rotation noise 0.1, text: the rotation residual, in degrees" \
+    grep -q '(rotation residual 3\.[0-9]* deg a component: ' "$T/out"
 # a SCARA-like arm: every rotation about the base z axis, translations across it; X =
 # (I, (0.02 0.03 0.1)), the target at w = (0.5 0 -0.4), aligned with the base: the
 # camera sees R_z(-th) (w - p) - tx. All of X but its z translation is determined.
@@ -428,7 +482,9 @@ bad_cases() { # BIN
     printf '5 %s 0.1 0.2 0.3 0 0 0 1.000002\n' "$good_q" >"$T/line"
     bad_case "$1" quat-just-over 'T_camera_target: quaternion is not of unit norm within tolerance \(norm 1\.000002, off by 2e-06; --quat-tol is 1e-06\)'
     printf '5 0 0 0 0 0 0 0 %s\n' "$good_q" >"$T/line"
-    bad_case "$1" quat-zero 'T_base_gripper: quaternion is not of unit norm within tolerance \(norm 0, off by 1; --quat-tol is 1e-06\)'
+    bad_case "$1" quat-zero 'T_base_gripper: quaternion is zero \(norm 0\): no rotation, whatever --quat-tol'
+    printf '5 0 0 0 1e-200 0 0 1e-200 %s\n' "$good_q" >"$T/line" # its norm underflows
+    bad_case "$1" quat-zero-norm 'T_base_gripper: quaternion is zero \(norm 0\): no rotation, whatever --quat-tol'
     printf '5 0.1\0000.2 0.3 0 0 0 1 %s\n' "$good_q" >"$T/line"
     bad_case "$1" nul-byte 'NUL byte at byte 6 \(binary data\?\)'
     head -c 3000 "$SIM" >"$T/line" # an ELF binary: NUL bytes, no line structure
@@ -439,6 +495,9 @@ bad_cases() { # BIN
     bad_case "$1" high-bytes 'field 1 is not a number: "\\xff\\xfe\\x01garbage"'
     awk 'BEGIN { for (i = 0; i < 20000; i++) printf "0.123 "; print "" }' >"$T/line"
     bad_case "$1" long-line 'line longer than 65536 bytes'
+    # a '#' past the limit: what is too long is the sample part, not a comment
+    awk 'BEGIN { for (i = 0; i < 20000; i++) printf "0.123 "; print "# a comment" }' >"$T/line"
+    bad_case "$1" long-line-comment-after 'line longer than 65536 bytes'
 }
 bad_cases "$AXXB"
 bad_cases "$ASAN"
@@ -561,6 +620,18 @@ same_X "trailing comments" "$T/trail.txt"
 { sed -n 1,5p $BASE; awk 'BEGIN { printf "#"; for (i = 0; i < 100000; i++) printf "x"; print "" }'
   sed -n '6,$p' $BASE; } >"$T/long-comment.txt"
 same_X "a comment longer than the line limit is still a comment" "$T/long-comment.txt"
+# A sample line with a comment that takes it past the line limit: the sample is read,
+# the comment skipped however long (the line was reported as too long and the sample
+# lost). 70000 bytes fit the reader's buffer, 200000 do not: both of its paths.
+awk '!/^#/ { n++ } !/^#/ && (n == 20 || n == 40) { printf "%s # ", $0
+    for (i = 0; i < (n == 20 ? 70000 : 200000); i++) printf "c"; print ""; next } { print }' \
+    $BASE >"$T/long-trailing.txt"
+same_X "a sample with a trailing comment past the line limit is read" "$T/long-trailing.txt"
+for bin in "$AXXB" "$ASAN"; do
+    dd if="$T/long-trailing.txt" bs=7 2>/dev/null | "$bin" >"$T/out" 2>"$T/err"
+    check "a sample with a long trailing comment, in 7-byte pieces ($bin): read" \
+        sh -c "[ '$(summary_X "$T/out")' = '$base_X' ] && [ ! -s '$T/err' ]"
+done
 # Long comments between the samples, read through a pipe in 7-byte writes: lines cross
 # the reader's read boundaries everywhere (the fuzz target checks this exhaustively).
 awk '{ print } !/^#/ { for (i = 1; i <= 5; i++) { printf "#"; n = (NR * i * 97) % 3000
@@ -605,6 +676,16 @@ check "quaternions 2e-6 off unit: rejected" \
     test "$rc" = 1 -a "$(summary_field "$T/out" samples_used)" = 0
 run "$AXXB" --quat-tol 1e-5 "$T/q-over.txt"
 check "--quat-tol 1e-5 accepts them" test "$rc" = 0 -a "$(summary_field "$T/out" lines_skipped)" = 0
+# a zero quaternion is no rotation whatever the tolerance, and said so (at --quat-tol 1
+# and up its "off by 1" was "not of unit norm within tolerance" of 1)
+{ sed -n 1,20p $BASE; printf '5 %s 0.1 0.2 0.3 0 0 0 0\n' "$good_q"; sed -n '21,$p' $BASE; } >"$T/q-zero.txt"
+for tol in 1 2.5; do
+    run "$AXXB" --quat-tol $tol "$T/q-zero.txt"
+    check "a zero quaternion, --quat-tol $tol: refused as zero" test "$(cat "$T/err")" = \
+        "axxb: $T/q-zero.txt:21: T_camera_target: quaternion is zero (norm 0): no rotation, whatever --quat-tol"
+    check "a zero quaternion, --quat-tol $tol: skipped, the rest read" \
+        test "$(summary_field "$T/out" lines_skipped)" = 1 -a "$(summary_field "$T/out" samples_used)" = "$base_used"
+done
 
 # ---- layouts, mounts, modes, accuracy -----------------------------------------------------
 exact() { # MOUNT LAYOUT: noise-free, full precision: X recovered to rounding
@@ -720,6 +801,20 @@ check "two headers that disagree: warned" grep -q \
     "$T/err"
 check "two headers that disagree: the later one counts" \
     test "$(summary_field "$T/out" mount)" = eye-to-hand
+# in two files: the earlier header is named by its file and its own line (it was
+# "(line 1)", a line of the other file); the same file twice is two inputs
+echo "# mount: eye-in-hand" >"$T/head-e2i.txt"
+run "$AXXB" "$T/head-e2i.txt" "$T/e2h.txt"
+check "two headers in two files: the earlier one by its file and line" grep -q \
+    "^axxb: $T/e2h.txt:4: warning: the stream said eye-in-hand ($T/head-e2i.txt:1), this header says eye-to-hand; the later one counts\$" \
+    "$T/err"
+check "two headers in two files: the later one counts" \
+    test "$(summary_field "$T/out" mount)" = eye-to-hand
+{ echo "# mount: eye-to-hand"; echo "# mount: eye-in-hand"; } >"$T/head-both.txt"
+run "$AXXB" "$T/head-both.txt" "$T/head-both.txt" "$T/e2h.txt"
+check "a file of two headers given twice: the first copy's line by file and line" grep -q \
+    "^axxb: $T/head-both.txt:1: warning: the stream said eye-in-hand ($T/head-both.txt:2), this header says eye-to-hand" \
+    "$T/err"
 run "$AXXB" --mode traditional $BASE
 used=$(summary_field "$T/out" samples_used)
 cal=$(summary_field "$T/out" calibrations)
@@ -827,6 +922,16 @@ run "$AXXB" --format text /dev/null
 check "no samples: no word of repeats" \
     sh -c "grep -q '(0 samples used: an estimate needs three at least)' '$T/out' &&
            ! grep -q 'repeat the one before' '$T/out'"
+# 30% of the camera poses random: the outliers let in before the gate's scales settle
+# make the statistics inconsistent, and they are restarted from the keyframe ring
+# (fused_solve); this stream ended inconsistent for good before
+"$SIM" --stations 300 --seed 21 --outliers 0.3 >"$T/poisoned.txt"
+run "$AXXB" "$T/poisoned.txt"
+check "30% outliers from the start: ok, with statistics restarts counted" \
+    test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok -a \
+    "$(summary_field "$T/out" stats_restarts)" -gt 0
+check "30% outliers from the start: X within 0.05 deg and 2 mm" \
+    "$SCORE" --max-rot-deg 0.05 --max-trans-m 0.002 "$T/poisoned.txt" "$T/out" >/dev/null
 # camera translations in millimetres against a robot in metres (and the other way):
 # the data contradict AX = XB unless the scale is unknown, and then it is found
 for mm in 1000 0.001; do
@@ -920,6 +1025,20 @@ cat $BASE >"$T/fifo2" &
 run timeout 20 "$AXXB" "$T/fifo2"
 wait
 check "a named pipe as FILE" test "$(summary_X "$T/out")" = "$base_X"
+
+# A stdin left in non-blocking mode (O_NONBLOCK, by a launcher or a shell that shared
+# it): an empty pipe is waited on, not a read error (it was one: "Resource temporarily
+# unavailable", and the rest of the stream lost). perl sets the flag, then runs axxb.
+if command -v perl >/dev/null 2>&1; then
+    for bin in "$AXXB" "$ASAN"; do
+        { sleep 0.3; sed -n 1,20p $BASE; sleep 0.3; sed -n '21,$p' $BASE; } |
+            perl -e 'use Fcntl; my $f = fcntl(STDIN, F_GETFL, 0) or die;
+                     fcntl(STDIN, F_SETFL, $f | O_NONBLOCK) or die; exec @ARGV or die' \
+                "$bin" >"$T/out" 2>"$T/err"
+        check "a non-blocking stdin ($bin): read in full, no read error" \
+            sh -c "[ '$(summary_X "$T/out")' = '$base_X' ] && [ ! -s '$T/err' ]"
+    done
+fi
 
 run "$AXXB" --progress $BASE
 check "--progress: a status line on stderr" grep -q 'samples/s, gate accepted' "$T/err"

@@ -216,7 +216,7 @@ def test_unhashable_and_huge_config_values_are_config_errors(kw, value):
 #: What the messages say, for the ranges include/axxb.h documents (gate_sigmas: see below).
 RANGES = {
     "alpha_deg": "degrees in [0, 90]", "beta_deg": "degrees in [0, 180]",
-    "max_translation": "a number > 0", "orthonormal_tol": "a number in [0, 0.1]",
+    "max_translation": "a finite number > 0", "orthonormal_tol": "a number in [0, 0.1]",
     "min_conditioning": "a number in [1e-07, 1)", "keyframe_deg": "degrees in (0, 180]",
     "gate_beta_deg": "degrees in [0, 180]", "search_cap": "an integer in [1, 2**32 - 1]",
 }
@@ -226,6 +226,7 @@ RANGES = {
     ("alpha_deg", 91), ("beta_deg", -1.0), ("max_translation", 0.0),
     ("orthonormal_tol", 0.5), ("min_conditioning", 1.0), ("keyframe_deg", 0.0),
     ("gate_beta_deg", 200.0), ("search_cap", 0), ("gate_sigmas", 0.5),
+    ("max_translation", math.inf),  # was "expected a number > 0", which inf is
 ])
 def test_out_of_range_messages_state_the_range(kw, value):
     with pytest.raises(axxb.ConfigError) as ei:
@@ -261,6 +262,9 @@ def test_check_pose_validates_orthonormal_tol(tol):
     axxb.check_pose(np.eye(4), orthonormal_tol=0)
     with pytest.raises(axxb.ConfigError, match="quat_tol"):
         axxb.from_quat([0, 0, 0], [0, 0, 0, 1], quat_tol="1e-6")  # refused, not parsed
+    # an int beyond the doubles keeps its sign: -10**400 was taken for +inf, and passed
+    with pytest.raises(axxb.ConfigError, match="quat_tol"):
+        axxb.from_quat([0, 0, 0], [0, 0, 0, 1], quat_tol=-10 ** 400)
 
 
 def test_warnings_and_every_error_pickle_with_their_attributes():

@@ -4,7 +4,7 @@ import pytest
 
 import axxb
 from axxb._axxb import lib
-from synthetic import inv, make_data, random_rotation, rot_from_rvec, tf
+from synthetic import inv, make_data, perturb, random_rotation, rot_from_rvec, tf
 
 
 def bits(a):
@@ -95,6 +95,7 @@ def test_fused_fields_are_filled(rng):
     assert 0 < e.consistency_rot_deg < 1 and 0 < e.consistency_trans_m < 0.01
     assert 3 <= e.samples_accepted <= 40
     assert e.rejected_screw >= 0 and e.rejected_residual >= 0 and e.pending_dropped >= 0
+    assert e.stats_restarts == 0  # clean data never contradict
     off = axxb.calibrate(A, B, gate_sigmas=0, refine=False)
     assert off.ok and off.samples_accepted == 40 and off.rejected_screw == 0
 
@@ -109,6 +110,12 @@ def test_repr_is_readable(rng):
     s = repr(axxb.calibrate(A, B))
     assert "sigma_rot_deg=" in s and "samples_accepted=" in s and "residual_rot_rad" not in s
     assert "Estimate(status='too_few_motions'" in repr(axxb.Calibrator().estimate)
+    # a robot at rest: no_motion, with the rotation residual its spread was judged by
+    X, A, B = make_data(rng, 1)
+    rest = axxb.calibrate([perturb(rng, A[0], 1e-4, 1e-4) for _ in range(30)],
+                          [perturb(rng, B[0], 1e-4, 1e-4) for _ in range(30)], gate_sigmas=0)
+    assert rest.status == "no_motion" and 0 < rest.residual_rot_rad < 1e-3
+    assert f"residual_rot_rad={rest.residual_rot_rad:.3g}" in repr(rest)
     assert repr(axxb.Calibrator()).startswith("Calibrator(mount='eye-in-hand'")
 
 
@@ -131,6 +138,24 @@ def test_push_many_equals_single_pushes_bit_for_bit(rng, mode):
     est = axxb.calibrate(A, B, mode=mode)
     assert np.array_equal(bits(est.X), bits(one.estimate.X))
     assert est.calibrations == one.estimate.calibrations
+
+
+def test_push_many_returns_what_push_returned_for_the_last_calibration(rng):
+    """After the last calibration, later samples (here outliers, until the gate calls the
+    stream inconsistent) change the calibrator's estimate without a calibration: the
+    batch returns the calibration's estimate, as the last push() that returned one."""
+    X, A, B = make_data(rng, 100, rot_noise=1e-3, trans_noise=1e-3)
+    B[30:] = [tf(random_rotation(rng), rng.normal(size=3) * 0.3) for _ in range(70)]
+    t = np.arange(100) * 0.5
+    one = axxb.Calibrator()
+    last = None
+    for i, (a, b) in enumerate(zip(A, B)):
+        last = one.push(a, b, t=t[i]) or last
+    batch = axxb.Calibrator().push_many(A, B, t=t)
+    assert last is not None and one.estimate.status != last.status  # the case in point
+    assert (batch.status, batch.sample, batch.t) == (last.status, last.sample, last.t)
+    assert np.array_equal(bits(batch.X), bits(last.X))
+    assert batch.sigma_rot_deg == last.sigma_rot_deg
 
 
 def test_push_many_time_stamps(rng):

@@ -45,8 +45,10 @@ def python_run(path, **kw):
     c = axxb.Calibrator(mount=mount, **kw)
     from axxb._stream import _Reader
 
+    # as calibrate_file reads: a matrix with NaN is the calibrator's to refuse, in the
+    # CLI's order (read_stream refuses it itself, whatever the line's other matrix holds)
     r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
-                lambda f, n, why: reports.append(f"axxb: {f}:{n}: {why}"))
+                lambda f, n, why: reports.append(f"axxb: {f}:{n}: {why}"), finite_matrix=False)
     last = None
     for lineno, (t, a, b) in r:
         try:

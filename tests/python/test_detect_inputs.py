@@ -160,6 +160,9 @@ def test_ros_rational_polynomial_has_eight_terms(tmp_path):
     ('{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "model": "fisheye"}', "not supported"),
     ('{"fx": 600, "fy": 600, "cx": 320, "cy": 240, "dist": [NaN]}', "NaN"),
     ('{"fx": 600, ', "invalid JSON"),
+    # deeper than Python's stack: a RecursionError traceback before
+    ('{"fx": ' + "[" * 100000 + "]" * 100000 + "}", "invalid JSON: nested too deeply"),
+    ("K: " + "[" * 100000 + "]" * 100000 + "\n", "YAML: nested too deeply"),
 ])
 def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
     p = write(tmp_path, "bad.yaml", text)
@@ -315,6 +318,15 @@ def test_bad_targets(tmp_path, d, words):
     assert str(p) in str(e.value) and words in str(e.value)
 
 
+def test_a_target_nested_too_deeply_is_refused_by_name(tmp_path):
+    deep = '{"type": ' + "[" * 100000 + "]" * 100000 + "}"
+    p = write(tmp_path, "target.json", deep)
+    with pytest.raises(detect.InputFileError, match="target.json: invalid JSON: nested too"):
+        detect.load_target(p)
+    with pytest.raises(detect.InputFileError, match="invalid JSON: nested too deeply"):
+        detect.load_target(deep)  # a JSON text
+
+
 def test_robot_lines():
     assert parse_robot_line("# a comment") is None and parse_robot_line("   ") is None
     name, pose = parse_robot_line("img-1.png  0.1 0.2 0.3  0 0 0 1  # trailing")
@@ -350,6 +362,13 @@ def test_read_robot(tmp_path):
         with pytest.raises(axxb.ConfigError, match="quat_tol"):
             parse_robot_line("a.png 1 2 3 0 0 0 1", tol)
     assert len(detect.read_robot(p, quat_tol=np.float32(1e-3), on_bad_line=print)) == 2
+    # a zero quaternion is a bad line whatever the tolerance (at 1 it passed the norm
+    # test, and its division by zero was a traceback)
+    z = write(tmp_path, "zero.txt", "image-1.png 0 0 0 0 0 0 0\nimage-2.png 1 0 0 1 0 0 0\n")
+    bad.clear()
+    lines = detect.read_robot(z, quat_tol=1.5, on_bad_line=lambda no, why: bad.append((no, why)))
+    assert [r.name for r in lines] == ["image-2.png"]
+    assert bad == [(1, "quaternion is zero: is the line x y z qx qy qz qw?")]
 
 
 def test_exported_at_the_top_and_loaded_lazily():

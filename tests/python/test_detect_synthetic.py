@@ -287,6 +287,28 @@ def test_small_marker_seen_far_away_is_flagged_ambiguous():
                                     ambiguity_px=p.alt_rms_px * 1.01).ambiguous
 
 
+def test_an_array_that_is_no_image_is_refused_by_name(rng):
+    """Each was OpenCV's own assertion (a cv2.error, no axxb.Error) or, complex, a cast
+    with a warning; the same image in other real dtypes is found as in uint8."""
+    tgt = detect.load_target(CHESS)
+    nowh = detect.Camera.from_matrix(dr.K, [])  # no width x height to compare with
+    for bad, words in [(np.zeros((0, 0), np.uint8), "empty"),
+                       (np.zeros((dr.H, dr.W), complex), "real numbers"),
+                       (np.zeros((dr.H, dr.W, 2), np.uint8), r"not \(480, 640, 2\)"),
+                       ([[1, 2], [3]], "not an array")]:
+        with pytest.raises(axxb.InvalidInputError, match=f"image: .*{words}") as e:
+            detect.detect_target(bad, nowh, tgt)
+        assert isinstance(e.value, ValueError) and e.value.argument == "image"
+    img = dr.render(dr.chessboard_texture(9, 6, 0.025), dr.board_pose(rng, CHESS_OUTLINE),
+                    rng=rng)
+    ref = detect.detect_target(img, CAMERA, tgt).T_camera_target
+    bgr = np.repeat(img[:, :, None], 3, axis=2)
+    for other in (bgr.astype(np.int64), bgr.astype(np.float64) / 255.0, img.astype(np.int32)):
+        T = detect.detect_target(other, CAMERA, tgt).T_camera_target
+        r, t = dr.pose_error(ref, T)
+        assert r < 0.01 and t < 0.01
+
+
 def test_not_found_and_over_threshold_raise(rng):
     tgt = detect.load_target(CHESS)
     blank = np.full((dr.H, dr.W), 128, np.uint8)

@@ -9,16 +9,22 @@ moved one place a sample, as the ring grew one keyframe a sample, the same four 
 tested every time, the outlier was never voted out, and those two runs ended
 `inconsistent`.
 """
+import json
+import os
+import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import CLI, REPO
 
 sys.path.insert(0, str(REPO / "bench"))
 import fused_streams as S  # noqa: E402
 
 import axxb  # noqa: E402
+
+SIM = REPO / "build" / "axxb-sim"
 
 
 @pytest.mark.parametrize("mount", ["eye-in-hand", "eye-to-hand"])
@@ -30,3 +36,23 @@ def test_every_outlier_stream_of_the_benchmark_ends_ok(mount):
         if est.status != "ok" or est.samples_accepted > len(s["T_bg"]) - len(s["outliers"]):
             bad.append((seed, est.status, est.samples_accepted))
     assert bad == []
+
+
+@pytest.mark.skipif(not (os.access(CLI, os.X_OK) and os.access(SIM, os.X_OK)),
+                    reason="build/axxb and build/axxb-sim are not built (make tools)")
+def test_a_poisoned_start_restarts_as_in_the_cli(tmp_path):
+    """30% of the camera poses random from the start: the statistics are restarted from
+    the keyframe ring (src/calib.c, fused_solve), the estimate ends ok, bit for bit the
+    CLI's, and says how often in stats_restarts and its repr."""
+    stream = tmp_path / "poisoned.txt"
+    with open(stream, "w") as f:
+        subprocess.run([str(SIM), "--stations", "300", "--seed", "21", "--outliers", "0.3"],
+                       stdout=f, check=True)
+    p = subprocess.run([str(CLI), str(stream)], capture_output=True, text=True)
+    summary = json.loads(p.stdout.splitlines()[-1])
+    e = axxb.calibrate_file(stream)
+    assert e.ok and summary["status"] == "ok"
+    assert e.stats_restarts == summary["gate"]["stats_restarts"] > 0
+    assert f"stats_restarts={e.stats_restarts}" in repr(e)
+    X = np.array(summary["X"], dtype=float)
+    assert np.array_equal(X.view(np.uint64), e.X.view(np.uint64))

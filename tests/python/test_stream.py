@@ -110,8 +110,7 @@ BAD_LINES = [
      "T_base_gripper: quaternion is not of unit norm within tolerance "
      "(norm 1.001, off by 0.001; --quat-tol is 1e-06)"),
     ("0 0 0 0 0 0 0 0 1 2 3 0 0 0 1",
-     "T_base_gripper: quaternion is not of unit norm within tolerance "
-     "(norm 0, off by 1; --quat-tol is 1e-06)"),
+     "T_base_gripper: quaternion is zero (norm 0): no rotation, whatever --quat-tol"),
     ("0 0 0 0 0 0 0 1 1 2 3 0.6 0 0 0.800002",
      "T_camera_target: quaternion is not of unit norm within tolerance "
      "(norm 1.0000016, off by 1.6e-06; --quat-tol is 1e-06)"),
@@ -122,7 +121,18 @@ BAD_LINES = [
     ("1 2 \x00 3", "NUL byte at byte 5 (binary data?)"),
     ("1 " * 30, "expected 15 numbers (--layout quat), found more than 25"),
     ("1 " * 40000, "line longer than 65536 bytes"),
+    ("1 " * 40000 + "# a comment", "line longer than 65536 bytes"),
 ]
+
+
+def test_a_sample_with_a_long_trailing_comment_is_read(tmp_path):
+    """A '#' within the first 65536 bytes: the rest is comment, however long, and the
+    sample before it is read, as the CLI reads it."""
+    p = tmp_path / "long.txt"
+    p.write_bytes((GOOD + " # " + "c" * 200000 + "\n" + GOOD + "\n").encode())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(list(axxb.read_stream(p))) == 2
 
 
 def test_bad_lines_warn_and_are_skipped(tmp_path):
@@ -494,6 +504,17 @@ def test_a_lone_cr_ends_a_line_in_every_kind_of_source(tmp_path):
     assert "lone CR" in doc
 
 
+def test_an_item_of_many_lf_lines_is_many_lines():
+    """What f.read() returns, as one item: its LFs end lines as in a file (the fast path
+    for one line an item took it whole, and lost every sample of it to one bad line)."""
+    text = GOOD + "\n" + "1 2\n" + GOOD + "\n" + GOOD
+    reports = []
+    for item in (text, text.encode(), text + "\n"):
+        reports.clear()
+        assert len(list(axxb.read_stream([item], on_bad_line=lambda *a: reports.append(a)))) == 3
+        assert [r[1:] for r in reports] == [(2, "expected 15 numbers (--layout quat), found 2")]
+
+
 def test_a_matrix_a_little_off_is_reported_as_the_cli_reports_it(tmp_path, rng):
     """build/axxb says how far off a matrix refused as not orthonormal by up to 1e-3 is
     (tools/axxb.c); calibrate_file's report is the same text."""
@@ -573,3 +594,19 @@ def test_a_file_in_another_layout_ends_with_the_layout_to_pass(tmp_path, rng):
         warnings.simplefilter("always")
         axxb.calibrate_file(p, layout="rvec", mode="paper", gate_sigmas=5)
     assert [str(x.message) for x in w] == ["gate_sigmas=5 has no effect in mode='paper'"]
+
+
+def test_a_matrix_line_with_nan_or_inf_is_a_bad_line_of_read_stream(tmp_path):
+    """As in the other layouts (the matrix layout yielded NaN poses as read), and with
+    the report calibrate_file and the CLI give it, which find it when pushing."""
+    g = "1 0 0 0.1 0 1 0 0.2 0 0 1 0.3"
+    p = tmp_path / "nan.txt"
+    p.write_text(f"0 {g} {g}\n1 nan{g[1:]} {g}\n2 {g} {g[:-3]}inf\n")
+    for read in (lambda f: list(axxb.read_stream(p, layout="matrix", on_bad_line=f)),
+                 lambda f: axxb.calibrate_file(p, layout="matrix", on_bad_line=f)):
+        reports = []
+        out = read(lambda *a: reports.append(a[1:]))
+        assert reports == [(2, "T_base_gripper: input contains NaN or infinity"),
+                           (3, "T_camera_target: input contains NaN or infinity")]
+    assert len(out := list(axxb.read_stream(p, layout="matrix", on_bad_line="skip"))) == 1
+    assert np.isfinite(out[0][1]).all() and np.isfinite(out[0][2]).all()
