@@ -7,8 +7,9 @@ status is 0 whatever the verdicts.
 1. Synthetic streams (bench/fused_streams.py: smooth random robot trajectories, robot
    noise 0.001 rad / 1 mm, camera noise 0.002 rad / 2 mm, 200 samples, 50 seeds, both
    mounts), clean and with 10% of the camera samples replaced by random camera poses.
-   On each stream: axxb.calibrate in modes fused, paper and traditional (final estimate)
-   and cv2.calibrateHandEye with each of TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, all fed
+   On each stream: axxb.calibrate in modes fused, paper and traditional (final estimate;
+   fused as the online run ends, the verdicts' row, and also refined over the whole
+   stream, "fused, batch", calibrate's default) and cv2.calibrateHandEye with each of TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS, all fed
    every sample. Error against the true X: rotation angle of R_hat R^T (deg), translation
    norm (mm); medians over the seeds. A run whose status is not "ok" counts as an infinite
    error (it gave no estimate). "Best OpenCV" is taken per component: the lowest median
@@ -76,9 +77,13 @@ import fused_oracle as oracle  # noqa: E402
 
 # axxb's rows: a name and its keywords. "fused" is the default configuration; the
 # separable variant (refine=False) shows what the joint refinement does.
+# "fused" is the online estimate (a Calibrator's, the CLI's), which the verdicts judge;
+# "fused, batch" is calibrate's default, the online estimate refined over the whole
+# stream by axxb_refine_batch.
 AXXB_CONFIGS = {
-    "fused": dict(mode="fused"),
-    "fused, no refine": dict(mode="fused", refine=False),
+    "fused": dict(mode="fused", batch_refine=False),
+    "fused, no refine": dict(mode="fused", refine=False, batch_refine=False),
+    "fused, batch": dict(mode="fused"),
     "paper": dict(mode="paper"),
     "traditional": dict(mode="traditional"),
 }

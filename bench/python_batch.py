@@ -4,7 +4,9 @@
 For N = 25, 100, 400, 1600 poses of one noisy synthetic recording per N, prints the median
 wall time of each solver over repeated runs and its error against the true X:
 
-    axxb.calibrate(T_base_gripper[N,4,4], T_camera_target[N,4,4], mode=...)   (4x4 arrays)
+    axxb.calibrate(T_base_gripper[N,4,4], T_camera_target[N,4,4], mode=...)   (4x4 arrays;
+        in fused mode, the default, the online estimate refined over the whole batch by
+        axxb_refine_batch; "fused, online" is batch_refine=False, the online run alone)
     axxb.calibrate_hand_eye(R_g2b, t_g2b, R_t2c, t_t2c)   (cv2's lists, conversion included)
     cv2.calibrateHandEye(..., method=M) for each of OpenCV's five methods
 
@@ -133,7 +135,9 @@ def extra_errors(args, n, cache, first, count):
     out = []
     for (X, A, B), ks in zip(recs, keys):
         est = axxb.calibrate(A, B, mount=args.mount)
-        d = {"axxb": FB.error(est.X if est.ok else None, X)}
+        online = axxb.calibrate(A, B, mount=args.mount, batch_refine=False)
+        d = {"axxb": FB.error(est.X if est.ok else None, X),
+             "axxb online": FB.error(online.X if online.ok else None, X)}
         d.update(oracle_error(args.mount, A, B, est, X))
         d.update({m: FB.error(cache.X(k), X) for m, k in ks.items()})
         out.append(d)
@@ -169,6 +173,7 @@ def sampling_check(args, n, cache, draws):
                          f"{med[best][c]:.{digits}f} (axxb at most it on {100 * wins:.0f}%)")
         ref = (f"; reference {med['oracle'][0]:.4f} / {med['oracle'][1]:.3f}"
                if "oracle" in med else "")
+        ref += f"; online alone {med['axxb online'][0]:.4f} / {med['axxb online'][1]:.3f}"
         print(f"{n:5d}    {label}: " + "; ".join(cells) + ref, flush=True)
 
 
@@ -213,6 +218,12 @@ def main(argv=None):
             err = error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.nan, np.nan)
             rows.append((f"axxb.calibrate {mode}", dt, err, est.status))
             ests[mode] = est
+        # the online estimate alone (a Calibrator's, the CLI's): what the batch
+        # refinement adds, in time and error
+        dt, est = timed(lambda: axxb.calibrate(A, B, mount=args.mount, batch_refine=False),
+                        args.repeats)
+        online_err = error(est.X[:3, :3], est.X[:3, 3], X) if est.ok else (np.nan, np.nan)
+        rows.append(("axxb.calibrate fused, online", dt, online_err, est.status))
         dt, (R, t) = timed(lambda: axxb.calibrate_hand_eye(*inputs, mount=args.mount),
                            args.repeats)
         rows.append(("axxb.calibrate_hand_eye", dt, error(R, t, X), "ok"))
@@ -241,7 +252,8 @@ def main(argv=None):
             # the verdict is the default mode's: what axxb.calibrate gives without keywords
             default = f"axxb.calibrate {axxb.DEFAULTS['mode']}"
             name, dt, first_err, _ = next(r for r in rows if r[0] == default)
-            draws = [dict({"axxb": first_err}, **{r[0][4:]: r[2] for r in theirs},
+            draws = [dict({"axxb": first_err, "axxb online": online_err},
+                          **{r[0][4:]: r[2] for r in theirs},
                           **oracle_error(args.mount, A, B, ests[axxb.DEFAULTS["mode"]], X))]
             cache = FB.OpenCV(None if args.no_cache else args.cache, args.jobs)
             draws += extra_errors(args, n, cache, 1, args.error_seeds - 1)
@@ -253,6 +265,8 @@ def main(argv=None):
             print(f"{n:5d}  median errors over {len(draws)} recordings (seeds {args.seed + n}"
                   f"-{args.seed + n + len(draws) - 1}), deg / mm: axxb {er:.4f} / {et:.3f}; "
                   + "; ".join(f"cv2 {m} {med[m][0]:.4f} / {med[m][1]:.3f}" for m in METHODS))
+            print(f"{n:5d}  axxb's online estimate alone (batch_refine=False): "
+                  f"{med['axxb online'][0]:.4f} / {med['axxb online'][1]:.3f}")
             if "oracle" in med:
                 print(f"{n:5d}  the efficient reference (bench/fused_oracle.py: maximum "
                       f"likelihood told the noise model; no competitor, the floor an "

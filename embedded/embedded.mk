@@ -104,9 +104,12 @@ ARM_TARGETS := cortex-m4 cortex-m7
 ARM_FLAGS_cortex-m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
                        -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES
 ARM_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+# Both leave out axxb_refine_batch (AXXB_NO_BATCH): a controller calibrates online and
+# holds no recording for it.
 FW_CFLAGS := $(WARN) -ffp-contract=off -Os -fstack-usage -fcallgraph-info=su \
              -ffunction-sections -fdata-sections \
              '-DAXXB_ASSERT(c)=((c) ? (void)0 : __builtin_trap())' -DAXXB_NO_TEST_HOOKS \
+             -DAXXB_NO_BATCH \
              -Iinclude -Isrc
 FW_SRC := $(CORE_SRC) src/solve_builtin.c
 

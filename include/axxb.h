@@ -68,6 +68,7 @@
 #ifndef AXXB_H
 #define AXXB_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -792,6 +793,60 @@ axxb_status axxb_refresh(axxb_calib *c);
  * undetermined, and AXXB_ERR_INCONSISTENT, which can follow an AXXB_OK when later
  * samples contradict it). */
 axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
+
+/* ---- Batch refinement: a whole recording at hand ------------------------------- */
+
+/* What axxb_refine_batch measured. The noise is per axis, one standard deviation, of a
+ * model in which every pose has an isotropic rotation error and an isotropic
+ * translation error of its own, independent: the robot's rotation error also moves
+ * the chain's translation through its lever (the camera-to-target distance, or the
+ * robot's reach eye-to-hand), which is how it is told from the camera's. The robot's
+ * and the camera's translation errors enter a recording of absolute poses alike, so
+ * only their sum is measured. */
+typedef struct {
+    double robot_rot_rad;
+    double camera_rot_rad;
+    double trans_m;            /* sqrt(robot^2 + camera^2) */
+    uint64_t samples_used;     /* in the final fit */
+    uint64_t samples_rejected; /* valid, but their chain residual was beyond the fit's
+                                  noise by more than AXXB_BATCH_CHI2 (squared
+                                  Mahalanobis norm, 6 degrees of freedom) */
+    uint64_t samples_invalid;  /* a pose axxb_tf_check refused (the default tolerance):
+                                  left out, as a push would leave it */
+    int iterations;            /* Gauss-Newton steps taken */
+} axxb_batch_info;
+
+/* chi-square of 6 degrees of freedom at 1 - 1e-4: a good sample is left out of the
+ * batch fit once in 10^4 */
+#define AXXB_BATCH_CHI2 27.86
+
+/* Refines an AXXB_OK estimate of an online run (est->X the start) by the maximum
+ * likelihood of the whole recording: each sample's pose chain (eye-in-hand
+ * T_base_gripper X T_camera_target, eye-to-hand T_base_gripper^-1 X T_camera_target)
+ * equals one unknown constant transform, under the noise model of axxb_batch_info,
+ * whose three variances are estimated with X (Fisher scoring; unit-free: translations
+ * in another unit scale X's translation and nothing else). Samples whose chains
+ * disagree beyond AXXB_BATCH_CHI2 are left out, so the start must come from the outlier
+ * gate (a fused estimate). Cost O(n) a step, at most 20 steps; no heap; the arrays are
+ * read only.
+ *
+ * On AXXB_OK, est->X, cov, sigma_rot_rad and sigma_trans_m are the refined X and its
+ * covariance (est's tangent space; the fit's information, the constant transform
+ * marginalised); every other field stays the online run's. info (may be NULL) says
+ * what was measured; on a failure, only the counts of the last pass over the arrays
+ * (0 when none was made). Otherwise *est is unchanged, and the status is
+ * AXXB_ERR_BAD_CONFIG (a NULL array, an unknown mount, or est not AXXB_OK),
+ * AXXB_ERR_TOO_FEW_MOTIONS (fewer than 50 samples in the fit: the variances measured
+ * from fewer are too uncertain for the weighted fit to beat the online estimate) or
+ * AXXB_ERR_SOLVER (the fit's system not positive definite, or a step not finite).
+ *
+ * It assumes known scale and absolute camera poses: not for a calibrator with
+ * unknown_scale or AXXB_CAMERA_MOTIONS. -DAXXB_NO_BATCH, when building the library,
+ * leaves it out (the firmware builds of embedded/: a controller calibrates online and
+ * holds no recording). */
+axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
+                              const axxb_tf *T_base_gripper, const axxb_tf *T_camera_target,
+                              size_t n, axxb_batch_info *info);
 
 #ifdef __cplusplus
 }

@@ -194,6 +194,20 @@ axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
 axxb_status axxb_refresh(axxb_calib *c);
 void axxb_chain_break(axxb_calib *c);
 
+typedef struct {
+    double robot_rot_rad;
+    double camera_rot_rad;
+    double trans_m;
+    uint64_t samples_used;
+    uint64_t samples_rejected;
+    uint64_t samples_invalid;
+    int iterations;
+    ...;
+} axxb_batch_info;
+axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
+                              const axxb_tf *T_base_gripper, const axxb_tf *T_camera_target,
+                              size_t n, axxb_batch_info *info);
+
 /* Batch helpers of this extension (below), public API only. */
 int64_t axxbpy_push_many(axxb_calib *c, const double *T_base_gripper,
                          const double *T_camera_target, int64_t n,

@@ -18,8 +18,8 @@
  * Two 9 x 9 tasks need many right-hand sides of one SPD matrix -- the covariance (the
  * inverse) and the inverse iteration that turns the back end's top eigenvalue of
  * K^T K into its eigenvector (the back end returns no vectors) -- and the back end
- * destroys its matrix on every solve, so a small Cholesky factorisation here serves
- * both with one factorisation each.
+ * destroys its matrix on every solve, so a small Cholesky factorisation (cholesky.c)
+ * serves both with one factorisation each.
  *
  * No heap, no globals; every loop has a fixed trip count.
  */
@@ -120,42 +120,8 @@ static axxb_status solve_small(axxb_lsq_ws *ws, const double *M, int ld, const d
     return axxb__lsq_solve(ws, n, n, x, rcond);
 }
 
-/* ---- 9 x 9 Cholesky (see the head of the file for why it is here) ---------------- */
-
 /* The n x n matrix at A, row-major with leading dimension ld (n <= ld). */
 #define EL(A, ld, r, c) ((A)[(size_t)(r) * (size_t)(ld) + (size_t)(c)])
-
-/* A <- L, lower triangle, A = L L^T. -1 when A is not positive definite to rounding
- * (a pivot not > 0, a NaN included). */
-static int cholesky(double *A, int ld, int n) {
-    int i, j, k;
-    for (j = 0; j < n; j++) {
-        double d = EL(A, ld, j, j);
-        for (k = 0; k < j; k++) d -= EL(A, ld, j, k) * EL(A, ld, j, k);
-        if (!(d > 0.0)) return -1;
-        d = sqrt(d);
-        EL(A, ld, j, j) = d;
-        for (i = j + 1; i < n; i++) {
-            double s = EL(A, ld, i, j);
-            for (k = 0; k < j; k++) s -= EL(A, ld, i, k) * EL(A, ld, j, k);
-            EL(A, ld, i, j) = s / d;
-        }
-    }
-    return 0;
-}
-
-/* x <- (L L^T)^-1 x */
-static void cholesky_solve(const double *L, int ld, int n, double x[]) {
-    int i, k;
-    for (i = 0; i < n; i++) {
-        for (k = 0; k < i; k++) x[i] -= EL(L, ld, i, k) * x[k];
-        x[i] /= EL(L, ld, i, i);
-    }
-    for (i = n - 1; i >= 0; i--) {
-        for (k = i + 1; k < n; k++) x[i] -= EL(L, ld, k, i) * x[k];
-        x[i] /= EL(L, ld, i, i);
-    }
-}
 
 /* d[i] <- a power of two near 1 / sqrt(A[i][i]), so that d_i d_j A_ij has a unit-size
  * diagonal: exact scaling that takes the units out of the joint system. -1 when a
@@ -672,11 +638,11 @@ STAGE axxb_status joint_covariance(const axxb__fuse_stats *f, const double R[3][
         return AXXB_ERR_SOLVER;
     for (i = 0; i < n; i++)
         for (j = 0; j < n; j++) L[i][j] *= d[i] * d[j];
-    if (cholesky(&L[0][0], JN, n) != 0) return AXXB_ERR_SOLVER;
+    if (axxb__cholesky(&L[0][0], JN, n) != 0) return AXXB_ERR_SOLVER;
     for (j = 0; j < (axis != NULL ? 3 : 6 + 4 * (rho != NULL)); j++) {
         if (j >= 6 && j < 9) continue;
         for (i = 0; i < n; i++) x[i] = (i == j) ? 1.0 : 0.0;
-        cholesky_solve(&L[0][0], JN, n, x);
+        axxb__cholesky_solve(&L[0][0], JN, n, x);
         if (j == 9)
             *var_rho = d[9] * x[9] * d[9];
         else
@@ -718,14 +684,14 @@ STAGE axxb_status k_spectrum(const axxb__fuse_stats *f, axxb_lsq_ws *ws, double 
     for (i = 0; i < 9; i++)
         for (j = 0; j < 9; j++) M[i][j] = (i == j ? mu : 0.0) - M[i][j];
     for (i = 0; i < 9; i++) best[i] = 0.0;
-    if (cholesky(&M[0][0], 9, 9) == 0) {
+    if (axxb__cholesky(&M[0][0], 9, 9) == 0) {
         for (j = 0; j < 9; j++) {
             for (i = 0; i < 9; i++) x[i] = (i == j) ? 1.0 : 0.0;
-            cholesky_solve(&M[0][0], 9, 9, x);
+            axxb__cholesky_solve(&M[0][0], 9, 9, x);
             if (x[j] > bestd)
                 for (bestd = x[j], i = 0; i < 9; i++) best[i] = x[i];
         }
-        cholesky_solve(&M[0][0], 9, 9, best);
+        axxb__cholesky_solve(&M[0][0], 9, 9, best);
     }
     for (i = 0; i < 9; i++) V[i / 3][i % 3] = best[i];
     /* the eigenvector's sign is free; vec(Rx) is the one with det > 0 */
@@ -837,9 +803,9 @@ STAGE void trans_solve_scaled(const axxb__fuse_stats *f, const double R[3][3], d
         x[r] *= d[r];
         e[r] = r == 6 ? 1.0 : 0.0;
     }
-    if (cholesky(&N[0][0], 7, 7) != 0) return;
-    cholesky_solve(&N[0][0], 7, 7, x);
-    cholesky_solve(&N[0][0], 7, 7, e);
+    if (axxb__cholesky(&N[0][0], 7, 7) != 0) return;
+    axxb__cholesky_solve(&N[0][0], 7, 7, x);
+    axxb__cholesky_solve(&N[0][0], 7, 7, e);
     for (r = 0; r < 3; r++) {
         tx[r] = d[r] * x[r];
         tys[r] = d[3 + r] * x[3 + r];

@@ -303,6 +303,17 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
                                     const axxb_rt *X_prev, int refine, int unknown_scale,
                                     axxb__fuse_solution *sol);
 
+/* ---- cholesky.c ------------------------------------------------------------------- */
+
+/* The n x n matrices below are row-major at A with leading dimension ld (n <= ld).
+ * A <- L, its lower triangle, A = L L^T. -1 when A is not positive definite to
+ * rounding (a pivot not > 0, a NaN included). */
+int axxb__cholesky(double *A, int ld, int n);
+/* x <- L^-1 x (whitening by the factor) */
+void axxb__cholesky_forward(const double *L, int ld, int n, double x[]);
+/* x <- (L L^T)^-1 x */
+void axxb__cholesky_solve(const double *L, int ld, int n, double x[]);
+
 /* ---- gate.c: the fused mode's outlier gate --------------------------------------- */
 
 void axxb__median_clear(axxb_median_buf *b);

@@ -88,5 +88,6 @@ Suite *gate_suite(void);
 Suite *calib_suite(void);
 Suite *status_suite(void);
 Suite *scale_suite(void);
+Suite *batch_suite(void);
 
 #endif

@@ -63,7 +63,8 @@ def coverage(mode):
     ratios = []
     for seed in COVERAGE_SEEDS:
         mount, X, T_bg, T_ct = C.read_stream(C.sim_stream(seed, STATIONS))
-        est = axxb.calibrate(T_bg, T_ct, mount=mount, mode=mode)
+        # the online estimate, as the trace's: calibrate's batch refinement would not be
+        est = axxb.calibrate(T_bg, T_ct, mount=mount, mode=mode, batch_refine=False)
         if not est.ok or est.sigma_trans_m is None:
             ratios.append(None)
             continue

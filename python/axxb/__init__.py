@@ -36,7 +36,7 @@ by them, and `import axxb` does not load the module.
 """
 from ._axxb import ffi as _ffi
 from ._axxb import lib as _lib
-from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, Calibrator, Estimate, PushResult,
+from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, BatchFit, Calibrator, Estimate, PushResult,
                     calibrate)
 from ._errors import (ConfigError, ConfigWarning, DegenerateError, Error, InvalidInputError,
                       SolverError, StreamError, StreamWarning, UnitWarning, status_name,
@@ -72,6 +72,7 @@ __version__ = f"{_lib.AXXB_VERSION_MAJOR}.{_lib.AXXB_VERSION_MINOR}.{_lib.AXXB_V
 BACKEND: str = _ffi.string(_lib.axxbpy_backend()).decode("ascii")
 
 __all__ = [
+    "BatchFit",
     "Calibrator",
     "Estimate",
     "PushResult",

@@ -6,7 +6,7 @@ import math
 import numbers
 import struct
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
@@ -291,6 +291,35 @@ _CONTRADICTIONS: Dict[int, str] = {
     for value, name in ffi.typeof("axxb_contradiction").elements.items()}
 
 
+@dataclass(frozen=True)
+class BatchFit:
+    """What the batch refinement of calibrate (axxb_refine_batch) measured.
+
+    The noise is per axis, one standard deviation, of a model in which each pose has an
+    isotropic rotation and translation error of its own: the robot's rotation error is
+    told from the camera's by how it moves the chain's translation through its lever.
+    The robot's and the camera's translation errors enter a recording alike, so only
+    their sum is measured (trans_m = sqrt(robot^2 + camera^2))."""
+
+    #: "ok", or why the online estimate was kept: "too_few_motions" (fewer than 50
+    #: samples in the fit: from fewer, the noise it measures is too uncertain for the
+    #: weighted fit to beat the online estimate), "solver" (the fit's system was not
+    #: positive definite). samples_used and samples_rejected are set either way.
+    status: str
+    robot_rot_deg: Optional[float] = None
+    camera_rot_deg: Optional[float] = None
+    trans_m: Optional[float] = None
+    #: samples in the final fit, and those left out: their chains disagreed beyond the
+    #: measured noise (chi-square of 6 degrees of freedom over AXXB_BATCH_CHI2, 27.86)
+    samples_used: Optional[int] = None
+    samples_rejected: Optional[int] = None
+    iterations: Optional[int] = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class Estimate:
     """One estimate of the hand-eye transform X, as the C library reports it.
@@ -400,6 +429,11 @@ class Estimate:
     #: translation along it is not determined (and with parallel_axes, the rotation
     #: about it, and so the translation, are not either).
     unobservable_axis: Optional[np.ndarray] = None
+    #: calibrate and calibrate_hand_eye with batch_refine=True (fused mode, known
+    #: scale, camera poses): the batch refinement's fit (None when none was tried). When
+    #: its status is "ok", X, covariance and the sigmas are the refined ones; the other
+    #: fields are the online run's.
+    batch: Optional[BatchFit] = None
 
     @property
     def ok(self) -> bool:
@@ -455,6 +489,13 @@ class Estimate:
             if self.status in ("parallel_axes", "no_rotation", "no_motion") and \
                     np.isfinite(self.residual_rot_rad):
                 lines.append(f"residual_rot_rad={self.residual_rot_rad:.3g}")
+        if self.batch is not None:
+            b = self.batch
+            lines.append(f"batch: status={b.status!r}" if not b.ok else
+                         f"batch: noise robot {b.robot_rot_deg:.3g} deg, camera "
+                         f"{b.camera_rot_deg:.3g} deg, translation {b.trans_m:.3g} m a "
+                         f"axis; samples_used={b.samples_used}, "
+                         f"samples_rejected={b.samples_rejected}")
         if self.unobservable_axis is not None:
             axis = np.array2string(self.unobservable_axis, precision=6, suppress_small=True,
                                    separator=", ")
@@ -804,6 +845,33 @@ class Calibrator:
     def _status(self) -> str:
         return status_name(lib.axxb_estimate_get(self._c, self._est))
 
+    def _batch_applies(self) -> bool:
+        """Whether axxb_refine_batch's model is this calibrator's: fused mode, metric
+        camera poses."""
+        return (self.mode == "fused" and not self._settings["unknown_scale"]
+                and self._settings["camera_input"] == "poses")
+
+    def _refine_batch(self, A: np.ndarray, B: np.ndarray) -> Estimate:
+        """The current estimate refined over the whole recording (A, B: the samples
+        pushed, (N, 4, 4) float64), or as it is with the fit's status when that fails."""
+        e = ffi.new("axxb_estimate *")
+        lib.axxb_estimate_get(self._c, e)
+        info = ffi.new("axxb_batch_info *")
+        A = np.ascontiguousarray(A, dtype=np.float64)
+        B = np.ascontiguousarray(B, dtype=np.float64)
+        status = lib.axxb_refine_batch(e, self._cfg.mount, ffi.cast("axxb_tf *", ffi.from_buffer(A)),
+                                       ffi.cast("axxb_tf *", ffi.from_buffer(B)), len(A), info)
+        est = self._estimate_from(e[0])
+        if status != lib.AXXB_OK:
+            return replace(est, batch=BatchFit(
+                status=status_name(status), samples_used=int(info.samples_used),
+                samples_rejected=int(info.samples_rejected)))
+        return replace(est, batch=BatchFit(
+            status="ok", robot_rot_deg=math.degrees(info.robot_rot_rad),
+            camera_rot_deg=math.degrees(info.camera_rot_rad), trans_m=float(info.trans_m),
+            samples_used=int(info.samples_used), samples_rejected=int(info.samples_rejected),
+            iterations=int(info.iterations)))
+
     def _estimate_from(self, e: Any, t: Optional[float] = None) -> Estimate:
         """An Estimate of the C estimate e; t: its sample's time stamp, when that is not
         one the calibrator keeps (_time_of)."""
@@ -987,13 +1055,19 @@ def check_keywords(function: str, config: Mapping[str, Any]) -> None:
 
 
 def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
-              t: Optional[Sequence[float]] = None, **config: Any) -> Estimate:
+              t: Optional[Sequence[float]] = None, batch_refine: bool = True,
+              **config: Any) -> Estimate:
     """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
     (N, 4, 4), t (optional) N finite time stamps; config: the keywords of Calibrator
     (mount, mode, alpha_deg, ...).
 
     Returns the final estimate of the stream (the one a Calibrator fed the same samples
-    would hold at the end). When the data do not determine all of X its status says why
+    would hold at the end), and, with batch_refine (the default; fused mode with known
+    scale and camera poses only), that estimate refined by maximum likelihood over the
+    whole recording (axxb_refine_batch: every sample weighed by its own lever, the
+    noise measured with X; samples the fit finds beyond the noise left out), with what
+    it measured in est.batch. batch_refine=False gives the online estimate alone, as a
+    Calibrator or the CLI ends with it. When the data do not determine all of X its status says why
     (e.g. "too_few_motions", X the identity placeholder; "parallel_axes", X the part
     that is determined: see Estimate): check est.ok.
 
@@ -1002,10 +1076,16 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     skip them, push them one by one with a Calibrator and catch the error).
     """
     check_keywords("calibrate", config)
+    if not isinstance(batch_refine, (bool, np.bool_)):
+        raise ConfigError(f"batch_refine={batch_refine!r}: expected True or False",
+                          argument="batch_refine")
     c = Calibrator(**config)
     a = as_poses("T_base_gripper", T_base_gripper)  # once: push_many takes it as it is
-    c.push_many(a, T_camera_target, t=t)
+    b = as_poses("T_camera_target", T_camera_target)
+    c.push_many(a, b, t=t)
     est = c.refresh()
+    if batch_refine and est.ok and c._batch_applies():
+        est = c._refine_batch(a, b)
     positions = a[:, :3, 3]
     if len(positions):
         warn_if_units_look_wrong(est, c.config, float(np.ptp(positions, axis=0).max()))

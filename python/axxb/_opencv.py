@@ -251,6 +251,7 @@ def calibrate_hand_eye(
     t_target2cam: Sequence[Any],
     *opencv_args: Any,
     method: Optional[int] = None,
+    batch_refine: bool = True,
     **config: Any,
 ) -> Tuple[np.ndarray, np.ndarray]:
     """Drop-in for cv2.calibrateHandEye: same arguments, same return values.
@@ -267,6 +268,9 @@ def calibrate_hand_eye(
     was passed; you may say mount="eye-to-hand" here, with the same (OpenCV) inputs, and
     get the same cam2base: the mount changes only which frames the arguments are read in,
     not what you pass.
+
+    The estimate is calibrate's: the fused online run, refined by maximum likelihood
+    over every pose (batch_refine=False: the online estimate alone).
 
     config: the keywords of axxb.Calibrator (mode, alpha_deg, beta_deg, ...). There is no
     OpenCV method: passing it, as method= or as a fifth positional argument, raises
@@ -315,7 +319,7 @@ def calibrate_hand_eye(
     # T_base_gripper.
     T_bg = _rigid_inverse(T_passed) if mount == "eye-to-hand" else T_passed
     try:
-        est = calibrate(T_bg, T_ct, **config)
+        est = calibrate(T_bg, T_ct, batch_refine=batch_refine, **config)
     except InvalidInputError as e:
         tol = config.get("orthonormal_tol", DEFAULTS["orthonormal_tol"])
         raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None

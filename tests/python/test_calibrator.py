@@ -135,7 +135,7 @@ def test_push_many_equals_single_pushes_bit_for_bit(rng, mode):
     assert np.array_equal(bits((batch2 or batch).X), bits(last.X))
     assert many.outcome_counts == one.outcome_counts
     assert many.last_result == one.last_result
-    est = axxb.calibrate(A, B, mode=mode)
+    est = axxb.calibrate(A, B, mode=mode, batch_refine=False)  # the online estimate
     assert np.array_equal(bits(est.X), bits(one.estimate.X))
     assert est.calibrations == one.estimate.calibrations
 
@@ -639,7 +639,7 @@ def test_samples_written_many_times_are_repeats_and_change_nothing(rng, mount):
     is a "repeat", and the estimate is that of the poses without the copies, bit for
     bit (the copies used to make the gate reject every new station)."""
     X, A, B = make_data(rng, 60, mount, rot_noise=1e-3, trans_noise=1e-3)
-    once = axxb.calibrate(A, B, mount=mount)
+    once = axxb.calibrate(A, B, mount=mount, batch_refine=False)
     copies = np.repeat(np.arange(len(A)), 10)
     c = axxb.Calibrator(mount=mount)
     c.push_many(A[copies], B[copies])
@@ -666,3 +666,51 @@ def test_a_keyword_the_mode_does_not_read_warns():
         warnings.simplefilter("error")
         axxb.Calibrator(mode="paper", alpha_deg=20, max_translation=5)
         axxb.Calibrator(mode="paper", gate_sigmas=axxb.DEFAULTS["gate_sigmas"])
+
+
+@pytest.mark.parametrize("mount", axxb.MOUNTS)
+def test_calibrate_refines_the_online_estimate_over_the_whole_batch(rng, mount):
+    """calibrate's default: the online estimate, refined by axxb_refine_batch, with what
+    the fit measured; batch_refine=False is the online estimate as a Calibrator ends."""
+    X, A, B = make_data(rng, 120, mount, rot_noise=1e-3, trans_noise=1e-3)
+    online = axxb.calibrate(A, B, mount=mount, batch_refine=False)
+    refined = axxb.calibrate(A, B, mount=mount)
+    assert online.batch is None
+    assert refined.ok and refined.batch.ok, refined
+    assert refined.batch.samples_used == 120 and refined.batch.samples_rejected == 0
+    assert refined.batch.trans_m > 0 and refined.batch.robot_rot_deg > 0
+    # the online run's counts stay; X and its uncertainty are the fit's
+    assert refined.samples_accepted == online.samples_accepted
+    assert refined.calibrations == online.calibrations
+    assert not np.array_equal(refined.X, online.X)
+    assert refined.covariance.shape == (6, 6)
+    assert np.isclose(refined.sigma_rot_deg,
+                      np.degrees(np.sqrt(np.trace(refined.covariance[:3, :3]))))
+    assert "batch: noise robot" in repr(refined)
+    # the one-line switch from OpenCV gives the same X
+    R, t = axxb.calibrate_hand_eye(
+        list(A[:, :3, :3]) if mount == "eye-in-hand" else
+        [np.linalg.inv(a)[:3, :3] for a in A],
+        list(A[:, :3, 3]) if mount == "eye-in-hand" else [np.linalg.inv(a)[:3, 3] for a in A],
+        list(B[:, :3, :3]), list(B[:, :3, 3]), mount=mount)
+    assert np.allclose(R, refined.X[:3, :3], atol=1e-9)
+    assert np.allclose(t.ravel(), refined.X[:3, 3], atol=1e-9)
+
+
+def test_batch_refine_applies_to_the_fused_mode_with_camera_poses_only(rng):
+    X, A, B = make_data(rng, 60, rot_noise=1e-3, trans_noise=1e-3)
+    for kw in ({"mode": "paper"}, {"mode": "traditional"}, {"unknown_scale": True}):
+        est = axxb.calibrate(A, B, **kw)
+        assert est.batch is None, kw
+    with pytest.raises(axxb.ConfigError, match="batch_refine='yes': expected True or False"):
+        axxb.calibrate(A, B, batch_refine="yes")
+
+
+def test_batch_refine_keeps_the_online_estimate_when_too_few_samples_fit(rng):
+    X, A, B = make_data(rng, 40, rot_noise=1e-3, trans_noise=1e-3)
+    online = axxb.calibrate(A, B, batch_refine=False)
+    est = axxb.calibrate(A, B)
+    assert online.ok  # 40 samples: the fit needs 50
+    assert est.batch.status == "too_few_motions"
+    assert est.batch.samples_used + est.batch.samples_rejected == 40
+    assert np.array_equal(bits(est.X), bits(online.X))

@@ -1,0 +1,245 @@
+/* axxb_refine_batch: the maximum-likelihood refinement of a whole recording. */
+#include <math.h>
+#include <string.h>
+
+#include "internal.h"
+#include "testutil.h"
+
+#ifndef AXXB_NO_BATCH
+
+/* The fused online estimate of s, refreshed at its end. */
+static axxb_status online(const tu_stream *s, axxb_estimate *est) {
+    static axxb_calib c;
+    axxb_config cfg;
+    axxb_result r;
+    int i;
+    axxb_config_default(&cfg);
+    cfg.mount = s->mount;
+    ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
+    for (i = 0; i < s->n; i++) ck_assert_int_eq(axxb_push(&c, &s->T_bg[i], &s->T_ct[i], &r), AXXB_OK);
+    axxb_refresh(&c);
+    return axxb_estimate_get(&c, est);
+}
+
+static const axxb_mount MOUNTS[2] = {AXXB_EYE_IN_HAND, AXXB_EYE_TO_HAND};
+
+START_TEST(test_batch_exact_data_give_x) {
+    static tu_stream s;
+    int m;
+    for (m = 0; m < 2; m++) {
+        axxb_estimate est;
+        axxb_batch_info info;
+        double rot, trans;
+        tu_rng g;
+        tu_scattered_stream(&s, MOUNTS[m], 60, 11u + (uint64_t)m);
+        memset(&est, 0, sizeof est);
+        est.status = AXXB_OK;
+        est.X = s.X;
+        tu_rng_init(&g, 5);
+        tu_perturb(&g, &est.X, 0.01, 0.005); /* a start 0.6 deg and 9 mm off */
+        ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, (size_t)s.n, &info),
+                         AXXB_OK);
+        tu_tf_error(&est.X, &s.X, &rot, &trans);
+        ck_assert_msg(rot < 1e-9 && trans < 1e-9, "mount %d: %g rad, %g m off", m, rot, trans);
+        ck_assert_uint_eq(info.samples_used, 60);
+        ck_assert_uint_eq(info.samples_rejected + info.samples_invalid, 0);
+    }
+}
+END_TEST
+
+/* Over 20 noisy benchmark streams a case: the error is within the refined sigmas as a
+ * calibrated 1-sigma would be, the noise is measured, and the refinement is not worse
+ * than the online estimate it starts from (RMS over the streams). The robot's rotation
+ * noise is told from the camera's by its lever, which must vary: eye-to-hand that is
+ * the target's position in the base, and a smooth stream's +-0.15 m hardly moves it
+ * (measured there: 1.47 and 1.29 mrad for 1 and 2), so that case checks the
+ * translation noise alone, and scattered poses check the split. */
+START_TEST(test_batch_noisy_streams_measure_their_noise) {
+    static tu_stream s;
+    int cs;
+    for (cs = 0; cs < 3; cs++) {
+        int m = cs == 0 ? 0 : 1, scattered = cs == 2;
+        double robot = 0.0, camera = 0.0, tr = 0.0, ss_on[2] = {0, 0}, ss_b[2] = {0, 0};
+        int k, within2[2] = {0, 0}, runs = 20;
+        for (k = 0; k < runs; k++) {
+            axxb_estimate est;
+            axxb_batch_info info;
+            double rot, trans;
+            tu_rng g;
+            tu_rng_init(&g, 100u + (uint64_t)k);
+            if (scattered)
+                tu_scattered_stream(&s, MOUNTS[m], 200, 100u + (uint64_t)k);
+            else
+                tu_smooth_stream(&g, &s, MOUNTS[m], 200, 0.5, 0.15);
+            tu_add_benchmark_noise(&g, &s);
+            ck_assert_int_eq(online(&s, &est), AXXB_OK);
+            tu_tf_error(&est.X, &s.X, &rot, &trans);
+            ss_on[0] += rot * rot;
+            ss_on[1] += trans * trans;
+            ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 200, &info),
+                             AXXB_OK);
+            tu_tf_error(&est.X, &s.X, &rot, &trans);
+            ss_b[0] += rot * rot;
+            ss_b[1] += trans * trans;
+            within2[0] += rot <= 2.0 * est.sigma_rot_rad;
+            within2[1] += trans <= 2.0 * est.sigma_trans_m;
+            robot += info.robot_rot_rad / runs;
+            camera += info.camera_rot_rad / runs;
+            tr += info.trans_m / runs;
+            ck_assert_uint_ge(info.samples_used, 198);
+        }
+        ck_assert_msg(within2[0] >= 17 && within2[1] >= 17, "case %d: within 2 sigma %d, %d of 20",
+                      cs, within2[0], within2[1]);
+        /* the streams' noise: robot 1 mrad, camera 2 mrad, translations 1 and 2 mm */
+        ck_assert_msg(fabs(tr / sqrt(5e-6) - 1.0) < 0.15, "case %d: translation noise %g m", cs, tr);
+        if (cs != 1)
+            ck_assert_msg(fabs(robot / 1e-3 - 1.0) < 0.15 && fabs(camera / 2e-3 - 1.0) < 0.15,
+                          "case %d: rotation noise measured %g, %g rad", cs, robot, camera);
+        ck_assert_msg(ss_b[0] <= 1.1 * ss_on[0] && ss_b[1] <= 1.1 * ss_on[1],
+                      "case %d: RMS %g rad %g m, online %g rad %g m", cs, sqrt(ss_b[0] / runs),
+                      sqrt(ss_b[1] / runs), sqrt(ss_on[0] / runs), sqrt(ss_on[1] / runs));
+    }
+}
+END_TEST
+
+START_TEST(test_batch_leaves_outliers_out) {
+    static tu_stream s;
+    int m;
+    for (m = 0; m < 2; m++) {
+        axxb_estimate est;
+        axxb_batch_info info;
+        double rot, trans;
+        tu_rng g;
+        int i;
+        tu_rng_init(&g, 7);
+        tu_smooth_stream(&g, &s, MOUNTS[m], 200, 0.5, 0.15);
+        tu_add_benchmark_noise(&g, &s);
+        for (i = 5; i < 200; i += 10) tu_random_tf(&g, &s.T_ct[i], 0.0, 3.0, 0.5);
+        ck_assert_int_eq(online(&s, &est), AXXB_OK);
+        ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 200, &info), AXXB_OK);
+        ck_assert_uint_ge(info.samples_rejected, 20);
+        ck_assert_uint_le(info.samples_rejected, 22);
+        tu_tf_error(&est.X, &s.X, &rot, &trans);
+        ck_assert_msg(rot < 3.0 * est.sigma_rot_rad && trans < 3.0 * est.sigma_trans_m,
+                      "mount %d: %g rad (sigma %g), %g m (sigma %g)", m, rot, est.sigma_rot_rad,
+                      trans, est.sigma_trans_m);
+    }
+}
+END_TEST
+
+/* Millimetres for metres: X's translation and sigma times 1000, its rotation the same. */
+START_TEST(test_batch_unit_invariance) {
+    static tu_stream s, mm;
+    axxb_estimate est, est_mm;
+    axxb_batch_info info, info_mm;
+    tu_rng g;
+    int i, j;
+    tu_rng_init(&g, 3);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, 150, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    ck_assert_int_eq(online(&s, &est), AXXB_OK);
+    mm = s;
+    est_mm = est;
+    for (i = 0; i < s.n; i++)
+        for (j = 0; j < 3; j++) {
+            mm.T_bg[i].m[j][3] *= 1000.0;
+            mm.T_ct[i].m[j][3] *= 1000.0;
+        }
+    for (j = 0; j < 3; j++) est_mm.X.m[j][3] *= 1000.0;
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 150, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est_mm, AXXB_EYE_IN_HAND, mm.T_bg, mm.T_ct, 150, &info_mm),
+                     AXXB_OK);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) ck_assert_double_eq_tol(est_mm.X.m[i][j], est.X.m[i][j], 1e-9);
+    for (j = 0; j < 3; j++)
+        ck_assert_double_eq_tol(est_mm.X.m[j][3] / 1000.0, est.X.m[j][3], 1e-9 * 0.2);
+    ck_assert_double_eq_tol(est_mm.sigma_rot_rad / est.sigma_rot_rad, 1.0, 1e-6);
+    ck_assert_double_eq_tol(est_mm.sigma_trans_m / (1000.0 * est.sigma_trans_m), 1.0, 1e-6);
+    ck_assert_double_eq_tol(info_mm.trans_m / (1000.0 * info.trans_m), 1.0, 1e-6);
+    ck_assert_uint_eq(info_mm.samples_used, info.samples_used);
+}
+END_TEST
+
+START_TEST(test_batch_refuses_bad_calls) {
+    static tu_stream s;
+    axxb_estimate est, before;
+    axxb_batch_info info;
+    tu_rng g;
+    tu_rng_init(&g, 9);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, 100, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    ck_assert_int_eq(online(&s, &est), AXXB_OK);
+    before = est;
+    ck_assert_int_eq(axxb_refine_batch(NULL, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, NULL, s.T_ct, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, NULL, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+    ck_assert_int_eq(axxb_refine_batch(&est, (axxb_mount)7, s.T_bg, s.T_ct, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+    /* fewer than 50 samples measure the noise too poorly to weigh by it */
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 49, &info),
+                     AXXB_ERR_TOO_FEW_MOTIONS);
+    ck_assert_uint_eq(info.samples_used + info.samples_rejected, 49);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 0, NULL),
+                     AXXB_ERR_TOO_FEW_MOTIONS);
+    ck_assert_int_eq(memcmp(&est, &before, sizeof est), 0);
+    est.status = AXXB_ERR_PARALLEL_AXES; /* only a determined X is a start */
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+}
+END_TEST
+
+/* Poses axxb_tf_check refuses are left out and counted: the fit is the one without
+ * them (to its convergence, a millionth of a sigma). */
+START_TEST(test_batch_skips_invalid_poses) {
+    static tu_stream s, clean;
+    axxb_estimate est, est_clean;
+    axxb_batch_info info, info_clean;
+    double rot, trans;
+    tu_rng g;
+    int i, k = 0;
+    tu_rng_init(&g, 13);
+    tu_smooth_stream(&g, &s, AXXB_EYE_TO_HAND, 120, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    ck_assert_int_eq(online(&s, &est), AXXB_OK);
+    est_clean = est;
+    clean = s;
+    s.T_ct[10].m[0][0] = NAN;
+    s.T_bg[40].m[3][0] = 0.5;           /* not rigid */
+    s.T_ct[77].m[1][3] = 1e31;          /* beyond AXXB_MAX_COORDINATE */
+    for (i = 0; i < 120; i++)
+        if (i != 10 && i != 40 && i != 77) {
+            clean.T_bg[k] = s.T_bg[i];
+            clean.T_ct[k++] = s.T_ct[i];
+        }
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_TO_HAND, s.T_bg, s.T_ct, 120, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est_clean, AXXB_EYE_TO_HAND, clean.T_bg, clean.T_ct, 117,
+                                       &info_clean),
+                     AXXB_OK);
+    ck_assert_uint_eq(info.samples_invalid, 3);
+    ck_assert_uint_eq(info.samples_used, info_clean.samples_used);
+    tu_tf_error(&est.X, &est_clean.X, &rot, &trans);
+    ck_assert_msg(rot < 1e-4 * est.sigma_rot_rad && trans < 1e-4 * est.sigma_trans_m,
+                  "%g rad, %g m apart", rot, trans);
+}
+END_TEST
+
+#endif
+
+Suite *batch_suite(void) {
+    Suite *s = suite_create("batch");
+    TCase *tc = tcase_create("refine");
+#ifndef AXXB_NO_BATCH
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, test_batch_exact_data_give_x);
+    tcase_add_test(tc, test_batch_noisy_streams_measure_their_noise);
+    tcase_add_test(tc, test_batch_leaves_outliers_out);
+    tcase_add_test(tc, test_batch_unit_invariance);
+    tcase_add_test(tc, test_batch_refuses_bad_calls);
+    tcase_add_test(tc, test_batch_skips_invalid_poses);
+#endif
+    suite_add_tcase(s, tc);
+    return s;
+}
