@@ -802,7 +802,9 @@ axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
  * the chain's translation through its lever (the camera-to-target distance, or the
  * robot's reach eye-to-hand), which is how it is told from the camera's. The robot's
  * and the camera's translation errors enter a recording of absolute poses alike, so
- * only their sum is measured. */
+ * only their sum is measured. A variance the data cannot tell from 0 (on exact data,
+ * or where the lever hardly varies) is reported at its floor, 1e-10 rad or 1e-10 of the
+ * largest camera translation. */
 typedef struct {
     double robot_rot_rad;
     double camera_rot_rad;
@@ -827,8 +829,8 @@ typedef struct {
  * whose three variances are estimated with X (Fisher scoring; unit-free: translations
  * in another unit scale X's translation and nothing else). Samples whose chains
  * disagree beyond AXXB_BATCH_CHI2 are left out, so the start must come from the outlier
- * gate (a fused estimate). Cost O(n) a step, at most 20 steps; no heap; the arrays are
- * read only.
+ * gate (a fused estimate). Cost O(n) a step, 5-10 steps (at most 30); no heap; the
+ * arrays are read only.
  *
  * On AXXB_OK, est->X, cov, sigma_rot_rad and sigma_trans_m are the refined X and its
  * covariance (est's tangent space; the fit's information, the constant transform
@@ -838,7 +840,10 @@ typedef struct {
  * AXXB_ERR_BAD_CONFIG (a NULL array, an unknown mount, or est not AXXB_OK),
  * AXXB_ERR_TOO_FEW_MOTIONS (fewer than 50 samples in the fit: the variances measured
  * from fewer are too uncertain for the weighted fit to beat the online estimate) or
- * AXXB_ERR_SOLVER (the fit's system not positive definite, or a step not finite).
+ * AXXB_ERR_SOLVER (the fit's system not positive definite, a step not finite, or no
+ * convergence in 30 steps: samples swapping in and out of the fit, or data no chain
+ * fits). The start must be within a few sigmas: one far off against the noise (30 deg
+ * with nanoradians of noise) can leave no sample in the fit, AXXB_ERR_TOO_FEW_MOTIONS.
  *
  * It assumes known scale and absolute camera poses: not for a calibrator with
  * unknown_scale or AXXB_CAMERA_MOTIONS. -DAXXB_NO_BATCH, when building the library,

@@ -37,18 +37,18 @@
 
 #ifndef AXXB_NO_BATCH
 
-#define BATCH_STEPS 20
+#define BATCH_STEPS 30
 #define NP 12 /* unknowns: phi_X, dt_X, psi_Y, dt_Y */
 /* candidates tried for Y's start, and samples each is scored on */
 #define START_CANDIDATES 16
 #define START_PROBES AXXB_GATE_BUF
-/* Samples the fit needs. Below about 50 the three variances, measured from the same
- * residuals, are noisy enough that the weighted fit is worse than the online
- * estimate: python_batch.py's recordings, 60 seeds, median rotation error online /
- * refined, eye-in-hand 0.119 / 0.129 deg at 12 samples, 0.080 / 0.079 at 25, 0.056 /
- * 0.054 at 50 (the fit told the true variances: 0.120, 0.080, 0.055); eye-to-hand
- * 0.114 / 0.135, 0.076 / 0.079, 0.057 / 0.059 (told them: 0.116, 0.076, 0.059). From 50
- * on it is the fit told them. */
+/* Samples the fit needs. From fewer, the three variances, measured from the same
+ * residuals, are too uncertain for the weighted fit to beat the online estimate:
+ * python_batch.py's recordings (seeds 1000-1059), RMS rotation error online / refined,
+ * eye-in-hand 0.134 / 0.138 deg at 12 samples, 0.094 / 0.093 at 25, 0.062 / 0.059 at
+ * 50, 0.041 / 0.041 at 100; eye-to-hand 0.137 / 0.138, 0.089 / 0.088, 0.063 / 0.062,
+ * 0.045 / 0.045 (translation alike: 1.32 / 1.29 and 1.77 / 1.75 mm at 50). At 50 the
+ * refinement is no worse in any of the four; at 25 it is a wash, at 12 worse. */
 #define MIN_FIT 50
 /* median of the chi distribution of 3 degrees of freedom */
 #define CHI3_MEDIAN 1.5382
@@ -61,6 +61,9 @@ typedef struct {
 
 typedef struct {
     double a, c, e; /* variances: robot rotation, camera rotation, translation */
+    /* the least each may be, from the data's scales: on exact data the residuals are
+     * rounding, and weights tighter than it would make the fit chase it */
+    double floor_rot, floor_trans;
 } noise_model;
 
 static void skew_mul(double out[3][3], const double M[3][3], const double v[3]) {
@@ -181,8 +184,8 @@ static void whiten_column(double w[6], const double *M, int ncol, int k, double 
 typedef struct {
     double H[NP][NP], g[NP]; /* whitened normal equations */
     double F[3][3], u[3];    /* Fisher scoring of the variances */
-    double lever2;           /* sum over the fit of tr(Na Na^T) on translation rows */
     uint64_t used, rejected, invalid;
+    uint64_t used_index_sum; /* with used, tells a changed set of samples in the fit */
 } pass_sums;
 
 /* p += sample c's whitened normal equations (w: its whitened residual) */
@@ -231,13 +234,11 @@ static void add_noise_moments(pass_sums *p, const chain_lin *c, double Ccho[6][6
             p->u[k] += x * x;
         }
     }
-    for (i = 3; i < 6; i++)
-        for (k = 0; k < 3; k++) p->lever2 += c->Na[i][k] * c->Na[i][k];
 }
 
-/* One pass over the recording at (X, Y, m). */
+/* One pass over the recording at (X, Y, m), samples beyond chi2 left out. */
 static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, size_t n,
-                       const axxb_rt *X, const axxb_rt *Y, const noise_model *m,
+                       const axxb_rt *X, const axxb_rt *Y, const noise_model *m, double chi2,
                        pass_sums *p) {
     size_t s;
     int k, l;
@@ -259,11 +260,12 @@ static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
         for (i = 0; i < 6; i++) w[i] = c.r[i];
         axxb__cholesky_forward(&Ccho[0][0], 6, 6, w);
         for (i = 0; i < 6; i++) m2 += w[i] * w[i];
-        if (!(m2 <= AXXB_BATCH_CHI2)) {
+        if (!(m2 <= chi2)) {
             p->rejected++;
             continue;
         }
         p->used++;
+        p->used_index_sum += (uint64_t)s;
         add_normal_equations(p, &c, Ccho, w);
         add_noise_moments(p, &c, Ccho, w);
     }
@@ -278,14 +280,21 @@ static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
  * order of), and the variances from those medians. 0 when no candidate is valid. */
 static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, size_t n,
                        const axxb_rt *X, axxb_rt *Y, noise_model *m) {
-    static const double tiny = 1e-15; /* relative floor: exact data still factor */
-    axxb_median_buf rot, trans, tsize;
-    double best = HUGE_VAL, best_rot = 0.0, best_trans = 0.0, scale;
+    /* exact data: rounding is ~1e-16 of the scales; the fit's sigmas stay well above */
+    static const double floor_rel = 1e-10;
+    axxb_median_buf rot, trans;
+    double best = HUGE_VAL, best_rot = 0.0, best_trans = 0.0, scale = 0.0;
     size_t k, j;
     size_t nc = n < START_CANDIDATES ? n : START_CANDIDATES;
     size_t np = n < START_PROBES ? n : START_PROBES;
     int found = 0;
-    axxb__median_clear(&tsize);
+    /* the translations' scale, so that the medians (floats) hold unit-free values */
+    for (j = 0; j < np; j++) {
+        axxb_rt Bj, Lj;
+        if (sample_parts(&Lj, &Bj, mount, TA, TB, j * n / np))
+            scale = fmax(scale, axxb__norm3(Bj.t));
+    }
+    if (!(scale > 0.0)) scale = 1.0;
     for (k = 0; k < nc; k++) {
         axxb_rt B, L, Yk, Yinv;
         if (!sample_parts(&L, &B, mount, TA, TB, k * n / nc)) continue;
@@ -299,12 +308,11 @@ static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
             chain_of(&E, &Lj, X, &Bj);
             axxb__rt_mul(&T, &Yinv, &E);
             axxb__median_push(&rot, axxb__rot_angle(AXXB__C3(T.R)));
-            axxb__median_push(&trans, axxb__norm3(T.t));
-            if (k == 0) axxb__median_push(&tsize, axxb__norm3(Bj.t));
+            axxb__median_push(&trans, axxb__norm3(T.t) / scale);
         }
         if (rot.n == 0) continue;
         {
-            double mr = axxb__median_of(&rot), mt = axxb__median_of(&trans);
+            double mr = axxb__median_of(&rot), mt = axxb__median_of(&trans) * scale;
             if (!found || mr * mt < best) {
                 best = mr * mt;
                 best_rot = mr;
@@ -315,46 +323,69 @@ static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
         }
     }
     if (!found) return 0;
-    scale = tsize.n > 0 ? axxb__median_of(&tsize) : 0.0;
-    if (!(scale > 0.0)) scale = best_trans > 0.0 ? best_trans : 1.0;
-    /* a chain residual carries the candidate's noise and the probe's: half of it a sample */
+    m->floor_rot = floor_rel * floor_rel;
+    m->floor_trans = floor_rel * floor_rel * scale * scale;
+    /* A probe's residual against the candidate's chain carries both samples' noise: a
+     * sample's variance a component is half of the residual's. The first pass measures
+     * against that one chain, though, whose noise every residual shares: its weights
+     * are for the residual's, twice a sample's. */
     {
         double vr = 0.5 * (best_rot / CHI3_MEDIAN) * (best_rot / CHI3_MEDIAN);
         double vt = 0.5 * (best_trans / CHI3_MEDIAN) * (best_trans / CHI3_MEDIAN);
-        if (!(vr > tiny * tiny)) vr = tiny * tiny;
-        if (!(vt > tiny * tiny * scale * scale)) vt = tiny * tiny * scale * scale;
-        m->a = 0.5 * vr;
-        m->c = 0.5 * vr;
-        m->e = 0.5 * vt;
+        m->a = fmax(vr, m->floor_rot);
+        m->c = fmax(vr, m->floor_rot);
+        m->e = fmax(2.0 * vt, m->floor_trans);
     }
     return 1;
 }
 
-/* m <- the Fisher scoring update of the variances, with the degrees of freedom the 12
- * unknowns take; each kept above a floor relative to the others, so that C_i stays
- * positive definite (a variance the data put at or below 0 is one they cannot tell
- * from 0). Unchanged when the three are not separable (F singular). */
-static void update_noise(noise_model *m, const pass_sums *p) {
-    double F[3][3], th[3], dof, rot, lever;
-    int i, j;
-    for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) F[i][j] = p->F[i][j];
-        th[i] = p->u[i];
+/* *out <- m with the Fisher scoring update of the variances (theta = F^-1 u), with the degrees of
+ * freedom the 12 unknowns take, none below its floor: a variance the data put below it
+ * is held there and the others solved again without it (F's rows for it moved to the
+ * right-hand side), since a clamp alone would leave them fitted to its negative
+ * value. Unchanged when they are not separable (F singular). */
+static void update_noise(noise_model *out, const noise_model *m, const pass_sums *p) {
+    const double floors[3] = {m->floor_rot, m->floor_rot, m->floor_trans};
+    double th[3], dof = 6.0 * (double)p->used;
+    int held[3] = {0, 0, 0}, round, i, j;
+    *out = *m;
+    for (round = 0; round < 3; round++) {
+        double F[3][3], u[3];
+        int free_[3], nf = 0, worst = -1;
+        for (i = 0; i < 3; i++)
+            if (!held[i]) free_[nf++] = i;
+        for (i = 0; i < nf; i++) {
+            u[i] = p->u[free_[i]] * dof / (dof - NP);
+            for (j = 0; j < 3; j++)
+                if (held[j]) u[i] -= p->F[free_[i]][j] * floors[j];
+            for (j = 0; j < nf; j++) F[i][j] = p->F[free_[i]][free_[j]];
+        }
+        if (axxb__cholesky(&F[0][0], 3, nf) != 0 || (axxb__cholesky_solve(&F[0][0], 3, nf, u),
+                                                      !axxb__all_finite(u, nf))) {
+            return; /* *out is m */
+        }
+        for (i = 0; i < 3; i++) th[i] = floors[i];
+        for (i = 0; i < nf; i++) {
+            th[free_[i]] = u[i];
+            if (!(u[i] >= floors[free_[i]]) &&
+                (worst < 0 || u[i] / floors[free_[i]] < th[worst] / floors[worst]))
+                worst = free_[i];
+        }
+        if (worst < 0) break;
+        held[worst] = 1;
+        th[worst] = floors[worst];
+        if (round == 2) break; /* all three held */
     }
-    if (axxb__cholesky(&F[0][0], 3, 3) != 0) return;
-    axxb__cholesky_solve(&F[0][0], 3, 3, th);
-    dof = 6.0 * (double)p->used;
-    for (i = 0; i < 3; i++) th[i] *= dof / (dof - NP);
-    rot = (th[0] > 0.0 ? th[0] : 0.0) + (th[1] > 0.0 ? th[1] : 0.0);
-    if (!(rot > 0.0)) rot = m->a + m->c;
-    lever = p->lever2 / (3.0 * (double)p->used);
-    for (i = 0; i < 2; i++)
-        if (!(th[i] > 1e-6 * rot)) th[i] = 1e-6 * rot;
-    if (!(th[2] > 1e-6 * rot * lever)) th[2] = 1e-6 * rot * lever;
-    if (!axxb__all_finite(th, 3)) return;
-    m->a = th[0];
-    m->c = th[1];
-    m->e = th[2];
+    for (i = 0; i < 3; i++) th[i] = fmax(th[i], floors[i]);
+    out->a = th[0];
+    out->c = th[1];
+    out->e = th[2];
+}
+
+/* whether the variances moved by under 1% (what that does to X is far below its sigma) */
+static int noise_settled(const noise_model *a, const noise_model *b) {
+    return fabs(a->a - b->a) <= 0.01 * b->a && fabs(a->c - b->c) <= 0.01 * b->c &&
+           fabs(a->e - b->e) <= 0.01 * b->e;
 }
 
 /* T <- (exp([v]x) R, t + dt) */
@@ -373,11 +404,17 @@ static void retract(axxb_rt *T, const double v[6]) {
 static axxb_status batch_fit(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, size_t n,
                              axxb_rt *X, axxb_rt *Y, noise_model *m, pass_sums *p,
                              double L[NP][NP], int *steps) {
-    uint64_t last_used = 0;
-    int it, i;
+    uint64_t last_used = 0, last_sum = 0;
+    int it, i, moving = 1;
     for (it = 0; it < BATCH_STEPS; it++) {
         double step[NP], mahal = 0.0;
-        batch_pass(mount, TA, TB, n, X, Y, m, p);
+        noise_model next;
+        /* While X moves by more than a sigma a step, the residuals measure X's error as
+         * much as the noise, and so do the variances measured from them: the gate is 5x
+         * wider (radius) until then, which still leaves out the gross outliers the
+         * online gate knows (a random pose is thousands of sigmas off) */
+        batch_pass(mount, TA, TB, n, X, Y, m, moving ? 25.0 * AXXB_BATCH_CHI2 : AXXB_BATCH_CHI2,
+                   p);
         if (p->used < MIN_FIT) return AXXB_ERR_TOO_FEW_MOTIONS;
         memcpy(L, p->H, sizeof p->H);
         if (axxb__cholesky(&L[0][0], NP, NP) != 0) return AXXB_ERR_SOLVER;
@@ -385,15 +422,25 @@ static axxb_status batch_fit(axxb_mount mount, const axxb_tf *TA, const axxb_tf 
         axxb__cholesky_solve(&L[0][0], NP, NP, step);
         if (!axxb__all_finite(step, NP)) return AXXB_ERR_SOLVER;
         for (i = 0; i < NP; i++) mahal -= step[i] * p->g[i];
-        /* converged: the step is a millionth of a sigma, on the same samples */
-        if (mahal < 1e-12 && p->used == last_used) break;
+        update_noise(&next, m, p);
+        /* converged: the step is a thousandth of a sigma, on the same samples, with the
+         * noise that weighed them what they measure (so X, this pass's covariance and
+         * the noise reported agree) */
+        if (mahal < 1e-6 && p->used == last_used && p->used_index_sum == last_sum &&
+            noise_settled(&next, m))
+            return AXXB_OK;
+        if (mahal < 1.0) moving = 0;
         last_used = p->used;
+        last_sum = p->used_index_sum;
         retract(X, step);
         retract(Y, step + 6);
-        update_noise(m, p);
+        *m = next;
         (*steps)++;
     }
-    return AXXB_OK;
+    /* Gauss-Newton from a gated start converges in 5-10 steps; a fit still moving
+     * after 30 (samples swapping in and out of the fit, or data no chain model fits)
+     * has no X to report */
+    return AXXB_ERR_SOLVER;
 }
 
 axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
@@ -406,7 +453,8 @@ axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
     axxb_status st;
     int steps = 0, i, j;
     if (est == NULL || T_base_gripper == NULL || T_camera_target == NULL ||
-        (mount != AXXB_EYE_IN_HAND && mount != AXXB_EYE_TO_HAND) || est->status != AXXB_OK)
+        (mount != AXXB_EYE_IN_HAND && mount != AXXB_EYE_TO_HAND) || est->status != AXXB_OK ||
+        axxb_tf_check(&est->X, AXXB_DEFAULT_ORTHONORMAL_TOL) != AXXB_OK)
         return AXXB_ERR_BAD_CONFIG;
     if (info != NULL) memset(info, 0, sizeof *info);
     axxb__rt_from_tf(&X, &est->X);
@@ -422,18 +470,18 @@ axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
     if (st != AXXB_OK) return st;
     /* the covariance of X: the information's inverse with Y marginalised */
     {
-        axxb_estimate out = *est;
+        double cov[6][6];
         for (j = 0; j < 6; j++) {
             double e[NP] = {0};
             e[j] = 1.0;
             axxb__cholesky_solve(&L[0][0], NP, NP, e);
-            for (i = 0; i < 6; i++) out.cov[i][j] = e[i];
+            for (i = 0; i < 6; i++) cov[i][j] = e[i];
         }
-        if (!axxb__all_finite(&out.cov[0][0], 36)) return AXXB_ERR_SOLVER;
-        axxb__rt_to_tf(&out.X, &X);
-        out.sigma_rot_rad = sqrt(out.cov[0][0] + out.cov[1][1] + out.cov[2][2]);
-        out.sigma_trans_m = sqrt(out.cov[3][3] + out.cov[4][4] + out.cov[5][5]);
-        *est = out;
+        if (!axxb__all_finite(&cov[0][0], 36)) return AXXB_ERR_SOLVER;
+        memcpy(est->cov, cov, sizeof cov);
+        axxb__rt_to_tf(&est->X, &X);
+        est->sigma_rot_rad = sqrt(cov[0][0] + cov[1][1] + cov[2][2]);
+        est->sigma_trans_m = sqrt(cov[3][3] + cov[4][4] + cov[5][5]);
     }
     if (info != NULL) {
         info->robot_rot_rad = sqrt(m.a);

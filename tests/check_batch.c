@@ -185,9 +185,38 @@ START_TEST(test_batch_refuses_bad_calls) {
     ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 0, NULL),
                      AXXB_ERR_TOO_FEW_MOTIONS);
     ck_assert_int_eq(memcmp(&est, &before, sizeof est), 0);
+    est.X.m[0][0] = NAN; /* nor is an X that is no rigid transform */
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 100, NULL),
+                     AXXB_ERR_BAD_CONFIG);
+    est = before;
     est.status = AXXB_ERR_PARALLEL_AXES; /* only a determined X is a start */
     ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 100, NULL),
                      AXXB_ERR_BAD_CONFIG);
+}
+END_TEST
+
+/* Camera poses that no chain fits (random), from an ok start: the fit never settles,
+ * and says so instead of reporting the X it stopped at. */
+START_TEST(test_batch_data_no_chain_fits_fail) {
+    static tu_stream s;
+    int m;
+    for (m = 0; m < 2; m++) {
+        axxb_estimate est, before;
+        axxb_batch_info info;
+        tu_rng g;
+        int i;
+        tu_scattered_stream(&s, MOUNTS[m], 120, 21u + (uint64_t)m);
+        tu_rng_init(&g, 17);
+        for (i = 0; i < s.n; i++) tu_random_tf(&g, &s.T_ct[i], 0.0, 3.0, 1.0);
+        memset(&est, 0, sizeof est);
+        est.status = AXXB_OK;
+        est.X = s.X;
+        before = est;
+        ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 120, &info),
+                         AXXB_ERR_SOLVER);
+        ck_assert_int_eq(memcmp(&est, &before, sizeof est), 0);
+        ck_assert_int_eq(info.iterations, 30);
+    }
 }
 END_TEST
 
@@ -238,6 +267,7 @@ Suite *batch_suite(void) {
     tcase_add_test(tc, test_batch_leaves_outliers_out);
     tcase_add_test(tc, test_batch_unit_invariance);
     tcase_add_test(tc, test_batch_refuses_bad_calls);
+    tcase_add_test(tc, test_batch_data_no_chain_fits_fail);
     tcase_add_test(tc, test_batch_skips_invalid_poses);
 #endif
     suite_add_tcase(s, tc);
