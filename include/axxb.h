@@ -799,12 +799,15 @@ axxb_status axxb_estimate_get(const axxb_calib *c, axxb_estimate *est);
 /* What axxb_refine_batch measured. The noise is per axis, one standard deviation, of a
  * model in which every pose has an isotropic rotation error and an isotropic
  * translation error of its own, independent: the robot's rotation error also moves
- * the chain's translation through its lever (the camera-to-target distance, or the
- * robot's reach eye-to-hand), which is how it is told from the camera's. The robot's
- * and the camera's translation errors enter a recording of absolute poses alike, so
- * only their sum is measured. A variance the data cannot tell from 0 (on exact data,
- * or where the lever hardly varies) is reported at its floor, 1e-10 rad or 1e-10 of the
- * largest camera translation. */
+ * the chain's translation through its lever (the target's position in the gripper
+ * frame: eye-in-hand about the camera-to-target distance, eye-to-hand the target's
+ * offset on the flange), which is how it is told from the camera's. A lever short
+ * against translation noise over rotation noise (a target a few cm off the flange,
+ * 1 mrad and 2 mm) leaves the split arbitrary and only the sum of the two measured.
+ * The robot's and the camera's translation errors enter a recording of absolute poses
+ * alike, so only their sum is measured. A variance the data cannot tell from 0 (exact
+ * data, or that split) is reported at its floor, 1e-10 rad or 1e-10 of the camera
+ * translations' median. */
 typedef struct {
     double robot_rot_rad;
     double camera_rot_rad;
@@ -836,8 +839,9 @@ typedef struct {
  * covariance (est's tangent space; the fit's information, the constant transform
  * marginalised); every other field stays the online run's. info (may be NULL) says
  * what was measured; on a failure, only the counts of the last pass over the arrays
- * (0 when none was made). Otherwise *est is unchanged, and the status is
- * AXXB_ERR_BAD_CONFIG (a NULL array, an unknown mount, or est not AXXB_OK),
+ * and the steps taken (0 when none was made). Otherwise *est is unchanged, and the
+ * status is AXXB_ERR_BAD_CONFIG (a NULL array, an unknown mount, est not AXXB_OK or
+ * its X no rigid transform),
  * AXXB_ERR_TOO_FEW_MOTIONS (fewer than 50 samples in the fit: the variances measured
  * from fewer are too uncertain for the weighted fit to beat the online estimate) or
  * AXXB_ERR_SOLVER (the fit's system not positive definite, a step not finite, or no

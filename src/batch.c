@@ -146,7 +146,7 @@ static void linearise(axxb_mount mount, const axxb_rt *L, const axxb_rt *B, cons
                 }
         } else {
             /* the robot's rotation error turns L = A^-1 as a whole, translation too:
-             * its lever is the target's position in the base */
+             * its lever is L X B's translation, the target's offset on the flange */
             skew_mul(S, AXXB__C3(RYt), tLXB);
             for (i = 0; i < 3; i++)
                 for (j = 0; j < 3; j++) {
@@ -288,13 +288,22 @@ static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
     size_t nc = n < START_CANDIDATES ? n : START_CANDIDATES;
     size_t np = n < START_PROBES ? n : START_PROBES;
     int found = 0;
-    /* the translations' scale, so that the medians (floats) hold unit-free values */
+    /* The translations' scale: the median camera translation of the probes (one absurd
+     * pose must not set it), taken over their largest so that the medians, floats,
+     * hold unit-free values. */
     for (j = 0; j < np; j++) {
         axxb_rt Bj, Lj;
         if (sample_parts(&Lj, &Bj, mount, TA, TB, j * n / np))
             scale = fmax(scale, axxb__norm3(Bj.t));
     }
     if (!(scale > 0.0)) scale = 1.0;
+    axxb__median_clear(&trans);
+    for (j = 0; j < np; j++) {
+        axxb_rt Bj, Lj;
+        if (sample_parts(&Lj, &Bj, mount, TA, TB, j * n / np))
+            axxb__median_push(&trans, axxb__norm3(Bj.t) / scale);
+    }
+    if (trans.n > 0 && axxb__median_of(&trans) > 0.0) scale *= axxb__median_of(&trans);
     for (k = 0; k < nc; k++) {
         axxb_rt B, L, Yk, Yinv;
         if (!sample_parts(&L, &B, mount, TA, TB, k * n / nc)) continue;
@@ -339,11 +348,14 @@ static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
     return 1;
 }
 
-/* *out <- m with the Fisher scoring update of the variances (theta = F^-1 u), with the degrees of
- * freedom the 12 unknowns take, none below its floor: a variance the data put below it
- * is held there and the others solved again without it (F's rows for it moved to the
- * right-hand side), since a clamp alone would leave them fitted to its negative
- * value. Unchanged when they are not separable (F singular). */
+/* *out <- m with the Fisher scoring update of the variances (theta = F^-1 u), with the
+ * degrees of freedom the 12 unknowns take, none below its floor: a variance the data put
+ * below it is held there and the others solved again without it (F's rows for it
+ * moved to the right-hand side), since a clamp alone would leave them fitted to its
+ * negative value. Greedy: a variance once held is not released, which can miss the
+ * box-constrained optimum when two fall below their floors at once (exact or nearly
+ * exact data only: on noisy data at most one is ever held). Unchanged when they are
+ * not separable (F singular). */
 static void update_noise(noise_model *out, const noise_model *m, const pass_sums *p) {
     const double floors[3] = {m->floor_rot, m->floor_rot, m->floor_trans};
     double th[3], dof = 6.0 * (double)p->used;
@@ -376,6 +388,12 @@ static void update_noise(noise_model *out, const noise_model *m, const pass_sums
         th[worst] = floors[worst];
         if (round == 2) break; /* all three held */
     }
+    /* A variance falls by at most 100x an update: while X is still off, a step that
+     * fits the residuals well can put a variance near 0 before the next pass has
+     * measured it at the new X, and the gate would then leave out every sample. */
+    th[0] = fmax(th[0], 0.01 * m->a);
+    th[1] = fmax(th[1], 0.01 * m->c);
+    th[2] = fmax(th[2], 0.01 * m->e);
     for (i = 0; i < 3; i++) th[i] = fmax(th[i], floors[i]);
     out->a = th[0];
     out->c = th[1];

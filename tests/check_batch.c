@@ -47,19 +47,92 @@ START_TEST(test_batch_exact_data_give_x) {
 }
 END_TEST
 
+/* Short noisy recordings from the online start keep every good sample: the first
+ * pass's residuals carry the start chain's noise too, and weighed by one sample's
+ * variance 10-25% of them fell out (and 50-60 sample recordings failed). Exact data
+ * from the true X: floors tied to the data, not to the variances of the step before
+ * (which collapsed until every sample was out). */
+START_TEST(test_batch_keeps_good_samples) {
+    static tu_stream s;
+    int m, k;
+    for (m = 0; m < 2; m++)
+        for (k = 0; k < 10; k++) {
+            axxb_estimate est;
+            axxb_batch_info info;
+            tu_rng g;
+            tu_rng_init(&g, 300u + (uint64_t)k);
+            tu_scattered_stream(&s, MOUNTS[m], 60, 300u + (uint64_t)k);
+            tu_add_benchmark_noise(&g, &s);
+            ck_assert_int_eq(online(&s, &est), AXXB_OK);
+            ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 60, &info),
+                             AXXB_OK);
+            /* one false rejection in 10^4 */
+            ck_assert_msg(info.samples_used >= 59, "mount %d seed %d: %d of 60 in the fit", m,
+                          k, (int)info.samples_used);
+        }
+    for (m = 0; m < 2; m++) {
+        axxb_estimate est;
+        axxb_batch_info info;
+        double rot, trans;
+        tu_scattered_stream(&s, MOUNTS[m], 200, 40u + (uint64_t)m);
+        memset(&est, 0, sizeof est);
+        est.status = AXXB_OK;
+        est.X = s.X;
+        ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 200, &info), AXXB_OK);
+        ck_assert_uint_eq(info.samples_used, 200);
+        tu_tf_error(&est.X, &s.X, &rot, &trans);
+        ck_assert_msg(rot < 1e-12 && trans < 1e-12, "mount %d: %g rad, %g m", m, rot, trans);
+    }
+}
+END_TEST
+
+/* Nearly exact data (1e-7 rad and m of noise) from a start 0.5 deg and 9 mm off, many
+ * sigmas: the first steps' residuals are X's error more than noise, and a variance
+ * that fell to its floor in one update left every sample out. */
+START_TEST(test_batch_converges_from_a_start_many_sigmas_off) {
+    static tu_stream s;
+    int m, k;
+    for (m = 0; m < 2; m++)
+        for (k = 0; k < 8; k++) {
+            axxb_estimate est;
+            axxb_batch_info info;
+            double rot, trans;
+            tu_rng g;
+            int i;
+            tu_scattered_stream(&s, MOUNTS[m], 100, 500u + (uint64_t)k);
+            tu_rng_init(&g, 500u + (uint64_t)k);
+            for (i = 0; i < s.n; i++) {
+                tu_perturb(&g, &s.T_bg[i], 1e-7, 1e-7);
+                tu_perturb(&g, &s.T_ct[i], 1e-7, 1e-7);
+            }
+            memset(&est, 0, sizeof est);
+            est.status = AXXB_OK;
+            est.X = s.X;
+            tu_perturb(&g, &est.X, 0.005, 0.005);
+            ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 100, &info),
+                             AXXB_OK);
+            tu_tf_error(&est.X, &s.X, &rot, &trans);
+            ck_assert_msg(rot < 1e-6 && trans < 1e-6, "mount %d seed %d: %g rad, %g m", m, k,
+                          rot, trans);
+        }
+}
+END_TEST
+
 /* Over 20 noisy benchmark streams a case: the error is within the refined sigmas as a
  * calibrated 1-sigma would be, the noise is measured, and the refinement is not worse
  * than the online estimate it starts from (RMS over the streams). The robot's rotation
- * noise is told from the camera's by its lever, which must vary: eye-to-hand that is
- * the target's position in the base, and a smooth stream's +-0.15 m hardly moves it
- * (measured there: 1.47 and 1.29 mrad for 1 and 2), so that case checks the
- * translation noise alone, and scattered poses check the split. */
+ * noise is told from the camera's by its lever: eye-in-hand the camera-to-target
+ * distance, eye-to-hand the target's offset on the gripper, which the benchmark's
+ * streams make 6 cm: too short to split them there (each run splits them its own
+ * way), so that case checks their sum, which the rotation residuals alone measure,
+ * and scattered poses (a target anywhere in a 1 m cube) check the split. */
 START_TEST(test_batch_noisy_streams_measure_their_noise) {
     static tu_stream s;
     int cs;
     for (cs = 0; cs < 3; cs++) {
         int m = cs == 0 ? 0 : 1, scattered = cs == 2;
-        double robot = 0.0, camera = 0.0, tr = 0.0, ss_on[2] = {0, 0}, ss_b[2] = {0, 0};
+        double robot = 0.0, camera = 0.0, rot2 = 0.0, tr = 0.0, ss_on[2] = {0, 0},
+               ss_b[2] = {0, 0};
         int k, within2[2] = {0, 0}, runs = 20;
         for (k = 0; k < runs; k++) {
             axxb_estimate est;
@@ -85,13 +158,24 @@ START_TEST(test_batch_noisy_streams_measure_their_noise) {
             within2[1] += trans <= 2.0 * est.sigma_trans_m;
             robot += info.robot_rot_rad / runs;
             camera += info.camera_rot_rad / runs;
+            rot2 += (info.robot_rot_rad * info.robot_rot_rad +
+                     info.camera_rot_rad * info.camera_rot_rad) / runs;
+            /* each run's sum too (3.4 sd of 600 degrees of freedom): where the data
+             * put one variance below 0, clamping it alone left the other fitted to
+             * the negative value, up to 47% over in case 1 */
+            ck_assert_msg(fabs(hypot(info.robot_rot_rad, info.camera_rot_rad) / sqrt(5e-6) - 1.0) <
+                              0.1,
+                          "case %d run %d: rotation noise together %g rad", cs, k,
+                          hypot(info.robot_rot_rad, info.camera_rot_rad));
             tr += info.trans_m / runs;
             ck_assert_uint_ge(info.samples_used, 198);
         }
         ck_assert_msg(within2[0] >= 17 && within2[1] >= 17, "case %d: within 2 sigma %d, %d of 20",
                       cs, within2[0], within2[1]);
         /* the streams' noise: robot 1 mrad, camera 2 mrad, translations 1 and 2 mm */
-        ck_assert_msg(fabs(tr / sqrt(5e-6) - 1.0) < 0.15, "case %d: translation noise %g m", cs, tr);
+        ck_assert_msg(fabs(tr / sqrt(5e-6) - 1.0) < 0.1, "case %d: translation noise %g m", cs, tr);
+        ck_assert_msg(fabs(sqrt(rot2 / 5e-6) - 1.0) < 0.1, "case %d: rotation noise, robot and "
+                      "camera together, %g rad", cs, sqrt(rot2));
         if (cs != 1)
             ck_assert_msg(fabs(robot / 1e-3 - 1.0) < 0.15 && fabs(camera / 2e-3 - 1.0) < 0.15,
                           "case %d: rotation noise measured %g, %g rad", cs, robot, camera);
@@ -263,6 +347,8 @@ Suite *batch_suite(void) {
 #ifndef AXXB_NO_BATCH
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, test_batch_exact_data_give_x);
+    tcase_add_test(tc, test_batch_keeps_good_samples);
+    tcase_add_test(tc, test_batch_converges_from_a_start_many_sigmas_off);
     tcase_add_test(tc, test_batch_noisy_streams_measure_their_noise);
     tcase_add_test(tc, test_batch_leaves_outliers_out);
     tcase_add_test(tc, test_batch_unit_invariance);

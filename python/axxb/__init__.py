@@ -12,7 +12,9 @@ Conventions (those of include/axxb.h and of OpenCV's calibrateHandEye):
 Entry points:
 
     Calibrator(**config)          online: push(T_base_gripper, T_camera_target, t=None)
-    calibrate(T_bg, T_ct, **config)            batch: (N, 4, 4) arrays -> Estimate
+    calibrate(T_bg, T_ct, **config)            batch: (N, 4, 4) arrays -> Estimate (fused
+                                  mode: refined over the whole batch, est.batch a BatchFit;
+                                  batch_refine=False for the online estimate alone)
     calibrate_hand_eye(R_g2b, t_g2b, R_t2c, t_t2c, **config)   cv2.calibrateHandEye's form
     read_stream(path_or_file, layout="quat")   samples of a text pose stream
     calibrate_file(path_or_file, **config)     a stream through the calibrator -> Estimate

@@ -150,11 +150,14 @@ class Detections(List[Detection]):
     def calibrate(self, **config: Any) -> Any:
         """axxb.calibrate on these samples (config: mount, mode, ...): the estimate that
         build/axxb makes of the written stream. The mount defaults to the one given to
-        detect_poses, as build/axxb takes it from the stream's header."""
+        detect_poses, as build/axxb takes it from the stream's header; batch_refine
+        to False, build/axxb's online estimate (True refines it over all samples, from
+        50 of them: axxb.calibrate)."""
         from ._core import calibrate
 
         if self.mount is not None:
             config.setdefault("mount", self.mount)
+        config.setdefault("batch_refine", False)
         return calibrate(self.T_base_gripper, self.T_camera_target, t=self.t, **config)
 
 
