@@ -15,8 +15,8 @@
 #   make bench-fused  the fused mode against OpenCV's five methods (bench/fused_bench.py,
 #                     issue 3): output in build/bench/fused/, tables in docs/FUSED.md.
 #                     Apart from make bench, which it would take past 20 minutes: the
-#                     first run costs ~75 minutes on 2 cores (OpenCV on 500 streams of
-#                     200 samples, all pairs), later ones a few seconds, since OpenCV's
+#                     first run costs 17-75 minutes on 2 cores, by machine (OpenCV on
+#                     500 streams of 200 samples, all pairs), later ones a few seconds, since OpenCV's
 #                     results are cached in build/bench/opencv-cache.json (keyed by the
 #                     exact inputs). make bench-quick runs it at its --quick size.
 #   make bench-holdout  on each real image folder, how well each method's X predicts the
