@@ -6,7 +6,8 @@
 #                    build/axxb-score (estimate vs a stream's reference)
 #   make test-cli    the CLI tests (tests/cli/run.sh), bad inputs also under ASan+UBSan
 #   make demo        simulate, calibrate, print the error against the truth
-#   make fuzz        libFuzzer on the line parser and the push path, FUZZ_SECONDS long
+#   make fuzz        libFuzzer on the line parser and the push path, then on the batch
+#                    refinement, FUZZ_SECONDS each
 #   make bench-cli   throughput against the parse-only floor, and peak memory
 
 .PHONY: tools test-cli demo fuzz bench-cli
@@ -78,10 +79,17 @@ $(BUILD)/fuzz/fuzz_stream: fuzz/fuzz_stream.c $(TOOLS_SRC) $(TOOLS_HDR) $(LIB_SR
 	$(FUZZ_CC) $(FUZZ_FLAGS) fuzz/fuzz_stream.c tools/stream.c tools/pose.c $(LIB_SRC) -o $@ \
 	  $(LAPACK_LIBS) -lm
 
-fuzz: $(BUILD)/fuzz/fuzz_stream
-	mkdir -p $(BUILD)/fuzz/corpus
+# The batch refinement's target (fuzz/fuzz_batch.c) builds consistent chains from its
+# bytes, so it needs no seeds; a sample takes up to 31 bytes.
+$(BUILD)/fuzz/fuzz_batch: fuzz/fuzz_batch.c $(LIB_SRC) $(BUILD)/fuzz/fuzz_stream | $(BUILD)/fuzz
+	$(FUZZ_CC) $(FUZZ_FLAGS) fuzz/fuzz_batch.c $(LIB_SRC) -o $@ $(LAPACK_LIBS) -lm
+
+fuzz: $(BUILD)/fuzz/fuzz_stream $(BUILD)/fuzz/fuzz_batch
+	mkdir -p $(BUILD)/fuzz/corpus $(BUILD)/fuzz/corpus-batch
 	$(BUILD)/fuzz/fuzz_stream -max_total_time=$(FUZZ_SECONDS) -max_len=4096 \
 	  -print_final_stats=1 $(BUILD)/fuzz/corpus fuzz/seeds
+	$(BUILD)/fuzz/fuzz_batch -max_total_time=$(FUZZ_SECONDS) -max_len=8192 \
+	  -print_final_stats=1 $(BUILD)/fuzz/corpus-batch
 
 # ---- benchmark ------------------------------------------------------------------------------
 bench-cli: tools $(BUILD)/parse_floor
