@@ -4,7 +4,8 @@
  *
  * The robot wanders (a random walk of small and large motions); the camera sees a
  * fixed target. Poses are exact, so every calibration should match the true X to
- * rounding. Usage: example [samples] [seed]
+ * rounding. At the end, the recording (its first MAX_KEPT samples) refined as a whole
+ * by axxb_refine_batch, which host builds have. Usage: example [samples] [seed]
  */
 #include <math.h>
 #include <stdio.h>
@@ -12,7 +13,10 @@
 
 #include "axxb.h"
 
+#define MAX_KEPT 1000
+
 static unsigned long long rng_state;
+static axxb_tf kept_robot[MAX_KEPT], kept_camera[MAX_KEPT]; /* the recording, for the batch */
 
 static double uniform(double lo, double hi) {
     /* xorshift64*: small, seeded, the same on every machine */
@@ -41,6 +45,7 @@ int main(int argc, char **argv) {
     const double x_t[3] = {0.05, -0.02, 0.10}, x_r[3] = {0.1, -0.2, 1.5};
     const double w_t[3] = {0.6, 0.1, 0.0}, w_r[3] = {3.0, 0.1, 0.2};
     long i;
+    size_t kept = 0;
     int made = 0;
 
     rng_state = argc > 2 ? strtoull(argv[2], NULL, 10) : 2026;
@@ -70,6 +75,10 @@ int main(int argc, char **argv) {
             fprintf(stderr, "sample %ld: %s\n", i + 1, axxb_strerror(st));
             continue;
         }
+        if (kept < MAX_KEPT) {
+            kept_robot[kept] = T_base_gripper;
+            kept_camera[kept++] = T_camera_target;
+        }
         if (res.calibrated) {
             double rot, trans;
             axxb_tf_distance(&rot, &trans, &res.estimate.X, &X);
@@ -87,5 +96,22 @@ int main(int argc, char **argv) {
     for (i = 0; i < 4; i++)
         printf("  % .12f % .12f % .12f % .12f\n", res.estimate.X.m[i][0], res.estimate.X.m[i][1],
                res.estimate.X.m[i][2], res.estimate.X.m[i][3]);
+    {
+        axxb_batch_info info;
+        double rot, trans;
+        axxb_status st = axxb_refine_batch(&res.estimate, cfg.mount, kept_robot, kept_camera,
+                                           kept, &info);
+        if (st != AXXB_OK) {
+            printf("batch refinement of %lu samples: %s\n", (unsigned long)kept,
+                   axxb_strerror(st));
+            return 0; /* the online estimate stands */
+        }
+        axxb_tf_distance(&rot, &trans, &res.estimate.X, &X);
+        printf("refined over all %lu samples (%lu in the fit): error %.2e rad %.2e m; "
+               "noise measured %.2g rad (robot), %.2g rad (camera), %.2g m\n",
+               (unsigned long)kept, (unsigned long)info.samples_used, rot, trans,
+               info.robot_rot_rad, info.camera_rot_rad, info.trans_m);
+        if (!(rot < 1e-9 && trans < 1e-9)) return 1; /* exact poses: X to rounding */
+    }
     return 0;
 }
