@@ -130,7 +130,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             tt += est.cov[3 + i][3 + i];
         }
         if (est.sigma_rot_rad != sqrt(tr) || est.sigma_trans_m != sqrt(tt)) abort();
-        if (info.samples_used + info.samples_rejected + info.samples_invalid != n) abort();
+        if (info.samples_used + info.samples_rejected + info.samples_invalid +
+                info.samples_repeated !=
+            n)
+            abort();
         if (info.samples_used < 50) abort();
         if (!(info.robot_rot_rad > 0.0) || !(info.camera_rot_rad > 0.0) || !(info.trans_m > 0.0))
             abort();

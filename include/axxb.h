@@ -818,6 +818,8 @@ typedef struct {
                                   Mahalanobis norm, 6 degrees of freedom) */
     uint64_t samples_invalid;  /* a pose axxb_tf_check refused (the default tolerance):
                                   left out, as a push would leave it */
+    uint64_t samples_repeated; /* the previous valid sample again, bit for bit (as
+                                  AXXB_OUTCOME_REPEAT): left out, no new measurement */
     int iterations;            /* Gauss-Newton steps taken */
 } axxb_batch_info;
 

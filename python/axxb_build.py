@@ -201,6 +201,7 @@ typedef struct {
     uint64_t samples_used;
     uint64_t samples_rejected;
     uint64_t samples_invalid;
+    uint64_t samples_repeated;
     int iterations;
     ...;
 } axxb_batch_info;

@@ -50,6 +50,9 @@
  * 0.045 / 0.045 (translation alike: 1.32 / 1.29 and 1.77 / 1.75 mm at 50). At 50 the
  * refinement is no worse in any of the four; at 25 it is a wash, at 12 worse. */
 #define MIN_FIT 50
+/* The variances' floors, relative to the data's scales: on exact data the residuals
+ * are rounding, ~1e-16 of them, and the fit's sigmas must stay well above it. */
+#define FLOOR_REL 1e-10
 /* median of the chi distribution of 3 degrees of freedom */
 #define CHI3_MEDIAN 1.5382
 
@@ -184,7 +187,7 @@ static void whiten_column(double w[6], const double *M, int ncol, int k, double 
 typedef struct {
     double H[NP][NP], g[NP]; /* whitened normal equations */
     double F[3][3], u[3];    /* Fisher scoring of the variances */
-    uint64_t used, rejected, invalid;
+    uint64_t used, rejected, invalid, repeated;
     uint64_t used_index_sum; /* with used, tells a changed set of samples in the fit */
 } pass_sums;
 
@@ -240,8 +243,8 @@ static void add_noise_moments(pass_sums *p, const chain_lin *c, double Ccho[6][6
 static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, size_t n,
                        const axxb_rt *X, const axxb_rt *Y, const noise_model *m, double chi2,
                        pass_sums *p) {
-    size_t s;
-    int k, l;
+    size_t s, last = 0;
+    int k, l, has_last = 0;
     memset(p, 0, sizeof *p);
     for (s = 0; s < n; s++) {
         axxb_rt B, L;
@@ -252,6 +255,15 @@ static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
             p->invalid++;
             continue;
         }
+        /* the previous valid sample again, bit for bit: a logger holding its value,
+         * no new measurement (AXXB_OUTCOME_REPEAT); k copies would weigh it k times */
+        if (has_last && memcmp(&TA[s], &TA[last], sizeof TA[s]) == 0 &&
+            memcmp(&TB[s], &TB[last], sizeof TB[s]) == 0) {
+            p->repeated++;
+            continue;
+        }
+        has_last = 1;
+        last = s;
         linearise(mount, &L, &B, X, Y, &c);
         if (covariance_factor(Ccho, &c, m) != 0) {
             p->rejected++;
@@ -280,8 +292,6 @@ static void batch_pass(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
  * order of), and the variances from those medians. 0 when no candidate is valid. */
 static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, size_t n,
                        const axxb_rt *X, axxb_rt *Y, noise_model *m) {
-    /* exact data: rounding is ~1e-16 of the scales; the fit's sigmas stay well above */
-    static const double floor_rel = 1e-10;
     axxb_median_buf rot, trans;
     double best = HUGE_VAL, best_rot = 0.0, best_trans = 0.0, scale = 0.0;
     size_t k, j;
@@ -332,8 +342,8 @@ static int batch_start(axxb_mount mount, const axxb_tf *TA, const axxb_tf *TB, s
         }
     }
     if (!found) return 0;
-    m->floor_rot = floor_rel * floor_rel;
-    m->floor_trans = floor_rel * floor_rel * scale * scale;
+    m->floor_rot = FLOOR_REL * FLOOR_REL;
+    m->floor_trans = FLOOR_REL * FLOOR_REL * scale * scale;
     /* A probe's residual against the candidate's chain carries both samples' noise: a
      * sample's variance a component is half of the residual's. The first pass measures
      * against that one chain, though, whose noise every residual shares: its weights
@@ -483,6 +493,7 @@ axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
         info->samples_used = p.used;
         info->samples_rejected = p.rejected;
         info->samples_invalid = p.invalid;
+        info->samples_repeated = p.repeated;
         info->iterations = steps;
     }
     if (st != AXXB_OK) return st;

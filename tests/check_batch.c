@@ -304,6 +304,38 @@ START_TEST(test_batch_data_no_chain_fits_fail) {
 }
 END_TEST
 
+/* Each sample written three times, as a logger holding its value writes it: the
+ * copies are left out and counted, and the fit is the one of the samples alone (to its
+ * convergence). They used to weigh each sample three times: sigmas 1.7x too small. */
+START_TEST(test_batch_leaves_repeats_out) {
+    static tu_stream s, copies;
+    axxb_estimate est, est_copies;
+    axxb_batch_info info, info_copies;
+    double rot, trans;
+    tu_rng g;
+    int i;
+    tu_rng_init(&g, 19);
+    tu_smooth_stream(&g, &s, AXXB_EYE_IN_HAND, 120, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, &s);
+    ck_assert_int_eq(online(&s, &est), AXXB_OK);
+    est_copies = est;
+    for (i = 0; i < 3 * 120; i++) {
+        copies.T_bg[i] = s.T_bg[i / 3];
+        copies.T_ct[i] = s.T_ct[i / 3];
+    }
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 120, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est_copies, AXXB_EYE_IN_HAND, copies.T_bg, copies.T_ct,
+                                       360, &info_copies),
+                     AXXB_OK);
+    ck_assert_uint_eq(info_copies.samples_repeated, 240);
+    ck_assert_uint_eq(info_copies.samples_used, info.samples_used);
+    tu_tf_error(&est.X, &est_copies.X, &rot, &trans);
+    ck_assert_msg(rot < 1e-4 * est.sigma_rot_rad && trans < 1e-4 * est.sigma_trans_m,
+                  "%g rad, %g m apart", rot, trans);
+    ck_assert_double_eq_tol(est_copies.sigma_trans_m / est.sigma_trans_m, 1.0, 1e-3);
+}
+END_TEST
+
 /* Poses axxb_tf_check refuses are left out and counted: the fit is the one without
  * them (to its convergence, a millionth of a sigma). */
 START_TEST(test_batch_skips_invalid_poses) {
@@ -355,6 +387,7 @@ Suite *batch_suite(void) {
     tcase_add_test(tc, test_batch_refuses_bad_calls);
     tcase_add_test(tc, test_batch_data_no_chain_fits_fail);
     tcase_add_test(tc, test_batch_skips_invalid_poses);
+    tcase_add_test(tc, test_batch_leaves_repeats_out);
 #endif
     suite_add_tcase(s, tc);
     return s;

@@ -313,6 +313,9 @@ class BatchFit:
     #: measured noise (chi-square of 6 degrees of freedom over AXXB_BATCH_CHI2, 27.86)
     samples_used: Optional[int] = None
     samples_rejected: Optional[int] = None
+    #: the previous sample again, bit for bit (a logger holding its value): left out,
+    #: as the online calibrator leaves its "repeat"s out
+    samples_repeated: Optional[int] = None
     iterations: Optional[int] = None
 
     @property
@@ -865,12 +868,13 @@ class Calibrator:
         if status != lib.AXXB_OK:
             return replace(est, batch=BatchFit(
                 status=status_name(status), samples_used=int(info.samples_used),
-                samples_rejected=int(info.samples_rejected)))
+                samples_rejected=int(info.samples_rejected),
+                samples_repeated=int(info.samples_repeated)))
         return replace(est, batch=BatchFit(
             status="ok", robot_rot_deg=math.degrees(info.robot_rot_rad),
             camera_rot_deg=math.degrees(info.camera_rot_rad), trans_m=float(info.trans_m),
             samples_used=int(info.samples_used), samples_rejected=int(info.samples_rejected),
-            iterations=int(info.iterations)))
+            samples_repeated=int(info.samples_repeated), iterations=int(info.iterations)))
 
     def _estimate_from(self, e: Any, t: Optional[float] = None) -> Estimate:
         """An Estimate of the C estimate e; t: its sample's time stamp, when that is not

@@ -649,6 +649,14 @@ def test_samples_written_many_times_are_repeats_and_change_nothing(rng, mount):
     assert (bits(again.X) == bits(once.X)).all()
     assert (bits(again.covariance) == bits(once.covariance)).all()
     assert again.samples_accepted == once.samples_accepted
+    # and calibrate's batch refinement leaves them out as well
+    refined, refined_copies = axxb.calibrate(A, B, mount=mount), axxb.calibrate(
+        A[copies], B[copies], mount=mount)
+    assert refined.batch.ok and refined_copies.batch.ok
+    assert refined_copies.batch.samples_repeated == 9 * len(A)
+    assert refined_copies.batch.samples_used == refined.batch.samples_used
+    assert np.allclose(refined_copies.X, refined.X, rtol=0, atol=1e-7)  # both converged
+    assert np.isclose(refined_copies.sigma_trans_m, refined.sigma_trans_m, rtol=1e-3)
 
 
 def test_a_keyword_the_mode_does_not_read_warns():
