@@ -16,7 +16,8 @@ static axxb_status online(const tu_stream *s, axxb_estimate *est) {
     axxb_config_default(&cfg);
     cfg.mount = s->mount;
     ck_assert_int_eq(axxb_init(&c, &cfg), AXXB_OK);
-    for (i = 0; i < s->n; i++) ck_assert_int_eq(axxb_push(&c, &s->T_bg[i], &s->T_ct[i], &r), AXXB_OK);
+    for (i = 0; i < s->n; i++)
+        ck_assert_int_eq(axxb_push(&c, &s->T_bg[i], &s->T_ct[i], &r), AXXB_OK);
     axxb_refresh(&c);
     return axxb_estimate_get(&c, est);
 }
@@ -230,7 +231,8 @@ START_TEST(test_batch_unit_invariance) {
             mm.T_ct[i].m[j][3] *= 1000.0;
         }
     for (j = 0; j < 3; j++) est_mm.X.m[j][3] *= 1000.0;
-    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 150, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 150, &info),
+                     AXXB_OK);
     ck_assert_int_eq(axxb_refine_batch(&est_mm, AXXB_EYE_IN_HAND, mm.T_bg, mm.T_ct, 150, &info_mm),
                      AXXB_OK);
     for (i = 0; i < 3; i++)
@@ -323,7 +325,8 @@ START_TEST(test_batch_leaves_repeats_out) {
         copies.T_bg[i] = s.T_bg[i / 3];
         copies.T_ct[i] = s.T_ct[i / 3];
     }
-    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 120, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 120, &info),
+                     AXXB_OK);
     ck_assert_int_eq(axxb_refine_batch(&est_copies, AXXB_EYE_IN_HAND, copies.T_bg, copies.T_ct,
                                        360, &info_copies),
                      AXXB_OK);
@@ -359,7 +362,8 @@ START_TEST(test_batch_skips_invalid_poses) {
             clean.T_bg[k] = s.T_bg[i];
             clean.T_ct[k++] = s.T_ct[i];
         }
-    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_TO_HAND, s.T_bg, s.T_ct, 120, &info), AXXB_OK);
+    ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_TO_HAND, s.T_bg, s.T_ct, 120, &info),
+                     AXXB_OK);
     ck_assert_int_eq(axxb_refine_batch(&est_clean, AXXB_EYE_TO_HAND, clean.T_bg, clean.T_ct, 117,
                                        &info_clean),
                      AXXB_OK);

@@ -303,8 +303,9 @@ class BatchFit:
 
     #: "ok", or why the online estimate was kept: "too_few_motions" (fewer than 50
     #: samples in the fit: from fewer, the noise it measures is too uncertain for the
-    #: weighted fit to beat the online estimate), "solver" (the fit's system was not
-    #: positive definite). samples_used and samples_rejected are set either way.
+    #: weighted fit to beat the online estimate), "solver_failed" (the fit's system was
+    #: not positive definite, or it did not converge in 30 steps: data no pose chain
+    #: fits). samples_used, samples_rejected and samples_repeated are set either way.
     status: str
     robot_rot_deg: Optional[float] = None
     camera_rot_deg: Optional[float] = None
@@ -862,7 +863,8 @@ class Calibrator:
         info = ffi.new("axxb_batch_info *")
         A = np.ascontiguousarray(A, dtype=np.float64)
         B = np.ascontiguousarray(B, dtype=np.float64)
-        status = lib.axxb_refine_batch(e, self._cfg.mount, ffi.cast("axxb_tf *", ffi.from_buffer(A)),
+        status = lib.axxb_refine_batch(e, self._cfg.mount,
+                                       ffi.cast("axxb_tf *", ffi.from_buffer(A)),
                                        ffi.cast("axxb_tf *", ffi.from_buffer(B)), len(A), info)
         est = self._estimate_from(e[0])
         if status != lib.AXXB_OK:
@@ -1071,9 +1073,9 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     whole recording (axxb_refine_batch: every sample weighed by its own lever, the
     noise measured with X; samples the fit finds beyond the noise left out), with what
     it measured in est.batch. batch_refine=False gives the online estimate alone, as a
-    Calibrator or the CLI ends with it. When the data do not determine all of X its status says why
-    (e.g. "too_few_motions", X the identity placeholder; "parallel_axes", X the part
-    that is determined: see Estimate): check est.ok.
+    Calibrator or the CLI ends with it. When the data do not determine all of X its
+    status says why (e.g. "too_few_motions", X the identity placeholder;
+    "parallel_axes", X the part that is determined: see Estimate): check est.ok.
 
     Bad samples are not skipped: any invalid pose raises InvalidInputError naming the
     argument and index (a batch with bad poses in it is most likely a bug upstream; to
