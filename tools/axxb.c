@@ -24,6 +24,7 @@
 #include "args.h"
 #include "axxb.h"
 #include "pose.h"
+#include "recording.h"
 #include "stream.h"
 
 #define EXIT_ESTIMATE 0
@@ -61,6 +62,7 @@ typedef struct {
     double quat_tol;
     int text;
     int progress;
+    int batch;      /* --batch: refine the final estimate over every sample used */
     char **files;
     int nfiles;
     unsigned mode_flags_given; /* bit k: mode_flags[k] was on the command line */
@@ -111,6 +113,12 @@ typedef struct {
     const char *last_file;
     uint64_t last_line;
     double last_t;
+    /* --batch: the samples used, and what the refinement made of them */
+    recording rec;
+    int rec_full;              /* memory ran out: the refinement is not made */
+    int batch_tried;           /* the online estimate was ok: the refinement was made */
+    axxb_status batch_status;  /* of axxb_refine_batch, when made */
+    axxb_batch_info batch;
     /* progress */
     double t_start, t_last;
     int progress_dirty; /* a progress line is on stderr without its newline */
@@ -266,7 +274,7 @@ static void print_help(void) {
         "With --camera-input motions, the summary counts \"chain_restarts\".\n"
         "\n",
         STREAM_MAX_LINE);
-    /* two calls: C99 promises string literals of 4095 bytes, no more */
+    /* three calls: C99 promises string literals of 4095 bytes, no more */
     printf(
         "Options:\n"
         "  --mount auto|eye-in-hand|eye-to-hand\n"
@@ -313,13 +321,23 @@ static void print_help(void) {
         "                        the camera motion from the previous sample,\n"
         "                        T_camera(k-1)_camera(k) (first line's ignored); a bad\n"
         "                        line breaks the chain of motions: the next good one\n"
-        "                        starts a new chain (fused: the estimate starts again)\n"
+        "                        starts a new chain (fused: the estimate starts again)\n",
+        d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
+        d.max_translation_m, d.search_cap, d.orthonormal_tol, d.min_pair_conditioning,
+        d.fused_keyframe_rotation_rad / DEG, d.fused_min_rotation_rad / DEG,
+        d.fused_gate_sigmas);
+    printf(
         "  --layout quat|rvec|matrix\n"
         "                        input layout (default quat)\n"
         "  --quat-tol TOL        largest | |q| - 1 | accepted, then q is normalised;\n"
         "                        beyond it the line is rejected, >= 0 (default %g:\n"
         "                        quaternions printed with 6 or more decimals pass)\n"
         "  --format json|text    JSON Lines (default) or a human table\n"
+        "  --batch               fused, camera poses, known scale: at the end, refine the\n"
+        "                        final estimate over every sample used by maximum\n"
+        "                        likelihood (axxb_refine_batch; from 50 samples), and\n"
+        "                        report it in the summary with the noise it measured;\n"
+        "                        keeps the samples in memory, 256 bytes each\n"
         "  --progress            a live status line on stderr (samples/s, motions\n"
         "                        accepted and rejected, status), a few updates a second;\n"
         "                        to a file or pipe, a line every 10 s\n"
@@ -329,10 +347,7 @@ static void print_help(void) {
         "Exit status: 0 an estimate was produced, 1 the input ended without one (or\n"
         "the output could not be written), 2 usage error (bad flag, unreadable FILE) or\n"
         "a read error on an input (the summary, of the part read, counts \"read_errors\").\n",
-        d.min_axis_angle_rad / DEG, d.min_rotation_rad / DEG,
-        d.max_translation_m, d.search_cap, d.orthonormal_tol, d.min_pair_conditioning,
-        d.fused_keyframe_rotation_rad / DEG, d.fused_min_rotation_rad / DEG,
-        d.fused_gate_sigmas, AXXB_DEFAULT_QUATERNION_TOL);
+        AXXB_DEFAULT_QUATERNION_TOL);
 }
 
 /* ---- options --------------------------------------------------------------------- */
@@ -481,6 +496,8 @@ static void parse_options(options *o, int argc, char **argv) {
             printf("axxb %s\n", AXXB_VERSION_STRING);
             args_flush_stdout("axxb");
             exit(EXIT_ESTIMATE);
+        } else if (strcmp(a, "--batch") == 0) {
+            o->batch = 1;
         } else if (strcmp(a, "--progress") == 0) {
             o->progress = 1;
         } else if (strcmp(a, "--no-refine") == 0) {
@@ -492,6 +509,14 @@ static void parse_options(options *o, int argc, char **argv) {
         }
     }
     o->files = argv;
+    /* the refinement's model: metric camera poses, and the fused mode's gated start */
+    if (o->batch && (o->cfg.mode != AXXB_MODE_FUSED || o->cfg.unknown_scale ||
+                     o->cfg.camera_input == AXXB_CAMERA_MOTIONS))
+        die_usage("--batch refines the fused mode's estimate of camera poses at a known "
+                  "scale: not with %s",
+                  o->cfg.mode != AXXB_MODE_FUSED ? "--mode paper or traditional"
+                  : o->cfg.unknown_scale         ? "--unknown-scale"
+                                                 : "--camera-input motions");
 }
 
 static void warn_unread_flags(const options *o) {
@@ -754,6 +779,56 @@ static const axxb_outcome rejections[] = {AXXB_OUTCOME_REJECT_ROTATION,
                                           AXXB_OUTCOME_REJECT_TRANSLATION,
                                           AXXB_OUTCOME_REJECT_AXIS};
 
+/* ---- --batch ---------------------------------------------------------------------- */
+
+/* *e <- the final estimate refined over the samples used, when it is ok and the
+ * refinement succeeds (R->batch_status says; unchanged otherwise). */
+static void batch_refine(run *R, axxb_estimate *e) {
+    memset(&R->batch, 0, sizeof R->batch);
+    R->batch_tried = !R->rec_full && e->status == AXXB_OK;
+    R->batch_status = R->batch_tried ? axxb_refine_batch(e, R->cfg.mount, R->rec.robot,
+                                                         R->rec.camera, R->rec.n, &R->batch)
+                                     : e->status;
+}
+
+/* The summary's "batch" object: the refinement's status, what it measured, its counts.
+ * "no_start": the online estimate was not ok; "out_of_memory": the samples did not fit. */
+static void json_batch(const run *R) {
+    const axxb_batch_info *b = &R->batch;
+    printf(",\"batch\":{\"status\":\"%s\"",
+           R->rec_full       ? "out_of_memory"
+           : !R->batch_tried ? "no_start"
+                             : axxb_status_name(R->batch_status));
+    if (R->batch_tried && R->batch_status == AXXB_OK) {
+        json_field("robot_rot_rad", b->robot_rot_rad);
+        json_field("camera_rot_rad", b->camera_rot_rad);
+        json_field("trans_m", b->trans_m);
+    }
+    printf(",\"samples_used\":%" PRIu64 ",\"samples_rejected\":%" PRIu64
+           ",\"samples_repeated\":%" PRIu64 ",\"iterations\":%d}",
+           b->samples_used, b->samples_rejected, b->samples_repeated, b->iterations);
+}
+
+static void text_batch(const run *R) {
+    const axxb_batch_info *b = &R->batch;
+    if (R->rec_full)
+        printf("  batch: not refined: out of memory for the samples\n");
+    else if (!R->batch_tried)
+        printf("  batch: not refined: no estimate to start from\n");
+    else if (R->batch_status == AXXB_ERR_TOO_FEW_MOTIONS)
+        printf("  batch: not refined: %" PRIu64 " samples in the fit, it needs 50\n",
+               b->samples_used);
+    else if (R->batch_status == AXXB_OK)
+        printf("  batch: refined over all samples (%" PRIu64 " in the fit, %" PRIu64
+               " left out, %" PRIu64 " repeats); noise a axis: robot %.4g deg, camera %.4g "
+               "deg, translation %.4g m\n",
+               b->samples_used, b->samples_rejected, b->samples_repeated,
+               b->robot_rot_rad / DEG, b->camera_rot_rad / DEG, b->trans_m);
+    else
+        printf("  batch: not refined: %s (%" PRIu64 " samples in the fit)\n",
+               axxb_strerror(R->batch_status), b->samples_used);
+}
+
 static void json_summary(const run *R, const axxb_estimate *e) {
     size_t i;
     int ok = e->status == AXXB_OK;
@@ -798,6 +873,7 @@ static void json_summary(const run *R, const axxb_estimate *e) {
                R->outcomes[AXXB_OUTCOME_REPEAT], e->stats_restarts);
     if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
         printf(",\"chain_restarts\":%" PRIu64, e->chain_restarts);
+    if (R->opt->batch) json_batch(R);
     fputs("}\n", stdout);
 }
 
@@ -1068,6 +1144,11 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
         if (R->samples_used == 0 || x < R->lo[i]) R->lo[i] = x;
         if (R->samples_used == 0 || x > R->hi[i]) R->hi[i] = x;
     }
+    if (R->opt->batch && !R->rec_full && !recording_add(&R->rec, &T_bg, &T_ct)) {
+        R->rec_full = 1;
+        fprintf(stderr, "axxb: --batch: out of memory after %lu samples: the final "
+                "estimate will not be refined\n", (unsigned long)R->rec.n);
+    }
     R->samples_read++;
     R->samples_used++;
     R->last_file = R->file;
@@ -1220,14 +1301,17 @@ int main(int argc, char **argv) {
         progress_draw(&R, now_s());
         progress_break(&R);
     }
+    if (opt.batch) batch_refine(&R, &est);
     if (est.status != AXXB_OK) unit_hint(&R);
     scale_hint(&R, &est);
     layout_hint(&R);
-    if (opt.text)
+    if (opt.text) {
         text_summary(&R, &est);
-    else
+        if (opt.batch) text_batch(&R);
+    } else
         json_summary(&R, &est);
     flush_events();
+    recording_free(&R.rec);
     if (R.read_errors > 0) return EXIT_INPUT;
     return est.status == AXXB_OK ? EXIT_ESTIMATE : EXIT_NO_ESTIMATE;
 }

@@ -12,8 +12,9 @@
 
 .PHONY: tools test-cli demo fuzz bench-cli
 
-TOOLS_HDR := include/axxb.h tools/stream.h tools/pose.h tools/args.h
-TOOLS_LIB := $(BUILD)/tools/stream.o $(BUILD)/tools/pose.o $(BUILD)/tools/args.o
+TOOLS_HDR := include/axxb.h tools/stream.h tools/pose.h tools/args.h tools/recording.h
+TOOLS_LIB := $(BUILD)/tools/stream.o $(BUILD)/tools/pose.o $(BUILD)/tools/args.o \
+             $(BUILD)/tools/recording.o
 TOOLS_BIN := $(BUILD)/axxb $(BUILD)/axxb-sim $(BUILD)/axxb-score
 
 tools: $(TOOLS_BIN)
@@ -34,7 +35,7 @@ $(BUILD)/parse_floor: bench/parse_floor.c $(BUILD)/tools/stream.o tools/stream.h
 
 # ---- sanitizers: axxb and the library built together with ASan + UBSan ---------------
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-TOOLS_SRC := tools/stream.c tools/pose.c tools/args.c
+TOOLS_SRC := tools/stream.c tools/pose.c tools/args.c tools/recording.c
 
 $(BUILD)/asan/axxb: tools/axxb.c $(TOOLS_SRC) $(TOOLS_HDR) $(LIB_SRC) src/internal.h | $(BUILD)/asan
 	$(CC) $(ALLCFLAGS) $(SAN_FLAGS) -Isrc tools/axxb.c $(TOOLS_SRC) $(LIB_SRC) -o $@ \

@@ -417,7 +417,7 @@ def _warn_if_layout_looks_wrong(reader: _Reader) -> None:
 
 def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                    quat_tol: float = DEFAULT_QUAT_TOL, on_bad_line: OnBadLine = "warn",
-                   **config: Any) -> Estimate:
+                   batch_refine: bool = False, **config: Any) -> Estimate:
     """Run a pose stream through a Calibrator, as build/axxb does, and return the final
     estimate (check .ok: a stream with too few motions gives a placeholder).
 
@@ -425,7 +425,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     by the last "# mount: eye-in-hand" or "# mount: eye-to-hand" header line before the
     first sample the calibrator accepts (bad lines before it do not end the header), else
     eye-in-hand. config: the other keywords of Calibrator (mode, alpha_deg, ...). layout,
-    quat_tol and on_bad_line: as for read_stream.
+    quat_tol and on_bad_line: as for read_stream. batch_refine=True: the final estimate
+    refined over every sample used, as `build/axxb --batch` makes it (the same X bit for
+    bit; see calibrate; fused mode, camera poses, known scale; it keeps the samples).
 
     Lines that cannot be parsed, and samples that the calibrator rejects as bad data (a
     matrix that is not rigid, not orthonormal, ...), are reported through on_bad_line
@@ -441,6 +443,14 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     given).
     """
     check_keywords("calibrate_file", config)
+    if not isinstance(batch_refine, (bool, np.bool_)):
+        raise ConfigError(f"batch_refine={batch_refine!r}: expected True or False",
+                          argument="batch_refine")
+    if batch_refine and (config.get("mode", "fused") != "fused" or config.get("unknown_scale")
+                         or config.get("camera_input", "poses") != "poses"):
+        # as build/axxb --batch refuses it: asked for, it would be silently left out
+        raise ConfigError("batch_refine=True refines the fused mode's estimate of camera "
+                          "poses at a known scale", argument="batch_refine")
     if mount not in ("auto", *_MOUNTS):
         raise ConfigError(f"mount={mount!r}: expected 'auto', 'eye-in-hand' or 'eye-to-hand'",
                           argument="mount")
@@ -463,6 +473,8 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
 
     reader.report = lost
     lo = hi = None  # the box of the robot's positions used, for the unit check
+    used_a: List[np.ndarray] = []  # the samples used, for batch_refine
+    used_b: List[np.ndarray] = []
     for lineno, (t, a, b) in reader:
         try:
             if cal is None:  # the mount is final at the first sample accepted
@@ -474,10 +486,15 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             continue
         p = a[:3, 3]
         lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
+        if batch_refine:
+            used_a.append(a)
+            used_b.append(b)
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
     _warn_if_layout_looks_wrong(reader)
     est = cal.refresh()
+    if batch_refine and est.ok and cal._batch_applies():
+        est = cal._refine_batch(np.array(used_a), np.array(used_b))
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))
     return est

@@ -429,6 +429,46 @@ estimates_sans_place "$T/bad-lines.out" >"$T/e1"
 estimates_sans_place "$T/out" >"$T/e2"
 check "bad lines mixed in: every estimate event identical" cmp -s "$T/e1" "$T/e2"
 
+# ---- --batch: the final estimate refined over every sample used --------------------------
+"$SIM" --stations 120 --seed 5 >"$T/sim120.txt"
+run "$AXXB" "$T/sim120.txt"
+online_X=$(summary_X "$T/out")
+run "$AXXB" --batch "$T/sim120.txt"
+check "--batch, 120 samples: exit 0 and the refinement ok with all 120 in the fit" \
+    sh -c "[ $rc = 0 ] && grep -q '\"batch\":{\"status\":\"ok\",\"robot_rot_rad\":[0-9.e-]*,\"camera_rot_rad\":[0-9.e-]*,\"trans_m\":[0-9.e-]*,\"samples_used\":120,' '$T/out'"
+check "--batch, 120 samples: the summary's X is the refined one" \
+    test "$(summary_X "$T/out")" != "$online_X"
+cp "$T/out" "$T/batch120.out"
+# bad lines among them: nothing lost, the same refined X bit for bit
+awk 'NR % 10 == 3 { print "1 2 3"; print "0 nan 0 0 0 0 0 1 0 0 0 0 0 0 1" } { print }' \
+    "$T/sim120.txt" >"$T/sim120-bad.txt"
+run "$AXXB" --batch "$T/sim120-bad.txt"
+check "--batch with bad lines mixed in: the refined X bit-identical" \
+    test "$(summary_X "$T/out")" = "$(summary_X "$T/batch120.out")"
+run "$AXXB" --batch --format text "$T/sim120.txt"
+check "--batch, text: the summary says what the refinement measured" \
+    grep -q '^  batch: refined over all samples (120 in the fit, 0 left out, 0 repeats); noise a axis: robot' "$T/out"
+sed -n 1,35p $GOLDEN/sim-eye-in-hand.txt >"$T/batch30.txt"
+run "$AXXB" "$T/batch30.txt"
+online_X=$(summary_X "$T/out")
+run "$AXXB" --batch "$T/batch30.txt"
+check "--batch, 30 samples: too few for the fit, the online X stands" \
+    sh -c "[ $rc = 0 ] && grep -q '\"batch\":{\"status\":\"too_few_motions\",\"samples_used\":30,' '$T/out' && [ '$(summary_X "$T/out")' = '$online_X' ]"
+run "$AXXB" --batch --format text "$T/batch30.txt"
+check "--batch, 30 samples, text: it needs 50" \
+    grep -q '^  batch: not refined: 30 samples in the fit, it needs 50$' "$T/out"
+run "$AXXB" --batch /dev/null
+check "--batch, no samples: exit 1 and no start for the refinement" \
+    sh -c "[ $rc = 1 ] && grep -q '\"batch\":{\"status\":\"no_start\"' '$T/out'"
+run "$ASAN" --batch "$T/sim120-bad.txt"
+check "--batch under the sanitizers: clean" sanitizer_clean "$T/err"
+check "--batch under the sanitizers: the same X" \
+    test "$(summary_X "$T/out")" = "$(summary_X "$T/batch120.out")"
+usage_error --batch --mode paper
+usage_error --batch --mode traditional
+usage_error --batch --unknown-scale
+usage_error --batch --camera-input motions
+
 # ---- every class of bad input, one line at a time, by both builds ----------------------------
 # The base stream; each case inserts one bad line after line 20 and expects that line
 # reported as FILE:21 with the reason, skipped, and the estimate unchanged to the bit.

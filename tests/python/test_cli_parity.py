@@ -106,6 +106,34 @@ def test_real_streams_bit_identical(path, mode):
     assert np.array_equal(bits(est.X), bits(final.X))
 
 
+@pytest.mark.parametrize("path", real_files(), ids=[p.name for p in real_files()])
+def test_batch_refinement_bit_identical(path):
+    """build/axxb --batch and calibrate_file(batch_refine=True): the same refined X and
+    the same fit, on every real stream (those under 50 samples keep the online X)."""
+    events, _, _ = run_cli("--batch", path)
+    summary = events[-1]
+    est = axxb.calibrate_file(path, batch_refine=True)
+    assert summary["batch"]["status"] == est.batch.status
+    assert summary["batch"]["samples_used"] == est.batch.samples_used
+    assert np.array_equal(bits(np.array(summary["X"])), bits(est.X))
+    if est.batch.ok:
+        assert summary["batch"]["trans_m"] == est.batch.trans_m
+        assert summary["sigma_trans_m"] == est.sigma_trans_m
+    else:  # the online estimate stands
+        assert np.array_equal(bits(est.X), bits(axxb.calibrate_file(path).X))
+
+
+def test_batch_refinement_refused_where_it_does_not_apply(tmp_path):
+    for args, kw in ((("--mode", "paper"), {"mode": "paper"}),
+                     (("--unknown-scale",), {"unknown_scale": True}),
+                     (("--camera-input", "motions"), {"camera_input": "motions"})):
+        p = subprocess.run([str(CLI), "--batch", *args, os.devnull], capture_output=True,
+                           text=True, timeout=60)
+        assert p.returncode == 2 and "--batch refines the fused mode's estimate" in p.stderr
+        with pytest.raises(axxb.ConfigError, match="batch_refine=True refines the fused"):
+            axxb.calibrate_file(os.devnull, batch_refine=True, **kw)
+
+
 LAYOUT_LINE = {
     "quat": lambda t, A, B: [t, *axxb.to_quat(A)[0], *axxb.to_quat(A)[1],
                              *axxb.to_quat(B)[0], *axxb.to_quat(B)[1]],
