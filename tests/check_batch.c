@@ -24,6 +24,13 @@ static axxb_status online(const tu_stream *s, axxb_estimate *est) {
 
 static const axxb_mount MOUNTS[2] = {AXXB_EYE_IN_HAND, AXXB_EYE_TO_HAND};
 
+/* *est <- an ok estimate at X, as a start (its other fields 0) */
+static void start_at(axxb_estimate *est, const axxb_tf *X) {
+    memset(est, 0, sizeof *est);
+    est->status = AXXB_OK;
+    est->X = *X;
+}
+
 START_TEST(test_batch_exact_data_give_x) {
     static tu_stream s;
     int m;
@@ -33,9 +40,7 @@ START_TEST(test_batch_exact_data_give_x) {
         double rot, trans;
         tu_rng g;
         tu_scattered_stream(&s, MOUNTS[m], 60, 11u + (uint64_t)m);
-        memset(&est, 0, sizeof est);
-        est.status = AXXB_OK;
-        est.X = s.X;
+        start_at(&est, &s.X);
         tu_rng_init(&g, 5);
         tu_perturb(&g, &est.X, 0.01, 0.005); /* a start 0.6 deg and 9 mm off */
         ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, (size_t)s.n, &info),
@@ -76,9 +81,7 @@ START_TEST(test_batch_keeps_good_samples) {
         axxb_batch_info info;
         double rot, trans;
         tu_scattered_stream(&s, MOUNTS[m], 200, 40u + (uint64_t)m);
-        memset(&est, 0, sizeof est);
-        est.status = AXXB_OK;
-        est.X = s.X;
+        start_at(&est, &s.X);
         ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 200, &info), AXXB_OK);
         ck_assert_uint_eq(info.samples_used, 200);
         tu_tf_error(&est.X, &s.X, &rot, &trans);
@@ -106,9 +109,7 @@ START_TEST(test_batch_converges_from_a_start_many_sigmas_off) {
                 tu_perturb(&g, &s.T_bg[i], 1e-7, 1e-7);
                 tu_perturb(&g, &s.T_ct[i], 1e-7, 1e-7);
             }
-            memset(&est, 0, sizeof est);
-            est.status = AXXB_OK;
-            est.X = s.X;
+            start_at(&est, &s.X);
             tu_perturb(&g, &est.X, 0.005, 0.005);
             ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 100, &info),
                              AXXB_OK);
@@ -294,9 +295,7 @@ START_TEST(test_batch_data_no_chain_fits_fail) {
         tu_scattered_stream(&s, MOUNTS[m], 120, 21u + (uint64_t)m);
         tu_rng_init(&g, 17);
         for (i = 0; i < s.n; i++) tu_random_tf(&g, &s.T_ct[i], 0.0, 3.0, 1.0);
-        memset(&est, 0, sizeof est);
-        est.status = AXXB_OK;
-        est.X = s.X;
+        start_at(&est, &s.X);
         before = est;
         ck_assert_int_eq(axxb_refine_batch(&est, MOUNTS[m], s.T_bg, s.T_ct, 120, &info),
                          AXXB_ERR_SOLVER);
