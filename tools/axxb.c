@@ -272,6 +272,8 @@ static void print_help(void) {
         "\"sigma_scale\" (its 1-sigma, fused mode; 0 in the others); status no_scale\n"
         "when the camera translations never excite it (X then holds the rotation).\n"
         "With --camera-input motions, the summary counts \"chain_restarts\".\n"
+        "With --batch, its \"X\" and sigmas are refined ones, \"batch\" says how, and\n"
+        "the other fields (residuals, consistency, sample, t) stay the online X's.\n"
         "\n",
         STREAM_MAX_LINE);
     /* three calls: C99 promises string literals of 4095 bytes, no more */
@@ -336,8 +338,10 @@ static void print_help(void) {
         "  --batch               fused, camera poses, known scale: at the end, refine the\n"
         "                        final estimate over every sample used by maximum\n"
         "                        likelihood (axxb_refine_batch; from 50 samples), and\n"
-        "                        report it in the summary with the noise it measured;\n"
-        "                        keeps the samples in memory, 256 bytes each\n"
+        "                        report it in the summary with the noise it measured\n"
+        "                        (\"batch\": status ok, too_few_motions, no_start,\n"
+        "                        solver_failed or out_of_memory); keeps the samples in\n"
+        "                        memory, 256 bytes each\n"
         "  --progress            a live status line on stderr (samples/s, motions\n"
         "                        accepted and rejected, status), a few updates a second;\n"
         "                        to a file or pipe, a line every 10 s\n"
@@ -972,8 +976,12 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                    e->unobservable_axis[0], e->unobservable_axis[1], e->unobservable_axis[2]);
         return;
     }
-    printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
-           e->sample, R->est_t);
+    if (R->batch_tried && R->batch_status == AXXB_OK)
+        printf("  X = %s, refined over all samples (the online estimate's from sample %" PRIu64
+               ", t %.6f):\n", pose_x_name(R->cfg.mount), e->sample, R->est_t);
+    else
+        printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
+               e->sample, R->est_t);
     text_X(&e->X);
     if (R->cfg.unknown_scale)
         printf("  scale %.9g (camera units per metre), sigma %.4g\n", e->scale, e->sigma_scale);
@@ -1148,6 +1156,7 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
         R->rec_full = 1;
         fprintf(stderr, "axxb: --batch: out of memory after %lu samples: the final "
                 "estimate will not be refined\n", (unsigned long)R->rec.n);
+        recording_free(&R->rec); /* of no use now, and the run goes on */
     }
     R->samples_read++;
     R->samples_used++;

@@ -305,7 +305,7 @@ class BatchFit:
     #: samples in the fit: from fewer, the noise it measures is too uncertain for the
     #: weighted fit to beat the online estimate), "solver_failed" (the fit's system was
     #: not positive definite, or it did not converge in 30 steps: data no pose chain
-    #: fits). samples_used, samples_rejected and samples_repeated are set either way.
+    #: fits). The counts and iterations are set either way.
     status: str
     robot_rot_deg: Optional[float] = None
     camera_rot_deg: Optional[float] = None
@@ -433,8 +433,9 @@ class Estimate:
     #: translation along it is not determined (and with parallel_axes, the rotation
     #: about it, and so the translation, are not either).
     unobservable_axis: Optional[np.ndarray] = None
-    #: calibrate and calibrate_hand_eye with batch_refine=True (fused mode, known
-    #: scale, camera poses): the batch refinement's fit (None when none was tried). When
+    #: calibrate and calibrate_hand_eye where they refine (fused mode, known scale,
+    #: camera poses; not with batch_refine=False): the batch refinement's fit (None
+    #: when none was tried). When
     #: its status is "ok", X, covariance and the sigmas are the refined ones; the other
     #: fields are the online run's.
     batch: Optional[BatchFit] = None
@@ -849,11 +850,6 @@ class Calibrator:
     def _status(self) -> str:
         return status_name(lib.axxb_estimate_get(self._c, self._est))
 
-    def _batch_applies(self) -> bool:
-        """Whether axxb_refine_batch's model is this calibrator's: fused mode, metric
-        camera poses."""
-        return (self.mode == "fused" and not self._settings["unknown_scale"]
-                and self._settings["camera_input"] == "poses")
 
     def _refine_batch(self, A: np.ndarray, B: np.ndarray) -> Estimate:
         """The current estimate refined over the whole recording (A, B: the samples
@@ -871,7 +867,7 @@ class Calibrator:
             return replace(est, batch=BatchFit(
                 status=status_name(status), samples_used=int(info.samples_used),
                 samples_rejected=int(info.samples_rejected),
-                samples_repeated=int(info.samples_repeated)))
+                samples_repeated=int(info.samples_repeated), iterations=int(info.iterations)))
         return replace(est, batch=BatchFit(
             status="ok", robot_rot_deg=math.degrees(info.robot_rot_rad),
             camera_rot_deg=math.degrees(info.camera_rot_rad), trans_m=float(info.trans_m),
@@ -1060,20 +1056,43 @@ def check_keywords(function: str, config: Mapping[str, Any]) -> None:
                         f"(axxb's keywords: {', '.join(_DEFAULTS)})")
 
 
+def _batch_model_applies(settings: Mapping[str, Any]) -> bool:
+    """Whether axxb_refine_batch's model is that of a calibrator of these settings (all
+    keywords): fused mode, metric camera poses."""
+    return (settings["mode"] == "fused" and not settings["unknown_scale"]
+            and settings["camera_input"] == "poses")
+
+
+def batch_refine_wanted(batch_refine: Optional[bool], config: Mapping[str, Any]) -> bool:
+    """Whether a batch function refines, for its batch_refine and config (the keywords
+    given): None, where the model applies; True, there, and a ConfigError elsewhere (as
+    build/axxb --batch refuses it: asked for, it must not be left out without a word);
+    False, never."""
+    if batch_refine is not None and not isinstance(batch_refine, (bool, np.bool_)):
+        raise ConfigError(f"batch_refine={batch_refine!r}: expected True, False or None",
+                          argument="batch_refine")
+    applies = _batch_model_applies({**_DEFAULTS, **config})
+    if batch_refine and not applies:
+        raise ConfigError("batch_refine=True refines the fused mode's estimate of camera "
+                          "poses at a known scale", argument="batch_refine")
+    return applies if batch_refine is None else bool(batch_refine)
+
+
 def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
-              t: Optional[Sequence[float]] = None, batch_refine: bool = True,
+              t: Optional[Sequence[float]] = None, batch_refine: Optional[bool] = None,
               **config: Any) -> Estimate:
     """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
     (N, 4, 4), t (optional) N finite time stamps; config: the keywords of Calibrator
     (mount, mode, alpha_deg, ...).
 
     Returns the final estimate of the stream (the one a Calibrator fed the same samples
-    would hold at the end), and, with batch_refine (the default; fused mode with known
-    scale and camera poses only), that estimate refined by maximum likelihood over the
-    whole recording (axxb_refine_batch: every sample weighed by its own lever, the
-    noise measured with X; samples the fit finds beyond the noise left out), with what
-    it measured in est.batch. batch_refine=False gives the online estimate alone, as a
-    Calibrator or the CLI ends with it. When the data do not determine all of X its
+    would hold at the end), and, in fused mode with known scale and camera poses, that
+    estimate refined by maximum likelihood over the whole recording (axxb_refine_batch:
+    every sample weighed by its own lever, the noise measured with X; samples the fit
+    finds beyond the noise left out), with what it measured in est.batch.
+    batch_refine: None (the default) refines where that model applies; False gives the
+    online estimate alone, as a Calibrator or the CLI ends with it; True asks for the
+    refinement (a ConfigError where it does not apply). When the data do not determine all of X its
     status says why (e.g. "too_few_motions", X the identity placeholder;
     "parallel_axes", X the part that is determined: see Estimate): check est.ok.
 
@@ -1082,15 +1101,13 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     skip them, push them one by one with a Calibrator and catch the error).
     """
     check_keywords("calibrate", config)
-    if not isinstance(batch_refine, (bool, np.bool_)):
-        raise ConfigError(f"batch_refine={batch_refine!r}: expected True or False",
-                          argument="batch_refine")
+    refine = batch_refine_wanted(batch_refine, config)
     c = Calibrator(**config)
     a = as_poses("T_base_gripper", T_base_gripper)  # once: push_many takes it as it is
     b = as_poses("T_camera_target", T_camera_target)
     c.push_many(a, b, t=t)
     est = c.refresh()
-    if batch_refine and est.ok and c._batch_applies():
+    if refine and est.ok:
         est = c._refine_batch(a, b)
     positions = a[:, :3, 3]
     if len(positions):

@@ -251,7 +251,7 @@ def calibrate_hand_eye(
     t_target2cam: Sequence[Any],
     *opencv_args: Any,
     method: Optional[int] = None,
-    batch_refine: bool = True,
+    batch_refine: Optional[bool] = None,
     **config: Any,
 ) -> Tuple[np.ndarray, np.ndarray]:
     """Drop-in for cv2.calibrateHandEye: same arguments, same return values.
@@ -270,7 +270,7 @@ def calibrate_hand_eye(
     not what you pass.
 
     The estimate is calibrate's: the fused online run, refined by maximum likelihood
-    over every pose (batch_refine=False: the online estimate alone).
+    over every pose (batch_refine as for calibrate; False: the online estimate alone).
 
     config: the keywords of axxb.Calibrator (mode, alpha_deg, beta_deg, ...). There is no
     OpenCV method: passing it, as method= or as a fifth positional argument, raises

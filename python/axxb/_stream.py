@@ -46,7 +46,8 @@ from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional
 import numpy as np
 
 from ._axxb import ffi, lib
-from ._core import Calibrator, Estimate, check_keywords, warn_if_units_look_wrong
+from ._core import (Calibrator, Estimate, batch_refine_wanted, check_keywords,
+                    warn_if_units_look_wrong)
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, StreamError,
                       StreamWarning, strerror, warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
@@ -417,7 +418,7 @@ def _warn_if_layout_looks_wrong(reader: _Reader) -> None:
 
 def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                    quat_tol: float = DEFAULT_QUAT_TOL, on_bad_line: OnBadLine = "warn",
-                   batch_refine: bool = False, **config: Any) -> Estimate:
+                   batch_refine: Optional[bool] = False, **config: Any) -> Estimate:
     """Run a pose stream through a Calibrator, as build/axxb does, and return the final
     estimate (check .ok: a stream with too few motions gives a placeholder).
 
@@ -427,7 +428,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     eye-in-hand. config: the other keywords of Calibrator (mode, alpha_deg, ...). layout,
     quat_tol and on_bad_line: as for read_stream. batch_refine=True: the final estimate
     refined over every sample used, as `build/axxb --batch` makes it (the same X bit for
-    bit; see calibrate; fused mode, camera poses, known scale; it keeps the samples).
+    bit; see calibrate; fused mode, camera poses, known scale, else a ConfigError; it
+    keeps the samples); None: where that applies; False (the default, as build/axxb):
+    the online estimate.
 
     Lines that cannot be parsed, and samples that the calibrator rejects as bad data (a
     matrix that is not rigid, not orthonormal, ...), are reported through on_bad_line
@@ -443,14 +446,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     given).
     """
     check_keywords("calibrate_file", config)
-    if not isinstance(batch_refine, (bool, np.bool_)):
-        raise ConfigError(f"batch_refine={batch_refine!r}: expected True or False",
-                          argument="batch_refine")
-    if batch_refine and (config.get("mode", "fused") != "fused" or config.get("unknown_scale")
-                         or config.get("camera_input", "poses") != "poses"):
-        # as build/axxb --batch refuses it: asked for, it would be silently left out
-        raise ConfigError("batch_refine=True refines the fused mode's estimate of camera "
-                          "poses at a known scale", argument="batch_refine")
+    batch_refine = batch_refine_wanted(batch_refine, config)
     if mount not in ("auto", *_MOUNTS):
         raise ConfigError(f"mount={mount!r}: expected 'auto', 'eye-in-hand' or 'eye-to-hand'",
                           argument="mount")
@@ -493,7 +489,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         cal = Calibrator(mount=chooser.final(), **config)
     _warn_if_layout_looks_wrong(reader)
     est = cal.refresh()
-    if batch_refine and est.ok and cal._batch_applies():
+    if batch_refine and est.ok:
         est = cal._refine_batch(np.array(used_a), np.array(used_b))
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))

@@ -708,9 +708,14 @@ def test_calibrate_refines_the_online_estimate_over_the_whole_batch(rng, mount):
 def test_batch_refine_applies_to_the_fused_mode_with_camera_poses_only(rng):
     X, A, B = make_data(rng, 60, rot_noise=1e-3, trans_noise=1e-3)
     for kw in ({"mode": "paper"}, {"mode": "traditional"}, {"unknown_scale": True}):
-        est = axxb.calibrate(A, B, **kw)
+        est = axxb.calibrate(A, B, **kw)  # batch_refine=None: where it applies
         assert est.batch is None, kw
-    with pytest.raises(axxb.ConfigError, match="batch_refine='yes': expected True or False"):
+        # asked for where it does not apply: said, not left out without a word
+        with pytest.raises(axxb.ConfigError, match="batch_refine=True refines the fused"):
+            axxb.calibrate(A, B, batch_refine=True, **kw)
+    assert axxb.calibrate(A, B, batch_refine=True).batch.ok
+    with pytest.raises(axxb.ConfigError,
+                       match="batch_refine='yes': expected True, False or None"):
         axxb.calibrate(A, B, batch_refine="yes")
 
 

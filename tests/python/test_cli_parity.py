@@ -106,6 +106,7 @@ def test_real_streams_bit_identical(path, mode):
     assert np.array_equal(bits(est.X), bits(final.X))
 
 
+@pytest.mark.skipif(not real_files(), reason=f"real data folder {REAL_DATA} is missing")
 @pytest.mark.parametrize("path", real_files(), ids=[p.name for p in real_files()])
 def test_batch_refinement_bit_identical(path):
     """build/axxb --batch and calibrate_file(batch_refine=True): the same refined X and
