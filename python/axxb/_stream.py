@@ -416,6 +416,27 @@ def _warn_if_layout_looks_wrong(reader: _Reader) -> None:
             f"{n} had the {LAYOUTS[best]} of layout={best!r}: pass layout={best!r}"))
 
 
+class _Recording:
+    """The samples used, in two (N, 4, 4) arrays grown by doubling: 256 bytes a sample,
+    as build/axxb --batch keeps them (a list of 4x4 arrays costs about 4x that)."""
+
+    def __init__(self) -> None:
+        self._a = np.empty((1024, 4, 4))
+        self._b = np.empty((1024, 4, 4))
+        self._n = 0
+
+    def add(self, a: np.ndarray, b: np.ndarray) -> None:
+        if self._n == len(self._a):
+            self._a = np.concatenate([self._a, np.empty_like(self._a)])
+            self._b = np.concatenate([self._b, np.empty_like(self._b)])
+        self._a[self._n] = a
+        self._b[self._n] = b
+        self._n += 1
+
+    def arrays(self) -> Tuple[np.ndarray, np.ndarray]:
+        return self._a[:self._n], self._b[:self._n]
+
+
 def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
                    quat_tol: float = DEFAULT_QUAT_TOL, on_bad_line: OnBadLine = "warn",
                    batch_refine: Optional[bool] = False, **config: Any) -> Estimate:
@@ -469,8 +490,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
 
     reader.report = lost
     lo = hi = None  # the box of the robot's positions used, for the unit check
-    used_a: List[np.ndarray] = []  # the samples used, for batch_refine
-    used_b: List[np.ndarray] = []
+    used = _Recording() if batch_refine else None  # the samples used, for batch_refine
     for lineno, (t, a, b) in reader:
         try:
             if cal is None:  # the mount is final at the first sample accepted
@@ -482,15 +502,15 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             continue
         p = a[:3, 3]
         lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
-        if batch_refine:
-            used_a.append(a)
-            used_b.append(b)
+        if used is not None:
+            used.add(a, b)
     if cal is None:
         cal = Calibrator(mount=chooser.final(), **config)
     _warn_if_layout_looks_wrong(reader)
     est = cal.refresh()
     if batch_refine and est.ok:
-        est = cal._refine_batch(np.array(used_a), np.array(used_b))
+        assert used is not None
+        est = cal._refine_batch(*used.arrays())
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))
     return est
