@@ -9,21 +9,18 @@
 
 #include "internal.h"
 
-/* The n x n matrix at A, row-major with leading dimension ld (n <= ld). */
-#define EL(A, ld, r, c) ((A)[(size_t)(r) * (size_t)(ld) + (size_t)(c)])
-
 int axxb__cholesky(double *A, int ld, int n) {
     int i, j, k;
     for (j = 0; j < n; j++) {
-        double d = EL(A, ld, j, j);
-        for (k = 0; k < j; k++) d -= EL(A, ld, j, k) * EL(A, ld, j, k);
+        double d = AXXB__EL(A, ld, j, j);
+        for (k = 0; k < j; k++) d -= AXXB__EL(A, ld, j, k) * AXXB__EL(A, ld, j, k);
         if (!(d > 0.0)) return -1;
         d = sqrt(d);
-        EL(A, ld, j, j) = d;
+        AXXB__EL(A, ld, j, j) = d;
         for (i = j + 1; i < n; i++) {
-            double s = EL(A, ld, i, j);
-            for (k = 0; k < j; k++) s -= EL(A, ld, i, k) * EL(A, ld, j, k);
-            EL(A, ld, i, j) = s / d;
+            double s = AXXB__EL(A, ld, i, j);
+            for (k = 0; k < j; k++) s -= AXXB__EL(A, ld, i, k) * AXXB__EL(A, ld, j, k);
+            AXXB__EL(A, ld, i, j) = s / d;
         }
     }
     return 0;
@@ -32,8 +29,8 @@ int axxb__cholesky(double *A, int ld, int n) {
 void axxb__cholesky_forward(const double *L, int ld, int n, double x[]) {
     int i, k;
     for (i = 0; i < n; i++) {
-        for (k = 0; k < i; k++) x[i] -= EL(L, ld, i, k) * x[k];
-        x[i] /= EL(L, ld, i, i);
+        for (k = 0; k < i; k++) x[i] -= AXXB__EL(L, ld, i, k) * x[k];
+        x[i] /= AXXB__EL(L, ld, i, i);
     }
 }
 
@@ -41,7 +38,7 @@ void axxb__cholesky_solve(const double *L, int ld, int n, double x[]) {
     int i, k;
     axxb__cholesky_forward(L, ld, n, x);
     for (i = n - 1; i >= 0; i--) {
-        for (k = i + 1; k < n; k++) x[i] -= EL(L, ld, k, i) * x[k];
-        x[i] /= EL(L, ld, i, i);
+        for (k = i + 1; k < n; k++) x[i] -= AXXB__EL(L, ld, k, i) * x[k];
+        x[i] /= AXXB__EL(L, ld, i, i);
     }
 }

@@ -120,16 +120,13 @@ static axxb_status solve_small(axxb_lsq_ws *ws, const double *M, int ld, const d
     return axxb__lsq_solve(ws, n, n, x, rcond);
 }
 
-/* The n x n matrix at A, row-major with leading dimension ld (n <= ld). */
-#define EL(A, ld, r, c) ((A)[(size_t)(r) * (size_t)(ld) + (size_t)(c)])
-
 /* d[i] <- a power of two near 1 / sqrt(A[i][i]), so that d_i d_j A_ij has a unit-size
  * diagonal: exact scaling that takes the units out of the joint system. -1 when a
  * diagonal entry is not positive and finite. */
 static int equilibrate(const double *A, int ld, int n, double d[]) {
     int i, e;
     for (i = 0; i < n; i++) {
-        double a = EL(A, ld, i, i);
+        double a = AXXB__EL(A, ld, i, i);
         if (!(a > 0.0 && a <= DBL_MAX)) return -1;
         (void)frexp(a, &e);
         d[i] = ldexp(1.0, -(e / 2));

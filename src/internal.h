@@ -305,6 +305,9 @@ axxb_status axxb__fuse_solve_scaled(const axxb__fuse_stats *f, axxb_lsq_ws *ws,
 
 /* ---- cholesky.c ------------------------------------------------------------------- */
 
+/* Element (r, c) of the matrix at A, row-major with leading dimension ld. */
+#define AXXB__EL(A, ld, r, c) ((A)[(size_t)(r) * (size_t)(ld) + (size_t)(c)])
+
 /* The n x n matrices below are row-major at A with leading dimension ld (n <= ld).
  * A <- L, its lower triangle, A = L L^T. -1 when A is not positive definite to
  * rounding (a pivot not > 0, a NaN included). */
