@@ -78,7 +78,7 @@ extern "C" {
 #define AXXB_VERSION_MAJOR 0
 #define AXXB_VERSION_MINOR 3
 #define AXXB_VERSION_PATCH 0
-#define AXXB_VERSION_STRING "0.3.0"
+#define AXXB_VERSION_STRING "0.4.0"
 
 /* The range of axxb_config.fused_gate_sigmas, besides 0 (the gate off). */
 #define AXXB_GATE_SIGMAS_MIN 3.0
@@ -665,12 +665,14 @@ typedef struct {
 
 /* A running robust noise scale: the newest values of one gate quantity (float: a
  * median needs no more), in arrival order and sorted. */
-#define AXXB_GATE_BUF 64
+#define AXXB_GATE_BUF 64 /* at most 256: a slot is a byte */
 typedef struct {
-    float v[AXXB_GATE_BUF];      /* in arrival order, a ring */
-    float sorted[AXXB_GATE_BUF]; /* the same values, ascending */
+    float sorted[AXXB_GATE_BUF];  /* the values, ascending */
+    uint8_t slot[AXXB_GATE_BUF];  /* slot[i]: sorted[i]'s place in arrival order, a
+                                     ring (a byte, not the value again: 192 bytes less
+                                     a scale, which the change watch spends) */
     uint32_t n;    /* values held, <= AXXB_GATE_BUF */
-    uint32_t next; /* slot the next value goes to */
+    uint32_t next; /* arrival slot the next value takes (the oldest's, once full) */
 } axxb_median_buf;
 
 /* The fused mode's outlier gate (gate.c). */

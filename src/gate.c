@@ -84,34 +84,34 @@
 
 /* Four medians are read for every sample (limits_of) and a few values pushed; by
  * selection over the 64 values, the reads were a quarter of a camera-rate stream's
- * time (perf). Kept sorted as they arrive, a push costs a count and a shift, and a
- * read two loads. */
+ * time (perf). Kept sorted as they arrive, a push costs a search and a shift, and a
+ * read two loads. Each value carries its arrival slot, so the oldest is found by a
+ * byte compare, and the value it replaces need not be stored twice. */
 
 void axxb__median_clear(axxb_median_buf *b) { b->n = b->next = 0; }
 
-/* The index of the first value of a full buffer at or above x: the count of those
- * below it. Counted, not bisected: on values in random order a bisection's branches
- * go wrong half the time, which was most of a push's cost (perf); the count does the
- * same work whatever it finds, and its fixed trip count lets it vectorise. */
-static uint32_t count_below(const axxb_median_buf *b, float x) {
-    uint32_t i, at = 0;
-    for (i = 0; i < AXXB_GATE_BUF; i++) at += b->sorted[i] < x;
-    return at;
-}
-
 void axxb__median_push(axxb_median_buf *b, double v) {
     float x = (float)v;
-    uint32_t j;
+    uint32_t j = 0;
     /* A NaN has no place in an order; it counts as the largest value (a test it
      * meets fails), which keeps the order total. */
     if (isnan(x)) x = INFINITY;
     /* x takes the place of the oldest value (a full buffer) or of the first free
      * slot, then moves to its own: only the values between the two places move. */
-    j = b->n < AXXB_GATE_BUF ? b->n++ : count_below(b, b->v[b->next]);
-    for (; j > 0 && x < b->sorted[j - 1u]; j--) b->sorted[j] = b->sorted[j - 1u];
-    for (; j + 1u < b->n && b->sorted[j + 1u] < x; j++) b->sorted[j] = b->sorted[j + 1u];
+    if (b->n < AXXB_GATE_BUF)
+        j = b->n++;
+    else
+        while (b->slot[j] != b->next) j++;
+    for (; j > 0 && x < b->sorted[j - 1u]; j--) {
+        b->sorted[j] = b->sorted[j - 1u];
+        b->slot[j] = b->slot[j - 1u];
+    }
+    for (; j + 1u < b->n && b->sorted[j + 1u] < x; j++) {
+        b->sorted[j] = b->sorted[j + 1u];
+        b->slot[j] = b->slot[j + 1u];
+    }
     b->sorted[j] = x;
-    b->v[b->next] = x;
+    b->slot[j] = (uint8_t)b->next;
     b->next = (b->next + 1u) % AXXB_GATE_BUF;
 }
 
@@ -204,8 +204,9 @@ static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits 
 
 /* Judge the motion from keyframe (kQ, kP) to sample (Q, P): UNTESTED, UNJUDGED (rules
  * passed, scales untrusted: L NULL), PASSED or FAILED, with its gaps in *ea and *ep
- * (*ep < 0: angle only). */
-static int judge_motion(axxb_gate *g, const axxb__gate_rules *rules, const limits *L,
+ * (*ep < 0: angle only). A motion that passes rules 2 and 3 sets *rotated (a second
+ * look, which learns nothing, passes NULL). */
+static int judge_motion(uint32_t *rotated, const axxb__gate_rules *rules, const limits *L,
                         int angle_only, const axxb_rt *kQ, const axxb_rt *kP, const axxb_rt *Q,
                         const axxb_rt *P, double *ea, double *ep) {
     double ep_floor;
@@ -216,7 +217,7 @@ static int judge_motion(axxb_gate *g, const axxb__gate_rules *rules, const limit
     *ep = -1.0; /* no pitch: an angle-only test */
     kind = screw_gaps(rules, &A, &B, angle_only, ea, ep, &ep_floor);
     if (kind == NOT_TESTABLE) return UNTESTED;
-    if (kind == SCREW) g->rotated = 1;
+    if (kind == SCREW && rotated != NULL) *rotated = 1;
     if (kind == SCREW && !rules->pitch) { /* unknown scale: see axxb_config */
         kind = ANGLE_ONLY;
         *ep = -1.0;
@@ -261,8 +262,8 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
             vote[i] = UNTESTED;
             continue;
         }
-        vote[i] = (unsigned char)judge_motion(g, rules, judge, angle_only, &k->Q, &k->P, Q, P,
-                                              &ea[i], &ep[i]);
+        vote[i] = (unsigned char)judge_motion(&g->rotated, rules, judge, angle_only, &k->Q,
+                                              &k->P, Q, P, &ea[i], &ep[i]);
         tested += vote[i] == PASSED || vote[i] == FAILED;
         passed += vote[i] == PASSED;
     }
@@ -306,7 +307,8 @@ static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limit
     for (j = 1; j < g->ring.size; j++)
         for (i = 0; i < j; i++) {
             axxb_keyframe *a = &g->ring.kf[i], *b = &g->ring.kf[j];
-            int vote = judge_motion(g, rules, L, 0, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
+            int vote =
+                judge_motion(&g->rotated, rules, L, 0, &a->Q, &a->P, &b->Q, &b->P, &ea, &ep);
             count_vote(a, vote);
             count_vote(b, vote);
         }
@@ -460,12 +462,12 @@ static int departure_fails(axxb_gate *g, const axxb__gate_rules *rules, const li
     while (tested < SCREW_TESTS) {
         int vote;
         if (accepted) {
-            vote = judge_motion(g, rules, L, 0, &k->Q, &k->P, Q, P, &ea, &ep);
+            vote = judge_motion(&g->rotated, rules, L, 0, &k->Q, &k->P, Q, P, &ea, &ep);
             accepted = 0;
         } else {
             if (--i == 0) break;
             if (!g->ring.kf[i].in_stats) continue;
-            vote = judge_motion(g, rules, L, 0, &k->Q, &k->P, &g->ring.kf[i].Q,
+            vote = judge_motion(&g->rotated, rules, L, 0, &k->Q, &k->P, &g->ring.kf[i].Q,
                                 &g->ring.kf[i].P, &ea, &ep);
         }
         tested += vote == PASSED || vote == FAILED;
