@@ -19,6 +19,9 @@
 #                     500 streams of 200 samples, all pairs), later ones a few seconds, since OpenCV's
 #                     results are cached in build/bench/opencv-cache.json (keyed by the
 #                     exact inputs). make bench-quick runs it at its --quick size.
+#   make bench-change  the fused mode's change watch on axxb-sim streams whose camera
+#                     or target moves halfway, against the CLI built without it
+#                     (bench/change_bench.py; docs/CHANGE.md), about 30 seconds
 #   make bench-holdout  on each real image folder, how well each method's X predicts the
 #                     images it was not given (bench/detect_holdout.py; table in
 #                     docs/detect.md), a few seconds
@@ -117,6 +120,15 @@ bench-scale: venv
 	rm -rf $(BUILD)/bench/scale && mkdir -p $(BUILD)/bench/scale
 	$(BENCH_PY) bench/scale_bench.py --seeds $(SCALE_SEEDS) --markdown docs/SCALE.md \
 	  > $(BUILD)/bench/scale/scale.txt 2>&1; rc=$$?; cat $(BUILD)/bench/scale/scale.txt; exit $$rc
+
+# bench/change_bench.py: the change watch, with and without (build/bench/axxb-nowatch,
+# tools/tools.mk); standard library only.
+CHANGE_SEEDS ?= 20
+.PHONY: bench-change
+bench-change: tools $(BUILD)/bench/axxb-nowatch
+	python3 bench/change_bench.py --seeds $(CHANGE_SEEDS) --build $(BUILD) \
+	  --nowatch $(BUILD)/bench/axxb-nowatch > docs/CHANGE.md.tmp && mv docs/CHANGE.md.tmp docs/CHANGE.md
+	@cat docs/CHANGE.md
 
 bench-holdout: venv
 	$(BENCH_PY) bench/detect_holdout.py

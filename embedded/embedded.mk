@@ -33,9 +33,10 @@ endef
 #   check_builtin, check_builtin_cap3  the Check suites of test-c over the builtin
 #                                      back end, linked without LAPACK: that they
 #                                      link at all shows it needs nothing but libm
-#                                      (cap3 also with AXXB_NO_AXIS_TURN and
-#                                      AXXB_NO_STATUS_SENTENCES, as the
-#                                      Cortex-M4F is built)
+#                                      (cap3 also with AXXB_NO_AXIS_TURN,
+#                                      AXXB_NO_STATUS_SENTENCES and
+#                                      AXXB_NO_CHANGE_WATCH, as the Cortex-M4F is
+#                                      built)
 #   check_lapack                       the same suites over LAPACK
 #   backend_agree                      tests/backend_agree.c, which links the library
 #                                      twice (it says why): over LAPACK from source and
@@ -44,7 +45,7 @@ endef
 define backend_tests
 $(1)/check_builtin $(1)/check_builtin_cap3: $$(CORE_DEPS) $$(TEST_SRC) tests/testutil.h | $(1)/bi
 	$(2) $$(ALLCFLAGS) $$(if $$(findstring cap3,$$@),-DAXXB_RING_CAP=3 -DAXXB_NO_AXIS_TURN \
-	  -DAXXB_NO_STATUS_SENTENCES) \
+	  -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH) \
 	  -Isrc -Itests \
 	  $$(CORE_SRC) src/solve_builtin.c $$(TEST_SRC) -o $$@ $$($(4)) -lm
 
@@ -99,10 +100,11 @@ ARM_PKGS := gcc-arm-none-eabi libnewlib-arm-none-eabi
 ARM_TARGETS := cortex-m4 cortex-m7
 # The Cortex-M4F computes doubles in software, and the whole library is 1.5 KB over
 # its 32 KiB: its build leaves out the turn about a parallel axis (AXXB_NO_AXIS_TURN
-# in axxb.h) and the status sentences (AXXB_NO_STATUS_SENTENCES: axxb_strerror gives
-# the token), as check_builtin_cap3 does, which tests that configuration.
+# in axxb.h), the status sentences (AXXB_NO_STATUS_SENTENCES: axxb_strerror gives
+# the token) and the change watch (AXXB_NO_CHANGE_WATCH, axxb_estimate.stream_changes),
+# as check_builtin_cap3 does, which tests that configuration.
 ARM_FLAGS_cortex-m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
-                       -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES
+                       -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH
 ARM_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
 # Both leave out axxb_refine_batch (AXXB_NO_BATCH): a controller calibrates online and
 # holds no recording for it.

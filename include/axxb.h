@@ -613,6 +613,35 @@ typedef struct {
     double sigma_scale;
     uint64_t chain_restarts;     /* AXXB_CAMERA_MOTIONS: chains broken by a refused
                                     sample (see axxb_camera_input) */
+    /* Fused mode, camera poses: times the stream changed under the calibrator (the
+     * change watch, below axxb_calib), and of those, the times X no longer fitted.
+     * A change is called when AXXB_WATCH_CAP samples the gate rejected in a row (by
+     * far: a gate 3 times as wide would reject them too; none accepted between them; each at least fused_keyframe_rotation_rad from the one
+     * before) agree with one another on the screw test, three of their motions passed
+     * and none failed: the target moved, or the camera on its mount, or the robot's
+     * base frame was set anew. The statistics and the gate then start again from
+     * those samples (the rejected ones between them, closer than that rotation, are
+     * not taken back).
+     * If the estimate was ok and its X still holds for them (through it, they see
+     * the target at one pose: the median disagreement of two of them within sqrt 2 x
+     * fused_gate_sigmas / 1.538 times the residual test's noise scales, its width),
+     * only Y changed: the estimate stays until the new samples make one with
+     * both sigmas no larger (or data that contradict AX = XB: inconsistent).
+     * Otherwise X changed (x_changes counts it when the estimate was ok): the estimate
+     * goes back to AXXB_ERR_TOO_FEW_MOTIONS, the identity placeholder, and the counts
+     * stay. Without the watch, a changed stream was rejected sample after sample, the
+     * old X reported ok until the rejections outnumbered the samples accepted before
+     * the change. Only while the estimate is reported ok (a wrong mount, whose runs of
+     * neighbouring samples agree, would look like a change at the end of each run), and
+     * at ring capacity 8 or more. Left out of builds with AXXB_NO_CHANGE_WATCH (then
+     * stream_changes, x_changes and segment_start stay 0). */
+    uint64_t stream_changes;
+    uint64_t x_changes;
+    /* The 1-based index (axxb_result.sample) of the first sample of the stream since
+     * the last change, the oldest of the watched samples; 0 before any change (the
+     * stream is one from its first sample). A batch refinement (axxb_refine_batch) of
+     * such a stream takes the samples from there on: its model has one X and one Y. */
+    uint64_t segment_start;
     axxb_contradiction contradiction; /* AXXB_ERR_INCONSISTENT: which data contradict
                                          AX = XB; AXXB_CONTRADICTION_NONE otherwise */
 } axxb_estimate;
@@ -687,7 +716,22 @@ typedef struct {
     uint32_t retro_done; /* what was judged again once its scales were trusted
                             (bits, gate.c) */
     uint32_t turn;       /* where in the ring the next screw test starts (gate.c) */
+    uint32_t far;        /* the last sample pushed was rejected by far (gate.c) */
 } axxb_gate;
+
+/* The fused mode's change watch (change.c): the latest samples the gate rejected in a
+ * row, oldest first, while they agree with one another. */
+#define AXXB_WATCH_CAP 4
+typedef struct {
+    axxb_rt Q[AXXB_WATCH_CAP], P[AXXB_WATCH_CAP];
+    uint64_t first;                     /* the oldest one's index (axxb_result.sample) */
+    uint32_t step[AXXB_WATCH_CAP - 1];  /* index of each but the oldest less the one's
+                                           before it (saturating) */
+    uint32_t size;
+    uint32_t passes;         /* screw tests passed among them */
+    uint32_t keeps_estimate; /* nonzero while the estimate from before a change that
+                                kept X stays (calib.c) */
+} axxb_change_watch;
 
 /* Motion-selection state (Algorithm I). */
 typedef struct {
@@ -744,6 +788,11 @@ typedef struct {
     uint32_t has_model; /* fused mode: nonzero while X_model, Y, rho hold an ok solve */
     axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
                                repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
+#ifndef AXXB_NO_CHANGE_WATCH
+    axxb_change_watch watch; /* fused mode, camera poses (axxb_estimate.stream_changes) */
+#endif
+    uint64_t rejected_before; /* fused mode: the gate's rejections before the current
+                                 stream segment began (reported_status, calib.c) */
     axxb_estimate est;
 } axxb_calib;
 

@@ -166,6 +166,9 @@ typedef struct {
     double scale;
     double sigma_scale;
     uint64_t chain_restarts;
+    uint64_t stream_changes;
+    uint64_t x_changes;
+    uint64_t segment_start;
     axxb_contradiction contradiction;
     ...;
 } axxb_estimate;

@@ -111,6 +111,11 @@ void axxb_reset(axxb_calib *c) {
     memset(&c->Y, 0, sizeof c->Y);
     c->rho = 1.0;
     c->chain = CHAIN_NONE;
+    c->rejected_before = 0;
+#ifndef AXXB_NO_CHANGE_WATCH
+    axxb__watch_clear(&c->watch);
+    c->watch.keeps_estimate = 0;
+#endif
     placeholder_estimate(&c->est);
 }
 
@@ -194,21 +199,107 @@ static axxb_status fused_status(axxb__fuse_outcome o) {
 }
 
 /* The status as reported: the solve's, unless the gate has rejected more samples than
- * it accepted. The accepted ones then make an X that the bulk of the data contradict
- * (a wrong mount lets a run of neighbouring samples agree, and the gate judges the
- * rest by their X), and it is not claimed. Only the report changes: the gate goes on
- * judging by that X, so the status returns to ok if acceptances overtake. Camera
- * poses only: poses composed from camera motions drift, and the residual test rejects
- * by the drift (on odometry-like streams, up to 70% of samples, the estimate right). */
+ * it accepted (since the stream's last change). The accepted ones then make an X that
+ * the bulk of the data contradict (a wrong mount lets a run of neighbouring samples
+ * agree, and the gate judges the rest by their X), and it is not claimed, whole or the
+ * part of it a degenerate status claims (a wrong mount whose run was too short to
+ * determine X, after the change watch took the run's end for a change: parallel_axes,
+ * 150 of 200 samples rejected). Only the report changes: the gate goes on judging by
+ * that X, so the status returns if acceptances overtake. Camera poses only: poses
+ * composed from camera motions drift, and the residual test rejects by the drift (on
+ * odometry-like streams, up to 70% of samples, the estimate right). */
 static axxb_status reported_status(const axxb_calib *c) {
-    if (c->est.status == AXXB_OK && c->cfg.camera_input == AXXB_CAMERA_POSES &&
-        c->est.rejected_screw + c->est.rejected_residual > c->est.samples_accepted)
+    axxb_status st = c->est.status;
+#ifdef AXXB_NO_CHANGE_WATCH /* (no changes, and no room: the Cortex-M4F) */
+    if (st == AXXB_OK && c->cfg.camera_input == AXXB_CAMERA_POSES &&
+#else
+    if ((st == AXXB_OK || st == AXXB_ERR_PARALLEL_AXES || st == AXXB_ERR_NO_ROTATION ||
+         st == AXXB_ERR_NO_AXIS_TRANSLATION || st == AXXB_ERR_NO_SCALE) &&
+        c->cfg.camera_input == AXXB_CAMERA_POSES &&
+#endif
+        c->est.rejected_screw + c->est.rejected_residual - c->rejected_before >
+            c->est.samples_accepted)
         return AXXB_ERR_INCONSISTENT;
-    return c->est.status;
+    return st;
 }
+
+#ifndef AXXB_NO_CHANGE_WATCH
+/* The samples in the statistics before a change can be called. The benchmark's smooth
+ * eye-to-hand stream read as eye-in-hand (tests/check_gate.c) had runs that agreed for
+ * 13 to 45 samples before the gate rejected the rest, each taken for a change (two in
+ * 200 samples, each reported ok for a while); at 50 there was one, at the end of a
+ * first run of 145, after which the stream stays inconsistent. */
+#define CHANGE_MIN_ACCEPTED 50u
+
+/* The samples in the new statistics before their covariance can say that X changed:
+ * the sigmas are measured from the residuals, and from a handful of samples they
+ * scatter (axxb_estimate.sigma_rot_rad), so that an X that held was put beyond them
+ * (axxb-sim, a moved target, at 10 samples); as the gate's residual test waits for
+ * its estimate. */
+#define CHANGE_MIN_FOR_X 20.0
+
+/* Is the estimate e (X, its covariance) one with the new solve, within their
+ * uncertainties? The squared Mahalanobis norm of their difference, in the solve's
+ * tangent space (X = (exp([phi]x) R, t + dt)), against the sum of the two covariances
+ * (independent data), and chi-square of 6 degrees of freedom at 1 - 1e-4, as the batch
+ * fit's gate. A sum that is not positive definite (an exact fit of three samples)
+ * cannot tell: it is. */
+static int within_uncertainty(const axxb_estimate *e, const axxb__fuse_solution *sol) {
+    double C[6][6], d[6], R[3][3] = {{0.0}}, m = 0.0;
+    axxb_rt X_rt, *X = &X_rt;
+    int i, j, k;
+    axxb__rt_from_tf(X, &e->X);
+    for (i = 0; i < 3; i++) /* R = Rx Rsol^T, so that X = exp([phi]x) Rsol */
+        for (j = 0; j < 3; j++)
+            for (k = 0; k < 3; k++) R[i][j] += X->R[i][k] * sol->X.R[j][k];
+    axxb__rvec_from_rot(d, AXXB__C3(R));
+    for (i = 0; i < 3; i++) d[3 + i] = X->t[i] - sol->X.t[i];
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) C[i][j] = e->cov[i][j] + sol->cov[i][j];
+    if (axxb__cholesky(&C[0][0], 6, 6) != 0) return 1;
+    axxb__cholesky_forward(&C[0][0], 6, 6, d);
+    for (i = 0; i < 6; i++) m += d[i] * d[i];
+    return m <= AXXB_BATCH_CHI2;
+}
+
+/* After a change that kept X (start_segment), the estimate from before the change
+ * stays while the new statistics, which start from a few samples, make a less precise
+ * one (either sigma larger) or a degenerate one; the gate judges by the new solve all
+ * the same, whose Y is the new stream's. It ends when the new solve is as precise, or
+ * contradicts AX = XB, or puts the old X beyond its own uncertainty: four samples that
+ * turned by the keyframe spacing can leave a change of X unseen (on the benchmark's
+ * eye-to-hand streams, 5 deg within the noise over 17 deg of turning), which more
+ * samples tell (x_changes counts it then). Nonzero while the estimate stays. */
+static int keeps_estimate(axxb_calib *c, const axxb__fuse_solution *sol) {
+    if (!c->watch.keeps_estimate) return 0;
+    if (sol->outcome == AXXB__FUSE_OK && c->fuse.n >= CHANGE_MIN_FOR_X &&
+        !within_uncertainty(&c->est, sol)) {
+        c->est.x_changes++;
+        c->watch.keeps_estimate = 0;
+        return 0;
+    }
+    if (sol->outcome == AXXB__FUSE_INCONSISTENT ||
+        sol->outcome == AXXB__FUSE_TRANSLATIONS_CONTRADICT ||
+        (sol->outcome == AXXB__FUSE_OK && sol->sigma_rot_rad <= c->est.sigma_rot_rad &&
+         sol->sigma_trans_m <= c->est.sigma_trans_m)) {
+        c->watch.keeps_estimate = 0;
+        return 0;
+    }
+    if (sol->outcome == AXXB__FUSE_OK) {
+        c->X_model = sol->X;
+        c->Y = sol->Y;
+        c->rho = sol->rho;
+        c->has_model = 1;
+    }
+    return 1;
+}
+#endif
 
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
+#ifndef AXXB_NO_CHANGE_WATCH
+    if (keeps_estimate(c, sol)) return;
+#endif
     c->est.status = fused_status(sol->outcome);
     if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
     c->est.contradiction = sol->outcome == AXXB__FUSE_INCONSISTENT ? AXXB_CONTRADICTION_ROTATIONS
@@ -339,8 +430,10 @@ static void fused_outcome(axxb__selection *sel, axxb_outcome o) {
     sel->outcome = o;
 }
 
-static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
-                       axxb__selection *sel, axxb_status *solve_st) {
+/* Returns the gate's verdict on the sample (which sel->outcome refines). */
+static axxb__gate_verdict fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P,
+                                     const axxb_rt *Tct, axxb__selection *sel,
+                                     axxb_status *solve_st) {
     axxb__gate_rules rules;
     axxb__gate_model model;
     axxb__gate_verdict v;
@@ -378,14 +471,15 @@ static void fused_step(axxb_calib *c, const axxb_rt *Q, const axxb_rt *P, const 
      * solved at once, or the gate goes on judging by that estimate, and rejects the
      * good samples that would move it (a 1 m camera translation among the first 30
      * locked a scale 55% off in so). */
-    if (!solve_due(c, claimed) && c->gate.keyframes_evicted == evicted) return;
+    if (!solve_due(c, claimed) && c->gate.keyframes_evicted == evicted) return v;
     *solve_st = fused_solve(c);
     if (*solve_st != AXXB_OK) {
         if (v == AXXB__GATE_ACCEPT) sel->outcome = AXXB_OUTCOME_DEGENERATE;
-        return;
+        return v;
     }
     if (v == AXXB__GATE_ACCEPT && c->est.calibrations > calibrations)
         sel->outcome = AXXB_OUTCOME_CALIBRATED;
+    return v;
 }
 
 /* *e <- the estimate as reported: when reported_status overrides an ok solve, the rest
@@ -408,6 +502,51 @@ axxb_status axxb_refresh(axxb_calib *c) {
     }
     return reported_status(c);
 }
+
+#ifndef AXXB_NO_CHANGE_WATCH
+/* The change watch called a change (change.c) at a sample the gate rejected (verdict
+ * v): the statistics and the gate start again from the watched samples, the last of
+ * them the sample just pushed, whose outcome and solve become the push's. When the
+ * estimate's X still holds for the watched samples (through it they see the target at
+ * one pose), only Y moved: the estimate stays until the new statistics make a better
+ * one (keeps_estimate; their solves start from it); otherwise it is the placeholder
+ * until they make one, the counts kept. */
+static void start_segment(axxb_calib *c, axxb__gate_verdict v, axxb__selection *sel,
+                          axxb_status *solve_st) {
+    uint32_t i;
+    axxb_rt Tct;
+    int ok = c->est.status == AXXB_OK;
+    c->watch.keeps_estimate = ok && c->has_model &&
+                        axxb__watch_fits(&c->watch, &c->gate, &c->X_model, c->rho,
+                                         c->cfg.fused_gate_sigmas);
+    if (!c->watch.keeps_estimate) {
+        axxb_estimate kept = c->est;
+        placeholder_estimate(&c->est);
+        c->est.calibrations = kept.calibrations;
+        c->est.stats_restarts = kept.stats_restarts;
+        c->est.stream_changes = kept.stream_changes;
+        c->est.x_changes = kept.x_changes + (uint64_t)ok;
+        c->est.chain_restarts = kept.chain_restarts;
+    }
+    c->est.stream_changes++;
+    c->est.segment_start = c->watch.first;
+    axxb__gate_clear(&c->gate);
+    axxb__fuse_clear(&c->fuse);
+    c->unsolved = 0;
+    c->has_model = 0; /* its Y was the old stream's */
+    /* the sample just pushed is judged again, below */
+    if (v == AXXB__GATE_REJECT_SCREW)
+        c->gate.rejected_screw--;
+    else
+        c->gate.rejected_residual--;
+    c->rejected_before = c->gate.rejected_screw + c->gate.rejected_residual;
+    for (i = 0; i < c->watch.size; i++) {
+        axxb__rt_inv(&Tct, &c->watch.P[i]);
+        fused_step(c, &c->watch.Q[i], &c->watch.P[i], &Tct, sel, solve_st);
+    }
+    axxb__watch_clear(&c->watch);
+}
+#endif
 
 axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
                       const axxb_tf *T_camera_target, axxb_result *result) {
@@ -447,7 +586,29 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
             c->last_Q = Q;
             c->last_P = P;
             c->has_last = 1;
-            fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
+            axxb__gate_verdict v = fused_step(c, &Q, &P, &Tct, &sel, &solve_st);
+#ifndef AXXB_NO_CHANGE_WATCH
+            /* A ring under 8 has votes too small to outvote an outlier (axxb.h,
+             * AXXB_RING_CAP), and no restart of the statistics either (gate.c): a
+             * wrong mount at capacity 3 was taken for a change, and ended consistent
+             * enough to be reported inconsistent by its rotations alone. */
+            if (c->cfg.camera_input == AXXB_CAMERA_POSES && AXXB_RING_CAP >= 8) {
+                axxb__gate_rules gate_rules;
+                gate_rules_of(&c->cfg, &gate_rules);
+                /* Only a claimed estimate of CHANGE_MIN_ACCEPTED samples or more is a
+                 * stream that can change: data that no X fits (the wrong mount) let
+                 * runs of neighbouring samples agree, and the gate rejects the rest as
+                 * after a change; restarted, each run made an estimate of a few
+                 * samples, and the next run looked like a change again. */
+                if (axxb__watch_step(&c->watch, &c->gate, &gate_rules, v, &Q, &P,
+                                     c->samples) &&
+                    reported_status(c) == AXXB_OK &&
+                    c->est.samples_accepted >= CHANGE_MIN_ACCEPTED)
+                    start_segment(c, v, &sel, &solve_st);
+            }
+#else
+            (void)v;
+#endif
         }
     } else if (rebase) {
         axxb__select_rebase(&c->sel, &Q, &P, &sel);

@@ -61,6 +61,13 @@
 #define RETRO_RESIDUAL_WARM 2u  /* the samples in the statistics, at RESID_WARM of them */
 #define RETRO_RESIDUAL_TRUST 4u /* and again once the residual scales are trusted */
 #define MAD_TO_SIGMA 1.4826 /* robust standard deviation of a Gaussian from its MAD */
+/* A sample is rejected by far (axxb_gate.far) when a gate this many times as wide
+ * would reject it too. Good samples that the tests reject come in runs along one move
+ * of a camera-rate stream, and agree with one another, but lie near the limits (each
+ * test taken alone: axxb-sim streams of 2000 camera-rate samples with 20% outliers,
+ * where such runs were called a change, in 2 of 40); a 5 deg change of X put the
+ * residuals at 14 times them. */
+#define FAR_LIMITS 3.0
 #define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
 
 /* On exact data every gap and residual is rounding, and a median of rounding is no
@@ -122,9 +129,8 @@ double axxb__median_of(const axxb_median_buf *b) {
     return 0.5 * ((double)b->sorted[(b->n - 1u) / 2u] + (double)b->sorted[b->n / 2u]);
 }
 
-/* The median of v[0..n-1], n >= 1, sorted in place by insertion (n <= AXXB_RING_CAP,
- * once a solve). */
-static double median_in_place(double *v, uint32_t n) {
+/* (n <= AXXB_RING_CAP, once a solve) */
+double axxb__median_in_place(double *v, uint32_t n) {
     uint32_t i, j;
     for (i = 1; i < n; i++) {
         double x = v[i];
@@ -254,7 +260,7 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
     double ea[AXXB_RING_CAP], ep[AXXB_RING_CAP];
     const limits *judge = g->angle_gap.n >= SCREW_TRUSTED ? L : NULL;
     int angle_only = !g->rotated && g->ring.size == AXXB_RING_CAP;
-    uint32_t i, step, size = g->ring.size, tested = 0, passed = 0;
+    uint32_t i, step, size = g->ring.size, tested = 0, passed = 0, near = 0;
     axxb__gate_verdict v;
     for (step = 0, i = size ? g->turn % size : 0; step < size; step++, i = (i + 1u) % size) {
         const axxb_keyframe *k = &g->ring.kf[i];
@@ -266,12 +272,24 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
                                               &k->P, Q, P, &ea[i], &ep[i]);
         tested += vote[i] == PASSED || vote[i] == FAILED;
         passed += vote[i] == PASSED;
+#ifndef AXXB_NO_CHANGE_WATCH
+        /* passed, or failed but within FAR_LIMITS times the limits */
+        near += vote[i] == PASSED ||
+                (vote[i] == FAILED && ea[i] <= FAR_LIMITS * L->angle &&
+                 (ep[i] < 0.0 || ep[i] <= FAR_LIMITS * L->pitch));
+#endif
     }
     g->turn = i + SCREW_TESTS; /* i is back where it began */
     if (tested == 0)
         v = AXXB__GATE_PENDING;
     else
         v = (passed >= 1 && 2u * passed >= tested) ? AXXB__GATE_ACCEPT : AXXB__GATE_REJECT_SCREW;
+#ifndef AXXB_NO_CHANGE_WATCH
+    /* rejected even by a gate FAR_LIMITS times as wide */
+    g->far = v == AXXB__GATE_REJECT_SCREW && !(near >= 1 && 2u * near >= tested);
+#else
+    (void)near;
+#endif
     if (v != AXXB__GATE_REJECT_SCREW)
         for (i = 0; i < g->ring.size; i++)
             if (vote[i] == UNJUDGED || vote[i] == PASSED) {
@@ -352,6 +370,9 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
     if (m == NULL || !(f->n >= RESID_WARM)) return 1;
     residuals(m, Q, Tct, &rr, &rt, &rt_floor);
     ok = (rr <= L->rot || rr <= ROUNDING_FLOOR) && (rt <= L->trans || rt <= rt_floor);
+#ifndef AXXB_NO_CHANGE_WATCH
+    if (record) g->far = !ok && (rr > FAR_LIMITS * L->rot || rt > FAR_LIMITS * L->trans);
+#endif
     if (record && ok) {
         axxb__median_push(&g->resid_rot, rr);
         axxb__median_push(&g->resid_trans, rt);
@@ -386,8 +407,8 @@ static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
     }
     if (n == 0) return 0;
     scale = rules->sigmas / NORM3_MEDIAN;
-    L->rot = scale * median_in_place(vr, n);
-    L->trans = scale * median_in_place(vt, n);
+    L->rot = scale * axxb__median_in_place(vr, n);
+    L->trans = scale * axxb__median_in_place(vt, n);
     return 1;
 }
 
@@ -476,6 +497,26 @@ static int departure_fails(axxb_gate *g, const axxb__gate_rules *rules, const li
     return tested >= 2u && 2u * failed > tested;
 }
 
+#ifndef AXXB_NO_CHANGE_WATCH
+int axxb__gate_residual_scales(const axxb_gate *g, double *rot_rad, double *trans_m) {
+    if (g->resid_rot.n < RESID_TRUSTED) return 0;
+    *rot_rad = axxb__median_of(&g->resid_rot);
+    *trans_m = axxb__median_of(&g->resid_trans);
+    return 1;
+}
+
+int axxb__gate_agree(const axxb_gate *g, const axxb__gate_rules *rules, const axxb_rt *Q0,
+                     const axxb_rt *P0, const axxb_rt *Q1, const axxb_rt *P1) {
+    limits L;
+    double ea, ep;
+    int vote;
+    if (g->angle_gap.n < SCREW_TRUSTED) return -1;
+    limits_of(g, rules, &L);
+    vote = judge_motion(NULL, rules, &L, 0, Q0, P0, Q1, P1, &ea, &ep);
+    return vote == PASSED ? 1 : vote == FAILED ? 0 : -1;
+}
+#endif
+
 axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
                                    const axxb__gate_model *model, axxb__fuse_stats *f,
                                    const axxb_rt *Q, const axxb_rt *P, const axxb_rt *Tct,
@@ -485,6 +526,9 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
     limits L, early;
     const limits *recheck = NULL;
     int keyframe;
+#ifndef AXXB_NO_CHANGE_WATCH
+    g->far = 0;
+#endif
     if (rules->sigmas == 0.0) {
         v = AXXB__GATE_ACCEPT;
         *changed = 0;
@@ -619,6 +663,6 @@ void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, do
         n++;
     }
     if (n == 0) return;
-    *rot_rad = median_in_place(vr, n);
-    *trans_m = median_in_place(vt, n);
+    *rot_rad = axxb__median_in_place(vr, n);
+    *trans_m = axxb__median_in_place(vt, n);
 }

@@ -367,10 +367,40 @@ axxb__gate_verdict axxb__gate_push(axxb_gate *g, const axxb__gate_rules *rules,
  * as many samples as those, and those are at least eight. */
 int axxb__gate_restart_stats(const axxb_gate *g, axxb__fuse_stats *f, double residual_rot_rad);
 
+/* The screw test of the motion from sample (Q0, P0) to (Q1, P1), by the gate's noise
+ * scales as they are (nothing is learnt): 1 passed, 0 failed, -1 untestable (rules 2
+ * and 3, or the scales not trusted yet). */
+int axxb__gate_agree(const axxb_gate *g, const axxb__gate_rules *rules, const axxb_rt *Q0,
+                     const axxb_rt *P0, const axxb_rt *Q1, const axxb_rt *P1);
+
+/* The residual test's noise scales, the running medians of the samples' rotation
+ * (rad) and translation residuals; 0 while they are not trusted. */
+int axxb__gate_residual_scales(const axxb_gate *g, double *rot_rad, double *trans_m);
+
+/* The median of v[0..n-1], n >= 1, sorted in place by insertion. */
+double axxb__median_in_place(double *v, uint32_t n);
+
 /* The consistency residual of X (axxb_estimate.consistency_rot_rad, _trans_m): medians
  * over the motions from the newest keyframe in the statistics to each other one, the
  * camera translations taken times rho (metres per camera unit). */
 void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, double *rot_rad,
                             double *trans_m);
+
+/* ---- change.c: the fused mode's change watch ------------------------------------ */
+
+void axxb__watch_clear(axxb_change_watch *w);
+/* Watch one sample (its index: axxb_result.sample) after the gate's verdict v on it:
+ * an acceptance clears the watch; a rejection by far (axxb_gate.far) that turned the
+ * keyframe spacing from the newest watched sample is tested against the watched ones
+ * and joins them (alone, when one of its tests fails). Nonzero when the watch is full
+ * and its samples passed enough tests among themselves: a change. */
+int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
+                     axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
+                     uint64_t sample);
+/* Does X (camera translations times rho) still hold for the watched samples: do they
+ * see the target at one pose through it, within sigmas of the residual test's noise
+ * scales? 0 too while those are not trusted. */
+int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_rt *X,
+                     double rho, double sigmas);
 
 #endif /* AXXB_INTERNAL_H */

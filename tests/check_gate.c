@@ -151,7 +151,9 @@ START_TEST(test_contradicting_data_are_inconsistent) {
     ck_assert_double_lt(sum.last.estimate.residual_rot_rad, 0.07);
     /* the wrong mount: with the gate off every sample is in the solve, whose
      * rotation residual says it; with the gate on, a run of samples agrees and the gate
-     * rejects the rest against their X, and the count of rejections says it */
+     * rejects the rest against their X, and the count of rejections says it (without
+     * the change watch; with it, the end of the run is taken for a change of X, once,
+     * and the next run is too short: its own solve, or the count, says it) */
     init_fused(&c, AXXB_EYE_IN_HAND, 0.0, 1.0);
     run(&c, &s, &sum);
     ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
@@ -162,7 +164,11 @@ START_TEST(test_contradicting_data_are_inconsistent) {
     ck_assert_int_eq(sum.last.estimate.status, AXXB_ERR_INCONSISTENT);
     ck_assert_uint_gt(sum.last.estimate.rejected_screw + sum.last.estimate.rejected_residual,
                       sum.last.estimate.samples_accepted);
-    ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_OUTLIERS);
+    ck_assert_uint_le(sum.last.estimate.stream_changes, 1);
+    if (sum.last.estimate.stream_changes == 0)
+        ck_assert_int_eq(sum.last.estimate.contradiction, AXXB_CONTRADICTION_OUTLIERS);
+    else
+        ck_assert_int_ne(sum.last.estimate.contradiction, AXXB_CONTRADICTION_NONE);
     for (i = 0; i < s.n; i++) axxb_tf_inv(&s.T_ct[i], &s.T_ct[i]); /* T_target_camera */
     init_fused(&c, AXXB_EYE_TO_HAND, 4.0, 1.0);
     run(&c, &s, &sum);

@@ -21,6 +21,7 @@ int main(void) {
     srunner_add_suite(sr, calib_suite());
     srunner_add_suite(sr, scale_suite());
     srunner_add_suite(sr, batch_suite());
+    srunner_add_suite(sr, change_suite());
     srunner_run_all(sr, CK_NORMAL);
     failed = srunner_ntests_failed(sr);
     srunner_free(sr);

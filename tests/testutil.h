@@ -85,6 +85,7 @@ Suite *solve_suite(void);
 Suite *pair_suite(void);
 Suite *fuse_suite(void);
 Suite *gate_suite(void);
+Suite *change_suite(void);
 Suite *calib_suite(void);
 Suite *status_suite(void);
 Suite *scale_suite(void);

@@ -107,6 +107,7 @@ typedef struct {
     uint64_t lines_of_layout[POSE_LAYOUTS]; /* sample lines by the layout of their count */
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
+    uint64_t stream_changes; /* fused: changes of the stream reported so far */
     double est_t; /* time of the sample that made the current estimate */
     double lo[3], hi[3]; /* the box of the robot's positions used (a unit check) */
     /* the last valid sample: where a final solve (axxb_refresh) is reported */
@@ -272,6 +273,12 @@ static void print_help(void) {
         "\"sigma_scale\" (its 1-sigma, fused mode; 0 in the others); status no_scale\n"
         "when the camera translations never excite it (X then holds the rotation).\n"
         "With --camera-input motions, the summary counts \"chain_restarts\".\n"
+        "Fused, camera poses: when the stream changes (4 samples in a row that the gate\n"
+        "rejects agree with one another: the target or the camera moved), a warning on\n"
+        "stderr, and calibration starts again from them; \"gate\" counts\n"
+        "\"stream_changes\", \"x_changes\" (those X did not survive: the estimate went\n"
+        "back to too_few_motions) and \"segment_start\" (the first sample since; 0 before\n"
+        "any change).\n"
         "With --batch, its \"X\" and sigmas are refined ones, \"batch\" says how, and\n"
         "the other fields (residuals, consistency, sample, t) stay the online X's.\n"
         "\n",
@@ -788,11 +795,14 @@ static const axxb_outcome rejections[] = {AXXB_OUTCOME_REJECT_ROTATION,
 /* *e <- the final estimate refined over the samples used, when it is ok and the
  * refinement succeeds (R->batch_status says; unchanged otherwise). */
 static void batch_refine(run *R, axxb_estimate *e) {
+    /* the samples since the stream's last change: the model has one X and one Y */
+    size_t from = e->segment_start > 0 ? (size_t)(e->segment_start - 1u) : 0;
     memset(&R->batch, 0, sizeof R->batch);
     R->batch_tried = !R->rec_full && e->status == AXXB_OK;
-    R->batch_status = R->batch_tried ? axxb_refine_batch(e, R->cfg.mount, R->rec.robot,
-                                                         R->rec.camera, R->rec.n, &R->batch)
-                                     : e->status;
+    R->batch_status = R->batch_tried
+                          ? axxb_refine_batch(e, R->cfg.mount, R->rec.robot + from,
+                                              R->rec.camera + from, R->rec.n - from, &R->batch)
+                          : e->status;
 }
 
 /* The summary's "batch" object: the refinement's status, what it measured, its counts.
@@ -867,14 +877,20 @@ static void json_summary(const run *R, const axxb_estimate *e) {
                R->outcomes[rejections[i]]);
     printf("},\"degenerate_pairs\":%" PRIu64 ",\"search_restarts\":%" PRIu64,
            R->outcomes[AXXB_OUTCOME_DEGENERATE], R->restarts);
-    if (R->cfg.mode == AXXB_MODE_FUSED)
+    if (R->cfg.mode == AXXB_MODE_FUSED) {
         printf(",\"gate\":{\"samples_accepted\":%" PRIu64 ",\"pending\":%" PRIu64
                ",\"rejected_screw\":%" PRIu64 ",\"rejected_residual\":%" PRIu64
                ",\"keyframes_evicted\":%" PRIu64 ",\"pending_dropped\":%" PRIu64
-               ",\"repeats\":%" PRIu64 ",\"stats_restarts\":%" PRIu64 "}",
+               ",\"repeats\":%" PRIu64 ",\"stats_restarts\":%" PRIu64,
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
                R->outcomes[AXXB_OUTCOME_REPEAT], e->stats_restarts);
+        if (R->cfg.camera_input == AXXB_CAMERA_POSES) /* the change watch's */
+            printf(",\"stream_changes\":%" PRIu64 ",\"x_changes\":%" PRIu64
+                   ",\"segment_start\":%" PRIu64, e->stream_changes, e->x_changes,
+                   e->segment_start);
+        fputc('}', stdout);
+    }
     if (R->cfg.camera_input == AXXB_CAMERA_MOTIONS)
         printf(",\"chain_restarts\":%" PRIu64, e->chain_restarts);
     if (R->opt->batch) json_batch(R);
@@ -939,6 +955,10 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                e->samples_accepted, R->outcomes[AXXB_OUTCOME_PENDING], e->rejected_screw,
                e->rejected_residual, e->keyframes_evicted, e->pending_dropped,
                R->outcomes[AXXB_OUTCOME_REPEAT], e->stats_restarts);
+    if (R->cfg.mode == AXXB_MODE_FUSED && e->stream_changes > 0)
+        printf("  stream changes %" PRIu64 " (X changed in %" PRIu64 "): the statistics hold"
+               " samples from sample %" PRIu64 " on\n",
+               e->stream_changes, e->x_changes, e->segment_start);
     if (e->status != AXXB_OK) {
         printf("  no estimate: %s\n", axxb_strerror(e->status));
         if (judged_against_noise(e))
@@ -1165,6 +1185,17 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
+    if (res.estimate.stream_changes > R->stream_changes) {
+        R->stream_changes = res.estimate.stream_changes;
+        warn_line(R, line_no, "warning: the stream changed: the %d samples the gate rejected "
+                  "last (from sample %" PRIu64 " on) agree with one another, not with the "
+                  "samples before (the target, the camera or the base frame moved); "
+                  "calibrating again from them: %s", AXXB_WATCH_CAP,
+                  res.estimate.segment_start,
+                  res.estimate.status == AXXB_ERR_TOO_FEW_MOTIONS
+                      ? "X no longer fits them, no estimate until they make one"
+                      : "X still fits them, and stays until they make a better one");
+    }
     emit_change(R, &res.estimate, res.calibrated, R->status, t, line_no);
     R->status = res.estimate.status;
 }

@@ -16,6 +16,7 @@ TOOLS_HDR := include/axxb.h tools/stream.h tools/pose.h tools/args.h tools/recor
 TOOLS_LIB := $(BUILD)/tools/stream.o $(BUILD)/tools/pose.o $(BUILD)/tools/args.o \
              $(BUILD)/tools/recording.o
 TOOLS_BIN := $(BUILD)/axxb $(BUILD)/axxb-sim $(BUILD)/axxb-score
+TOOLS_SRC := tools/stream.c tools/pose.c tools/args.c tools/recording.c
 
 tools: $(TOOLS_BIN)
 
@@ -33,9 +34,16 @@ $(BUILD)/axxb $(BUILD)/axxb-sim $(BUILD)/axxb-score: $(BUILD)/%: $(BUILD)/tools/
 $(BUILD)/parse_floor: bench/parse_floor.c $(BUILD)/tools/stream.o tools/stream.h
 	$(CC) $(ALLCFLAGS) -Itools bench/parse_floor.c $(BUILD)/tools/stream.o -o $@
 
+# axxb without the change watch (AXXB_NO_CHANGE_WATCH, as the Cortex-M4F builds the
+# library): bench/change_bench.py's baseline. The whole program is built with it, as
+# the define changes axxb_calib.
+$(BUILD)/bench/axxb-nowatch: tools/axxb.c $(TOOLS_SRC) $(TOOLS_HDR) $(LIB_SRC) src/internal.h
+	@mkdir -p $(@D)
+	$(CC) $(ALLCFLAGS) -DAXXB_NO_CHANGE_WATCH -Isrc tools/axxb.c $(TOOLS_SRC) $(LIB_SRC) -o $@ \
+	  $(LAPACK_LIBS) -lm
+
 # ---- sanitizers: axxb and the library built together with ASan + UBSan ---------------
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-TOOLS_SRC := tools/stream.c tools/pose.c tools/args.c tools/recording.c
 
 $(BUILD)/asan/axxb: tools/axxb.c $(TOOLS_SRC) $(TOOLS_HDR) $(LIB_SRC) src/internal.h | $(BUILD)/asan
 	$(CC) $(ALLCFLAGS) $(SAN_FLAGS) -Isrc tools/axxb.c $(TOOLS_SRC) $(LIB_SRC) -o $@ \

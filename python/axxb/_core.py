@@ -402,6 +402,13 @@ class Estimate:
     # screw and by the residual test; keyframes_evicted; pending_dropped: samples
     # never verified; stats_restarts: times statistics that contradicted A X = X B were
     # summed again from the keyframe ring alone, dropping the samples that had left it).
+    # Fused mode with camera poses only (None otherwise): stream_changes, the times the
+    # stream changed under the calibrator (four samples in a row the gate rejected agreed
+    # with one another: the target, the camera or the base frame moved), after which it
+    # calibrates from them anew; x_changes, of those the ones whose new samples X did
+    # not fit (the estimate went back to too_few_motions); segment_start, the 1-based
+    # index of the first sample since the last change (0 before any): a batch
+    # refinement takes the samples from there.
     # unknown_scale=True only (None otherwise): scale, the camera's length unit per metre
     # (camera translations = scale x metric ones; 0 unless ok), and scale_sigma, its
     # 1-sigma (fused mode; 0 in the others). camera_input="motions" only:
@@ -420,6 +427,9 @@ class Estimate:
     scale: Optional[float] = None
     scale_sigma: Optional[float] = None
     chain_restarts: Optional[int] = None
+    stream_changes: Optional[int] = None
+    x_changes: Optional[int] = None
+    segment_start: Optional[int] = None
     #: status "inconsistent" only (None otherwise), which data contradict A X = X B
     #: (axxb_contradiction): "rotations" (no X fits them: the wrong mount, a transform
     #: inverted), "translations" (the rotations fit: camera translations in another
@@ -488,7 +498,10 @@ class Estimate:
                          f"rejected_screw={self.rejected_screw}, "
                          f"rejected_residual={self.rejected_residual}"
                          + (f", stats_restarts={self.stats_restarts}"
-                            if self.stats_restarts else ""))
+                            if self.stats_restarts else "")
+                         + (f", stream_changes={self.stream_changes} (x_changes="
+                            f"{self.x_changes}, segment_start={self.segment_start})"
+                            if self.stream_changes else ""))
             # the noise these were judged against, as the CLI shows it: no_motion of a
             # robot that turned is what noise of degrees gives (include/axxb.h)
             if self.status in ("parallel_axes", "no_rotation", "no_motion") and \
@@ -913,6 +926,9 @@ class Calibrator:
             keyframes_evicted=int(e.keyframes_evicted),
             pending_dropped=int(e.pending_dropped),
             stats_restarts=int(e.stats_restarts))
+        if self._settings["camera_input"] == "poses":
+            d.update(stream_changes=int(e.stream_changes), x_changes=int(e.x_changes),
+                     segment_start=int(e.segment_start))
         if ok:
             d.update(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
                      sigma_rot_deg=math.degrees(e.sigma_rot_rad),
@@ -1108,7 +1124,8 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     c.push_many(a, b, t=t)
     est = c.refresh()
     if refine and est.ok:
-        est = c._refine_batch(a, b)
+        since = (est.segment_start or 1) - 1  # one X and one Y: since the last change
+        est = c._refine_batch(a[since:], b[since:])
     positions = a[:, :3, 3]
     if len(positions):
         warn_if_units_look_wrong(est, c.config, float(np.ptp(positions, axis=0).max()))

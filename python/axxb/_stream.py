@@ -510,7 +510,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     est = cal.refresh()
     if batch_refine and est.ok:
         assert used is not None
-        est = cal._refine_batch(*used.arrays())
+        a, b = used.arrays()
+        since = (est.segment_start or 1) - 1  # one X and one Y: since the last change
+        est = cal._refine_batch(a[since:], b[since:])
     if lo is not None:
         warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))
     return est

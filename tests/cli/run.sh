@@ -962,6 +962,47 @@ run "$AXXB" --format text /dev/null
 check "no samples: no word of repeats" \
     sh -c "grep -q '(0 samples used: an estimate needs three at least)' '$T/out' &&
            ! grep -q 'repeat the one before' '$T/out'"
+# The stream changes under the calibrator (axxb-sim --move-at): the camera moves on its
+# mount halfway through. One warning names the line and says X no longer fits; the
+# summary counts the change, and its X is the one after the move. A moved target keeps
+# X. Without the change watch the old X stayed ok to the end.
+"$SIM" --stations 400 --seed 5 --move-at 200 --move camera >"$T/moved.txt"
+run "$AXXB" "$T/moved.txt"
+check "camera moved: exit 0, ok, one change, X changed, the segment from after the move" \
+    test "$rc" = 0 -a "$(summary_field "$T/out" status)" = ok -a \
+    "$(summary_field "$T/out" stream_changes)" = 1 -a "$(summary_field "$T/out" x_changes)" = 1 \
+    -a "$(summary_field "$T/out" segment_start)" -gt 200
+check "camera moved: one warning, naming the line, X no longer fits" \
+    sh -c "test \$(grep -c 'warning: the stream changed' '$T/err') = 1 &&
+           grep -q 'moved.txt:2[0-9][0-9]: warning: the stream changed' '$T/err' &&
+           grep -q 'X no longer fits them' '$T/err'"
+check "camera moved: X within 0.05 deg and 5 mm of the X after the move" \
+    "$SCORE" --max-rot-deg 0.05 --max-trans-m 0.005 "$T/moved.txt" "$T/out" >/dev/null
+run "$AXXB" --format text "$T/moved.txt"
+check "camera moved: the text summary says it" \
+    grep -q 'stream changes 1 (X changed in 1): the statistics hold samples from sample' "$T/out"
+run "$AXXB" --batch "$T/moved.txt"
+check "camera moved, --batch: refined over the samples since the change, near the new X" \
+    sh -c "grep -q '\"batch\":{\"status\":\"ok\"' '$T/out' &&
+           '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved.txt' '$T/out' >/dev/null"
+"$SIM" --stations 400 --seed 5 --move-at 200 --move target >"$T/moved-target.txt"
+run "$AXXB" "$T/moved-target.txt"
+check "target moved: one change, X kept, within 0.05 deg and 5 mm" \
+    sh -c "test '$(summary_field "$T/out" stream_changes)' = 1 -a \
+           '$(summary_field "$T/out" x_changes)' = 0 &&
+           grep -q 'X still fits them' '$T/err' &&
+           '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-target.txt' '$T/out' >/dev/null"
+"$SIM" --stations 400 --seed 5 | grep -v '^#' >"$T/unmoved.lines"
+grep -v '^#' "$T/moved.txt" >"$T/moved.lines"
+head -n 200 "$T/unmoved.lines" >"$T/unmoved.200"
+head -n 200 "$T/moved.lines" >"$T/moved.200"
+check "axxb-sim --move-at K: the samples before K are those without the move, not after" \
+    sh -c "cmp -s '$T/unmoved.200' '$T/moved.200' && ! cmp -s '$T/unmoved.lines' '$T/moved.lines'"
+for args in "--move-at 0" "--move sideways" "--move-deg 181" "--move-m -1"; do
+    # shellcheck disable=SC2086
+    run "$SIM" $args
+    check "axxb-sim $args: exit 2" test "$rc" = 2 -a ! -s "$T/out"
+done
 # 30% of the camera poses random: the outliers let in before the gate's scales settle
 # make the statistics inconsistent, and they are restarted from the keyframe ring
 # (fused_solve); this stream ended inconsistent for good before

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""change_bench.py -- the fused mode's change watch (axxb_estimate.stream_changes) on
+axxb-sim streams whose camera moves on its mount, or whose target moves, halfway through
+(--move-at), against the same CLI built without the watch (-DAXXB_NO_CHANGE_WATCH), and
+against a calibrator given only the samples after the move (what a user who knew would
+run). Prints one markdown table a condition and the control (streams that do not move).
+
+  python3 bench/change_bench.py [--seeds N] [--build build] [--nowatch build/bench/axxb-nowatch]
+
+Each cell: SEEDS streams a mount; the move is 5 deg and 20 mm (axxb-sim's default).
+Columns: called (streams with exactly one change called), right X verdict (x_changes 1
+for a moved camera, 0 for a moved target), median samples from the move to the call,
+streams ending ok, and the median final error against the X after the move, of axxb
+with the watch, without it, and of the samples after the move alone.
+"""
+import argparse
+import json
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+WARN = re.compile(r":(\d+): warning: the stream changed")
+
+
+def run(cmd, stdin=None):
+    return subprocess.run(cmd, input=stdin, capture_output=True, text=True, check=False)
+
+
+def summary(stdout):
+    for line in reversed(stdout.splitlines()):
+        if '"event":"summary"' in line:
+            return json.loads(line)
+    raise RuntimeError("no summary")
+
+
+def error_of(score, stream, out):
+    """(rotation deg, translation mm) of the summary's X against the stream's reference."""
+    r = run([score, stream, out])
+    m = re.search(r"rotation ([0-9.eE+-]+) deg, translation ([0-9.eE+-]+) mm", r.stdout)
+    return (float(m.group(1)), float(m.group(2))) if m else (float("inf"), float("inf"))
+
+
+def one(build, nowatch, mount, move, substeps, outliers, seed, tmp):
+    n = 400 if substeps == 1 else 2000
+    at = n // 2
+    sim = [f"{build}/axxb-sim", "--seed", str(seed), "--mount", mount, "--stations", str(n),
+           "--substeps", str(substeps), "--outliers", str(outliers)]
+    if move != "none":
+        sim += ["--move-at", str(at), "--move", move]
+    text = run(sim).stdout
+    stream = tmp / "s.txt"
+    stream.write_text(text)
+    lines = text.splitlines()
+    header = [i for i, l in enumerate(lines) if not l.startswith("#")][0]
+    res = {}
+    for name, binary in (("watch", f"{build}/axxb"), ("nowatch", nowatch)):
+        r = run([binary, "--mount", mount, str(stream)])
+        out = tmp / f"{name}.out"
+        out.write_text(r.stdout)
+        s = summary(r.stdout)
+        m = WARN.search(r.stderr)
+        res[name] = dict(status=s["status"], changes=s["gate"].get("stream_changes", 0),
+                         x_changes=s["gate"].get("x_changes", 0),
+                         called_at=(int(m.group(1)) - header - 1) if m else None,
+                         err=error_of(f"{build}/axxb-score", str(stream), str(out)))
+    if move != "none":  # the samples after the move alone, with the header's reference
+        after = "\n".join(lines[:header] + lines[header + at:]) + "\n"
+        s2 = tmp / "after.txt"
+        s2.write_text(after)
+        r = run([f"{build}/axxb", "--mount", mount, str(s2)])
+        out = tmp / "after.out"
+        out.write_text(r.stdout)
+        res["after"] = dict(err=error_of(f"{build}/axxb-score", str(s2), str(out)))
+    res["at"] = at
+    return res
+
+
+def med(xs):
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--nowatch", default="build/bench/axxb-nowatch")
+    a = ap.parse_args()
+    print("# When the stream changes: the fused mode's change watch\n")
+    print("Written by `make bench-change` (bench/change_bench.py); do not edit.\n")
+    print("A camera knocked on its mount, a target moved, a robot base registered anew: "
+          "after such a change every motion from a sample before it to one after it "
+          "breaks AX = XB, so the outlier gate rejects every new sample. Without the "
+          "change watch (`-DAXXB_NO_CHANGE_WATCH`, as the Cortex-M4F builds the library; "
+          "column \"no watch\") the statistics kept the old X for good, reported ok "
+          "until the rejections outnumbered the samples accepted before the change, and "
+          "`inconsistent` after. The watch keeps the last samples the gate rejected by "
+          "far while they agree with one another on the screw test; four in a row that "
+          "pass three tests among themselves are a change (include/axxb.h, "
+          "`axxb_estimate.stream_changes`). The statistics then start again from them, "
+          "and the estimate stays if the old X still holds for them (the target moved) or "
+          "goes back to `too_few_motions` (the camera moved: `x_changes`).\n")
+    print(f"axxb-sim streams, {a.seeds} seeds a row (1000 on): a move of 5 deg and 20 mm "
+          "at the middle sample (`--move-at`) of 400 stations, or of 2000 camera-rate "
+          "samples (30 a move between stations), with 0 or 20% of the camera poses "
+          "random. Columns: streams with exactly one change called (and with more); of those, with the "
+          "right verdict on X (changed for a moved camera, kept for a moved target); "
+          "median samples from the move to the call; streams ending ok; median final "
+          "error (deg / mm) against the X after the move, with the watch, without it "
+          "(inf: not ok at the end, so no X: the median stream of the row had none) and "
+          "of a calibrator given the samples after the move alone.\n")
+    print("| move | mount | samples | outliers | called | right X verdict | samples to the "
+          "call | ok at the end | error, watch | error, no watch | error, after the move "
+          "alone |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    control = []
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        for move in ("camera", "target", "none"):
+            for mount in ("eye-in-hand", "eye-to-hand"):
+                for substeps in (1, 30):
+                    for outliers in (0.0, 0.2):
+                        rs = [one(a.build, a.nowatch, mount, move, substeps, outliers,
+                                  1000 + seed, tmp) for seed in range(a.seeds)]
+                        w = [r["watch"] for r in rs]
+                        if move == "none":
+                            control.append((mount, substeps, outliers,
+                                            sum(x["changes"] > 0 for x in w),
+                                            sum(x["status"] == "ok" for x in w),
+                                            med([x["err"][0] for x in w]),
+                                            med([x["err"][1] for x in w]),
+                                            med([r["nowatch"]["err"][0] for r in rs]),
+                                            med([r["nowatch"]["err"][1] for r in rs])))
+                            continue
+                        called = sum(x["changes"] == 1 for x in w)
+                        more = sum(x["changes"] > 1 for x in w)
+                        right = sum(x["changes"] == 1 and
+                                    x["x_changes"] == (1 if move == "camera" else 0) for x in w)
+                        lat = med([x["called_at"] - r["at"] if x["called_at"] is not None
+                                   else None for x, r in zip(w, rs)])
+                        ok = sum(x["status"] == "ok" for x in w)
+                        ok_nw = sum(r["nowatch"]["status"] == "ok" for r in rs)
+                        e = (med([x["err"][0] for x in w]), med([x["err"][1] for x in w]))
+                        enw = (med([r["nowatch"]["err"][0] for r in rs]),
+                               med([r["nowatch"]["err"][1] for r in rs]))
+                        eaf = (med([r["after"]["err"][0] for r in rs]),
+                               med([r["after"]["err"][1] for r in rs]))
+                        print(f"| {move} | {mount} | {'stations' if substeps == 1 else 'camera rate'}"
+                              f" | {outliers:.0%} | {called}/{a.seeds}"
+                              f"{f' ({more} two or more)' if more else ''} | {right}/{a.seeds} | "
+                              f"{lat:.0f} | {ok}/{a.seeds} (no watch {ok_nw}) | "
+                              f"{e[0]:.4f} / {e[1]:.3f} | {enw[0]:.4f} / {enw[1]:.3f} | "
+                              f"{eaf[0]:.4f} / {eaf[1]:.3f} |")
+    print("\nControl: the same streams without a move (errors against their one X). A "
+          "change called here is a run of good samples the gate rejected by far, which "
+          "the watch restarts the statistics from.\n")
+    print("| mount | samples | outliers | changes called | ok at the end | error, watch | "
+          "error, no watch |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for mount, substeps, outliers, called, ok, r0, t0, r1, t1 in control:
+        print(f"| {mount} | {'stations' if substeps == 1 else 'camera rate'} | {outliers:.0%} | "
+              f"{called}/{a.seeds} | {ok}/{a.seeds} | {r0:.4f} / {t0:.3f} | {r1:.4f} / {t1:.3f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

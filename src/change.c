@@ -1,0 +1,132 @@
+/*
+ * change.c -- the fused mode's change watch: has the stream changed under the
+ * calibrator? (axxb_estimate.stream_changes)
+ *
+ * The gate judges every sample by its motions to the keyframes. When the target is
+ * moved, or the camera on its mount, every motion from a sample before the change to
+ * one after it breaks the screw invariants, and so every later sample is rejected: the
+ * ring never takes one in, and the statistics keep the old X for good. The samples
+ * after the change still agree with one another, which rejected outliers do not (a
+ * random pose breaks the invariants against any other), so the watch keeps the latest
+ * rejected ones (by far: a gate three times as wide would reject them too) while they
+ * agree, and calls a change once AXXB_WATCH_CAP of them, in a row, have passed CHANGE_PASSES screw
+ * tests among themselves and failed none.
+ *
+ * Unit invariance: nothing here carries a length; the tests are the gate's, and whether
+ * the old X still holds is judged against the residual test's own noise scales.
+ */
+#include <math.h>
+
+#include "internal.h"
+
+#ifndef AXXB_NO_CHANGE_WATCH
+
+/* Screw tests among the watched samples that must pass before a change is called, of
+ * the six motions among four samples that the gate can test: rule 2 leaves out those
+ * under fused_min_rotation_rad, which on a camera-rate stream whose watched samples
+ * are spaced by the keyframe rotation (5 deg against 10, by default) leaves three,
+ * from each sample to the next but one and the first to the last. A good sample is
+ * rejected about once in 300 on clean streams (axxb.h, fused_gate_sigmas), so four in
+ * a row, with no acceptance between, are rare, and an outlier fails its tests against
+ * the others (one failure clears the watch). */
+#define CHANGE_PASSES 3u
+
+/* Half a residual test's width: the median of a 3-dof norm in sigmas (gate.c). */
+#define NORM3_MEDIAN 1.538
+/* as gate.c's: exact data leave rounding only */
+#define ROUNDING_FLOOR 1e-12
+
+void axxb__watch_clear(axxb_change_watch *w) { w->size = w->passes = 0; }
+
+/* w <- w with sample (Q, P) of index `sample` appended, the oldest dropped when full. */
+static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uint64_t sample) {
+    uint32_t i;
+    uint64_t last = w->first;
+    for (i = 0; i + 1u < w->size; i++) last += w->step[i];
+    if (w->size == AXXB_WATCH_CAP) {
+        w->first += w->step[0];
+        for (i = 1; i < AXXB_WATCH_CAP; i++) {
+            w->Q[i - 1u] = w->Q[i];
+            w->P[i - 1u] = w->P[i];
+            if (i + 1u < AXXB_WATCH_CAP) w->step[i - 1u] = w->step[i];
+        }
+        w->size--;
+    }
+    if (w->size == 0)
+        w->first = sample;
+    else /* a watch spans 2^32 samples (months at camera rate) only if it waits that long */
+        w->step[w->size - 1u] = sample - last > UINT32_MAX ? UINT32_MAX : (uint32_t)(sample - last);
+    w->Q[w->size] = *Q;
+    w->P[w->size] = *P;
+    w->size++;
+}
+
+int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
+                     axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
+                     uint64_t sample) {
+    uint32_t i, passed = 0;
+    if (v == AXXB__GATE_ACCEPT) {
+        axxb__watch_clear(w); /* the keyframes' stream goes on */
+        return 0;
+    }
+    /* Rejected by far (axxb_gate.far), by either test: a small change passes some
+     * screw tests (A = X1 B X2^-1 can keep B's angle and pitch when B's axis is across
+     * the change's), and fails the residual test by far; good samples that the tests
+     * reject fail them by little, in runs that agree (false changes on axxb-sim's
+     * camera-rate streams, before). A pending sample says nothing. */
+    if ((v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) || !g->far)
+        return 0;
+    if (w->size > 0) {
+        double R[3][3];
+        /* Spaced like keyframes: at camera rate, the next frames are the same pose
+         * again, and their tests would count one motion many times. */
+        axxb__mat3_mul_tn(R, AXXB__C3(w->Q[w->size - 1u].R), AXXB__C3(Q->R));
+        if (!(axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad)) return 0;
+    }
+    for (i = 0; i < w->size; i++) {
+        int agree = axxb__gate_agree(g, rules, &w->Q[i], &w->P[i], Q, P);
+        if (agree == 0) { /* one of the two is no part of a new stream: start from this one */
+            axxb__watch_clear(w);
+            passed = 0;
+            break;
+        }
+        passed += agree == 1;
+    }
+    append(w, Q, P, sample);
+    w->passes += passed;
+    return w->size == AXXB_WATCH_CAP && w->passes >= CHANGE_PASSES;
+}
+
+int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_rt *X,
+                     double rho, double sigmas) {
+    double vr[AXXB_WATCH_CAP * (AXXB_WATCH_CAP - 1) / 2];
+    double vt[AXXB_WATCH_CAP * (AXXB_WATCH_CAP - 1) / 2];
+    double scale_rot, scale_trans, rot, trans, lengths = axxb__norm3(X->t);
+    /* a pair's disagreement is the difference of two samples' residuals: sqrt 2 of one */
+    double k = sigmas / NORM3_MEDIAN * 1.4142135623730951;
+    axxb_rt Y[AXXB_WATCH_CAP], QX, Tct, E;
+    uint32_t i, j, n = 0;
+    if (w->size < 2 || !axxb__gate_residual_scales(g, &scale_rot, &scale_trans)) return 0;
+    /* The target (eye-in-hand: in the base; eye-to-hand: in the gripper) as each sample
+     * sees it through X: one and the same, to the noise, when X still holds. */
+    for (i = 0; i < w->size; i++) {
+        axxb__rt_inv(&Tct, &w->P[i]);
+        Tct.t[0] *= rho, Tct.t[1] *= rho, Tct.t[2] *= rho; /* to metres; exact for rho = 1 */
+        axxb__rt_mul(&QX, &w->Q[i], X);
+        axxb__rt_mul(&Y[i], &QX, &Tct);
+        lengths += axxb__norm3(w->Q[i].t) + axxb__norm3(Tct.t);
+    }
+    for (j = 1; j < w->size; j++)
+        for (i = 0; i < j; i++) {
+            axxb__rt_between(&E, &Y[i], &Y[j]);
+            vr[n] = axxb__rot_angle(AXXB__C3(E.R));
+            vt[n] = axxb__norm3(E.t);
+            n++;
+        }
+    rot = axxb__median_in_place(vr, n);
+    trans = axxb__median_in_place(vt, n);
+    return (rot <= k * scale_rot || rot <= ROUNDING_FLOOR) &&
+           (trans <= k * scale_trans || trans <= ROUNDING_FLOOR * lengths);
+}
+
+#endif

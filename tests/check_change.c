@@ -1,0 +1,320 @@
+/* Check suite: the fused mode's change watch (src/change.c, axxb_estimate.stream_changes).
+ * A stream whose target moves, or whose camera moves on its mount, halfway through:
+ * the change is found within a few samples, X is kept or dropped as it still fits or
+ * not, and the stream after it calibrates as a stream of its own would; streams that do
+ * not change never are taken to. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "internal.h"
+#include "testutil.h"
+
+#ifndef AXXB_NO_CHANGE_WATCH /* (else the suite is empty: the Cortex-M4F's build) */
+
+#define N 400
+#define AT 200 /* the first sample after the change */
+
+static void init_fused(axxb_calib *c, axxb_mount mount, double length_unit) {
+    axxb_config cfg;
+    axxb_config_default(&cfg);
+    cfg.mount = mount;
+    cfg.max_translation_m *= length_unit;
+    ck_assert_int_eq(axxb_init(c, &cfg), AXXB_OK);
+}
+
+/* D: 5 deg about a fixed axis and 20 mm (times unit), the change applied. */
+static void change_of(axxb_tf *D, double unit) {
+    const double axis[3] = {0.6, 0.0, 0.8}, t[3] = {0.0067 * unit, -0.0133 * unit,
+                                                   0.0133 * unit};
+    tu_tf_axis_angle(D, axis, 5.0 * AXXB_PI / 180.0, t);
+}
+
+/* From sample AT on, the target moved (T_camera_target <- T_camera_target D) or the
+ * camera on its mount (T_camera_target <- D T_camera_target: X <- X D^-1). */
+enum { TARGET_MOVED, CAMERA_MOVED };
+static void apply_change(tu_stream *s, int what, axxb_tf *X_after, double unit) {
+    axxb_tf D, Dinv, T;
+    int i;
+    change_of(&D, unit);
+    for (i = AT; i < s->n; i++) {
+        T = s->T_ct[i];
+        if (what == TARGET_MOVED)
+            axxb_tf_mul(&s->T_ct[i], &T, &D);
+        else
+            axxb_tf_mul(&s->T_ct[i], &D, &T);
+    }
+    *X_after = s->X;
+    if (what == CAMERA_MOVED) {
+        axxb_tf_inv(&Dinv, &D);
+        axxb_tf_mul(X_after, &s->X, &Dinv);
+    }
+}
+
+/* How far the robot turned from the first sample after the change to sample at (1-based):
+ * the most, deg, from the one to any up to the other. The watch needs motions among the new
+ * samples that the gate can test (10 deg by default), so no fewer samples can tell. */
+static double turned_deg(const tu_stream *s, uint64_t at) {
+    double most = 0.0, rot, trans;
+    uint64_t i;
+    for (i = AT; i < at; i++) {
+        tu_tf_error(&s->T_bg[i], &s->T_bg[AT], &rot, &trans);
+        if (rot > most) most = rot;
+    }
+    return most * 180.0 / AXXB_PI;
+}
+
+/* The calibrator's count of screw (which 0) or residual (1) rejections. */
+static uint64_t last_counts(const axxb_calib *c, int which) {
+    axxb_estimate e;
+    (void)axxb_estimate_get(c, &e);
+    return which ? e.rejected_residual : e.rejected_screw;
+}
+
+/* Runs s; *first_status_after <- the estimate's status right after the change is
+ * called, *change_at <- the sample that called it (0: none), *x_at <- the sample after
+ * which x_changes was 1 (0: never). */
+static void run(axxb_calib *c, const tu_stream *s, axxb_estimate *last,
+                axxb_status *first_status_after, uint64_t *change_at, uint64_t *x_at) {
+    axxb_result r;
+    uint64_t changes = 0, screw = 0, residual = 0;
+    int i;
+    *change_at = *x_at = 0;
+    *first_status_after = AXXB_OK;
+    for (i = 0; i < s->n; i++) {
+        ck_assert_int_eq(axxb_push(c, &s->T_bg[i], &s->T_ct[i], &r), AXXB_OK);
+        if (r.estimate.stream_changes > changes) {
+            changes = r.estimate.stream_changes;
+            *change_at = r.sample;
+            *first_status_after = r.estimate.status;
+        }
+        if (r.estimate.x_changes > 0 && *x_at == 0) *x_at = r.sample;
+        screw += r.outcome == AXXB_OUTCOME_REJECT_SCREW;
+        residual += r.outcome == AXXB_OUTCOME_REJECT_RESIDUAL;
+    }
+    /* the counts are of the outcomes pushes reported: the sample that calls a change
+     * is judged again, in the new statistics, and reported as that */
+    ck_assert_uint_eq(screw, last_counts(c, 0));
+    ck_assert_uint_eq(residual, last_counts(c, 1));
+    (void)axxb_refresh(c);
+    (void)axxb_estimate_get(c, last);
+}
+
+/* e's X is X within 3 of its sigmas, which are at most factor times ref's. */
+static void expect_within(const axxb_estimate *e, const axxb_tf *X, const axxb_estimate *ref,
+                          double factor) {
+    double rot, trans;
+    tu_tf_error(&e->X, X, &rot, &trans);
+    ck_assert_double_le(rot, 3.0 * e->sigma_rot_rad);
+    ck_assert_double_le(trans, 3.0 * e->sigma_trans_m);
+    ck_assert_double_le(e->sigma_rot_rad, factor * ref->sigma_rot_rad);
+    ck_assert_double_le(e->sigma_trans_m, factor * ref->sigma_trans_m);
+}
+
+static void noisy_stream(tu_stream *s, axxb_mount mount, uint64_t seed) {
+    tu_rng g;
+    tu_rng_init(&g, seed);
+    tu_smooth_stream(&g, s, mount, N, 0.5, 0.15);
+    tu_add_benchmark_noise(&g, s);
+}
+
+/* The target moved: the change is called once the robot has turned 30 deg or less since
+ * (camera-rate samples; a few samples of scattered stations), X still fits, so the
+ * estimate stays ok throughout (never the inconsistent or the placeholder of a
+ * calibrator that lost its keyframes), and the end is as good as the clean stream's. */
+START_TEST(test_moved_target_keeps_x) {
+    static tu_stream s, clean;
+    static axxb_calib c;
+    axxb_estimate e, e_clean;
+    axxb_status after;
+    axxb_tf X_after;
+    uint64_t at, x_at;
+    int mount;
+    for (mount = 0; mount < 2; mount++) {
+        noisy_stream(&clean, (axxb_mount)mount, 700 + (uint64_t)mount);
+        s = clean;
+        apply_change(&s, TARGET_MOVED, &X_after, 1.0);
+        init_fused(&c, (axxb_mount)mount, 1.0);
+        run(&c, &clean, &e_clean, &after, &at, &x_at);
+        ck_assert_uint_eq(e_clean.stream_changes, 0);
+        ck_assert_uint_eq(e_clean.segment_start, 0);
+        init_fused(&c, (axxb_mount)mount, 1.0);
+        run(&c, &s, &e, &after, &at, &x_at);
+        printf("change: target moved (%s): called at sample %llu (the robot turned %.1f deg "
+               "since the change), segment from %llu\n", mount ? "eye-to-hand" : "eye-in-hand",
+               (unsigned long long)at, turned_deg(&s, at), (unsigned long long)e.segment_start);
+        ck_assert_uint_eq(e.stream_changes, 1);
+        ck_assert_uint_eq(e.x_changes, 0);
+        ck_assert_uint_gt(at, AT);
+        ck_assert_double_le(turned_deg(&s, at), 30.0);
+        ck_assert_uint_gt(e.segment_start, AT);
+        ck_assert_uint_le(e.segment_start, at);
+        ck_assert_int_eq(after, AXXB_OK);
+        ck_assert_int_eq(e.status, AXXB_OK);
+        /* X is the first half's, or the second's once more precise: within the sigmas
+         * of half the samples, which a calibrator that saw all of one target has */
+        expect_within(&e, &X_after, &e_clean, 2.5);
+    }
+}
+END_TEST
+
+/* The camera moved on its mount: X does not fit the new samples, so the estimate goes
+ * back to the placeholder (the old X is not reported ok), at once when the watched
+ * samples tell, or within 30 samples of the call when the new statistics do (their
+ * covariance is trusted from 20 samples), and the
+ * end is the new X, about as precise as from a calibrator that saw only the samples
+ * after the change. */
+START_TEST(test_moved_camera_drops_x) {
+    static tu_stream s, after_only;
+    static axxb_calib c;
+    axxb_estimate e, e_after;
+    axxb_status after;
+    axxb_tf X_after;
+    uint64_t at, x_at;
+    int mount, i;
+    for (mount = 0; mount < 2; mount++) {
+        noisy_stream(&s, (axxb_mount)mount, 710 + (uint64_t)mount);
+        apply_change(&s, CAMERA_MOVED, &X_after, 1.0);
+        after_only = s;
+        after_only.n = N - AT;
+        for (i = 0; i < N - AT; i++) {
+            after_only.T_bg[i] = s.T_bg[AT + i];
+            after_only.T_ct[i] = s.T_ct[AT + i];
+        }
+        init_fused(&c, (axxb_mount)mount, 1.0);
+        run(&c, &after_only, &e_after, &after, &at, &x_at);
+        init_fused(&c, (axxb_mount)mount, 1.0);
+        run(&c, &s, &e, &after, &at, &x_at);
+        printf("change: camera moved (%s): called at sample %llu (the robot turned %.1f deg "
+               "since the change), X found changed at %llu\n",
+               mount ? "eye-to-hand" : "eye-in-hand", (unsigned long long)at,
+               turned_deg(&s, at), (unsigned long long)x_at);
+        ck_assert_uint_eq(e.stream_changes, 1);
+        ck_assert_uint_eq(e.x_changes, 1);
+        ck_assert_uint_gt(at, AT);
+        ck_assert_double_le(turned_deg(&s, at), 30.0);
+        /* at once when the four watched samples tell it, else at the new statistics'
+         * first solves */
+        ck_assert_uint_ge(x_at, at);
+        ck_assert_uint_le(x_at, at + 30);
+        if (x_at == at) ck_assert_int_eq(after, AXXB_ERR_TOO_FEW_MOTIONS);
+        ck_assert_int_eq(e.status, AXXB_OK);
+        ck_assert_uint_gt(e.calibrations, 1);
+        /* the new X within its sigmas, which are those of the samples after the change
+         * less the ones it took to call it (about a fifth of them) */
+        expect_within(&e, &X_after, &e_after, 1.5);
+    }
+}
+END_TEST
+
+/* Exact data: the gate's scales are rounding, and the watch works on them all the same;
+ * the moved target keeps X exact. */
+START_TEST(test_exact_data) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_estimate e;
+    axxb_status after;
+    axxb_tf X_after;
+    uint64_t at, x_at;
+    int mount, what;
+    for (mount = 0; mount < 2; mount++)
+        for (what = 0; what < 2; what++) {
+            tu_scattered_stream(&s, (axxb_mount)mount, N, 720 + (uint64_t)mount);
+            apply_change(&s, what, &X_after, 1.0);
+            init_fused(&c, (axxb_mount)mount, 1.0);
+            run(&c, &s, &e, &after, &at, &x_at);
+            ck_assert_uint_eq(e.stream_changes, 1);
+            ck_assert_uint_eq(e.x_changes, (uint64_t)(what == CAMERA_MOVED));
+            ck_assert_uint_le(at, AT + 6);
+            ck_assert_int_eq(e.status, AXXB_OK);
+            ck_assert_double_le(tu_tf_maxdiff(&e.X, &X_after), 1e-9);
+        }
+}
+END_TEST
+
+/* Unit invariance: the same streams in millimetres call the same changes at the same
+ * samples, and end with the same X, its translation times 1000. */
+START_TEST(test_unit_invariance) {
+    static tu_stream s, mm;
+    static axxb_calib c;
+    axxb_estimate e, e_mm;
+    axxb_status after, after_mm;
+    axxb_tf X_after;
+    uint64_t at, at_mm, x_at;
+    int what, i, k;
+    for (what = 0; what < 2; what++) {
+        noisy_stream(&s, AXXB_EYE_IN_HAND, 730 + (uint64_t)what);
+        mm = s;
+        for (i = 0; i < N; i++)
+            for (k = 0; k < 3; k++) {
+                mm.T_bg[i].m[k][3] *= 1000.0;
+                mm.T_ct[i].m[k][3] *= 1000.0;
+            }
+        apply_change(&s, what, &X_after, 1.0);
+        apply_change(&mm, what, &X_after, 1000.0);
+        init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+        run(&c, &s, &e, &after, &at, &x_at);
+        init_fused(&c, AXXB_EYE_IN_HAND, 1000.0);
+        run(&c, &mm, &e_mm, &after_mm, &at_mm, &x_at);
+        ck_assert_uint_eq(e.stream_changes, 1);
+        ck_assert_uint_eq(e_mm.stream_changes, 1);
+        ck_assert_uint_eq(e_mm.x_changes, e.x_changes);
+        ck_assert_uint_eq(at_mm, at);
+        ck_assert_uint_eq(e_mm.segment_start, e.segment_start);
+        tu_expect_unit_scaled(&e, &e_mm, 1000.0);
+    }
+}
+END_TEST
+
+/* A moved target with a batch refinement over the samples since the change
+ * (segment_start): the refinement's one Y is the new target's. */
+#ifndef AXXB_NO_BATCH
+START_TEST(test_batch_after_a_change) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_estimate e;
+    axxb_batch_info info;
+    axxb_status after;
+    axxb_tf X_after;
+    uint64_t at, from, x_at;
+    double rot, trans;
+    noisy_stream(&s, AXXB_EYE_IN_HAND, 740);
+    apply_change(&s, CAMERA_MOVED, &X_after, 1.0);
+    init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+    run(&c, &s, &e, &after, &at, &x_at);
+    ck_assert_uint_gt(e.segment_start, AT);
+    from = e.segment_start - 1u;
+    ck_assert_int_eq(axxb_refine_batch(&e, AXXB_EYE_IN_HAND, s.T_bg + from, s.T_ct + from,
+                                       (size_t)((uint64_t)N - from), &info),
+                     AXXB_OK);
+    tu_tf_error(&e.X, &X_after, &rot, &trans);
+    ck_assert_double_le(rot, 1e-3);
+    ck_assert_double_le(trans, 1e-3);
+    ck_assert_uint_le(info.samples_rejected, 4);
+}
+END_TEST
+#endif
+
+#endif /* AXXB_NO_CHANGE_WATCH */
+
+Suite *change_suite(void) {
+    Suite *s = suite_create("change");
+    TCase *tc = tcase_create("watch");
+    tcase_set_timeout(tc, 60);
+#ifndef AXXB_NO_CHANGE_WATCH
+    if (AXXB_RING_CAP < 8) { /* no watch there (axxb.h, stream_changes) */
+        printf("change: skipped at ring capacity %d (< 8)\n", AXXB_RING_CAP);
+        suite_add_tcase(s, tc);
+        return s;
+    }
+    tcase_add_test(tc, test_moved_target_keeps_x);
+    tcase_add_test(tc, test_moved_camera_drops_x);
+    tcase_add_test(tc, test_exact_data);
+    tcase_add_test(tc, test_unit_invariance);
+#ifndef AXXB_NO_BATCH
+    tcase_add_test(tc, test_batch_after_a_change);
+#endif
+#endif
+    suite_add_tcase(s, tc);
+    return s;
+}

@@ -1,0 +1,99 @@
+"""The fused mode's change watch (axxb_estimate.stream_changes) through Python: a stream
+whose camera moves on its mount, or whose target moves, halfway through (axxb-sim
+--move-at). The Calibrator says so as the CLI does, bit for bit; the batch refinement
+of calibrate and calibrate_file takes the samples since the change (segment_start),
+whose one X and one Y it fits."""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import CLI, REPO
+
+import axxb
+
+SIM = REPO / "build" / "axxb-sim"
+
+pytestmark = pytest.mark.skipif(
+    not (os.access(CLI, os.X_OK) and os.access(SIM, os.X_OK)),
+    reason="build/axxb and build/axxb-sim are not built (make tools)")
+
+
+def moved_stream(tmp_path, move, mount="eye-in-hand", seed=5, n=400):
+    path = tmp_path / f"{move}-{mount}.txt"
+    with open(path, "w") as f:
+        subprocess.run([str(SIM), "--stations", str(n), "--seed", str(seed), "--mount", mount,
+                        "--move-at", str(n // 2), "--move", move], stdout=f, check=True)
+    return path
+
+
+def reference(path):
+    """The X after the move, from the stream's header."""
+    for line in open(path):
+        if line.startswith("# reference"):
+            v = [float(x) for x in line.split(":")[1].split()]
+            return axxb.from_quat(v[:3], v[3:])
+    raise AssertionError("no reference")
+
+
+def error(X, ref):
+    d = np.linalg.inv(ref) @ X
+    angle = np.degrees(np.arccos(np.clip((np.trace(d[:3, :3]) - 1) / 2, -1, 1)))
+    return angle, 1000 * np.linalg.norm(X[:3, 3] - ref[:3, 3])
+
+
+@pytest.mark.parametrize("mount", ["eye-in-hand", "eye-to-hand"])
+@pytest.mark.parametrize("move", ["camera", "target"])
+def test_a_change_is_called_as_in_the_cli(tmp_path, move, mount):
+    path = moved_stream(tmp_path, move, mount)
+    p = subprocess.run([str(CLI), str(path)], capture_output=True, text=True)
+    summary = json.loads(p.stdout.splitlines()[-1])
+    assert "warning: the stream changed" in p.stderr
+    e = axxb.calibrate_file(path)
+    assert e.ok and summary["status"] == "ok"
+    assert e.stream_changes == summary["gate"]["stream_changes"] == 1
+    assert e.x_changes == summary["gate"]["x_changes"] == (1 if move == "camera" else 0)
+    assert e.segment_start == summary["gate"]["segment_start"] > 200
+    assert f"stream_changes=1 (x_changes={e.x_changes}" in repr(e)
+    X = np.array(summary["X"], dtype=float)
+    assert np.array_equal(X.view(np.uint64), e.X.view(np.uint64))
+    rot, trans = error(e.X, reference(path))
+    assert rot < 0.05 and trans < 5.0
+
+
+def test_no_change_no_counts_but_zero():
+    """A stream that does not change: the counts are there, and 0 (camera poses)."""
+    rng = np.random.default_rng(3)
+    c = axxb.Calibrator()
+    e = c.estimate
+    assert (e.stream_changes, e.x_changes, e.segment_start) == (0, 0, 0)
+    motions = axxb.Calibrator(camera_input="motions").estimate
+    assert motions.stream_changes is None and motions.segment_start is None
+    paper = axxb.Calibrator(mode="paper").estimate
+    assert paper.stream_changes is None
+    del rng
+
+
+def test_batch_refinement_takes_the_samples_since_the_change(tmp_path):
+    """calibrate_file(batch_refine=True) refines over the samples from segment_start on
+    (with the samples before the move in, its one Y fits neither half), as the CLI's
+    --batch does, bit for bit; and calibrate on the same arrays agrees."""
+    path = moved_stream(tmp_path, "camera")
+    p = subprocess.run([str(CLI), "--batch", str(path)], capture_output=True, text=True)
+    summary = json.loads(p.stdout.splitlines()[-1])
+    assert summary["batch"]["status"] == "ok"
+    e = axxb.calibrate_file(path, batch_refine=True)
+    assert e.batch is not None and e.batch.ok
+    X = np.array(summary["X"], dtype=float)
+    assert np.array_equal(X.view(np.uint64), e.X.view(np.uint64))
+    rot, trans = error(e.X, reference(path))
+    assert rot < 0.05 and trans < 5.0
+    samples = list(axxb.read_stream(path))
+    bg = np.array([s[1] for s in samples])
+    ct = np.array([s[2] for s in samples])
+    e2 = axxb.calibrate(bg, ct, batch_refine=True)
+    assert e2.segment_start == e.segment_start and e2.batch.ok
+    assert e2.batch.samples_used == e.batch.samples_used <= len(samples) - e.segment_start + 1
+    assert np.allclose(e2.X, e.X, atol=1e-12)
