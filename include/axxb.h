@@ -108,6 +108,14 @@ extern "C" {
  * goes unseen there (AXXB_ERR_INCONSISTENT judges such data by the translations the
  * search solves). Nothing else changes. Headers and library need not agree on it. */
 
+/* -DAXXB_NO_CHANGE_WATCH leaves out the fused mode's change watch
+ * (axxb_estimate.stream_changes; 0.8 KB of state and the code that the Cortex-M4F has
+ * no room for: embedded/embedded.mk builds it so). A changed stream is then rejected
+ * sample after sample, its old X reported ok until the rejections outnumber the
+ * samples accepted. It changes sizeof(axxb_calib) (15576 against 16376 bytes at the
+ * default ring), so, as for AXXB_RING_CAP, headers and library must agree on it:
+ * define it for the program's build as for the library's. */
+
 /* Contract violations (NULL, uninitialised calibrator, a tolerance argument outside
  * its documented range: axxb_tf_check's orthonormal_tol, axxb_tf_from_quat's
  * quaternion_tol) go through AXXB_ASSERT. Define it before including axxb.h, and when
@@ -198,11 +206,17 @@ typedef enum {
                                        a while.
                                        Also, with camera poses as input, while the
                                        gate has rejected more samples than it
-                                       accepted: the accepted ones make an X the
-                                       bulk of the data contradict (X holds it; not
-                                       to be trusted, and no calibration is counted;
-                                       the push that makes acceptances overtake
-                                       again makes one, with result.calibrated).
+                                       accepted (since the stream's last change,
+                                       axxb_estimate.segment_start): the accepted
+                                       ones make an X the bulk of the data
+                                       contradict (X holds it; not to be trusted,
+                                       and no calibration is counted; the push that
+                                       makes acceptances overtake again makes one,
+                                       with result.calibrated). With the change
+                                       watch built in, a degenerate status
+                                       (_PARALLEL_AXES, _NO_ROTATION,
+                                       _NO_AXIS_TRANSLATION, _NO_SCALE) is
+                                       overruled so too.
                                        axxb_estimate.contradiction says which of
                                        the three it is */
     /* fused mode, known scale: what the accumulated data do not determine */
@@ -230,8 +244,9 @@ typedef enum {
                                             about one axis, the wrong mount; or
                                             translation noise of 6-8% */
     AXXB_CONTRADICTION_OUTLIERS = 3      /* camera poses: the gate rejected more samples
-                                            than it accepted, and the X of those it
-                                            accepted is not claimed */
+                                            than it accepted (since the stream's last
+                                            change), and the X of those it accepted is
+                                            not claimed */
 } axxb_contradiction;
 
 /* A sentence for every status, e.g. "input contains NaN or infinity". Static storage;
@@ -626,7 +641,11 @@ typedef struct {
      * the target at one pose: the median disagreement of two of them within sqrt 2 x
      * fused_gate_sigmas / 1.538 times the residual test's noise scales, its width),
      * only Y changed: the estimate stays until the new samples make one with
-     * both sigmas no larger (or data that contradict AX = XB: inconsistent).
+     * both sigmas no larger (or data that contradict AX = XB: inconsistent). Four
+     * samples can leave a small change of X unseen: once the new statistics hold 20
+     * samples or more, a solve that puts the kept X beyond both covariances (squared
+     * Mahalanobis norm over AXXB_BATCH_CHI2) replaces it, and x_changes counts it
+     * then, after the change was called.
      * Otherwise X changed (x_changes counts it when the estimate was ok): the estimate
      * goes back to AXXB_ERR_TOO_FEW_MOTIONS, the identity placeholder, and the counts
      * stay. Without the watch, a changed stream was rejected sample after sample, the
@@ -726,9 +745,11 @@ typedef struct {
     axxb_rt Q[AXXB_WATCH_CAP], P[AXXB_WATCH_CAP];
     uint64_t first;                     /* the oldest one's index (axxb_result.sample) */
     uint32_t step[AXXB_WATCH_CAP - 1];  /* index of each but the oldest less the one's
-                                           before it (saturating) */
+                                           before it (saturating at 2^32 - 1: then
+                                           segment_start is too early by the rest) */
+    uint8_t passed[AXXB_WATCH_CAP]; /* bit i of passed[j]: the screw test of the motion
+                                       from watched sample i to j passed */
     uint32_t size;
-    uint32_t passes;         /* screw tests passed among them */
     uint32_t keeps_estimate; /* nonzero while the estimate from before a change that
                                 kept X stays (calib.c) */
 } axxb_change_watch;

@@ -492,6 +492,9 @@ static void report(const axxb_calib *c, axxb_estimate *e) {
     memset(e->cov, 0, sizeof e->cov);
     e->sigma_rot_rad = e->sigma_trans_m = INFINITY;
     e->scale = e->sigma_scale = 0.0;
+#ifndef AXXB_NO_CHANGE_WATCH /* (only a degenerate status, overruled, has one) */
+    memset(e->unobservable_axis, 0, sizeof e->unobservable_axis);
+#endif
 }
 
 axxb_status axxb_refresh(axxb_calib *c) {

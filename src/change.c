@@ -36,10 +36,13 @@
 /* as gate.c's: exact data leave rounding only */
 #define ROUNDING_FLOOR 1e-12
 
-void axxb__watch_clear(axxb_change_watch *w) { w->size = w->passes = 0; }
+void axxb__watch_clear(axxb_change_watch *w) { w->size = 0; }
 
-/* w <- w with sample (Q, P) of index `sample` appended, the oldest dropped when full. */
-static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uint64_t sample) {
+/* w <- w with sample (Q, P) of index `sample` appended, `passed` the bits of its motions
+ * from the watched ones that passed (bit i: from sample i); the oldest is dropped when
+ * full, and with it the tests of its motions. */
+static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uint64_t sample,
+                   uint32_t passed) {
     uint32_t i;
     uint64_t last = w->first;
     for (i = 0; i + 1u < w->size; i++) last += w->step[i];
@@ -48,10 +51,13 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
         for (i = 1; i < AXXB_WATCH_CAP; i++) {
             w->Q[i - 1u] = w->Q[i];
             w->P[i - 1u] = w->P[i];
+            w->passed[i - 1u] = (uint8_t)(w->passed[i] >> 1);
             if (i + 1u < AXXB_WATCH_CAP) w->step[i - 1u] = w->step[i];
         }
+        passed >>= 1;
         w->size--;
     }
+    w->passed[w->size] = (uint8_t)passed;
     if (w->size == 0)
         w->first = sample;
     else /* a watch spans 2^32 samples (months at camera rate) only if it waits that long */
@@ -64,7 +70,7 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
 int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
                      axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
                      uint64_t sample) {
-    uint32_t i, passed = 0;
+    uint32_t i, passed = 0, passes = 0;
     if (v == AXXB__GATE_ACCEPT) {
         axxb__watch_clear(w); /* the keyframes' stream goes on */
         return 0;
@@ -90,11 +96,14 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
             passed = 0;
             break;
         }
-        passed += agree == 1;
+        if (agree == 1) passed |= 1u << i;
     }
-    append(w, Q, P, sample);
-    w->passes += passed;
-    return w->size == AXXB_WATCH_CAP && w->passes >= CHANGE_PASSES;
+    append(w, Q, P, sample, passed);
+    if (w->size < AXXB_WATCH_CAP) return 0;
+    /* the tests among the samples held now, not those of samples the watch dropped */
+    for (i = 0; i < w->size; i++)
+        for (passed = w->passed[i]; passed != 0; passed &= passed - 1u) passes++;
+    return passes >= CHANGE_PASSES;
 }
 
 int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_rt *X,

@@ -266,6 +266,64 @@ START_TEST(test_unit_invariance) {
 }
 END_TEST
 
+/* The watch counts the tests among the samples it holds, not those of a sample it
+ * dropped: s0, then s1-s4 at 7 deg from one another (a tetrahedron of rotations: the
+ * keyframe spacing, 5 deg, lets each in, and rule 2, 10 deg, tests none of their
+ * motions) and 25 deg or more from s0. s1-s3 pass three tests with s0: a change. s4
+ * pushes s0 out, and the four held have passed none (a count kept as the watch rolled
+ * still said three, and called changes on one pass: a review). Exact samples of one X,
+ * the gate's scales set by hand. */
+START_TEST(test_watch_counts_the_samples_it_holds) {
+    static axxb_gate g;
+    static axxb_change_watch w;
+    const double base_axis[3] = {0.0, 0.6, 0.8}, s0_axis[3] = {1.0, 0.0, 0.0};
+    const double u[4][3] = {{0.57735, 0.57735, 0.57735}, {0.57735, -0.57735, -0.57735},
+                            {-0.57735, 0.57735, -0.57735}, {-0.57735, -0.57735, 0.57735}};
+    axxb__gate_rules rules;
+    axxb_tf X, W, base, T_bg, T_ct, D;
+    axxb_rt Q, P;
+    tu_rng rng;
+    int k, i, calls[5];
+    tu_rng_init(&rng, 750);
+    tu_random_tf(&rng, &X, 0.3, 2.0, 0.1);
+    tu_random_tf(&rng, &W, 0.3, 2.0, 0.5);
+    memset(&g, 0, sizeof g);
+    for (i = 0; i < 8; i++) { /* trusted scales: limits 4 x 1.4826 x 0.01 */
+        axxb__median_push(&g.angle_gap, 0.01);
+        axxb__median_push(&g.pitch_gap, 0.01);
+    }
+    rules.min_rotation_rad = 10.0 * AXXB_PI / 180.0;
+    rules.max_translation_m = 2.0;
+    rules.keyframe_rotation_rad = 5.0 * AXXB_PI / 180.0;
+    rules.sigmas = 4.0;
+    rules.pitch = 1;
+    g.far = 1;
+    axxb__watch_clear(&w);
+    tu_tf_axis_angle(&base, base_axis, 1.0, NULL);
+    for (k = 0; k < 5; k++) {
+        const double t[3] = {0.1 * k, 0.05 * (k % 2), 0.4};
+        /* 4.3 deg along the tetrahedron's vertices: 7 deg between two of them */
+        if (k == 0)
+            tu_tf_axis_angle(&D, s0_axis, 25.0 * AXXB_PI / 180.0, t);
+        else
+            tu_tf_axis_angle(&D, u[k - 1], 4.3 * AXXB_PI / 180.0, t);
+        axxb_tf_mul(&T_bg, &D, &base);
+        for (i = 0; i < 3; i++) T_bg.m[i][3] = t[i];
+        tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
+        axxb__rt_from_tf(&Q, &T_bg);
+        axxb__rt_from_tf(&P, &T_ct);
+        axxb__rt_inv(&P, &P);
+        calls[k] = axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q, &P,
+                                    (uint64_t)(k + 1));
+        ck_assert_uint_eq(w.size, (uint32_t)(k < 4 ? k + 1 : 4));
+    }
+    ck_assert_int_eq(calls[0] + calls[1] + calls[2], 0);
+    ck_assert_int_eq(calls[3], 1);
+    ck_assert_int_eq(calls[4], 0);
+    ck_assert_uint_eq(w.first, 2); /* s0 (sample 1) dropped */
+}
+END_TEST
+
 /* A moved target with a batch refinement over the samples since the change
  * (segment_start): the refinement's one Y is the new target's. */
 #ifndef AXXB_NO_BATCH
@@ -311,6 +369,7 @@ Suite *change_suite(void) {
     tcase_add_test(tc, test_moved_camera_drops_x);
     tcase_add_test(tc, test_exact_data);
     tcase_add_test(tc, test_unit_invariance);
+    tcase_add_test(tc, test_watch_counts_the_samples_it_holds);
 #ifndef AXXB_NO_BATCH
     tcase_add_test(tc, test_batch_after_a_change);
 #endif

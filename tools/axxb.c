@@ -108,6 +108,7 @@ typedef struct {
     uint64_t outcomes[AXXB_OUTCOME_COUNT];
     uint64_t restarts;
     uint64_t stream_changes; /* fused: changes of the stream reported so far */
+    uint64_t x_changes;      /* and of X */
     double est_t; /* time of the sample that made the current estimate */
     double lo[3], hi[3]; /* the box of the robot's positions used (a unit check) */
     /* the last valid sample: where a final solve (axxb_refresh) is reported */
@@ -1185,6 +1186,12 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
+    if (res.estimate.stream_changes == R->stream_changes &&
+        res.estimate.x_changes > R->x_changes)
+        warn_line(R, line_no, "warning: X changed: the samples since the stream's change "
+                  "(from sample %" PRIu64 " on) put the X kept then beyond their "
+                  "uncertainty; the estimate is theirs now", res.estimate.segment_start);
+    R->x_changes = res.estimate.x_changes;
     if (res.estimate.stream_changes > R->stream_changes) {
         R->stream_changes = res.estimate.stream_changes;
         warn_line(R, line_no, "warning: the stream changed: the %d samples the gate rejected "

@@ -992,6 +992,16 @@ check "target moved: one change, X kept, within 0.05 deg and 5 mm" \
            '$(summary_field "$T/out" x_changes)' = 0 &&
            grep -q 'X still fits them' '$T/err' &&
            '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-target.txt' '$T/out' >/dev/null"
+# a camera moved by 1 deg and 5 mm, at camera rate: too little for the four samples that
+# call the change to tell, so X is kept, and then found changed by the samples since
+"$SIM" --stations 1200 --substeps 30 --seed 1 --mount eye-to-hand --move-at 600 \
+    --move-deg 1 --move-m 0.005 >"$T/moved-small.txt"
+run "$AXXB" "$T/moved-small.txt"
+check "small camera move: X kept at the change, then found changed, and the new X" \
+    sh -c "grep -n 'warning' '$T/err' | head -n 1 | grep -q 'X still fits them' &&
+           grep -q 'warning: X changed: the samples since the stream' '$T/err' &&
+           test '$(summary_field "$T/out" x_changes)' = 1 &&
+           '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-small.txt' '$T/out' >/dev/null"
 "$SIM" --stations 400 --seed 5 | grep -v '^#' >"$T/unmoved.lines"
 grep -v '^#' "$T/moved.txt" >"$T/moved.lines"
 head -n 200 "$T/unmoved.lines" >"$T/unmoved.200"
