@@ -122,12 +122,13 @@ bench-scale: venv
 	  > $(BUILD)/bench/scale/scale.txt 2>&1; rc=$$?; cat $(BUILD)/bench/scale/scale.txt; exit $$rc
 
 # bench/change_bench.py: the change watch, with and without (build/bench/axxb-nowatch,
-# tools/tools.mk); standard library only.
+# tools/tools.mk), on axxb-sim streams and on the real ones (REAL_DATA) moved likewise.
 CHANGE_SEEDS ?= 20
 .PHONY: bench-change
-bench-change: tools $(BUILD)/bench/axxb-nowatch
-	python3 bench/change_bench.py --seeds $(CHANGE_SEEDS) --build $(BUILD) \
-	  --nowatch $(BUILD)/bench/axxb-nowatch > docs/CHANGE.md.tmp && mv docs/CHANGE.md.tmp docs/CHANGE.md
+bench-change: venv tools $(BUILD)/bench/axxb-nowatch
+	$(BENCH_PY) bench/change_bench.py --seeds $(CHANGE_SEEDS) --build $(BUILD) \
+	  --nowatch $(BUILD)/bench/axxb-nowatch --real $(REAL_DATA) > docs/CHANGE.md.tmp && \
+	  mv docs/CHANGE.md.tmp docs/CHANGE.md
 	@cat docs/CHANGE.md
 
 bench-holdout: venv

@@ -78,6 +78,74 @@ def one(build, nowatch, mount, move, substeps, outliers, seed, tmp):
     return res
 
 
+def moved_real(path, at, move, tmp):
+    """The real stream at path with axxb-sim's move (5 deg about (0.6, 0, 0.8), 20 mm
+    along (1, -2, 2) / 3) applied to every camera pose from data line `at` on: the
+    camera moved on its mount (T_camera_target <- D T_camera_target) or the target
+    (T_camera_target <- T_camera_target D). Returns the moved stream and the part of it
+    from `at` on, as files."""
+    import numpy as np
+    import axxb
+    a = np.radians(5.0)
+    D = axxb.from_rvec([0.02 / 3, -0.04 / 3, 0.04 / 3], [0.6 * a, 0.0, 0.8 * a])
+    header, data = [], []
+    for line in Path(path).read_text().splitlines():
+        (header if line.startswith("#") or not line.strip() else data).append(line)
+    out = []
+    for k, line in enumerate(data):
+        f = line.split()
+        if k >= at:
+            T = axxb.from_quat([float(x) for x in f[8:11]], [float(x) for x in f[11:15]])
+            T = D @ T if move == "camera" else T @ D
+            t, q = axxb.to_quat(T)
+            f[8:15] = [repr(float(x)) for x in list(t) + list(q)]
+        out.append(" ".join(f))
+    whole, after = tmp / "real.txt", tmp / "real-after.txt"
+    whole.write_text("\n".join(header + out) + "\n")
+    after.write_text("\n".join(header + out[at:]) + "\n")
+    return whole, after
+
+
+def distance(A, B):
+    """(deg, mm) between two 4x4 X, or (inf, inf) when either is missing."""
+    import numpy as np
+    if A is None or B is None:
+        return float("inf"), float("inf")
+    A, B = np.array(A), np.array(B)
+    E = np.linalg.inv(A) @ B
+    c = max(-1.0, min(1.0, (np.trace(E[:3, :3]) - 1.0) / 2.0))
+    return float(np.degrees(np.arccos(c))), float(1000 * np.linalg.norm(A[:3, 3] - B[:3, 3]))
+
+
+def real_rows(a, tmp):
+    """The real streams of 100 samples or more (the watch needs 50 accepted before a
+    change), moved at their middle line."""
+    rows = []
+    for path in sorted(Path(a.real).glob("*.txt")):
+        data = [l for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+        if len(data) < 100:
+            continue
+        mount = "eye-to-hand" if "eye-to-hand" in path.read_text()[:2000] else "eye-in-hand"
+        at = len(data) // 2
+        for move in ("camera", "target"):
+            whole, after = moved_real(path, at, move, tmp)
+            r = {}
+            for name, binary in (("watch", f"{a.build}/axxb"), ("nowatch", a.nowatch),
+                                 ("after", f"{a.build}/axxb")):
+                p = run([binary, "--mount", mount, str(after if name == "after" else whole)])
+                r[name] = (summary(p.stdout), p.stderr)
+            s, err = r["watch"]
+            m = WARN.search(err)
+            ref = r["after"][0]["X"]
+            rows.append((path.name, move, len(data), at, s["status"],
+                         s["gate"].get("stream_changes", 0), s["gate"].get("x_changes", 0),
+                         (int(m.group(1)) - (len(path.read_text().splitlines()) - len(data)) - 1
+                          - at) if m else None,
+                         distance(s["X"], ref), r["nowatch"][0]["status"],
+                         distance(r["nowatch"][0]["X"], ref)))
+    return rows
+
+
 def med(xs):
     xs = [x for x in xs if x is not None]
     return statistics.median(xs) if xs else float("nan")
@@ -88,6 +156,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--build", default="build")
     ap.add_argument("--nowatch", default="build/bench/axxb-nowatch")
+    ap.add_argument("--real", default="../shared/data/real",
+                    help="folder of real pose streams (skipped when absent)")
     a = ap.parse_args()
     print("# When the stream changes: the fused mode's change watch\n")
     print("Written by `make bench-change` (bench/change_bench.py); do not edit.\n")
@@ -98,11 +168,13 @@ def main():
           "column \"no watch\") the statistics kept the old X for good, reported ok "
           "until the rejections outnumbered the samples accepted before the change, and "
           "`inconsistent` after. The watch keeps the last samples the gate rejected by "
-          "far while they agree with one another on the screw test; four in a row that "
-          "pass three tests among themselves are a change (include/axxb.h, "
-          "`axxb_estimate.stream_changes`). The statistics then start again from them, "
-          "and the estimate stays if the old X still holds for them (the target moved) or "
-          "goes back to `too_few_motions` (the camera moved: `x_changes`).\n")
+          "far (a gate three times as wide would reject them too; by any margin once 64 "
+          "in a row were rejected) while they agree with one another on the screw test; "
+          "four in a row that pass three tests among themselves are a change "
+          "(include/axxb.h, `axxb_estimate.stream_changes`). The statistics then start "
+          "again from them, and the estimate stays if the old X still holds for them (the "
+          "target moved) until the new samples bear it out or replace it, or goes back to "
+          "`too_few_motions` (the camera moved: `x_changes`).\n")
     print(f"axxb-sim streams, {a.seeds} seeds a row (1000 on): a move of 5 deg and 20 mm "
           "at the middle sample (`--move-at`) of 400 stations, or of 2000 camera-rate "
           "samples (30 a move between stations), with 0 or 20% of the camera poses "
@@ -163,6 +235,21 @@ def main():
     for mount, substeps, outliers, called, ok, r0, t0, r1, t1 in control:
         print(f"| {mount} | {'stations' if substeps == 1 else 'camera rate'} | {outliers:.0%} | "
               f"{called}/{a.seeds} | {ok}/{a.seeds} | {r0:.4f} / {t0:.3f} | {r1:.4f} / {t1:.3f} |")
+    if not Path(a.real).is_dir():
+        return 0
+    with tempfile.TemporaryDirectory() as d:
+        rows = real_rows(a, Path(d))
+    print("\nReal streams, moved the same way at their middle sample (the real streams of "
+          "100 samples or more: the watch needs 50 in the statistics). No ground truth: "
+          "the final X against that of the same calibrator on the moved part alone "
+          "(deg / mm).\n")
+    print("| file | move | samples | status | changes | x_changes | samples to the call | "
+          "X vs the moved part alone | no watch: status | no watch: X vs the moved part |")
+    print("|---|---|---:|---|---:|---:|---:|---:|---|---:|")
+    for name, move, n, at, st, ch, xc, lat, d, st_nw, d_nw in rows:
+        print(f"| {name} | {move} | {n} | {st} | {ch} | {xc} | "
+              f"{lat if lat is not None else '-'} | {d[0]:.3f} / {d[1]:.1f} | {st_nw} | "
+              f"{d_nw[0]:.3f} / {d_nw[1]:.1f} |")
     return 0
 
 

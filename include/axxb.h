@@ -631,7 +631,8 @@ typedef struct {
     /* Fused mode, camera poses: times the stream changed under the calibrator (the
      * change watch, below axxb_calib), and of those, the times X no longer fitted.
      * A change is called when AXXB_WATCH_CAP samples the gate rejected in a row (by
-     * far: a gate 3 times as wide would reject them too; none accepted between them; each at least fused_keyframe_rotation_rad from the one
+     * far: a gate 3 times as wide would reject them too; or by any margin once 64
+     * samples in a row have been rejected; none accepted between them; each at least fused_keyframe_rotation_rad from the one
      * before) agree with one another on the screw test, three of their motions passed
      * and none failed: the target moved, or the camera on its mount, or the robot's
      * base frame was set anew. The statistics and the gate then start again from
@@ -641,7 +642,8 @@ typedef struct {
      * the target at one pose: the median disagreement of two of them within sqrt 2 x
      * fused_gate_sigmas / 1.538 times the residual test's noise scales, its width),
      * only Y changed: the estimate stays until the new samples make one with
-     * both sigmas no larger (or data that contradict AX = XB: inconsistent). Four
+     * both sigmas no larger (or data that contradict AX = XB: inconsistent; or 50
+     * samples that still determine no X: their status, say parallel_axes). Four
      * samples can leave a small change of X unseen: once the new statistics hold 20
      * samples or more, a solve that puts the kept X beyond both covariances (squared
      * Mahalanobis norm over AXXB_BATCH_CHI2) replaces it, and x_changes counts it
@@ -749,7 +751,8 @@ typedef struct {
                                            segment_start is too early by the rest) */
     uint8_t passed[AXXB_WATCH_CAP]; /* bit i of passed[j]: the screw test of the motion
                                        from watched sample i to j passed */
-    uint32_t size;
+    uint16_t size;
+    uint16_t rejected_run;   /* samples rejected since the last acceptance (saturating) */
     uint32_t keeps_estimate; /* nonzero while the estimate from before a change that
                                 kept X stays (calib.c) */
 } axxb_change_watch;

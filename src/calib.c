@@ -114,6 +114,7 @@ void axxb_reset(axxb_calib *c) {
     c->rejected_before = 0;
 #ifndef AXXB_NO_CHANGE_WATCH
     axxb__watch_clear(&c->watch);
+    c->watch.rejected_run = 0;
     c->watch.keeps_estimate = 0;
 #endif
     placeholder_estimate(&c->est);
@@ -278,8 +279,13 @@ static int keeps_estimate(axxb_calib *c, const axxb__fuse_solution *sol) {
         c->watch.keeps_estimate = 0;
         return 0;
     }
+    /* Kept, an X must be borne out by the new samples: statistics of CHANGE_MIN_ACCEPTED
+     * samples that still determine no X say what they determine instead (a real stream
+     * moved 5 deg halfway, ethz-prime-sense-2, whose second half is about one axis:
+     * the old X stayed ok, 5 deg off, to the end) */
     if (sol->outcome == AXXB__FUSE_INCONSISTENT ||
         sol->outcome == AXXB__FUSE_TRANSLATIONS_CONTRADICT ||
+        (sol->outcome != AXXB__FUSE_OK && c->fuse.n >= (double)CHANGE_MIN_ACCEPTED) ||
         (sol->outcome == AXXB__FUSE_OK && sol->sigma_rot_rad <= c->est.sigma_rot_rad &&
          sol->sigma_trans_m <= c->est.sigma_trans_m)) {
         c->watch.keeps_estimate = 0;
@@ -548,6 +554,7 @@ static void start_segment(axxb_calib *c, axxb__gate_verdict v, axxb__selection *
         fused_step(c, &c->watch.Q[i], &c->watch.P[i], &Tct, sel, solve_st);
     }
     axxb__watch_clear(&c->watch);
+    c->watch.rejected_run = 0;
 }
 #endif
 

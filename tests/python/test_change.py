@@ -97,3 +97,33 @@ def test_batch_refinement_takes_the_samples_since_the_change(tmp_path):
     assert e2.segment_start == e.segment_start and e2.batch.ok
     assert e2.batch.samples_used == e.batch.samples_used <= len(samples) - e.segment_start + 1
     assert np.allclose(e2.X, e.X, atol=1e-12)
+
+
+LONG_REAL = ["ethz-prime-sense-2-stream.txt", "ethz-robot-arm-stream.txt"]
+
+
+@pytest.mark.parametrize("name", LONG_REAL)
+@pytest.mark.parametrize("move", ["camera", "target"])
+def test_a_real_stream_moved_halfway_is_never_ok_with_the_old_x(tmp_path, name, move):
+    """A real camera-rate stream whose camera (or target) is moved 5 deg and 20 mm at its
+    middle (bench/change_bench.py's move): whatever the watch makes of it, an ok end is
+    within 0.5 deg of what the moved part alone gives, and a kept X is borne out or
+    dropped (ethz-prime-sense-2's second half determines no full X: it kept the old X,
+    5 deg off, reported ok, until kept estimates had to be confirmed)."""
+    import sys
+    sys.path.insert(0, str(REPO / "bench"))
+    import change_bench as cb
+    from conftest import REAL_DATA
+    path = REAL_DATA / name
+    if not path.is_file():
+        pytest.skip(f"{path} is not here")
+    data = [l for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    whole, after = cb.moved_real(path, len(data) // 2, move, tmp_path)
+    e = axxb.calibrate_file(whole)
+    ref = axxb.calibrate_file(after)
+    assert e.stream_changes >= 1
+    if e.ok:
+        rot, trans = error(e.X, ref.X)
+        assert rot < 0.5, (rot, trans)
+    if name.startswith("ethz-robot-arm"):  # a full X on both halves: ok, the right verdict
+        assert e.ok and e.x_changes == (1 if move == "camera" else 0)
