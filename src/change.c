@@ -79,7 +79,7 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
 int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
                      axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
                      uint64_t sample) {
-    uint32_t i, passed = 0, passes = 0;
+    uint32_t i, passed = 0, passes = 0, failed = 0, held = 0;
     if (v == AXXB__GATE_ACCEPT) {
         axxb__watch_clear(w); /* the keyframes' stream goes on */
         w->rejected_run = 0;
@@ -103,12 +103,22 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
     }
     for (i = 0; i < w->size; i++) {
         int agree = axxb__gate_agree(g, rules, &w->Q[i], &w->P[i], Q, P);
-        if (agree == 0) { /* one of the two is no part of a new stream: start from this one */
-            axxb__watch_clear(w);
-            passed = 0;
-            break;
-        }
+        failed += agree == 0;
         if (agree == 1) passed |= 1u << i;
+        held |= w->passed[i];
+    }
+    /* Failed against two or more watched samples that have passed a test among
+     * themselves, and agreed with none: an outlier among the new stream's samples, left
+     * out (with 20% of the camera poses random at camera rate, starting the watch again
+     * from such a sample put the call 78-92 samples after the move, median; 47-63 so).
+     * Not when they have passed none: two outliers that no test joined would keep every
+     * good sample out (three of 80 such streams stayed inconsistent). Any other failure:
+     * one of the two is no part of a new stream, and the watch starts again from this
+     * sample. */
+    if (failed >= 2 && passed == 0 && held != 0) return 0;
+    if (failed > 0) {
+        axxb__watch_clear(w);
+        passed = 0;
     }
     append(w, Q, P, sample, passed);
     if (w->size < AXXB_WATCH_CAP) return 0;

@@ -266,6 +266,36 @@ START_TEST(test_unit_invariance) {
 }
 END_TEST
 
+/* The gate the watch tests with, its scales set by hand (limits 4 x 1.4826 x 0.01), and
+ * the rules of the default config. */
+static void hand_gate(axxb_gate *g, axxb__gate_rules *rules) {
+    int i;
+    memset(g, 0, sizeof *g);
+    for (i = 0; i < 8; i++) {
+        axxb__median_push(&g->angle_gap, 0.01);
+        axxb__median_push(&g->pitch_gap, 0.01);
+    }
+    g->far = 1;
+    rules->min_rotation_rad = 10.0 * AXXB_PI / 180.0;
+    rules->max_translation_m = 2.0;
+    rules->keyframe_rotation_rad = 5.0 * AXXB_PI / 180.0;
+    rules->sigmas = 4.0;
+    rules->pitch = 1;
+}
+
+/* (Q, P) of an exact eye-in-hand sample of X and W: the robot at D base, at t. */
+static void exact_sample(const axxb_tf *X, const axxb_tf *W, const axxb_tf *base,
+                         const axxb_tf *D, const double t[3], axxb_rt *Q, axxb_rt *P) {
+    axxb_tf T_bg, T_ct;
+    int i;
+    axxb_tf_mul(&T_bg, D, base);
+    for (i = 0; i < 3; i++) T_bg.m[i][3] = t[i];
+    tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, X, W, &T_bg);
+    axxb__rt_from_tf(Q, &T_bg);
+    axxb__rt_from_tf(P, &T_ct);
+    axxb__rt_inv(P, P);
+}
+
 /* The watch counts the tests among the samples it holds, not those of a sample it
  * dropped: s0, then s1-s4 at 7 deg from one another (a tetrahedron of rotations: the
  * keyframe spacing, 5 deg, lets each in, and rule 2, 10 deg, tests none of their
@@ -280,39 +310,24 @@ START_TEST(test_watch_counts_the_samples_it_holds) {
     const double u[4][3] = {{0.57735, 0.57735, 0.57735}, {0.57735, -0.57735, -0.57735},
                             {-0.57735, 0.57735, -0.57735}, {-0.57735, -0.57735, 0.57735}};
     axxb__gate_rules rules;
-    axxb_tf X, W, base, T_bg, T_ct, D;
+    axxb_tf X, W, base, D;
     axxb_rt Q, P;
     tu_rng rng;
-    int k, i, calls[5];
+    int k, calls[5];
     tu_rng_init(&rng, 750);
     tu_random_tf(&rng, &X, 0.3, 2.0, 0.1);
     tu_random_tf(&rng, &W, 0.3, 2.0, 0.5);
-    memset(&g, 0, sizeof g);
-    for (i = 0; i < 8; i++) { /* trusted scales: limits 4 x 1.4826 x 0.01 */
-        axxb__median_push(&g.angle_gap, 0.01);
-        axxb__median_push(&g.pitch_gap, 0.01);
-    }
-    rules.min_rotation_rad = 10.0 * AXXB_PI / 180.0;
-    rules.max_translation_m = 2.0;
-    rules.keyframe_rotation_rad = 5.0 * AXXB_PI / 180.0;
-    rules.sigmas = 4.0;
-    rules.pitch = 1;
-    g.far = 1;
+    hand_gate(&g, &rules);
     axxb__watch_clear(&w);
     tu_tf_axis_angle(&base, base_axis, 1.0, NULL);
     for (k = 0; k < 5; k++) {
         const double t[3] = {0.1 * k, 0.05 * (k % 2), 0.4};
         /* 4.3 deg along the tetrahedron's vertices: 7 deg between two of them */
         if (k == 0)
-            tu_tf_axis_angle(&D, s0_axis, 25.0 * AXXB_PI / 180.0, t);
+            tu_tf_axis_angle(&D, s0_axis, 25.0 * AXXB_PI / 180.0, NULL);
         else
-            tu_tf_axis_angle(&D, u[k - 1], 4.3 * AXXB_PI / 180.0, t);
-        axxb_tf_mul(&T_bg, &D, &base);
-        for (i = 0; i < 3; i++) T_bg.m[i][3] = t[i];
-        tu_camera_pose(&T_ct, AXXB_EYE_IN_HAND, &X, &W, &T_bg);
-        axxb__rt_from_tf(&Q, &T_bg);
-        axxb__rt_from_tf(&P, &T_ct);
-        axxb__rt_inv(&P, &P);
+            tu_tf_axis_angle(&D, u[k - 1], 4.3 * AXXB_PI / 180.0, NULL);
+        exact_sample(&X, &W, &base, &D, t, &Q, &P);
         calls[k] = axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q, &P,
                                     (uint64_t)(k + 1));
         ck_assert_uint_eq(w.size, (uint32_t)(k < 4 ? k + 1 : 4));
@@ -321,6 +336,53 @@ START_TEST(test_watch_counts_the_samples_it_holds) {
     ck_assert_int_eq(calls[3], 1);
     ck_assert_int_eq(calls[4], 0);
     ck_assert_uint_eq(w.first, 2); /* s0 (sample 1) dropped */
+}
+END_TEST
+
+/* An outlier among the samples after a change is left out of the watch when it fails
+ * against two or more watched samples that confirmed one another, and agrees with none:
+ * the watch goes on; when they confirmed nothing, or it fails against one only, the
+ * watch starts again from it. */
+START_TEST(test_watch_leaves_out_an_outlier) {
+    static axxb_gate g;
+    static axxb_change_watch w;
+    const double x_axis[3] = {1.0, 0.0, 0.0}, z_axis[3] = {0.0, 0.0, 1.0};
+    const double t0[3] = {0.0, 0.0, 0.4}, t1[3] = {0.1, 0.05, 0.4}, t2[3] = {0.2, 0.0, 0.4};
+    axxb__gate_rules rules;
+    axxb_tf X, W, base, D, junk;
+    axxb_rt Q[3], P[3], Qo, Po;
+    tu_rng rng;
+    int k;
+    tu_rng_init(&rng, 751);
+    tu_random_tf(&rng, &X, 0.3, 2.0, 0.1);
+    tu_random_tf(&rng, &W, 0.3, 2.0, 0.5);
+    hand_gate(&g, &rules);
+    tu_tf_axis_angle(&base, z_axis, 0.5, NULL);
+    /* three samples 15 deg apart about x, each motion between them tested */
+    for (k = 0; k < 3; k++) {
+        tu_tf_axis_angle(&D, x_axis, 15.0 * k * AXXB_PI / 180.0, NULL);
+        exact_sample(&X, &W, &base, &D, k == 0 ? t0 : k == 1 ? t1 : t2, &Q[k], &P[k]);
+    }
+    /* the outlier: the robot 20 deg about z from them, its camera pose random */
+    tu_tf_axis_angle(&D, z_axis, 20.0 * AXXB_PI / 180.0, NULL);
+    exact_sample(&X, &W, &base, &D, t1, &Qo, &Po);
+    tu_random_tf(&rng, &junk, 0.5, 3.0, 1.0);
+    axxb__rt_from_tf(&Po, &junk);
+    axxb__watch_clear(&w);
+    ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[0], &P[0], 1), 0);
+    ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[1], &P[1], 2), 0);
+    ck_assert_uint_eq(w.passed[1], 1u); /* confirmed by the motion from sample 1 */
+    ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Qo, &Po, 3), 0);
+    ck_assert_uint_eq(w.size, 2); /* left out */
+    ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[2], &P[2], 4), 0);
+    ck_assert_uint_eq(w.size, 3);
+    ck_assert_uint_eq(w.passed[2], 3u);
+    /* one watched sample only: the outlier starts the watch again */
+    axxb__watch_clear(&w);
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[0], &P[0], 1);
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Qo, &Po, 2);
+    ck_assert_uint_eq(w.size, 1);
+    ck_assert_uint_eq(w.first, 2);
 }
 END_TEST
 
@@ -370,6 +432,7 @@ Suite *change_suite(void) {
     tcase_add_test(tc, test_exact_data);
     tcase_add_test(tc, test_unit_invariance);
     tcase_add_test(tc, test_watch_counts_the_samples_it_holds);
+    tcase_add_test(tc, test_watch_leaves_out_an_outlier);
 #ifndef AXXB_NO_BATCH
     tcase_add_test(tc, test_batch_after_a_change);
 #endif
