@@ -168,23 +168,22 @@ def main():
           "column \"no watch\") the statistics kept the old X for good, reported ok "
           "until the rejections outnumbered the samples accepted before the change, and "
           "`inconsistent` after. The watch keeps the last samples the gate rejected by "
-          "far (a gate three times as wide would reject them too; by any margin once 64 "
-          "in a row were rejected) while they agree with one another on the screw test; "
-          "four in a row that pass three tests among themselves are a change "
-          "(include/axxb.h, `axxb_estimate.stream_changes`). The statistics then start "
-          "again from them, and the estimate stays if the old X still holds for them (the "
-          "target moved) until the new samples bear it out or replace it, or goes back to "
-          "`too_few_motions` (the camera moved: `x_changes`).\n")
+          "far (a gate three times as wide would reject them too) while they agree with "
+          "one another on the screw test; four in a row that pass three tests among "
+          "themselves are a change (include/axxb.h, `axxb_estimate.stream_changes`). The "
+          "statistics then start again from them, and the estimate goes back to "
+          "`too_few_motions` until they make one; `x_changes` counts the changes whose "
+          "samples the old X did not fit (the camera moved).\n")
     print(f"axxb-sim streams, {a.seeds} seeds a row (1000 on): a move of 5 deg and 20 mm "
           "at the middle sample (`--move-at`) of 400 stations, or of 2000 camera-rate "
           "samples (30 a move between stations), with 0 or 20% of the camera poses "
           "random. Columns: streams with exactly one change called (and with more); of those, with the "
-          "right verdict on X (changed for a moved camera, kept for a moved target); "
+          "verdict on X expected (changed for a moved camera, none for a moved target: a 5 deg move of the camera over a short turn can pass for none); "
           "median samples from the move to the call; streams ending ok; median final "
           "error (deg / mm) against the X after the move, with the watch, without it "
           "(inf: not ok at the end, so no X: the median stream of the row had none) and "
           "of a calibrator given the samples after the move alone.\n")
-    print("| move | mount | samples | outliers | called | right X verdict | samples to the "
+    print("| move | mount | samples | outliers | called | X verdict as expected | samples to the "
           "call | ok at the end | error, watch | error, no watch | error, after the move "
           "alone |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")

@@ -76,7 +76,7 @@ extern "C" {
 #endif
 
 #define AXXB_VERSION_MAJOR 0
-#define AXXB_VERSION_MINOR 3
+#define AXXB_VERSION_MINOR 4
 #define AXXB_VERSION_PATCH 0
 #define AXXB_VERSION_STRING "0.4.0"
 
@@ -629,33 +629,32 @@ typedef struct {
     uint64_t chain_restarts;     /* AXXB_CAMERA_MOTIONS: chains broken by a refused
                                     sample (see axxb_camera_input) */
     /* Fused mode, camera poses: times the stream changed under the calibrator (the
-     * change watch, below axxb_calib), and of those, the times X no longer fitted.
-     * A change is called when AXXB_WATCH_CAP samples the gate rejected in a row (by
-     * far: a gate 3 times as wide would reject them too; or by any margin once 64
-     * samples in a row have been rejected; none accepted between them; each at least fused_keyframe_rotation_rad from the one
-     * before) agree with one another on the screw test, three of their motions passed
-     * and none failed: the target moved, or the camera on its mount, or the robot's
-     * base frame was set anew. The statistics and the gate then start again from
-     * those samples (the rejected ones between them, closer than that rotation, are
-     * not taken back).
-     * If the estimate was ok and its X still holds for them (through it, they see
-     * the target at one pose: the median disagreement of two of them within sqrt 2 x
-     * fused_gate_sigmas / 1.538 times the residual test's noise scales, its width),
-     * only Y changed: the estimate stays until the new samples make one with
-     * both sigmas no larger (or data that contradict AX = XB: inconsistent; or 50
-     * samples that still determine no X: their status, say parallel_axes). Four
-     * samples can leave a small change of X unseen: once the new statistics hold 20
-     * samples or more, a solve that puts the kept X beyond both covariances (squared
-     * Mahalanobis norm over AXXB_BATCH_CHI2) replaces it, and x_changes counts it
-     * then, after the change was called.
-     * Otherwise X changed (x_changes counts it when the estimate was ok): the estimate
-     * goes back to AXXB_ERR_TOO_FEW_MOTIONS, the identity placeholder, and the counts
-     * stay. Without the watch, a changed stream was rejected sample after sample, the
-     * old X reported ok until the rejections outnumbered the samples accepted before
-     * the change. Only while the estimate is reported ok (a wrong mount, whose runs of
-     * neighbouring samples agree, would look like a change at the end of each run), and
-     * at ring capacity 8 or more. Left out of builds with AXXB_NO_CHANGE_WATCH (then
-     * stream_changes, x_changes and segment_start stay 0). */
+     * change watch, below axxb_calib), and of those, the times X no longer held for
+     * the samples after the change. A change is called when AXXB_WATCH_CAP samples
+     * the gate rejected in a row by far (a gate 3 times as wide would reject them too;
+     * none accepted between them; each at least fused_keyframe_rotation_rad from the
+     * one before) agree with one another on the screw test, three of their motions
+     * passed and none failed: the target moved, or the camera on its mount, or the
+     * robot's base frame was set anew. A rejected sample that fails against two or
+     * more of the watched samples, once they confirmed one another, and agrees with
+     * none, is an outlier and left out. The statistics and the gate then start again
+     * from the watched samples (the rejected ones between them, closer than that
+     * rotation, are not taken back), and the estimate goes back to
+     * AXXB_ERR_TOO_FEW_MOTIONS, the identity placeholder, its counts kept, until they
+     * make one: its sigmas say how well the samples since determine X. x_changes
+     * counts the changes whose watched samples the X held then did not fit (through
+     * it, they do not see the target at one pose: the median disagreement of two of
+     * them beyond sqrt 2 x fused_gate_sigmas / 1.538 times the residual test's noise
+     * scales); a change of X too small for four samples to tell counts as none. An X
+     * is not kept across a change on their word: on real streams whose noise let a
+     * moved camera pass for a moved target, a kept X was reported ok 5-10 deg off.
+     * Without the watch, a changed stream was rejected sample after sample, the old X
+     * reported ok until the rejections outnumbered the samples accepted before the
+     * change. A change is called only while the estimate is reported ok from 50
+     * samples or more (a wrong mount, whose runs of neighbouring samples agree, looks
+     * like a change at the end of a run), and at ring capacity 8 or more. Left out of
+     * builds with AXXB_NO_CHANGE_WATCH (then stream_changes, x_changes and
+     * segment_start stay 0). */
     uint64_t stream_changes;
     uint64_t x_changes;
     /* The 1-based index (axxb_result.sample) of the first sample of the stream since
@@ -751,10 +750,7 @@ typedef struct {
                                            segment_start is too early by the rest) */
     uint8_t passed[AXXB_WATCH_CAP]; /* bit i of passed[j]: the screw test of the motion
                                        from watched sample i to j passed */
-    uint16_t size;
-    uint16_t rejected_run;   /* samples rejected since the last acceptance (saturating) */
-    uint32_t keeps_estimate; /* nonzero while the estimate from before a change that
-                                kept X stays (calib.c) */
+    uint32_t size;
 } axxb_change_watch;
 
 /* Motion-selection state (Algorithm I). */

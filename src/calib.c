@@ -114,8 +114,6 @@ void axxb_reset(axxb_calib *c) {
     c->rejected_before = 0;
 #ifndef AXXB_NO_CHANGE_WATCH
     axxb__watch_clear(&c->watch);
-    c->watch.rejected_run = 0;
-    c->watch.keeps_estimate = 0;
 #endif
     placeholder_estimate(&c->est);
 }
@@ -232,80 +230,10 @@ static axxb_status reported_status(const axxb_calib *c) {
  * first run of 145, after which the stream stays inconsistent. */
 #define CHANGE_MIN_ACCEPTED 50u
 
-/* The samples in the new statistics before their covariance can say that X changed:
- * the sigmas are measured from the residuals, and from a handful of samples they
- * scatter (axxb_estimate.sigma_rot_rad), so that an X that held was put beyond them
- * (axxb-sim, a moved target, at 10 samples); as the gate's residual test waits for
- * its estimate. */
-#define CHANGE_MIN_FOR_X 20.0
-
-/* Is the estimate e (X, its covariance) one with the new solve, within their
- * uncertainties? The squared Mahalanobis norm of their difference, in the solve's
- * tangent space (X = (exp([phi]x) R, t + dt)), against the sum of the two covariances
- * (independent data), and chi-square of 6 degrees of freedom at 1 - 1e-4, as the batch
- * fit's gate. A sum that is not positive definite (an exact fit of three samples)
- * cannot tell: it is. */
-static int within_uncertainty(const axxb_estimate *e, const axxb__fuse_solution *sol) {
-    double C[6][6], d[6], R[3][3] = {{0.0}}, m = 0.0;
-    axxb_rt X_rt, *X = &X_rt;
-    int i, j, k;
-    axxb__rt_from_tf(X, &e->X);
-    for (i = 0; i < 3; i++) /* R = Rx Rsol^T, so that X = exp([phi]x) Rsol */
-        for (j = 0; j < 3; j++)
-            for (k = 0; k < 3; k++) R[i][j] += X->R[i][k] * sol->X.R[j][k];
-    axxb__rvec_from_rot(d, AXXB__C3(R));
-    for (i = 0; i < 3; i++) d[3 + i] = X->t[i] - sol->X.t[i];
-    for (i = 0; i < 6; i++)
-        for (j = 0; j < 6; j++) C[i][j] = e->cov[i][j] + sol->cov[i][j];
-    if (axxb__cholesky(&C[0][0], 6, 6) != 0) return 1;
-    axxb__cholesky_forward(&C[0][0], 6, 6, d);
-    for (i = 0; i < 6; i++) m += d[i] * d[i];
-    return m <= AXXB_BATCH_CHI2;
-}
-
-/* After a change that kept X (start_segment), the estimate from before the change
- * stays while the new statistics, which start from a few samples, make a less precise
- * one (either sigma larger) or a degenerate one; the gate judges by the new solve all
- * the same, whose Y is the new stream's. It ends when the new solve is as precise, or
- * contradicts AX = XB, or puts the old X beyond its own uncertainty: four samples that
- * turned by the keyframe spacing can leave a change of X unseen (on the benchmark's
- * eye-to-hand streams, 5 deg within the noise over 17 deg of turning), which more
- * samples tell (x_changes counts it then). Nonzero while the estimate stays. */
-static int keeps_estimate(axxb_calib *c, const axxb__fuse_solution *sol) {
-    if (!c->watch.keeps_estimate) return 0;
-    if (sol->outcome == AXXB__FUSE_OK && c->fuse.n >= CHANGE_MIN_FOR_X &&
-        !within_uncertainty(&c->est, sol)) {
-        c->est.x_changes++;
-        c->watch.keeps_estimate = 0;
-        return 0;
-    }
-    /* Kept, an X must be borne out by the new samples: statistics of CHANGE_MIN_ACCEPTED
-     * samples that still determine no X say what they determine instead (a real stream
-     * moved 5 deg halfway, ethz-prime-sense-2, whose second half is about one axis:
-     * the old X stayed ok, 5 deg off, to the end) */
-    if (sol->outcome == AXXB__FUSE_INCONSISTENT ||
-        sol->outcome == AXXB__FUSE_TRANSLATIONS_CONTRADICT ||
-        (sol->outcome != AXXB__FUSE_OK && c->fuse.n >= (double)CHANGE_MIN_ACCEPTED) ||
-        (sol->outcome == AXXB__FUSE_OK && sol->sigma_rot_rad <= c->est.sigma_rot_rad &&
-         sol->sigma_trans_m <= c->est.sigma_trans_m)) {
-        c->watch.keeps_estimate = 0;
-        return 0;
-    }
-    if (sol->outcome == AXXB__FUSE_OK) {
-        c->X_model = sol->X;
-        c->Y = sol->Y;
-        c->rho = sol->rho;
-        c->has_model = 1;
-    }
-    return 1;
-}
 #endif
 
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
-#ifndef AXXB_NO_CHANGE_WATCH
-    if (keeps_estimate(c, sol)) return;
-#endif
     c->est.status = fused_status(sol->outcome);
     if (c->est.status == AXXB_ERR_TOO_FEW_MOTIONS) return; /* still the placeholder */
     c->est.contradiction = sol->outcome == AXXB__FUSE_INCONSISTENT ? AXXB_CONTRADICTION_ROTATIONS
@@ -515,29 +443,28 @@ axxb_status axxb_refresh(axxb_calib *c) {
 #ifndef AXXB_NO_CHANGE_WATCH
 /* The change watch called a change (change.c) at a sample the gate rejected (verdict
  * v): the statistics and the gate start again from the watched samples, the last of
- * them the sample just pushed, whose outcome and solve become the push's. When the
- * estimate's X still holds for the watched samples (through it they see the target at
- * one pose), only Y moved: the estimate stays until the new statistics make a better
- * one (keeps_estimate; their solves start from it); otherwise it is the placeholder
- * until they make one, the counts kept. */
+ * them the sample just pushed, whose outcome and solve become the push's. The estimate
+ * goes back to the placeholder, its counts kept, until they make one: an X kept on the
+ * word of four samples, when they found it still held (a moved target), was reported
+ * ok 5-10 deg off for hundreds of samples on real streams whose noise let a moved
+ * camera pass for a moved target (a review), and the new samples' first estimate says
+ * with its sigmas how well they determine X. x_changes counts the changes whose
+ * samples X no longer held for. */
 static void start_segment(axxb_calib *c, axxb__gate_verdict v, axxb__selection *sel,
                           axxb_status *solve_st) {
     uint32_t i;
     axxb_rt Tct;
-    int ok = c->est.status == AXXB_OK;
-    c->watch.keeps_estimate = ok && c->has_model &&
-                        axxb__watch_fits(&c->watch, &c->gate, &c->X_model, c->rho,
-                                         c->cfg.fused_gate_sigmas);
-    if (!c->watch.keeps_estimate) {
-        axxb_estimate kept = c->est;
-        placeholder_estimate(&c->est);
-        c->est.calibrations = kept.calibrations;
-        c->est.stats_restarts = kept.stats_restarts;
-        c->est.stream_changes = kept.stream_changes;
-        c->est.x_changes = kept.x_changes + (uint64_t)ok;
-        c->est.chain_restarts = kept.chain_restarts;
-    }
-    c->est.stream_changes++;
+    uint64_t calibrations = c->est.calibrations, stats_restarts = c->est.stats_restarts;
+    uint64_t stream_changes = c->est.stream_changes, x_changes = c->est.x_changes;
+    uint64_t chain_restarts = c->est.chain_restarts;
+    int x_held = c->has_model && axxb__watch_fits(&c->watch, &c->gate, &c->X_model, c->rho,
+                                                  c->cfg.fused_gate_sigmas);
+    placeholder_estimate(&c->est);
+    c->est.calibrations = calibrations;
+    c->est.stats_restarts = stats_restarts;
+    c->est.stream_changes = stream_changes + 1u;
+    c->est.x_changes = x_changes + (uint64_t)!x_held;
+    c->est.chain_restarts = chain_restarts;
     c->est.segment_start = c->watch.first;
     axxb__gate_clear(&c->gate);
     axxb__fuse_clear(&c->fuse);
@@ -554,7 +481,6 @@ static void start_segment(axxb_calib *c, axxb__gate_verdict v, axxb__selection *
         fused_step(c, &c->watch.Q[i], &c->watch.P[i], &Tct, sel, solve_st);
     }
     axxb__watch_clear(&c->watch);
-    c->watch.rejected_run = 0;
 }
 #endif
 

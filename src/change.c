@@ -36,15 +36,6 @@
 /* as gate.c's: exact data leave rounding only */
 #define ROUNDING_FLOOR 1e-12
 
-/* Rejections in a row after which a sample rejected by any margin is watched too. On
- * the real streams the residual test's limits are wide (ethz-prime-sense-2: 0.7 deg and
- * 9 mm a sample), and a camera moved by 5 deg and 20 mm put the samples after it within
- * three times them, rejected every one for good, and never by far. The runs of good
- * samples that a young estimate rejects were 24 long at most (axxb-sim, camera rate,
- * 20% outliers), outliers alone make runs of 64 at 1 in 10^6 of samples at 20%, and
- * a stream whose last 64 samples were all rejected is lost for good anyway. */
-#define LONG_RUN 64u
-
 void axxb__watch_clear(axxb_change_watch *w) { w->size = 0; }
 
 /* w <- w with sample (Q, P) of index `sample` appended, `passed` the bits of its motions
@@ -82,17 +73,14 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
     uint32_t i, passed = 0, passes = 0, failed = 0, held = 0;
     if (v == AXXB__GATE_ACCEPT) {
         axxb__watch_clear(w); /* the keyframes' stream goes on */
-        w->rejected_run = 0;
         return 0;
     }
-    if (v != AXXB__GATE_PENDING && w->rejected_run < UINT16_MAX) w->rejected_run++;
     /* Rejected by far (axxb_gate.far), by either test: a small change passes some
      * screw tests (A = X1 B X2^-1 can keep B's angle and pitch when B's axis is across
      * the change's), and fails the residual test by far; good samples that the tests
      * reject fail them by little, in runs that agree (false changes on axxb-sim's
      * camera-rate streams, before). A pending sample says nothing. */
-    if ((v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) ||
-        !(g->far || w->rejected_run >= LONG_RUN))
+    if ((v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) || !g->far)
         return 0;
     if (w->size > 0) {
         double R[3][3];

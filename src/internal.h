@@ -390,8 +390,7 @@ void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, do
 
 void axxb__watch_clear(axxb_change_watch *w);
 /* Watch one sample (its index: axxb_result.sample) after the gate's verdict v on it:
- * an acceptance clears the watch; a rejection by far (axxb_gate.far, or by any margin
- * after a long run of them) that turned the keyframe spacing from the newest watched
+ * an acceptance clears the watch; a rejection by far (axxb_gate.far) that turned the keyframe spacing from the newest watched
  * sample is tested against the watched ones and joins them (alone, when one of its
  * tests fails; not at all when it fails against two or more that have confirmed one
  * another, and agrees with none). Nonzero when the watch is full and its samples

@@ -118,92 +118,57 @@ static void noisy_stream(tu_stream *s, axxb_mount mount, uint64_t seed) {
     tu_add_benchmark_noise(&g, s);
 }
 
-/* The target moved: the change is called once the robot has turned 30 deg or less since
- * (camera-rate samples; a few samples of scattered stations), X still fits, so the
- * estimate stays ok throughout (never the inconsistent or the placeholder of a
- * calibrator that lost its keyframes), and the end is as good as the clean stream's. */
-START_TEST(test_moved_target_keeps_x) {
-    static tu_stream s, clean;
-    static axxb_calib c;
-    axxb_estimate e, e_clean;
-    axxb_status after;
-    axxb_tf X_after;
-    uint64_t at, x_at;
-    int mount;
-    for (mount = 0; mount < 2; mount++) {
-        noisy_stream(&clean, (axxb_mount)mount, 700 + (uint64_t)mount);
-        s = clean;
-        apply_change(&s, TARGET_MOVED, &X_after, 1.0);
-        init_fused(&c, (axxb_mount)mount, 1.0);
-        run(&c, &clean, &e_clean, &after, &at, &x_at);
-        ck_assert_uint_eq(e_clean.stream_changes, 0);
-        ck_assert_uint_eq(e_clean.segment_start, 0);
-        init_fused(&c, (axxb_mount)mount, 1.0);
-        run(&c, &s, &e, &after, &at, &x_at);
-        printf("change: target moved (%s): called at sample %llu (the robot turned %.1f deg "
-               "since the change), segment from %llu\n", mount ? "eye-to-hand" : "eye-in-hand",
-               (unsigned long long)at, turned_deg(&s, at), (unsigned long long)e.segment_start);
-        ck_assert_uint_eq(e.stream_changes, 1);
-        ck_assert_uint_eq(e.x_changes, 0);
-        ck_assert_uint_gt(at, AT);
-        ck_assert_double_le(turned_deg(&s, at), 30.0);
-        ck_assert_uint_gt(e.segment_start, AT);
-        ck_assert_uint_le(e.segment_start, at);
-        ck_assert_int_eq(after, AXXB_OK);
-        ck_assert_int_eq(e.status, AXXB_OK);
-        /* X is the first half's, or the second's once more precise: within the sigmas
-         * of half the samples, which a calibrator that saw all of one target has */
-        expect_within(&e, &X_after, &e_clean, 2.5);
-    }
-}
-END_TEST
-
-/* The camera moved on its mount: X does not fit the new samples, so the estimate goes
- * back to the placeholder (the old X is not reported ok), at once when the watched
- * samples tell, or within 30 samples of the call when the new statistics do (their
- * covariance is trusted from 20 samples), and the
- * end is the new X, about as precise as from a calibrator that saw only the samples
- * after the change. */
-START_TEST(test_moved_camera_drops_x) {
+/* The target moved, or the camera on its mount: the change is called once the robot has
+ * turned 30 deg or less since (camera-rate samples; a few samples of scattered stations),
+ * the estimate goes back to the placeholder at once (the old X is not reported ok), and
+ * the end is the X after the change, within its sigmas, about as precise as from a
+ * calibrator that saw only the samples after the change (those it took to call it, about
+ * a fifth of them, are not in). A moved target leaves X fitting the new samples: no X
+ * change is counted; a 5 deg move of the camera over the 15-20 deg of turning that
+ * called the change is told eye-in-hand, and may pass for none eye-to-hand. */
+START_TEST(test_moved_stream_recalibrates) {
     static tu_stream s, after_only;
     static axxb_calib c;
     axxb_estimate e, e_after;
     axxb_status after;
     axxb_tf X_after;
     uint64_t at, x_at;
-    int mount, i;
-    for (mount = 0; mount < 2; mount++) {
-        noisy_stream(&s, (axxb_mount)mount, 710 + (uint64_t)mount);
-        apply_change(&s, CAMERA_MOVED, &X_after, 1.0);
-        after_only = s;
-        after_only.n = N - AT;
-        for (i = 0; i < N - AT; i++) {
-            after_only.T_bg[i] = s.T_bg[AT + i];
-            after_only.T_ct[i] = s.T_ct[AT + i];
+    int mount, what, i;
+    for (what = 0; what < 2; what++)
+        for (mount = 0; mount < 2; mount++) {
+            noisy_stream(&s, (axxb_mount)mount, 700 + 10 * (uint64_t)what + (uint64_t)mount);
+            apply_change(&s, what, &X_after, 1.0);
+            after_only = s;
+            after_only.n = N - AT;
+            for (i = 0; i < N - AT; i++) {
+                after_only.T_bg[i] = s.T_bg[AT + i];
+                after_only.T_ct[i] = s.T_ct[AT + i];
+            }
+            init_fused(&c, (axxb_mount)mount, 1.0);
+            run(&c, &after_only, &e_after, &after, &at, &x_at);
+            ck_assert_uint_eq(e_after.stream_changes, 0);
+            ck_assert_uint_eq(e_after.segment_start, 0);
+            init_fused(&c, (axxb_mount)mount, 1.0);
+            run(&c, &s, &e, &after, &at, &x_at);
+            printf("change: %s moved (%s): called at sample %llu (the robot turned %.1f deg "
+                   "since the change), segment from %llu, x_changes %llu\n",
+                   what == CAMERA_MOVED ? "camera" : "target",
+                   mount ? "eye-to-hand" : "eye-in-hand", (unsigned long long)at,
+                   turned_deg(&s, at), (unsigned long long)e.segment_start,
+                   (unsigned long long)e.x_changes);
+            ck_assert_uint_eq(e.stream_changes, 1);
+            ck_assert_uint_gt(at, AT);
+            ck_assert_double_le(turned_deg(&s, at), 30.0);
+            ck_assert_uint_gt(e.segment_start, AT);
+            ck_assert_uint_le(e.segment_start, at);
+            ck_assert_int_eq(after, AXXB_ERR_TOO_FEW_MOTIONS);
+            if (what == TARGET_MOVED) ck_assert_uint_eq(e.x_changes, 0);
+            if (what == CAMERA_MOVED && mount == AXXB_EYE_IN_HAND)
+                ck_assert_uint_eq(e.x_changes, 1);
+            ck_assert_int_eq(e.status, AXXB_OK);
+            ck_assert_uint_gt(e.calibrations, 1);
+            expect_within(&e, &X_after, &e_after, 1.5);
         }
-        init_fused(&c, (axxb_mount)mount, 1.0);
-        run(&c, &after_only, &e_after, &after, &at, &x_at);
-        init_fused(&c, (axxb_mount)mount, 1.0);
-        run(&c, &s, &e, &after, &at, &x_at);
-        printf("change: camera moved (%s): called at sample %llu (the robot turned %.1f deg "
-               "since the change), X found changed at %llu\n",
-               mount ? "eye-to-hand" : "eye-in-hand", (unsigned long long)at,
-               turned_deg(&s, at), (unsigned long long)x_at);
-        ck_assert_uint_eq(e.stream_changes, 1);
-        ck_assert_uint_eq(e.x_changes, 1);
-        ck_assert_uint_gt(at, AT);
-        ck_assert_double_le(turned_deg(&s, at), 30.0);
-        /* at once when the four watched samples tell it, else at the new statistics'
-         * first solves */
-        ck_assert_uint_ge(x_at, at);
-        ck_assert_uint_le(x_at, at + 30);
-        if (x_at == at) ck_assert_int_eq(after, AXXB_ERR_TOO_FEW_MOTIONS);
-        ck_assert_int_eq(e.status, AXXB_OK);
-        ck_assert_uint_gt(e.calibrations, 1);
-        /* the new X within its sigmas, which are those of the samples after the change
-         * less the ones it took to call it (about a fifth of them) */
-        expect_within(&e, &X_after, &e_after, 1.5);
-    }
 }
 END_TEST
 
@@ -427,8 +392,7 @@ Suite *change_suite(void) {
         suite_add_tcase(s, tc);
         return s;
     }
-    tcase_add_test(tc, test_moved_target_keeps_x);
-    tcase_add_test(tc, test_moved_camera_drops_x);
+    tcase_add_test(tc, test_moved_stream_recalibrates);
     tcase_add_test(tc, test_exact_data);
     tcase_add_test(tc, test_unit_invariance);
     tcase_add_test(tc, test_watch_counts_the_samples_it_holds);

@@ -1,4 +1,5 @@
 /* Status and outcome texts: one for every value, distinct, never NULL. */
+#include <stdio.h>
 #include <string.h>
 
 #include "internal.h"
@@ -53,10 +54,21 @@ START_TEST(test_every_outcome_has_a_distinct_name) {
 }
 END_TEST
 
+/* The version's numbers and its string say the same (0.4.0 bumped the string alone, and
+ * Python's axxb.__version__, made of the numbers, said 0.3.0). */
+START_TEST(test_version_numbers_match_the_string) {
+    char v[32];
+    snprintf(v, sizeof v, "%d.%d.%d", AXXB_VERSION_MAJOR, AXXB_VERSION_MINOR,
+             AXXB_VERSION_PATCH);
+    ck_assert_str_eq(v, AXXB_VERSION_STRING);
+}
+END_TEST
+
 Suite *status_suite(void) {
     Suite *s = suite_create("status");
     TCase *tc = tcase_create("names");
     tcase_add_test(tc, test_every_status_has_distinct_texts);
+    tcase_add_test(tc, test_version_numbers_match_the_string);
     tcase_add_test(tc, test_unknown_status_is_said_so);
     tcase_add_test(tc, test_every_outcome_has_a_distinct_name);
     suite_add_tcase(s, tc);

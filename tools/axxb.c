@@ -277,9 +277,8 @@ static void print_help(void) {
         "Fused, camera poses: when the stream changes (4 samples in a row that the gate\n"
         "rejects agree with one another: the target or the camera moved), a warning on\n"
         "stderr, and calibration starts again from them; \"gate\" counts\n"
-        "\"stream_changes\", \"x_changes\" (those X did not survive: the estimate went\n"
-        "back to too_few_motions) and \"segment_start\" (the first sample since; 0 before\n"
-        "any change).\n"
+        "\"stream_changes\", \"x_changes\" (those whose samples the X held then did\n"
+        "not fit) and \"segment_start\" (the first sample since; 0 before any change).\n"
         "With --batch, its \"X\" and sigmas are refined ones, \"batch\" says how, and\n"
         "the other fields (residuals, consistency, sample, t) stay the online X's.\n"
         "\n",
@@ -1186,22 +1185,16 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->last_t = t;
     R->outcomes[res.outcome]++;
     if (res.search_restarted) R->restarts++;
-    if (res.estimate.stream_changes == R->stream_changes &&
-        res.estimate.x_changes > R->x_changes)
-        warn_line(R, line_no, "warning: X changed: the samples since the stream's change "
-                  "(from sample %" PRIu64 " on) put the X kept then beyond their "
-                  "uncertainty; the estimate is theirs now", res.estimate.segment_start);
-    R->x_changes = res.estimate.x_changes;
     if (res.estimate.stream_changes > R->stream_changes) {
+        int x_changed = res.estimate.x_changes > R->x_changes;
         R->stream_changes = res.estimate.stream_changes;
+        R->x_changes = res.estimate.x_changes;
         warn_line(R, line_no, "warning: the stream changed: the %d samples the gate rejected "
                   "last (from sample %" PRIu64 " on) agree with one another, not with the "
-                  "samples before (the target, the camera or the base frame moved); "
-                  "calibrating again from them: %s", AXXB_WATCH_CAP,
-                  res.estimate.segment_start,
-                  res.estimate.status == AXXB_ERR_TOO_FEW_MOTIONS
-                      ? "X no longer fits them, no estimate until they make one"
-                      : "X still fits them, and stays until they make a better one");
+                  "samples before (%s); calibrating again from them, no estimate until "
+                  "they make one", AXXB_WATCH_CAP, res.estimate.segment_start,
+                  x_changed ? "X no longer fits them: the camera moved?"
+                            : "X still fits them: the target or the base frame moved?");
     }
     emit_change(R, &res.estimate, res.calibrated, R->status, t, line_no);
     R->status = res.estimate.status;

@@ -976,6 +976,8 @@ check "camera moved: one warning, naming the line, X no longer fits" \
     sh -c "test \$(grep -c 'warning: the stream changed' '$T/err') = 1 &&
            grep -q 'moved.txt:2[0-9][0-9]: warning: the stream changed' '$T/err' &&
            grep -q 'X no longer fits them' '$T/err'"
+check "camera moved: the estimate events say the old X stopped at the change" \
+    sh -c "grep '\"event\":\"estimate\"' '$T/out' | grep -q '\"status\":\"too_few_motions\"'"
 check "camera moved: X within 0.05 deg and 5 mm of the X after the move" \
     "$SCORE" --max-rot-deg 0.05 --max-trans-m 0.005 "$T/moved.txt" "$T/out" >/dev/null
 run "$AXXB" --format text "$T/moved.txt"
@@ -987,21 +989,11 @@ check "camera moved, --batch: refined over the samples since the change, near th
            '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved.txt' '$T/out' >/dev/null"
 "$SIM" --stations 400 --seed 5 --move-at 200 --move target >"$T/moved-target.txt"
 run "$AXXB" "$T/moved-target.txt"
-check "target moved: one change, X kept, within 0.05 deg and 5 mm" \
+check "target moved: one change, X still fits, within 0.05 deg and 5 mm" \
     sh -c "test '$(summary_field "$T/out" stream_changes)' = 1 -a \
            '$(summary_field "$T/out" x_changes)' = 0 &&
            grep -q 'X still fits them' '$T/err' &&
            '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-target.txt' '$T/out' >/dev/null"
-# a camera moved by 1 deg and 5 mm, at camera rate: too little for the four samples that
-# call the change to tell, so X is kept, and then found changed by the samples since
-"$SIM" --stations 1200 --substeps 30 --seed 1 --mount eye-to-hand --move-at 600 \
-    --move-deg 1 --move-m 0.005 >"$T/moved-small.txt"
-run "$AXXB" "$T/moved-small.txt"
-check "small camera move: X kept at the change, then found changed, and the new X" \
-    sh -c "grep -n 'warning' '$T/err' | head -n 1 | grep -q 'X still fits them' &&
-           grep -q 'warning: X changed: the samples since the stream' '$T/err' &&
-           test '$(summary_field "$T/out" x_changes)' = 1 &&
-           '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-small.txt' '$T/out' >/dev/null"
 "$SIM" --stations 400 --seed 5 | grep -v '^#' >"$T/unmoved.lines"
 grep -v '^#' "$T/moved.txt" >"$T/moved.lines"
 head -n 200 "$T/unmoved.lines" >"$T/unmoved.200"

@@ -107,9 +107,10 @@ LONG_REAL = ["ethz-prime-sense-2-stream.txt", "ethz-robot-arm-stream.txt"]
 def test_a_real_stream_moved_halfway_is_never_ok_with_the_old_x(tmp_path, name, move):
     """A real camera-rate stream whose camera (or target) is moved 5 deg and 20 mm at its
     middle (bench/change_bench.py's move): whatever the watch makes of it, an ok end is
-    within 0.5 deg of what the moved part alone gives, and a kept X is borne out or
-    dropped (ethz-prime-sense-2's second half determines no full X: it kept the old X,
-    5 deg off, reported ok, until kept estimates had to be confirmed)."""
+    within 0.5 deg of what the moved part alone gives. (While an X the four watched
+    samples said still held was kept across a change, ethz-prime-sense-2 and
+    ethz-robot-arm moved so kept one 5-10 deg off, reported ok for hundreds of samples:
+    a review.) ethz-robot-arm, whose halves each determine X, ends ok after a change."""
     import sys
     sys.path.insert(0, str(REPO / "bench"))
     import change_bench as cb
@@ -121,9 +122,8 @@ def test_a_real_stream_moved_halfway_is_never_ok_with_the_old_x(tmp_path, name, 
     whole, after = cb.moved_real(path, len(data) // 2, move, tmp_path)
     e = axxb.calibrate_file(whole)
     ref = axxb.calibrate_file(after)
-    assert e.stream_changes >= 1
     if e.ok:
         rot, trans = error(e.X, ref.X)
         assert rot < 0.5, (rot, trans)
-    if name.startswith("ethz-robot-arm"):  # a full X on both halves: ok, the right verdict
-        assert e.ok and e.x_changes == (1 if move == "camera" else 0)
+    if name.startswith("ethz-robot-arm"):  # a full X on both halves
+        assert e.ok and e.stream_changes == 1
