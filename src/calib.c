@@ -222,16 +222,6 @@ static axxb_status reported_status(const axxb_calib *c) {
     return st;
 }
 
-#ifndef AXXB_NO_CHANGE_WATCH
-/* The samples in the statistics before a change can be called. The benchmark's smooth
- * eye-to-hand stream read as eye-in-hand (tests/check_gate.c) had runs that agreed for
- * 13 to 45 samples before the gate rejected the rest, each taken for a change (two in
- * 200 samples, each reported ok for a while); at 50 there was one, at the end of a
- * first run of 145, after which the stream stays inconsistent. */
-#define CHANGE_MIN_ACCEPTED 50u
-
-#endif
-
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
     c->est.status = fused_status(sol->outcome);
@@ -441,6 +431,13 @@ axxb_status axxb_refresh(axxb_calib *c) {
 }
 
 #ifndef AXXB_NO_CHANGE_WATCH
+/* The samples in the statistics before a change can be called. The benchmark's smooth
+ * eye-to-hand stream read as eye-in-hand (tests/check_gate.c) had runs that agreed for
+ * 13 to 45 samples before the gate rejected the rest, each taken for a change (two in
+ * 200 samples, each reported ok for a while); at 50 there was one, at the end of a
+ * first run of 145, after which the stream stays inconsistent. */
+#define CHANGE_MIN_ACCEPTED 50u
+
 /* The change watch called a change (change.c) at a sample the gate rejected (verdict
  * v): the statistics and the gate start again from the watched samples, the last of
  * them the sample just pushed, whose outcome and solve become the push's. The estimate

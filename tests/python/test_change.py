@@ -6,13 +6,17 @@ whose one X and one Y it fits."""
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from conftest import CLI, REPO
 
-import axxb
+sys.path.insert(0, str(REPO / "bench"))
+import change_bench as cb  # noqa: E402
+
+import axxb  # noqa: E402
 
 SIM = REPO / "build" / "axxb-sim"
 
@@ -38,11 +42,6 @@ def reference(path):
     raise AssertionError("no reference")
 
 
-def error(X, ref):
-    d = np.linalg.inv(ref) @ X
-    angle = np.degrees(np.arccos(np.clip((np.trace(d[:3, :3]) - 1) / 2, -1, 1)))
-    return angle, 1000 * np.linalg.norm(X[:3, 3] - ref[:3, 3])
-
 
 @pytest.mark.parametrize("mount", ["eye-in-hand", "eye-to-hand"])
 @pytest.mark.parametrize("move", ["camera", "target"])
@@ -59,13 +58,13 @@ def test_a_change_is_called_as_in_the_cli(tmp_path, move, mount):
     assert f"stream_changes=1 (x_changes={e.x_changes}" in repr(e)
     X = np.array(summary["X"], dtype=float)
     assert np.array_equal(X.view(np.uint64), e.X.view(np.uint64))
-    rot, trans = error(e.X, reference(path))
+    rot, trans = cb.distance(e.X, reference(path))
     assert rot < 0.05 and trans < 5.0
 
 
 def test_no_change_no_counts_but_zero():
-    """A stream that does not change: the counts are there, and 0 (camera poses)."""
-    rng = np.random.default_rng(3)
+    """Before any change the counts are there, and 0 (fused, camera poses); None in the
+    modes and inputs that have no watch."""
     c = axxb.Calibrator()
     e = c.estimate
     assert (e.stream_changes, e.x_changes, e.segment_start) == (0, 0, 0)
@@ -73,7 +72,6 @@ def test_no_change_no_counts_but_zero():
     assert motions.stream_changes is None and motions.segment_start is None
     paper = axxb.Calibrator(mode="paper").estimate
     assert paper.stream_changes is None
-    del rng
 
 
 def test_batch_refinement_takes_the_samples_since_the_change(tmp_path):
@@ -88,7 +86,7 @@ def test_batch_refinement_takes_the_samples_since_the_change(tmp_path):
     assert e.batch is not None and e.batch.ok
     X = np.array(summary["X"], dtype=float)
     assert np.array_equal(X.view(np.uint64), e.X.view(np.uint64))
-    rot, trans = error(e.X, reference(path))
+    rot, trans = cb.distance(e.X, reference(path))
     assert rot < 0.05 and trans < 5.0
     samples = list(axxb.read_stream(path))
     bg = np.array([s[1] for s in samples])
@@ -111,9 +109,6 @@ def test_a_real_stream_moved_halfway_is_never_ok_with_the_old_x(tmp_path, name, 
     samples said still held was kept across a change, ethz-prime-sense-2 and
     ethz-robot-arm moved so kept one 5-10 deg off, reported ok for hundreds of samples:
     a review.) ethz-robot-arm, whose halves each determine X, ends ok after a change."""
-    import sys
-    sys.path.insert(0, str(REPO / "bench"))
-    import change_bench as cb
     from conftest import REAL_DATA
     path = REAL_DATA / name
     if not path.is_file():
@@ -123,7 +118,7 @@ def test_a_real_stream_moved_halfway_is_never_ok_with_the_old_x(tmp_path, name, 
     e = axxb.calibrate_file(whole)
     ref = axxb.calibrate_file(after)
     if e.ok:
-        rot, trans = error(e.X, ref.X)
+        rot, trans = cb.distance(e.X, ref.X)
         assert rot < 0.5, (rot, trans)
     if name.startswith("ethz-robot-arm"):  # a full X on both halves
         assert e.ok and e.stream_changes == 1
