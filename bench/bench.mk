@@ -28,8 +28,9 @@
 #
 # BATCH_SIZES, BATCH_OPENCV_MAX_N, BATCH_CV2_SECONDS, BATCH_SAMPLING_SEEDS and BENCH_SEEDS
 # override the sizes.
-# OpenCV's methods take O(N^2) time: at N = 1600 the five of them need about 20 minutes
-# here, so by default they stop at N = 400 (BATCH_OPENCV_MAX_N= runs them all).
+# OpenCV's methods take O(N^2) time, so by default they stop at N = 400 (the output says
+# what they would take at 1600, scaled from their times at 400; BATCH_OPENCV_MAX_N= runs
+# them all).
 
 .PHONY: bench bench-quick bench-fused bench-holdout bench-deps
 

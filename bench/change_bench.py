@@ -14,6 +14,7 @@ streams ending ok, and the median final error against the X after the move, of a
 with the watch, without it, and of the samples after the move alone.
 """
 import argparse
+import datetime
 import json
 import re
 import statistics
@@ -21,6 +22,9 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "paper"))
+from common import source_commit  # noqa: E402
 
 WARN = re.compile(r":(\d+): warning: the stream changed")
 
@@ -160,7 +164,9 @@ def main():
                     help="folder of real pose streams (skipped when absent)")
     a = ap.parse_args()
     print("# When the stream changes: the fused mode's change watch\n")
-    print("Written by `make bench-change` (bench/change_bench.py); do not edit.\n")
+    version = run([f"{a.build}/axxb", "--version"]).stdout.split("\n")[0].strip()
+    print(f"Written by `make bench-change` (bench/change_bench.py) with {version}, commit "
+          f"{source_commit()}, {datetime.date.today().isoformat()}; do not edit.\n")
     print("A camera knocked on its mount, a target moved, a robot base registered anew: "
           "after such a change every motion from a sample before it to one after it "
           "breaks AX = XB, so the outlier gate rejects every new sample. Without the "

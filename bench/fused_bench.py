@@ -454,14 +454,6 @@ def real_tables(args, rows):
 
 
 # ---- the report --------------------------------------------------------------------------
-def commit():
-    try:
-        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=C.ROOT,
-                              capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
@@ -498,7 +490,7 @@ def main(argv=None):
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     info = (f"axxb {axxb.__version__} ({axxb.BACKEND}), OpenCV {cv2.__version__}, "
-            f"numpy {np.__version__}; commit {commit()}, {stamp}")
+            f"numpy {np.__version__}; commit {C.source_commit()}, {stamp}")
     size = (f"{args.seeds} seeds x {len(S.MOUNTS)} mounts x {len(CONDITIONS)} conditions, "
             f"{args.samples} samples; real streams of {os.path.relpath(args.real_dir, C.ROOT)}")
     timing = (f"run time {wall:.0f} s with {args.jobs} OpenCV processes; OpenCV calls "

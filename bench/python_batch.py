@@ -24,8 +24,8 @@ a median of 25 moves by ~7% from draw to draw, more than the methods differ.
 Data: a robot at random poses in a 0.6 m box, orientations within 60 deg of a nominal
 one (about random axes), eye-in-hand (or --mount eye-to-hand) with a random X; noise per
 axis, Gaussian: robot 0.001 rad / 1 mm, camera 0.002 rad / 2 mm (issue 3's protocol).
-OpenCV's methods use all N(N-1)/2 motion pairs, so they take O(N^2) time: at N = 1600
-each runs for minutes here (use --sizes 25 100 400 to leave it out).
+OpenCV's methods use all N(N-1)/2 motion pairs, so they take O(N^2) time; --opencv-max-n
+leaves them out above a size, and the output says what they would have taken there.
 
 Run with the project's environment: .venv/bin/python bench/python_batch.py
 """
@@ -208,6 +208,7 @@ def main(argv=None):
     header = f"{'N':>5}  {'solver':<28} {'time (ms)':>12} {'rot err (deg)':>14} " \
              f"{'trans err (mm)':>15} {'x faster':>9}"
     verdicts = []
+    last_cv2 = None  # (N, OpenCV's times there) of the largest N they ran at
     for n in args.sizes:
         X, A, B = recording(n, args.seed + n, args.mount)
         inputs = cv2_inputs(A, B, args.mount)
@@ -247,7 +248,18 @@ def main(argv=None):
             print(f"{n:5d}  {name:<28} {dt * 1e3:12.3f} {er:14.4f} {et:15.3f} {speed}{note}",
                   flush=True)
         if skip_cv2:
-            print(f"{n:5d}  (OpenCV left out: --opencv-max-n {args.opencv_max_n})")
+            # what running them would cost, from the largest N that ran (each is O(N^2))
+            if last_cv2:
+                n0, times = last_cv2
+                k = (n / n0) ** 2
+                print(f"{n:5d}  (OpenCV left out: --opencv-max-n {args.opencv_max_n}; at "
+                      f"N = {n0} its methods took {min(times):.3g}-{max(times):.3g} s each, "
+                      f"so at N = {n} about {k * min(times):.3g}-{k * max(times):.3g} s "
+                      f"each, {k * sum(times) / 60:.2g} min for the five)")
+            else:
+                print(f"{n:5d}  (OpenCV left out: --opencv-max-n {args.opencv_max_n})")
+        elif theirs:
+            last_cv2 = (n, [r[1] for r in theirs])
         if n == 400 and theirs:
             # the verdict is the default mode's: what axxb.calibrate gives without keywords
             default = f"axxb.calibrate {axxb.DEFAULTS['mode']}"

@@ -23,6 +23,17 @@ if not BUILD.is_absolute():
     BUILD = ROOT / BUILD
 AXXB = BUILD / "axxb"
 SIM = BUILD / "axxb-sim"
+def source_commit() -> str:
+    """The commit the tools were built from, as generated documents name it: `git
+    describe --always --dirty` (a -dirty suffix: with uncommitted changes, so the document
+    is to be regenerated once they are committed)."""
+    try:
+        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT,
+                              capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 def _path(var, default):
     p = Path(os.environ.get(var, default))
     return p if p.is_absolute() else ROOT / p
