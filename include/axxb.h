@@ -474,7 +474,7 @@ typedef struct {
      * outlier among the first samples of a stream that is ok only after 32 more stays
      * (a smooth start, the camera 1 m off at the second sample: the scale came out
      * 36% off; one of 40 samples, ok only at the last, 2.0 times the clean one).
-     * Keeping such keyframes in the ring until then was tried: it made 30 of 196
+     * Keeping such keyframes in the ring until then was tried: it made 30
      * odometry streams of docs/SCALE.md move, one 32 mm worse. With
      * AXXB_CAMERA_MOTIONS a motion that is off moves every later composed pose, and
      * one while the residual scales learn (samples 20-28 or so) is taken into the
@@ -905,7 +905,8 @@ typedef struct {
  * whose three variances are estimated with X (Fisher scoring; unit-free: translations
  * in another unit scale X's translation and nothing else). Samples whose chains
  * disagree beyond AXXB_BATCH_CHI2 are left out, so the start must come from the outlier
- * gate (a fused estimate). Cost O(n) a step, 5-10 steps (at most 30); no heap; the
+ * gate (a fused estimate). Cost O(n) a step, at most 30 steps (measured: 3-7 on axxb-sim
+ * recordings, 7-22 on the real files of ../shared/data/real); no heap; the
  * arrays are read only.
  *
  * On AXXB_OK, est->X, cov, sigma_rot_rad and sigma_trans_m are the refined X and its

@@ -465,9 +465,9 @@ static axxb_status batch_fit(axxb_mount mount, const axxb_tf *TA, const axxb_tf 
         *m = next;
         (*steps)++;
     }
-    /* Gauss-Newton from a gated start converges in 5-10 steps; a fit still moving
-     * after 30 (samples swapping in and out of the fit, or data no chain model fits)
-     * has no X to report */
+    /* Gauss-Newton from a gated start converges in 3-22 steps (axxb-sim, real files); a
+     * fit still moving after 30 (samples swapping in and out of the fit, or data no
+     * chain model fits) has no X to report */
     return AXXB_ERR_SOLVER;
 }
 

@@ -741,7 +741,7 @@ static void emit_lost(run *R, const axxb_estimate *e, double t, uint64_t line_no
                axxb_status_name(e->status));
         if (e->status == AXXB_ERR_INCONSISTENT)
             printf(" (%s)", contradiction_name(e->contradiction));
-        fputs(": no estimate from here on\n", stdout);
+        fputs(": X withdrawn, until the data determine it again\n", stdout);
     } else {
         json_event_head(R, R->samples_used, e, t, line_no);
         if (partly_determined(e))

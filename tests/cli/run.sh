@@ -290,7 +290,7 @@ check "an estimate lost mid-stream: exit 1, summary inconsistent" \
     test "$rc" = 1 -a "$(summary_field "$T/out" status)" = inconsistent
 cp "$T/out" "$T/out.json"
 run "$AXXB" --format text "$T/good.txt" "$T/all-outliers.txt"
-check "an estimate lost mid-stream, text: said on its row, with its cause" grep -q 'status inconsistent (outliers): no estimate from here on' "$T/out"
+check "an estimate lost mid-stream, text: said on its row, with its cause" grep -q 'status inconsistent (outliers): X withdrawn, until the data determine it again' "$T/out"
 check "an estimate lost mid-stream, json: its cause" \
     test "$(grep '"event":"estimate"' "$T/out.json" | tail -n 1 | sed -n 's/.*"contradiction":"\([a-z]*\)".*/\1/p')" = outliers
 "$SIM" --stations 3 --seed 3 >"$T/three-apart.txt" # three stations, axes apart
