@@ -279,6 +279,21 @@ def _make_config(settings: Mapping[str, Any]) -> Any:
     raise from_status(lib.AXXB_ERR_BAD_CONFIG, detail=repr(dict(settings)))  # pragma: no cover
 
 
+def _plain(settings: Mapping[str, Any]) -> Dict[str, Any]:
+    """Checked settings as Python's own types (np.float32(20) -> 20.0, np.int64(5) -> 5,
+    np.True_ -> True), so that repr, config and pickles show what a user would type."""
+    out: Dict[str, Any] = {}
+    for key, value in settings.items():
+        if key in _FLOAT_FIELDS:
+            value = float(value)
+        elif key == "search_cap":
+            value = int(value)
+        elif key in ("refine", "unknown_scale"):
+            value = bool(value)
+        out[key] = value
+    return out
+
+
 def _tf_to_array(tf: Any) -> np.ndarray:
     """A copy of an axxb_tf as a 4x4 float64 ndarray."""
     return np.frombuffer(ffi.buffer(ffi.addressof(tf)), dtype=np.float64).reshape(4, 4).copy()
@@ -366,7 +381,10 @@ class Estimate:
     """
 
     X: np.ndarray
-    #: "ok" exactly when X is determined by the data; else axxb_status_name of why not.
+    #: "ok" exactly when X is determined by the data (fused mode; paper and traditional,
+    #: the seed's methods, say ok whenever a pair of motions passed their rules, and
+    #: test neither the mount nor how well the pair fixes X); else axxb_status_name of
+    #: why not.
     status: str
     #: 1-based index, among valid samples since init/reset, of the sample that made X
     #: (0 when there is no estimate).
@@ -648,7 +666,7 @@ class Calibrator:
         )
         self._cfg = _make_config(settings)
         _warn_unread(settings)
-        self._settings = settings
+        self._settings = _plain(settings)
         self._c = ffi.new("axxb_calib *")
         self._result = ffi.new("axxb_result *")
         self._est = ffi.new("axxb_estimate *")
@@ -698,10 +716,21 @@ class Calibrator:
                 f"(its C state has layout {state.get('layout')}, this build's is "
                 f"{_c_layout()}: sizeof(axxb_calib), version, AXXB_RING_CAP): push its "
                 "samples again into a new Calibrator")
+        c_state = state.get("c")
+        size = ffi.sizeof("axxb_calib")
+        # the layout matched, so a state of another length, or without the magic
+        # axxb_init writes first (which every C call checks, by abort), was not made by
+        # __getstate__: copying it would read past it, or abort at the next push
+        if not isinstance(c_state, bytes) or len(c_state) != size or \
+                c_state[:4] != bytes(ffi.buffer(_fresh_calib(), 4)):
+            raise ValueError(
+                "Calibrator: the pickled state is not a calibrator's (its C state is "
+                f"{len(c_state) if isinstance(c_state, bytes) else type(c_state).__name__}"
+                f" bytes, not {size} beginning with axxb_init's magic)")
         self._settings = dict(state["settings"])
         self._cfg = _make_config(self._settings)
         self._c = ffi.new("axxb_calib *")
-        ffi.memmove(self._c, state["c"], ffi.sizeof("axxb_calib"))
+        ffi.memmove(self._c, c_state, size)
         self._result = ffi.new("axxb_result *")
         self._est = ffi.new("axxb_estimate *")
         last, self._push_t, self._est_t, counts, self._invalid = state["python"]
@@ -1040,6 +1069,15 @@ def _c_layout() -> Tuple[int, str, int]:
     restored only into the same (sizeof(axxb_calib), version, AXXB_RING_CAP)."""
     version = f"{lib.AXXB_VERSION_MAJOR}.{lib.AXXB_VERSION_MINOR}.{lib.AXXB_VERSION_PATCH}"
     return (ffi.sizeof("axxb_calib"), version, int(lib.AXXB_RING_CAP))
+
+
+def _fresh_calib() -> Any:
+    """An axxb_calib just initialised with the defaults (its first bytes are the magic)."""
+    cfg = ffi.new("axxb_config *")
+    lib.axxb_config_default(cfg)
+    c = ffi.new("axxb_calib *")
+    lib.axxb_init(c, cfg)
+    return c
 
 
 def _unobservable_axis(e: Any) -> Optional[np.ndarray]:

@@ -7,6 +7,7 @@ Switching is one line:
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -198,6 +199,10 @@ _CONTRADICTION_HINTS = {
 _GATE_HINT = ("the outlier gate judged none of the poses (it judges them against each other "
               "from about 6 on, by their motions of gate_beta_deg or more) and uses none it "
               "could not judge: add poses, or pass gate_sigmas=0 to use them untested")
+_NO_TURN_HINT = ("no two robot poses differ by gate_beta_deg ({beta:g} deg) of rotation or "
+                 "more, so no motion is one the outlier gate tests, and pure translations "
+                 "are judged only once its ring of {ring} is full (then no_rotation): "
+                 "rotate the robot between poses, or pass gate_sigmas=0 to use them untested")
 _SELECTION_HINT = ("too few poses, or no motion pair passing the selection rules; try more "
                    "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
 
@@ -224,13 +229,28 @@ def _repeats(T_bg: np.ndarray, T_ct: np.ndarray) -> int:
     return int(same.sum())
 
 
-def _degenerate(est: Estimate, n: int, repeats: int = 0) -> DegenerateError:
+def _largest_turn_deg(T_bg: np.ndarray) -> float:
+    """The largest rotation between two of the robot poses, degrees (all pairs: an error
+    path, and one the gate reaches only with a ring's worth of poses or fewer)."""
+    if len(T_bg) < 2:
+        return 0.0
+    R = T_bg[:, :3, :3].reshape(len(T_bg), 9)
+    traces = R @ R.T  # trace(R_i^T R_j)
+    return math.degrees(math.acos(max(-1.0, min(1.0, (float(traces.min()) - 1.0) / 2.0))))
+
+
+def _degenerate(est: Estimate, n: int, repeats: int = 0,
+                no_turn_beta_deg: Optional[float] = None) -> DegenerateError:
+    """no_turn_beta_deg: gate_beta_deg, when no two robot poses turn by that much."""
     code = status_code(est.status)
     if n < 3:
         hint = "at least three poses are needed"
     elif est.status == "too_few_motions" and est.mode == "fused" and n - repeats < 3:
         hint = (f"{repeats} of the {n} poses repeat the one before, bit for bit: the robot "
                 "and the camera did not move between them")
+    elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted \
+            and no_turn_beta_deg is not None:
+        hint = _NO_TURN_HINT.format(beta=no_turn_beta_deg, ring=int(lib.AXXB_RING_CAP))
     elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted:
         hint = _GATE_HINT
     elif est.status == "inconsistent":
@@ -280,7 +300,11 @@ def calibrate_hand_eye(
     here (R_gripper2base, t_gripper2base, R_target2cam, t_target2cam) and the index, in
     the message and in .argument and .index. Raises DegenerateError, with .status saying
     why, when the data determine no estimate, rather than returning an arbitrary matrix
-    as OpenCV may:
+    as OpenCV may. That is the fused mode's promise: paper and traditional, the seed's
+    methods, solve each calibration from the latest pair of motions their rules pass
+    and test nothing else, so the wrong mount, or motions too small for a pair to fix
+    X (a camera-rate stream of 1-degree steps in traditional mode), give a matrix with
+    status ok; they are there to reproduce the paper.
 
     - too_few_motions: fewer than three poses; in the default mode (fused) also 3 to 5
       exact poses, because its outlier gate judges poses against each other from about 6
@@ -289,8 +313,10 @@ def calibrate_hand_eye(
       the selection rules and the degeneracy test;
     - no_axis_translation, parallel_axes: every rotation is about one axis (fused mode);
       the first when the translations fix all of X but its translation along the axis;
-    - no_rotation: pure translations; no_motion: no rotation and hardly any translation
-      (fused mode);
+    - no_rotation: pure translations, once the gate's ring of 32 is full (from about 36
+      poses; fewer are too_few_motions, and the message says that no two poses turn by
+      gate_beta_deg);
+      no_motion: no rotation and hardly any translation (fused mode);
     - no_scale: with unknown_scale=True, camera translations that do not fix the scale;
     - inconsistent: poses that contradict AX = XB, usually the wrong mount, an inverted
       transform, or camera and robot translations in different units (fused mode); the
@@ -324,6 +350,8 @@ def calibrate_hand_eye(
         tol = config.get("orthonormal_tol", DEFAULTS["orthonormal_tol"])
         raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None
     if not est.ok:
-        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct))
+        beta = float(config.get("gate_beta_deg", DEFAULTS["gate_beta_deg"]))
+        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct),
+                          beta if _largest_turn_deg(T_bg) < beta else None)
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()

@@ -578,6 +578,28 @@ def test_a_pickle_of_another_build_is_refused():
         axxb.Calibrator.__new__(axxb.Calibrator).__setstate__(state)
 
 
+def test_settings_are_kept_as_python_types():
+    c = axxb.Calibrator(mode="paper", alpha_deg=np.float32(20), search_cap=np.int64(5),
+                        refine=np.True_, gate_sigmas=4)
+    cfg = c.config
+    assert cfg["alpha_deg"] == 20.0 and type(cfg["alpha_deg"]) is float
+    assert type(cfg["search_cap"]) is int and type(cfg["refine"]) is bool
+    assert type(cfg["gate_sigmas"]) is float
+    assert "np." not in repr(c)
+
+
+@pytest.mark.parametrize("c_state", [b"x", b"", None, "text", "short", "magic"])
+def test_a_pickle_whose_c_state_is_not_a_calibrators_is_refused(c_state):
+    good = axxb.Calibrator().__getstate__()
+    state = dict(good)
+    state["c"] = {"short": good["c"][:-1], "magic": b"\0" * 4 + good["c"][4:]}.get(
+        c_state, c_state)
+    with pytest.raises(ValueError, match="not a calibrator's"):
+        axxb.Calibrator.__new__(axxb.Calibrator).__setstate__(state)
+    # and the state it was cut from is still restored
+    axxb.Calibrator.__new__(axxb.Calibrator).__setstate__(good)
+
+
 def test_repr_shows_the_scale_in_every_mode(rng):
     X, A, B = make_data(rng, 30)
     for mode in axxb.MODES:

@@ -107,8 +107,19 @@ def test_pure_translations_raise_degenerate(rng):
     for i in range(10):
         A[i, :3, :3] = A[0, :3, :3]
         B[i] = inv(X) @ inv(A[i]) @ A[0] @ X @ B[0]
-    with pytest.raises(axxb.DegenerateError):
+    with pytest.raises(axxb.DegenerateError) as ei:
         axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+    # ten pure translations are too few for the gate to judge: the message says that
+    # the robot never turned, not "add poses" (a user would add more translations)
+    assert ei.value.status == "too_few_motions"
+    assert "no two robot poses differ by gate_beta_deg (10 deg)" in str(ei.value)
+    assert "rotate the robot" in str(ei.value)
+    # with a turn of a tenth of a degree past it, the hint is the gate's usual one
+    A[5, :3, :3] = A[0, :3, :3] @ axxb.from_rvec([0, 0, 0], [0, 0, np.radians(10.1)])[:3, :3]
+    B[5] = inv(X) @ inv(A[5]) @ A[0] @ X @ B[0]
+    with pytest.raises(axxb.DegenerateError) as ei:
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+    assert "no two robot poses" not in str(ei.value)
 
 
 def test_few_poses_name_the_gate_and_work_without_it(rng):
