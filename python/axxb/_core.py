@@ -16,6 +16,7 @@ from ._arrays import as_pose, as_poses, as_real_array, real_scalar
 from ._axxb import ffi, lib
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, UnitWarning,
                       from_status, orthonormal_hint, status_name, warn_at_caller)
+from ._fielddoc import documented
 
 __all__ = [
     "MOUNTS",
@@ -306,6 +307,7 @@ _CONTRADICTIONS: Dict[int, str] = {
     for value, name in ffi.typeof("axxb_contradiction").elements.items()}
 
 
+@documented
 @dataclass(frozen=True)
 class BatchFit:
     """What the batch refinement of calibrate (axxb_refine_batch) measured.
@@ -339,6 +341,7 @@ class BatchFit:
         return self.status == "ok"
 
 
+@documented
 @dataclass(frozen=True, eq=False, repr=False)
 class Estimate:
     """One estimate of the hand-eye transform X, as the C library reports it.
@@ -410,43 +413,49 @@ class Estimate:
     #: The time stamp passed with the sample that made X, whatever the status (None
     #: when none was given, or no sample made one: sample == 0).
     t: Optional[float] = None
-    # Fused mode only (None in the others): the 6x6 covariance of X in its tangent space
-    # X = (exp([phi]x) R, t + dt), order (phi rad, dt m); sigma_rot_deg, the predicted
-    # RMS rotation error angle; sigma_trans_m, the predicted RMS translation error norm
-    # (these three only when ok); the consistency residual, medians over the motions
-    # between the keyframes in the statistics of the angle (deg) and translation norm
-    # (m) of (A X)^-1 (X B); samples_accepted, the samples in the statistics; and the
-    # outlier gate's counts (rejected_screw, rejected_residual: samples rejected by the
-    # screw and by the residual test; keyframes_evicted; pending_dropped: samples
-    # never verified; stats_restarts: times statistics that contradicted A X = X B were
-    # summed again from the keyframe ring alone, dropping the samples that had left it).
-    # Fused mode with camera poses only (None otherwise): stream_changes, the times the
-    # stream changed under the calibrator (four samples in a row the gate rejected agreed
-    # with one another: the target, the camera or the base frame moved), after which it
-    # calibrates from them anew; x_changes, of those the ones whose new samples X did
-    # not fit (the estimate went back to too_few_motions); segment_start, the 1-based
-    # index of the first sample since the last change (0 before any): a batch
-    # refinement takes the samples from there.
-    # unknown_scale=True only (None otherwise): scale, the camera's length unit per metre
-    # (camera translations = scale x metric ones; 0 unless ok), and scale_sigma, its
-    # 1-sigma (fused mode; 0 in the others). camera_input="motions" only:
-    # chain_restarts, the chains of camera motions broken by a refused or lost sample.
+    #: Fused mode, status ok (None otherwise): the 6x6 covariance of X in its tangent
+    #: space X = (exp([phi]x) R, t + dt), order (phi rad, dt m).
     covariance: Optional[np.ndarray] = field(default=None)
+    #: Fused mode, status ok: the predicted RMS rotation error angle (deg) and RMS
+    #: translation error norm (m), from the covariance.
     sigma_rot_deg: Optional[float] = None
     sigma_trans_m: Optional[float] = None
+    #: Fused mode: the consistency residual, medians over the motions between the
+    #: keyframes in the statistics of the angle (deg) and translation norm (m) of
+    #: (A X)^-1 (X B).
     consistency_rot_deg: Optional[float] = None
     consistency_trans_m: Optional[float] = None
+    #: Fused mode: the samples in the statistics.
     samples_accepted: Optional[int] = None
+    #: Fused mode: samples the outlier gate rejected by the screw test and by the
+    #: residual test.
     rejected_screw: Optional[int] = None
     rejected_residual: Optional[int] = None
+    #: Fused mode: keyframes voted out of the ring (and out of the statistics).
     keyframes_evicted: Optional[int] = None
+    #: Fused mode: pending samples dropped from the ring never verified.
     pending_dropped: Optional[int] = None
+    #: Fused mode: times statistics that contradicted A X = X B were summed again from
+    #: the keyframe ring alone, dropping the samples that had left it.
     stats_restarts: Optional[int] = None
+    #: unknown_scale=True only (None otherwise): the camera's length unit per metre
+    #: (camera translations = scale x metric ones; 0 unless ok).
     scale: Optional[float] = None
+    #: unknown_scale=True only: the scale's 1-sigma (fused mode; 0 in the others).
     scale_sigma: Optional[float] = None
+    #: camera_input="motions" only (None otherwise): the chains of camera motions
+    #: broken by a refused or lost sample.
     chain_restarts: Optional[int] = None
+    #: Fused mode with camera poses only (None otherwise): the times the stream changed
+    #: under the calibrator (four samples in a row the gate rejected agreed with one
+    #: another: the target, the camera or the base frame moved), after which it
+    #: calibrates from them anew.
     stream_changes: Optional[int] = None
+    #: Of those, the changes whose new samples the X held then did not fit (the camera
+    #: moved on its mount, most likely).
     x_changes: Optional[int] = None
+    #: The 1-based index of the first sample since the last change (0 before any): a
+    #: batch refinement takes the samples from there.
     segment_start: Optional[int] = None
     #: status "inconsistent" only (None otherwise), which data contradict A X = X B
     #: (axxb_contradiction): "rotations" (no X fits them: the wrong mount, a transform
@@ -540,6 +549,7 @@ class Estimate:
         return "Estimate(" + ",\n         ".join(lines) + ")"
 
 
+@documented
 @dataclass(frozen=True)
 class PushResult:
     """What one accepted sample did (axxb_result), for users who want the detail."""

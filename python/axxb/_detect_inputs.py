@@ -36,6 +36,7 @@ import numpy as np
 from ._detect_errors import InputFileError
 from ._arrays import real_scalar
 from ._tf import check_quat_tol, from_quat
+from ._fielddoc import documented
 
 __all__ = ["Camera", "Target", "RobotLine", "TARGET_TYPES", "TARGET_SCHEMA", "load_camera",
            "load_target", "read_robot", "parse_robot_line"]
@@ -263,6 +264,7 @@ def parse_yaml(text: str) -> Any:
 # Intrinsics
 
 
+@documented
 @dataclass(frozen=True)
 class Camera:
     """Pinhole intrinsics: K (3x3 float64, [[fx s cx] [0 fy cy] [0 0 1]]; the skew s is
@@ -591,6 +593,7 @@ error.
 """
 
 
+@documented
 @dataclass(frozen=True)
 class Target:
     """A calibration target: type ("chessboard", "charuco", "aruco", "apriltag") and its
@@ -763,6 +766,7 @@ def load_target(source: Union[PathLike, Mapping[str, Any]]) -> Target:
 # The robot log
 
 
+@documented
 @dataclass(frozen=True)
 class RobotLine:
     """One ROBOT line: the image's name as written, T_base_gripper (4x4), the pose as

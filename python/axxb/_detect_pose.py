@@ -36,6 +36,7 @@ from ._detect_inputs import Camera, Target, load_camera, load_target
 from ._errors import ConfigError, InvalidInputError
 from ._arrays import real_scalar
 from ._tf import from_quat, to_quat
+from ._fielddoc import documented
 
 __all__ = ["TargetPose", "AMBIGUITY_RATIO", "AMBIGUITY_PX", "detect_target", "find_points",
            "solve_planar", "read_gray"]
@@ -79,6 +80,7 @@ def _cv2() -> Any:
     return cv2
 
 
+@documented
 @dataclass(frozen=True)
 class TargetPose:
     """The target's pose in one image.

@@ -48,6 +48,7 @@ from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, check_numb
                            detect_target, find_points, read_gray)
 from ._errors import ConfigError, warn_at_caller
 from ._tf import check_quat_tol
+from ._fielddoc import documented
 
 __all__ = [
     "Camera", "Target", "RobotLine", "TargetPose", "Detection", "Skipped", "Detections",
@@ -70,6 +71,7 @@ IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+@documented
 @dataclass(frozen=True)
 class Detection:
     """One sample of the stream: the robot line and the pose found in its image."""
@@ -97,6 +99,7 @@ class Detection:
                 f"points={self.n_points}{flag}")
 
 
+@documented
 @dataclass(frozen=True)
 class Skipped:
     """An image or robot line that gave no sample: name (the image, or "ROBOT:LINE"),

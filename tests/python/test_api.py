@@ -295,3 +295,24 @@ def test_error_docstrings_say_an_unknown_keyword_is_a_type_error():
 
     assert "TypeError" in axxb.ConfigError.__doc__ and "unknown" in axxb.ConfigError.__doc__
     assert "or unknown" not in _errors.__doc__
+
+
+@pytest.mark.parametrize("cls,field,words", [
+    (axxb.Estimate, "covariance", "order (phi rad, dt m)"),
+    (axxb.Estimate, "segment_start", "first sample since the last change"),
+    (axxb.PushResult, "sample", "1-based index"),
+    (axxb.BatchFit, "status", "why the online estimate was kept"),
+    (axxb.Detection, None, None), (axxb.Skipped, None, None), (axxb.Camera, None, None),
+    (axxb.Target, None, None), (axxb.TargetPose, None, None)])
+def test_help_shows_each_field_and_its_comment(cls, field, words):
+    """help() shows a class's docstring only: the fields' `#:` comments are appended to
+    it as an Attributes section (axxb/_fielddoc.py)."""
+    import dataclasses
+    import pydoc
+    text = pydoc.render_doc(cls, renderer=pydoc.plaintext)
+    attributes = text[text.index("Attributes"):]
+    for f in dataclasses.fields(cls):
+        assert f.name in attributes
+    if field is not None:
+        block = attributes[attributes.index(f"{field} :"):]
+        assert words in " ".join(block.split()[:40])
