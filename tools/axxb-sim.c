@@ -466,6 +466,12 @@ static void parse_options(options *o, int argc, char **argv) {
             die_usage("unknown argument '%s'", argv[i]);
         }
     }
+    /* the header's reference is the X after the move: a move past the end would make
+     * it one no sample has */
+    if (o->move_at >= o->stations)
+        die_usage("--move-at %" PRIu64 ": the stream has samples 0 to %" PRIu64
+                  " (--stations %" PRIu64 "): the move must be among them",
+                  o->move_at, o->stations - 1u, o->stations);
 }
 
 /* ---- output ----------------------------------------------------------------------- */

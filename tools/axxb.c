@@ -119,6 +119,7 @@ typedef struct {
     recording rec;
     int rec_full;              /* memory ran out: the refinement is not made */
     int batch_tried;           /* the online estimate was ok: the refinement was made */
+    uint64_t batch_from;       /* the first sample it was given (1, or segment_start) */
     axxb_status batch_status;  /* of axxb_refine_batch, when made */
     axxb_batch_info batch;
     /* progress */
@@ -343,7 +344,8 @@ static void print_help(void) {
         "                        quaternions printed with 6 or more decimals pass)\n"
         "  --format json|text    JSON Lines (default) or a human table\n"
         "  --batch               fused, camera poses, known scale: at the end, refine the\n"
-        "                        final estimate over every sample used by maximum\n"
+        "                        final estimate over every sample used since the\n"
+        "                        stream's last change (all, without one) by maximum\n"
         "                        likelihood (axxb_refine_batch; from 50 samples), and\n"
         "                        report it in the summary with the noise it measured\n"
         "                        (\"batch\": status ok, too_few_motions, no_start,\n"
@@ -798,11 +800,21 @@ static void batch_refine(run *R, axxb_estimate *e) {
     /* the samples since the stream's last change: the model has one X and one Y */
     size_t from = e->segment_start > 0 ? (size_t)(e->segment_start - 1u) : 0;
     memset(&R->batch, 0, sizeof R->batch);
+    R->batch_from = (uint64_t)from + 1u;
     R->batch_tried = !R->rec_full && e->status == AXXB_OK;
     R->batch_status = R->batch_tried
                           ? axxb_refine_batch(e, R->cfg.mount, R->rec.robot + from,
                                               R->rec.camera + from, R->rec.n - from, &R->batch)
                           : e->status;
+}
+
+/* What the refinement was over, for the text summary. */
+static void text_refined_over(const run *R) {
+    if (R->batch_from > 1u)
+        printf("refined over the samples since the stream's last change (from sample %" PRIu64
+               " on; ", R->batch_from);
+    else
+        printf("refined over all samples (");
 }
 
 /* The summary's "batch" object: the refinement's status, what it measured, its counts.
@@ -832,13 +844,14 @@ static void text_batch(const run *R) {
     else if (R->batch_status == AXXB_ERR_TOO_FEW_MOTIONS)
         printf("  batch: not refined: %" PRIu64 " samples in the fit, it needs 50\n",
                b->samples_used);
-    else if (R->batch_status == AXXB_OK)
-        printf("  batch: refined over all samples (%" PRIu64 " in the fit, %" PRIu64
-               " left out, %" PRIu64 " repeats); noise a axis: robot %.4g deg, camera %.4g "
-               "deg, translation %.4g m\n",
+    else if (R->batch_status == AXXB_OK) {
+        printf("  batch: ");
+        text_refined_over(R);
+        printf("%" PRIu64 " in the fit, %" PRIu64 " left out, %" PRIu64 " repeats); noise a "
+               "axis: robot %.4g deg, camera %.4g deg, translation %.4g m\n",
                b->samples_used, b->samples_rejected, b->samples_repeated,
                b->robot_rot_rad / DEG, b->camera_rot_rad / DEG, b->trans_m);
-    else
+    } else
         printf("  batch: not refined: %s (%" PRIu64 " samples in the fit)\n",
                axxb_strerror(R->batch_status), b->samples_used);
 }
@@ -996,10 +1009,11 @@ static void text_summary(const run *R, const axxb_estimate *e) {
                    e->unobservable_axis[0], e->unobservable_axis[1], e->unobservable_axis[2]);
         return;
     }
-    if (R->batch_tried && R->batch_status == AXXB_OK)
-        printf("  X = %s, refined over all samples (the online estimate's from sample %" PRIu64
-               ", t %.6f):\n", pose_x_name(R->cfg.mount), e->sample, R->est_t);
-    else
+    if (R->batch_tried && R->batch_status == AXXB_OK) {
+        printf("  X = %s, ", pose_x_name(R->cfg.mount));
+        text_refined_over(R);
+        printf("the online estimate's from sample %" PRIu64 ", t %.6f):\n", e->sample, R->est_t);
+    } else
         printf("  X = %s, from sample %" PRIu64 " (t %.6f):\n", pose_x_name(R->cfg.mount),
                e->sample, R->est_t);
     text_X(&e->X);

@@ -987,6 +987,10 @@ run "$AXXB" --batch "$T/moved.txt"
 check "camera moved, --batch: refined over the samples since the change, near the new X" \
     sh -c "grep -q '\"batch\":{\"status\":\"ok\"' '$T/out' &&
            '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved.txt' '$T/out' >/dev/null"
+run "$AXXB" --batch --format text "$T/moved.txt"
+check "camera moved, --batch, text: it says the refinement was over the samples since the change" \
+    sh -c "grep -q '^  batch: refined over the samples since the stream.s last change (from sample 2[0-9][0-9] on; ' '$T/out' &&
+           grep -q '^  X = T_gripper_camera, refined over the samples since the stream.s last change' '$T/out'"
 "$SIM" --stations 400 --seed 5 --move-at 200 --move target >"$T/moved-target.txt"
 run "$AXXB" "$T/moved-target.txt"
 check "target moved: one change, X still fits, within 0.05 deg and 5 mm" \
@@ -1000,7 +1004,8 @@ head -n 200 "$T/unmoved.lines" >"$T/unmoved.200"
 head -n 200 "$T/moved.lines" >"$T/moved.200"
 check "axxb-sim --move-at K: the samples before K are those without the move, not after" \
     sh -c "cmp -s '$T/unmoved.200' '$T/moved.200' && ! cmp -s '$T/unmoved.lines' '$T/moved.lines'"
-for args in "--move-at 0" "--move sideways" "--move-deg 181" "--move-m -1"; do
+for args in "--move-at 0" "--move sideways" "--move-deg 181" "--move-m -1" \
+    "--stations 100 --move-at 100"; do
     # shellcheck disable=SC2086
     run "$SIM" $args
     check "axxb-sim $args: exit 2" test "$rc" = 2 -a ! -s "$T/out"
