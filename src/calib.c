@@ -455,7 +455,9 @@ static void start_segment(axxb_calib *c, axxb__gate_verdict v, axxb__selection *
     uint64_t stream_changes = c->est.stream_changes, x_changes = c->est.x_changes;
     uint64_t chain_restarts = c->est.chain_restarts;
     int x_held = c->has_model && axxb__watch_fits(&c->watch, &c->gate, &c->X_model, c->rho,
-                                                  c->cfg.fused_gate_sigmas);
+                                                  c->cfg.fused_gate_sigmas,
+                                                  c->est.residual_rot_rad,
+                                                  c->est.residual_trans_m);
     placeholder_estimate(&c->est);
     c->est.calibrations = calibrations;
     c->est.stats_restarts = stats_restarts;

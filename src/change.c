@@ -117,7 +117,7 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
 }
 
 int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_rt *X,
-                     double rho, double sigmas) {
+                     double rho, double sigmas, double fit_rot, double fit_trans) {
     double vr[AXXB_WATCH_CAP * (AXXB_WATCH_CAP - 1) / 2];
     double vt[AXXB_WATCH_CAP * (AXXB_WATCH_CAP - 1) / 2];
     double scale_rot, scale_trans, rot, trans, lengths = axxb__norm3(X->t);
@@ -125,7 +125,15 @@ int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_
     double k = sigmas / NORM3_MEDIAN * 1.4142135623730951;
     axxb_rt Y[AXXB_WATCH_CAP], QX, Tct, E;
     uint32_t i, j, n = 0;
-    if (w->size < 2 || !axxb__gate_residual_scales(g, &scale_rot, &scale_trans)) return 0;
+    if (w->size < 2) return 0;
+    /* A change right after the estimate's first ok (a planar start, then one turn)
+     * comes before the gate has residuals of its own to scale by: it was counted as X
+     * not fitting, untested. The fit's residuals are of the same samples' noise, per
+     * component: the median norm of three such is NORM3_MEDIAN of them. */
+    if (!axxb__gate_residual_scales(g, &scale_rot, &scale_trans)) {
+        scale_rot = NORM3_MEDIAN * fit_rot;
+        scale_trans = NORM3_MEDIAN * fit_trans;
+    }
     /* The target (eye-in-hand: in the base; eye-to-hand: in the gripper) as each sample
      * sees it through X: one and the same, to the noise, when X still holds. */
     for (i = 0; i < w->size; i++) {

@@ -400,8 +400,9 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
                      uint64_t sample);
 /* Does X (camera translations times rho) still hold for the watched samples: do they
  * see the target at one pose through it, within sigmas of the residual test's noise
- * scales? 0 too while those are not trusted. */
+ * scales? While those are not trusted, fit_rot and fit_trans stand in for them: the
+ * per-component residual scales of the fit that made X (axxb_estimate.residual_*). */
 int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_rt *X,
-                     double rho, double sigmas);
+                     double rho, double sigmas, double fit_rot, double fit_trans);
 
 #endif /* AXXB_INTERNAL_H */

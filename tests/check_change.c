@@ -351,6 +351,82 @@ START_TEST(test_watch_leaves_out_an_outlier) {
 }
 END_TEST
 
+/* A change right after the estimate's first ok: 70 samples that turn about one axis
+ * alone (no estimate: no_axis_translation), then scattered ones, which make it ok, with
+ * the change at the sample after the first ok. The gate has no residual scales of its
+ * own when it is called (asserted: the case this test is for), and whether X still fits
+ * came out "no" untested (x_changes 1 for a moved target); the fit's own residual
+ * scales tell it. Eye-in-hand, 1 mrad / 1 mm on every pose, three seeds. */
+#define EARLY_PLANAR 70
+#define EARLY_N 370
+static void early_change_stream(tu_stream *s, int what, int at, uint64_t seed) {
+    tu_rng g;
+    axxb_tf D, T;
+    const double z[3] = {0.0, 0.0, 1.0};
+    int i;
+    tu_rng_init(&g, seed);
+    s->n = EARLY_N;
+    s->mount = AXXB_EYE_IN_HAND;
+    tu_random_tf(&g, &s->X, 0.5, 1.5, 0.1);
+    tu_random_tf(&g, &s->W, 0.5, 1.5, 0.5);
+    change_of(&D, 1.0);
+    for (i = 0; i < EARLY_N; i++) {
+        const double p[3] = {0.5 + tu_uniform(&g, -0.2, 0.2), tu_uniform(&g, -0.2, 0.2),
+                             0.4 + tu_uniform(&g, -0.1, 0.1)};
+        if (i < EARLY_PLANAR) {
+            tu_tf_axis_angle(&s->T_bg[i], z, tu_uniform(&g, -1.2, 1.2), p);
+        } else {
+            tu_random_tf(&g, &s->T_bg[i], 0.3, 1.0, 0.0);
+            s->T_bg[i].m[0][3] = p[0], s->T_bg[i].m[1][3] = p[1], s->T_bg[i].m[2][3] = p[2];
+        }
+        tu_camera_pose(&s->T_ct[i], AXXB_EYE_IN_HAND, &s->X, &s->W, &s->T_bg[i]);
+        if (i >= at) {
+            T = s->T_ct[i];
+            if (what == TARGET_MOVED)
+                axxb_tf_mul(&s->T_ct[i], &T, &D);
+            else
+                axxb_tf_mul(&s->T_ct[i], &D, &T);
+        }
+        tu_perturb(&g, &s->T_bg[i], 0.001, 0.001);
+        tu_perturb(&g, &s->T_ct[i], 0.001, 0.001);
+    }
+}
+
+START_TEST(test_early_change_is_told_by_the_fits_residuals) {
+    static tu_stream s;
+    static axxb_calib c;
+    axxb_result r;
+    uint64_t seed;
+    int what, i, first_ok;
+    for (seed = 1; seed <= 3; seed++) {
+        /* the stream unmoved: where its first ok is */
+        early_change_stream(&s, TARGET_MOVED, EARLY_N, 900 + seed);
+        init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+        for (first_ok = -1, i = 0; i < s.n && first_ok < 0; i++) {
+            ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+            if (r.estimate.status == AXXB_OK) first_ok = i;
+        }
+        ck_assert_int_ge(first_ok, EARLY_PLANAR);
+        ck_assert_int_lt(first_ok, EARLY_PLANAR + 30);
+        for (what = TARGET_MOVED; what <= CAMERA_MOVED; what++) {
+            int untrusted_at_call = 0;
+            early_change_stream(&s, what, first_ok + 1, 900 + seed);
+            init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+            for (i = 0; i < s.n; i++) {
+                double sr, st;
+                int trusted = axxb__gate_residual_scales(&c.gate, &sr, &st);
+                ck_assert_int_eq(axxb_push(&c, &s.T_bg[i], &s.T_ct[i], &r), AXXB_OK);
+                if (r.estimate.stream_changes == 1 && !untrusted_at_call && i < first_ok + 30)
+                    untrusted_at_call = 1 + !trusted;
+            }
+            ck_assert_int_eq(untrusted_at_call, 2);
+            ck_assert_uint_eq(r.estimate.stream_changes, 1);
+            ck_assert_uint_eq(r.estimate.x_changes, what == CAMERA_MOVED ? 1u : 0u);
+        }
+    }
+}
+END_TEST
+
 /* A moved target with a batch refinement over the samples since the change
  * (segment_start): the refinement's one Y is the new target's. */
 #ifndef AXXB_NO_BATCH
@@ -397,6 +473,7 @@ Suite *change_suite(void) {
     tcase_add_test(tc, test_unit_invariance);
     tcase_add_test(tc, test_watch_counts_the_samples_it_holds);
     tcase_add_test(tc, test_watch_leaves_out_an_outlier);
+    tcase_add_test(tc, test_early_change_is_told_by_the_fits_residuals);
 #ifndef AXXB_NO_BATCH
     tcase_add_test(tc, test_batch_after_a_change);
 #endif
