@@ -38,6 +38,26 @@
 
 void axxb__watch_clear(axxb_change_watch *w) { w->size = 0; }
 
+/* w <- w without its sample k, and the tests of its motions. */
+static void drop(axxb_change_watch *w, uint32_t k) {
+    uint32_t i, below = (1u << k) - 1u;
+    if (k == 0u && w->size > 1u)
+        w->first += w->step[0];
+    else if (k > 0u && k + 1u < w->size) /* the steps on either side join (saturating) */
+        w->step[k - 1u] = w->step[k] > UINT32_MAX - w->step[k - 1u]
+                              ? UINT32_MAX
+                              : w->step[k - 1u] + w->step[k];
+    for (i = k; i + 2u < w->size; i++) w->step[i] = w->step[i + 1u];
+    for (i = k; i + 1u < w->size; i++) {
+        w->Q[i] = w->Q[i + 1u];
+        w->P[i] = w->P[i + 1u];
+        w->passed[i] = w->passed[i + 1u];
+    }
+    w->size--;
+    for (i = 0; i < w->size; i++) /* bit k out, the bits above it down one */
+        w->passed[i] = (uint8_t)((w->passed[i] & below) | ((w->passed[i] >> 1) & ~below));
+}
+
 /* w <- w with sample (Q, P) of index `sample` appended, `passed` the bits of its motions
  * from the watched ones that passed (bit i: from sample i); the oldest is dropped when
  * full, and with it the tests of its motions. */
@@ -47,15 +67,8 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
     uint64_t last = w->first;
     for (i = 0; i + 1u < w->size; i++) last += w->step[i];
     if (w->size == AXXB_WATCH_CAP) {
-        w->first += w->step[0];
-        for (i = 1; i < AXXB_WATCH_CAP; i++) {
-            w->Q[i - 1u] = w->Q[i];
-            w->P[i - 1u] = w->P[i];
-            w->passed[i - 1u] = (uint8_t)(w->passed[i] >> 1);
-            if (i + 1u < AXXB_WATCH_CAP) w->step[i - 1u] = w->step[i];
-        }
+        drop(w, 0);
         passed >>= 1;
-        w->size--;
     }
     w->passed[w->size] = (uint8_t)passed;
     if (w->size == 0)
@@ -70,7 +83,8 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
 int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
                      axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
                      uint64_t sample) {
-    uint32_t i, passed = 0, passes = 0, failed = 0, held = 0;
+    uint32_t i, j, passed = 0, passes = 0, failed = 0, failed_mask = 0, held = 0, confirmed = 0;
+    int agree[AXXB_WATCH_CAP];
     if (v == AXXB__GATE_ACCEPT) {
         axxb__watch_clear(w); /* the keyframes' stream goes on */
         return 0;
@@ -90,11 +104,14 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
         if (!(axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad)) return 0;
     }
     for (i = 0; i < w->size; i++) {
-        int agree = axxb__gate_agree(g, rules, &w->Q[i], &w->P[i], Q, P);
-        failed += agree == 0;
-        if (agree == 1) passed |= 1u << i;
+        agree[i] = axxb__gate_agree(g, rules, &w->Q[i], &w->P[i], Q, P);
+        failed += agree[i] == 0;
+        if (agree[i] == 0) failed_mask |= 1u << i;
+        if (agree[i] == 1) passed |= 1u << i;
         held |= w->passed[i];
+        if (w->passed[i] != 0) confirmed |= 1u << i;
     }
+    confirmed |= held; /* a sample is confirmed by a test passed from it or to it */
     /* Failed against two or more watched samples that have passed a test among
      * themselves, and agreed with none: an outlier among the new stream's samples, left
      * out (with 20% of the camera poses random at camera rate, starting the watch again
@@ -104,7 +121,19 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
      * one of the two is no part of a new stream, and the watch starts again from this
      * sample. */
     if (failed >= 2 && passed == 0 && held != 0) return 0;
-    if (failed > 0) {
+    if (failed > 0 && passed != 0 && (failed_mask & confirmed) == 0) {
+        /* Agreed with some, and failed only samples no test had joined to the others:
+         * those are the outliers, left out. (An outlier whose motions to the watched
+         * samples are too short to test joins untested; the next good sample failed
+         * it, and starting again from that sample dropped the good ones: 6 of 40
+         * camera-rate streams, 20% outliers, moved at sample 200, were never called,
+         * and ended inconsistent.) */
+        uint32_t held_before = w->size;
+        for (i = held_before; i-- > 0u;)
+            if (failed_mask & (1u << i)) drop(w, i);
+        for (passed = 0, i = j = 0; i < held_before; i++) /* the kept ones' bits, renumbered */
+            if (!(failed_mask & (1u << i))) passed |= (uint32_t)(agree[i] == 1) << j++;
+    } else if (failed > 0) {
         axxb__watch_clear(w);
         passed = 0;
     }

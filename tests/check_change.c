@@ -304,6 +304,37 @@ START_TEST(test_watch_counts_the_samples_it_holds) {
 }
 END_TEST
 
+/* The scene of the outlier tests: exact samples of a random X and W, the gate's scales
+ * set by hand, the robot turned about z from base; Q, P <- three samples at 0, 15 and
+ * 30 deg about x (each motion between them tested). */
+static const double x_axis[3] = {1.0, 0.0, 0.0}, outlier_t[3] = {0.1, 0.05, 0.4};
+static void three_about_x(uint64_t seed, tu_rng *rng, axxb_gate *g, axxb__gate_rules *rules,
+                          axxb_tf *X, axxb_tf *W, axxb_tf *base, axxb_rt Q[3], axxb_rt P[3]) {
+    const double z_axis[3] = {0.0, 0.0, 1.0};
+    const double t[3][3] = {{0.0, 0.0, 0.4}, {0.1, 0.05, 0.4}, {0.2, 0.0, 0.4}};
+    axxb_tf D;
+    int k;
+    tu_rng_init(rng, seed);
+    tu_random_tf(rng, X, 0.3, 2.0, 0.1);
+    tu_random_tf(rng, W, 0.3, 2.0, 0.5);
+    hand_gate(g, rules);
+    tu_tf_axis_angle(base, z_axis, 0.5, NULL);
+    for (k = 0; k < 3; k++) {
+        tu_tf_axis_angle(&D, x_axis, 15.0 * k * AXXB_PI / 180.0, NULL);
+        exact_sample(X, W, base, &D, t[k], &Q[k], &P[k]);
+    }
+}
+
+/* Qo, Po <- an outlier: the robot deg about axis from base, its camera pose random. */
+static void outlier_at(const double axis[3], double deg, tu_rng *rng, const axxb_tf *X,
+                       const axxb_tf *W, const axxb_tf *base, axxb_rt *Qo, axxb_rt *Po) {
+    axxb_tf D, junk;
+    tu_tf_axis_angle(&D, axis, deg * AXXB_PI / 180.0, NULL);
+    exact_sample(X, W, base, &D, outlier_t, Qo, Po);
+    tu_random_tf(rng, &junk, 0.5, 3.0, 1.0);
+    axxb__rt_from_tf(Po, &junk);
+}
+
 /* An outlier among the samples after a change is left out of the watch when it fails
  * against two or more watched samples that confirmed one another, and agrees with none:
  * the watch goes on; when they confirmed nothing, or it fails against one only, the
@@ -311,28 +342,13 @@ END_TEST
 START_TEST(test_watch_leaves_out_an_outlier) {
     static axxb_gate g;
     static axxb_change_watch w;
-    const double x_axis[3] = {1.0, 0.0, 0.0}, z_axis[3] = {0.0, 0.0, 1.0};
-    const double t0[3] = {0.0, 0.0, 0.4}, t1[3] = {0.1, 0.05, 0.4}, t2[3] = {0.2, 0.0, 0.4};
+    const double z_axis[3] = {0.0, 0.0, 1.0};
     axxb__gate_rules rules;
-    axxb_tf X, W, base, D, junk;
+    axxb_tf X, W, base;
     axxb_rt Q[3], P[3], Qo, Po;
     tu_rng rng;
-    int k;
-    tu_rng_init(&rng, 751);
-    tu_random_tf(&rng, &X, 0.3, 2.0, 0.1);
-    tu_random_tf(&rng, &W, 0.3, 2.0, 0.5);
-    hand_gate(&g, &rules);
-    tu_tf_axis_angle(&base, z_axis, 0.5, NULL);
-    /* three samples 15 deg apart about x, each motion between them tested */
-    for (k = 0; k < 3; k++) {
-        tu_tf_axis_angle(&D, x_axis, 15.0 * k * AXXB_PI / 180.0, NULL);
-        exact_sample(&X, &W, &base, &D, k == 0 ? t0 : k == 1 ? t1 : t2, &Q[k], &P[k]);
-    }
-    /* the outlier: the robot 20 deg about z from them, its camera pose random */
-    tu_tf_axis_angle(&D, z_axis, 20.0 * AXXB_PI / 180.0, NULL);
-    exact_sample(&X, &W, &base, &D, t1, &Qo, &Po);
-    tu_random_tf(&rng, &junk, 0.5, 3.0, 1.0);
-    axxb__rt_from_tf(&Po, &junk);
+    three_about_x(751, &rng, &g, &rules, &X, &W, &base, Q, P);
+    outlier_at(z_axis, 20.0, &rng, &X, &W, &base, &Qo, &Po); /* 20 deg about z from them */
     axxb__watch_clear(&w);
     ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[0], &P[0], 1), 0);
     ck_assert_int_eq(axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[1], &P[1], 2), 0);
@@ -348,6 +364,36 @@ START_TEST(test_watch_leaves_out_an_outlier) {
     (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Qo, &Po, 2);
     ck_assert_uint_eq(w.size, 1);
     ck_assert_uint_eq(w.first, 2);
+}
+END_TEST
+
+/* An outlier whose motions to the watched samples are too short for rule 2 joins the
+ * watch untested; the next good sample, which agrees with the others and fails it, leaves
+ * it out and keeps them (it started the watch again from itself: with 20% outliers at
+ * camera rate, changes called 44-48 samples after the move, median, now, from 47-64). */
+START_TEST(test_watch_drops_an_outlier_it_took_untested) {
+    static axxb_gate g;
+    static axxb_change_watch w;
+    axxb__gate_rules rules;
+    axxb_tf X, W, base;
+    axxb_rt Q[3], P[3], Qo, Po;
+    tu_rng rng;
+    three_about_x(752, &rng, &g, &rules, &X, &W, &base, Q, P);
+    /* the outlier at 7.5 deg, between the first two (7.5 deg from each: untested) */
+    outlier_at(x_axis, 7.5, &rng, &X, &W, &base, &Qo, &Po);
+    axxb__watch_clear(&w);
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[0], &P[0], 1);
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[1], &P[1], 2);
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Qo, &Po, 3);
+    ck_assert_uint_eq(w.size, 3);
+    ck_assert_uint_eq(w.passed[2], 0u); /* in, untested */
+    (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[2], &P[2], 7);
+    ck_assert_uint_eq(w.size, 3); /* the outlier out, the three good ones held */
+    ck_assert_uint_eq(w.first, 1);
+    ck_assert_uint_eq(w.step[0], 1);
+    ck_assert_uint_eq(w.step[1], 5); /* sample 2 to sample 7, across the one dropped */
+    ck_assert_uint_eq(w.passed[1], 1u);
+    ck_assert_uint_eq(w.passed[2], 3u);
 }
 END_TEST
 
@@ -473,6 +519,7 @@ Suite *change_suite(void) {
     tcase_add_test(tc, test_unit_invariance);
     tcase_add_test(tc, test_watch_counts_the_samples_it_holds);
     tcase_add_test(tc, test_watch_leaves_out_an_outlier);
+    tcase_add_test(tc, test_watch_drops_an_outlier_it_took_untested);
     tcase_add_test(tc, test_early_change_is_told_by_the_fits_residuals);
 #ifndef AXXB_NO_BATCH
     tcase_add_test(tc, test_batch_after_a_change);
