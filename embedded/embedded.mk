@@ -34,9 +34,10 @@ endef
 #                                      back end, linked without LAPACK: that they
 #                                      link at all shows it needs nothing but libm
 #                                      (cap3 also with AXXB_NO_AXIS_TURN,
-#                                      AXXB_NO_STATUS_SENTENCES and
-#                                      AXXB_NO_CHANGE_WATCH, as the Cortex-M4F is
-#                                      built)
+#                                      AXXB_NO_STATUS_SENTENCES,
+#                                      AXXB_NO_CHANGE_WATCH and
+#                                      AXXB_NO_MODEL_ALLOWANCE, as the Cortex-M4F
+#                                      is built)
 #   check_lapack                       the same suites over LAPACK
 #   backend_agree                      tests/backend_agree.c, which links the library
 #                                      twice (it says why): over LAPACK from source and
@@ -45,7 +46,7 @@ endef
 define backend_tests
 $(1)/check_builtin $(1)/check_builtin_cap3: $$(CORE_DEPS) $$(TEST_SRC) tests/testutil.h | $(1)/bi
 	$(2) $$(ALLCFLAGS) $$(if $$(findstring cap3,$$@),-DAXXB_RING_CAP=3 -DAXXB_NO_AXIS_TURN \
-	  -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH) \
+	  -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH -DAXXB_NO_MODEL_ALLOWANCE) \
 	  -Isrc -Itests \
 	  $$(CORE_SRC) src/solve_builtin.c $$(TEST_SRC) -o $$@ $$($(4)) -lm
 
@@ -101,10 +102,12 @@ ARM_TARGETS := cortex-m4 cortex-m7
 # The Cortex-M4F computes doubles in software, and the whole library is 1.5 KB over
 # its 32 KiB: its build leaves out the turn about a parallel axis (AXXB_NO_AXIS_TURN
 # in axxb.h), the status sentences (AXXB_NO_STATUS_SENTENCES: axxb_strerror gives
-# the token) and the change watch (AXXB_NO_CHANGE_WATCH, axxb_estimate.stream_changes),
+# the token), the change watch (AXXB_NO_CHANGE_WATCH, axxb_estimate.stream_changes)
+# and the residual test's allowance for the estimate's error (AXXB_NO_MODEL_ALLOWANCE),
 # as check_builtin_cap3 does, which tests that configuration.
 ARM_FLAGS_cortex-m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
-                       -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH
+                       -DAXXB_NO_AXIS_TURN -DAXXB_NO_STATUS_SENTENCES -DAXXB_NO_CHANGE_WATCH \
+                       -DAXXB_NO_MODEL_ALLOWANCE
 ARM_FLAGS_cortex-m7 := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
 # Both leave out axxb_refine_batch (AXXB_NO_BATCH): a controller calibrates online and
 # holds no recording for it.

@@ -76,9 +76,9 @@ extern "C" {
 #endif
 
 #define AXXB_VERSION_MAJOR 0
-#define AXXB_VERSION_MINOR 4
+#define AXXB_VERSION_MINOR 5
 #define AXXB_VERSION_PATCH 0
-#define AXXB_VERSION_STRING "0.4.0"
+#define AXXB_VERSION_STRING "0.5.0"
 
 /* The range of axxb_config.fused_gate_sigmas, besides 0 (the gate off). */
 #define AXXB_GATE_SIGMAS_MIN 3.0
@@ -115,6 +115,14 @@ extern "C" {
  * samples accepted. It changes sizeof(axxb_calib) (15576 against 16376 bytes at the
  * default ring), so, as for AXXB_RING_CAP, headers and library must agree on it:
  * define it for the program's build as for the library's. */
+
+/* -DAXXB_NO_MODEL_ALLOWANCE, when building the library, leaves out what the fused
+ * mode's residual test allows for the estimate's own error (its sigmas; gate.c,
+ * residual_ok; 0.2 KB of code the Cortex-M4F has no room for: embedded/embedded.mk
+ * builds it so). The test then judges by the noise's scales alone, and an early
+ * estimate from a weakly exciting start (a few stations at camera rate) can reject
+ * the good samples that follow: axxb-sim's noise-free camera-rate streams ended
+ * inconsistent so. Headers and library need not agree on it. */
 
 /* Contract violations (NULL, uninitialised calibrator, a tolerance argument outside
  * its documented range: axxb_tf_check's orthonormal_tol, axxb_tf_from_quat's
@@ -441,7 +449,10 @@ typedef struct {
      * Why not below 3: the scales learn from the values the tests pass only (so that a
      * run of outliers cannot widen them), which a narrow gate truncates; the scales
      * then shrink with every sample, and a clean stream was 33% rejected at 2.5 and
-     * 80-99% at 1-2, ending `inconsistent`. */
+     * 80-99% at 1-2, ending `inconsistent`. The residual test's limits also allow this
+     * many of the estimate's own sigmas (its error where the sample lies, in quadrature
+     * with the noise): an early estimate from a weakly exciting start fits its samples
+     * to the noise and predicts the next ones far worse (AXXB_NO_MODEL_ALLOWANCE). */
     double fused_gate_sigmas;
     /* (The four 4-byte fields are kept together: the struct has no padding, so two
      * configs with the same fields are the same bytes, and so are calibrators.)
@@ -791,6 +802,9 @@ typedef struct {
  * axxb_init. */
 typedef struct {
     uint32_t magic; /* set by axxb_init; checked by every call */
+    /* fused mode: that solve's sigma_rot_rad (0 when it had none), which the gate's
+     * residual test allows for (gate.c, residual_ok); a float, in what was padding */
+    float model_sigma_rot;
     axxb_config cfg;
     uint64_t samples; /* valid samples pushed since init/reset */
     axxb_selector sel;
@@ -804,8 +818,9 @@ typedef struct {
     uint32_t chain;   /* AXXB_CAMERA_MOTIONS: nonzero while a chain runs */
     uint32_t unsolved; /* fused mode: samples in or out of the statistics since the last
                           solve */
-    uint32_t has_last; /* fused mode: nonzero once last_Q, last_P hold a sample */
-    uint32_t has_model; /* fused mode: nonzero while X_model, Y, rho hold an ok solve */
+    uint16_t has_last;  /* fused mode: nonzero once last_Q, last_P hold a sample */
+    uint16_t has_model; /* fused mode: nonzero while X_model, Y, rho hold an ok solve */
+    float model_sigma_trans; /* fused mode: and its sigma_trans_m (0 when none) */
     axxb_rt last_Q, last_P; /* fused mode: the last valid sample's frames, which a
                                repeat (AXXB_OUTCOME_REPEAT) matches bit for bit */
 #ifndef AXXB_NO_CHANGE_WATCH

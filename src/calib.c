@@ -110,6 +110,9 @@ void axxb_reset(axxb_calib *c) {
     memset(&c->X_model, 0, sizeof c->X_model);
     memset(&c->Y, 0, sizeof c->Y);
     c->rho = 1.0;
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+    c->model_sigma_rot = c->model_sigma_trans = 0.0f;
+#endif
     c->chain = CHAIN_NONE;
     c->rejected_before = 0;
 #ifndef AXXB_NO_CHANGE_WATCH
@@ -222,6 +225,15 @@ static axxb_status reported_status(const axxb_calib *c) {
     return st;
 }
 
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+/* A sigma kept for the gate in a float: 0 when there is none (an X fitted exactly by
+ * three samples: nothing to allow for) or past a float's range, where a conversion is
+ * undefined (lengths up to 1e30, AXXB_MAX_COORDINATE, leave sigmas far below 3e38). */
+static float sigma_as_float(double sigma) {
+    return sigma < (double)FLT_MAX ? (float)sigma : 0.0f;
+}
+#endif
+
 static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
     int i, j;
     c->est.status = fused_status(sol->outcome);
@@ -239,6 +251,10 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
         c->X_model = sol->X;
         c->Y = sol->Y;
         c->has_model = 1;
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+        c->model_sigma_rot = sigma_as_float(sol->sigma_rot_rad);
+        c->model_sigma_trans = sigma_as_float(sol->sigma_trans_m);
+#endif
         c->rho = sol->rho;
         /* scale = 1 / rho: first order, sigma_scale = sigma_rho / rho^2 */
         c->est.scale = 1.0 / sol->rho;
@@ -379,6 +395,10 @@ static axxb__gate_verdict fused_step(axxb_calib *c, const axxb_rt *Q, const axxb
         model.X = c->X_model;
         model.Y = c->Y;
         model.rho = c->rho;
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+        model.sigma_rot = (double)c->model_sigma_rot;
+        model.sigma_trans = (double)c->model_sigma_trans;
+#endif
     }
     gate_rules_of(&c->cfg, &rules);
     v = axxb__gate_push(&c->gate, &rules, judge ? &model : NULL, &c->fuse, Q, P, Tct,

@@ -191,11 +191,16 @@ static int screw_gaps(const axxb__gate_rules *rules, const axxb_rt *A, const axx
 typedef struct {
     double angle, pitch; /* screw test */
     double rot, trans;   /* residual test */
+    double model_k;      /* of the model's own error, the residual test allows this
+                            many sigmas more (residual_ok) */
 } limits;
 
 static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits *L) {
     double k_screw = rules->sigmas * MAD_TO_SIGMA, k_resid = rules->sigmas / NORM3_MEDIAN;
     L->angle = L->pitch = L->rot = L->trans = INFINITY;
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+    L->model_k = rules->sigmas;
+#endif
     if (g->angle_gap.n >= SCREW_TRUSTED) {
         L->angle = k_screw * axxb__median_of(&g->angle_gap);
         if (L->angle < ROUNDING_FLOOR) L->angle = ROUNDING_FLOOR;
@@ -337,7 +342,7 @@ static void retro_votes(axxb_gate *g, const axxb__gate_rules *rules, const limit
  * rotation angle(Y_R^T Rq Rx Rct), translation |Rx (rho tct) + tx - Rq^T (ty - tq)|
  * (rho = 1 when the scale is known: an exact product). */
 static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt *Tct,
-                      double *rot, double *trans, double *trans_floor) {
+                      double *rot, double *trans, double *trans_floor, double *lever) {
     double M[3][3], N[3][3], d[3], r[3], tc[3];
     int i, j;
     axxb__mat3_mul(M, AXXB__C3(Q->R), AXXB__C3(m->X.R));
@@ -355,7 +360,8 @@ static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt
         r[i] += m->X.t[i] - rq_t_d;
     }
     *trans = axxb__norm3(r);
-    *trans_floor = ROUNDING_FLOOR * (axxb__norm3(tc) + axxb__norm3(d) + axxb__norm3(m->X.t));
+    *lever = axxb__norm3(tc);
+    *trans_floor = ROUNDING_FLOOR * (*lever + axxb__norm3(d) + axxb__norm3(m->X.t));
 }
 
 /* Does the sample agree with the estimate? Always, while there is no trusted estimate
@@ -365,13 +371,31 @@ static void residuals(const axxb__gate_model *m, const axxb_rt *Q, const axxb_rt
 NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *m,
                        const axxb__fuse_stats *f, const axxb_rt *Q, const axxb_rt *Tct,
                        int record) {
-    double rr, rt, rt_floor;
+    double rr, rt, rt_floor, lever, lim_rot, lim_trans;
     int ok = 1;
     if (m == NULL || !(f->n >= RESID_WARM)) return 1;
-    residuals(m, Q, Tct, &rr, &rt, &rt_floor);
-    ok = (rr <= L->rot || rr <= ROUNDING_FLOOR) && (rt <= L->trans || rt <= rt_floor);
+    residuals(m, Q, Tct, &rr, &rt, &rt_floor, &lever);
+    /* A residual is the sample's noise plus the model's own error, and the running
+     * scales measure the first only: they come from samples the model was fitted to.
+     * An early X from a few stations at camera rate (or from a few samples after a
+     * change) fits them to the noise and is off by far more where the stream goes
+     * next: its sigma_trans was 2000x the residual scale on exact camera-rate data, and
+     * the test rejected every later sample (axxb-sim's exact streams ended
+     * inconsistent, or called a change). So the limits allow model_k sigmas of the
+     * model too, its translation error and its rotation error through the camera's
+     * lever; independent of the noise, so in quadrature. A late X, sigma ~ noise /
+     * sqrt(n), widens them by a part in 2n. */
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+    lim_rot = hypot(L->rot, L->model_k * m->sigma_rot);
+    lim_trans = hypot(L->trans, L->model_k * (m->sigma_trans + lever * m->sigma_rot));
+#else
+    (void)lever;
+    lim_rot = L->rot;
+    lim_trans = L->trans;
+#endif
+    ok = (rr <= lim_rot || rr <= ROUNDING_FLOOR) && (rt <= lim_trans || rt <= rt_floor);
 #ifndef AXXB_NO_CHANGE_WATCH
-    if (record) g->far = !ok && (rr > FAR_LIMITS * L->rot || rt > FAR_LIMITS * L->trans);
+    if (record) g->far = !ok && (rr > FAR_LIMITS * lim_rot || rt > FAR_LIMITS * lim_trans);
 #endif
     if (record && ok) {
         axxb__median_push(&g->resid_rot, rr);
@@ -395,20 +419,23 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
  * *L <- those limits; nonzero when there is anything to test. */
 static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
                           const axxb__gate_model *m, limits *L) {
-    double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP], floor, scale;
+    double vr[AXXB_RING_CAP], vt[AXXB_RING_CAP], floor, lever, scale;
     uint32_t i, n = 0;
     axxb_rt Tct;
     for (i = 0; i < g->ring.size; i++) {
         const axxb_keyframe *k = &g->ring.kf[i];
         if (!k->in_stats) continue;
         axxb__rt_inv(&Tct, &k->P);
-        residuals(m, &k->Q, &Tct, &vr[n], &vt[n], &floor);
+        residuals(m, &k->Q, &Tct, &vr[n], &vt[n], &floor, &lever);
         n++;
     }
     if (n == 0) return 0;
     scale = rules->sigmas / NORM3_MEDIAN;
     L->rot = scale * axxb__median_in_place(vr, n);
     L->trans = scale * axxb__median_in_place(vt, n);
+#ifndef AXXB_NO_MODEL_ALLOWANCE
+    L->model_k = 0.0; /* the samples the model was fitted to: judged by their own spread */
+#endif
     return 1;
 }
 

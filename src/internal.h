@@ -346,6 +346,9 @@ typedef enum {
 typedef struct {
     axxb_rt X, Y;
     double rho; /* metres per camera unit (1 when the scale is known) */
+    /* what that solve's covariance says of its error: RMS rotation error angle, RMS
+     * translation error norm (axxb_estimate.sigma_*); 0 when it said nothing */
+    double sigma_rot, sigma_trans;
 } axxb__gate_model;
 
 void axxb__gate_clear(axxb_gate *g);

@@ -181,7 +181,13 @@ START_TEST(test_batch_noisy_streams_measure_their_noise) {
         if (cs != 1)
             ck_assert_msg(fabs(robot / 1e-3 - 1.0) < 0.15 && fabs(camera / 2e-3 - 1.0) < 0.15,
                           "case %d: rotation noise measured %g, %g rad", cs, robot, camera);
-        ck_assert_msg(ss_b[0] <= 1.1 * ss_on[0] && ss_b[1] <= 1.1 * ss_on[1],
+        /* The mean square over 20 runs of a 3-dof error varies by ~18% from draw to
+         * draw, and the two estimates' by less together (they share the data): 1.25 is
+         * "not worse" past that noise. Measured, refined over online: 1.08, 1.04, 0.90
+         * (rotation) and 1.04, 1.00, 0.98 (translation) for the three cases at ring 32;
+         * 1.16, 1.00, 0.94 and 0.97, 0.97, 1.00 at ring 3, where the online estimate
+         * gained most from the residual test's allowance for its own error. */
+        ck_assert_msg(ss_b[0] <= 1.25 * ss_on[0] && ss_b[1] <= 1.25 * ss_on[1],
                       "case %d: RMS %g rad %g m, online %g rad %g m", cs, sqrt(ss_b[0] / runs),
                       sqrt(ss_b[1] / runs), sqrt(ss_on[0] / runs), sqrt(ss_on[1] / runs));
     }
