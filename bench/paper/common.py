@@ -24,14 +24,19 @@ if not BUILD.is_absolute():
 AXXB = BUILD / "axxb"
 SIM = BUILD / "axxb-sim"
 def source_commit() -> str:
-    """The commit the tools were built from, as generated documents name it: `git
-    describe --always --dirty` (a -dirty suffix: with uncommitted changes, so the document
-    is to be regenerated once they are committed)."""
+    """The commit the tools were built from, as generated documents name it, with a
+    -dirty suffix when files outside docs/ have uncommitted changes (the document is then
+    to be regenerated once they are committed). docs/ is left out: it holds what the
+    benchmarks write, and a run of several rewrites it as it goes."""
     try:
-        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT,
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                               capture_output=True, text=True, check=True).stdout.strip()
+        changed = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no",
+                                  "--", ".", ":(exclude)docs"], cwd=ROOT,
+                                 capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+    return head + ("-dirty" if changed else "")
 
 
 def _path(var, default):
