@@ -287,7 +287,10 @@ def calibrate_hand_eye(
     In axxb's terms that is mount="eye-to-hand" with T_base_gripper the inverse of what
     was passed; you may say mount="eye-to-hand" here, with the same (OpenCV) inputs, and
     get the same cam2base: the mount changes only which frames the arguments are read in,
-    not what you pass.
+    not what you pass. The same to rounding on exact data, and for the online estimate;
+    the batch refinement (from 50 poses) models each pose's noise in the mount's frames,
+    so with noise the two differ within their sigmas (0.06 mm on one of five noisy
+    60-pose recordings): pass mount="eye-to-hand" for a fixed camera's model.
 
     The estimate is calibrate's: the fused online run, refined by maximum likelihood
     over every pose (batch_refine as for calibrate; False: the online estimate alone).
