@@ -117,12 +117,12 @@ extern "C" {
  * define it for the program's build as for the library's. */
 
 /* -DAXXB_NO_MODEL_ALLOWANCE, when building the library, leaves out what the fused
- * mode's residual test allows for the estimate's own error (its sigmas; gate.c,
- * residual_ok; 0.2 KB of code the Cortex-M4F has no room for: embedded/embedded.mk
- * builds it so). The test then judges by the noise's scales alone, and an early
- * estimate from a weakly exciting start (a few stations at camera rate) can reject
- * the good samples that follow: axxb-sim's noise-free camera-rate streams ended
- * inconsistent so. Headers and library need not agree on it. */
+ * mode's residual test allows for the estimate's own error (its sigmas, up to twice
+ * the noise limits; gate.c, residual_ok; 0.2 KB of code the Cortex-M4F has no room
+ * for: embedded/embedded.mk builds it so). The test then judges by the noise's scales
+ * alone, and an early estimate from a weakly exciting start (a few stations at camera
+ * rate) can reject the good samples that follow: on low-noise axxb-sim streams the
+ * change watch was called so. Headers and library need not agree on it. */
 
 /* Contract violations (NULL, uninitialised calibrator, a tolerance argument outside
  * its documented range: axxb_tf_check's orthonormal_tol, axxb_tf_from_quat's
@@ -449,10 +449,14 @@ typedef struct {
      * Why not below 3: the scales learn from the values the tests pass only (so that a
      * run of outliers cannot widen them), which a narrow gate truncates; the scales
      * then shrink with every sample, and a clean stream was 33% rejected at 2.5 and
-     * 80-99% at 1-2, ending `inconsistent`. The residual test's limits also allow this
-     * many of the estimate's own sigmas (its error where the sample lies, in quadrature
-     * with the noise): an early estimate from a weakly exciting start fits its samples
-     * to the noise and predicts the next ones far worse (AXXB_NO_MODEL_ALLOWANCE). */
+     * 80-99% at 1-2, ending `inconsistent`. While the estimate is reported ok, the
+     * residual test's limits also allow this many of its own sigmas (its error where
+     * the sample lies, in quadrature with the noise, up to twice the noise limits): an
+     * early estimate from a weakly exciting start fits its samples to the noise and
+     * predicts the next ones worse (AXXB_NO_MODEL_ALLOWANCE). A noise-free stream's
+     * early estimate can be off by far more than that (2000x its residual scale at
+     * camera rate), and the samples after it are rejected until the watch calls a
+     * change on them. */
     double fused_gate_sigmas;
     /* (The four 4-byte fields are kept together: the struct has no padding, so two
      * configs with the same fields are the same bytes, and so are calibrators.)

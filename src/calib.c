@@ -226,10 +226,21 @@ static axxb_status reported_status(const axxb_calib *c) {
 }
 
 #ifndef AXXB_NO_MODEL_ALLOWANCE
-/* A sigma kept for the gate in a float: 0 when there is none (an X fitted exactly by
- * three samples: nothing to allow for) or past a float's range, where a conversion is
- * undefined (lengths up to 1e30, AXXB_MAX_COORDINATE, leave sigmas far below 3e38). */
-static float sigma_as_float(double sigma) {
+/* The sigma of an ok solve as the gate allows for it (gate.c, residual_ok), in a float.
+ * The solve's covariance scales with its residuals' RMS (fit, a component), which the
+ * samples the gate let in with a stretched allowance stretch in turn: glitches of a
+ * few cm at camera rate, let in so, blew sigma_trans up and with it the limits (a
+ * review: admitted 35 against 4, the final X 3x worse). So sigma is scaled down to the
+ * gate's robust noise scale (the residuals' median norm, a component: median / 1.538)
+ * where that is below the fit's. 0 when there is none (three samples fitted exactly:
+ * nothing to allow for), or past a float's range, where a conversion is undefined
+ * (lengths up to 1e30, AXXB_MAX_COORDINATE, leave sigmas far below 3e38). */
+static float gate_sigma(const axxb_gate *g, double sigma, double fit, int rotation) {
+    double robust_rot, robust_trans, robust;
+    if (axxb__gate_residual_scales(g, &robust_rot, &robust_trans)) {
+        robust = (rotation ? robust_rot : robust_trans) / 1.538;
+        if (robust < fit) sigma *= robust / fit;
+    }
     return sigma < (double)FLT_MAX ? (float)sigma : 0.0f;
 }
 #endif
@@ -252,8 +263,9 @@ static void record_fused(axxb_calib *c, const axxb__fuse_solution *sol) {
         c->Y = sol->Y;
         c->has_model = 1;
 #ifndef AXXB_NO_MODEL_ALLOWANCE
-        c->model_sigma_rot = sigma_as_float(sol->sigma_rot_rad);
-        c->model_sigma_trans = sigma_as_float(sol->sigma_trans_m);
+        c->model_sigma_rot = gate_sigma(&c->gate, sol->sigma_rot_rad, sol->residual_rot_rad, 1);
+        c->model_sigma_trans =
+            gate_sigma(&c->gate, sol->sigma_trans_m, sol->residual_trans_m, 0);
 #endif
         c->rho = sol->rho;
         /* scale = 1 / rho: first order, sigma_scale = sigma_rho / rho^2 */
@@ -396,8 +408,11 @@ static axxb__gate_verdict fused_step(axxb_calib *c, const axxb_rt *Q, const axxb
         model.Y = c->Y;
         model.rho = c->rho;
 #ifndef AXXB_NO_MODEL_ALLOWANCE
-        model.sigma_rot = (double)c->model_sigma_rot;
-        model.sigma_trans = (double)c->model_sigma_trans;
+        /* Allowed for only while the estimate is claimed: a degenerate spell judges by
+         * the last ok X, and its sigma, from before the spell, widened the limits to
+         * let in the glitches that came in it (0.36 m on a review's stream) */
+        model.sigma_rot = claimed ? (double)c->model_sigma_rot : 0.0;
+        model.sigma_trans = claimed ? (double)c->model_sigma_trans : 0.0;
 #endif
     }
     gate_rules_of(&c->cfg, &rules);

@@ -69,6 +69,14 @@
  * residuals at 14 times them. */
 #define FAR_LIMITS 3.0
 #define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
+/* The most the residual test allows for the estimate's error, in its noise limits
+ * (residual_ok): at camera rate most motions are too short for the screw test, and
+ * the residual test is all that stands between a glitch and the statistics; allowed
+ * for in full, an early X's centimetres let glitches of 6-20 cm in (a review: with an
+ * unknown scale 1.4% off, against 0.1% without). 2 (limits at most 2.2x wider) keeps
+ * them out as well as no allowance does on the review's 36 streams (4 let one more
+ * stream end over 2 mm off), and covers the low-noise starts. */
+#define MODEL_CAP 2.0
 
 /* On exact data every gap and residual is rounding, and a median of rounding is no
  * noise scale: a test never fails below this (relative to the quantities compared,
@@ -377,17 +385,17 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
     residuals(m, Q, Tct, &rr, &rt, &rt_floor, &lever);
     /* A residual is the sample's noise plus the model's own error, and the running
      * scales measure the first only: they come from samples the model was fitted to.
-     * An early X from a few stations at camera rate (or from a few samples after a
-     * change) fits them to the noise and is off by far more where the stream goes
-     * next: its sigma_trans was 2000x the residual scale on exact camera-rate data, and
-     * the test rejected every later sample (axxb-sim's exact streams ended
-     * inconsistent, or called a change). So the limits allow model_k sigmas of the
-     * model too, its translation error and its rotation error through the camera's
-     * lever; independent of the noise, so in quadrature. A late X, sigma ~ noise /
-     * sqrt(n), widens them by a part in 2n. */
+     * An early X from a few stations at camera rate fits them to the noise and is off
+     * by more where the stream goes next: on low-noise streams (2e-4 rad) the test
+     * rejected the good samples after it by 3-6x its limits, and the watch called a
+     * change on 2 of 40. So the limits allow model_k sigmas of the model too (its
+     * translation error, and its rotation error through the camera's lever), in
+     * quadrature with the noise, up to MODEL_CAP times the noise limit. A late X,
+     * sigma ~ noise / sqrt(n), widens them by a part in 2n. */
 #ifndef AXXB_NO_MODEL_ALLOWANCE
-    lim_rot = hypot(L->rot, L->model_k * m->sigma_rot);
-    lim_trans = hypot(L->trans, L->model_k * (m->sigma_trans + lever * m->sigma_rot));
+    lim_rot = hypot(L->rot, fmin(L->model_k * m->sigma_rot, MODEL_CAP * L->rot));
+    lim_trans = hypot(L->trans, fmin(L->model_k * (m->sigma_trans + lever * m->sigma_rot),
+                                     MODEL_CAP * L->trans));
 #else
     (void)lever;
     lim_rot = L->rot;
@@ -524,13 +532,16 @@ static int departure_fails(axxb_gate *g, const axxb__gate_rules *rules, const li
     return tested >= 2u && 2u * failed > tested;
 }
 
-#ifndef AXXB_NO_CHANGE_WATCH
+#if !defined(AXXB_NO_CHANGE_WATCH) || !defined(AXXB_NO_MODEL_ALLOWANCE)
 int axxb__gate_residual_scales(const axxb_gate *g, double *rot_rad, double *trans_m) {
     if (g->resid_rot.n < RESID_TRUSTED) return 0;
     *rot_rad = axxb__median_of(&g->resid_rot);
     *trans_m = axxb__median_of(&g->resid_trans);
     return 1;
 }
+#endif
+
+#ifndef AXXB_NO_CHANGE_WATCH
 
 int axxb__gate_agree(const axxb_gate *g, const axxb__gate_rules *rules, const axxb_rt *Q0,
                      const axxb_rt *P0, const axxb_rt *Q1, const axxb_rt *P1) {

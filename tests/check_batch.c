@@ -185,7 +185,7 @@ START_TEST(test_batch_noisy_streams_measure_their_noise) {
          * draw, and the two estimates' by less together (they share the data): 1.25 is
          * "not worse" past that noise. Measured, refined over online: 1.08, 1.04, 0.90
          * (rotation) and 1.04, 1.00, 0.98 (translation) for the three cases at ring 32;
-         * 1.16, 1.00, 0.94 and 0.97, 0.97, 1.00 at ring 3, where the online estimate
+         * 1.16, 1.00, 0.94 and 0.97, 0.97, 0.99 at ring 3, where the online estimate
          * gained most from the residual test's allowance for its own error. */
         ck_assert_msg(ss_b[0] <= 1.25 * ss_on[0] && ss_b[1] <= 1.25 * ss_on[1],
                       "case %d: RMS %g rad %g m, online %g rad %g m", cs, sqrt(ss_b[0] / runs),

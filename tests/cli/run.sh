@@ -998,22 +998,24 @@ check "target moved: one change, X still fits, within 0.05 deg and 5 mm" \
            '$(summary_field "$T/out" x_changes)' = 0 &&
            grep -q 'X still fits them' '$T/err' &&
            '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved-target.txt' '$T/out' >/dev/null"
-# The residual test allows for the estimate's own error: an early X from a few stations
-# at camera rate fits them to the noise and is off by far more where the stream goes
-# next. Noise-free (12 digits), every later sample was rejected (inconsistent without
-# the watch, a false change with it); and a change whose first new X came from 5
-# samples, then parallel_axes, rejected everything after it for good.
-"$SIM" --seed 3 --rot-noise 0 --trans-noise 0 --substeps 30 --stations 1000 >"$T/exact30.txt"
-run "$AXXB" "$T/exact30.txt"
-check "noise-free camera-rate stream: ok, no sample rejected, no change, no warning" \
-    test "$(summary_field "$T/out" status)" = ok -a "$(summary_field "$T/out" rejected_residual)" = 0 \
-    -a "$(summary_field "$T/out" rejected_screw)" = 0 -a "$(summary_field "$T/out" stream_changes)" = 0 \
-    -a ! -s "$T/err"
-"$SIM" --seed 19 --substeps 30 --stations 2000 --move-at 300 >"$T/moved19.txt"
-run "$AXXB" "$T/moved19.txt"
-check "a change whose first new X is weak: ok at the end, within 0.05 deg and 5 mm of the X after" \
-    sh -c "test '$(summary_field "$T/out" status)' = ok -a '$(summary_field "$T/out" stream_changes)' = 1 &&
-           '$SCORE' --max-rot-deg 0.05 --max-trans-m 0.005 '$T/moved19.txt' '$T/out' >/dev/null"
+# The residual test allows for the estimate's own error, up to twice its noise limits:
+# an early X from a few stations at camera rate is off by more where the stream goes
+# next, and on a low-noise stream the good samples after it were rejected by 3-6x the
+# limits (a false change called, eye-to-hand, seeds 7 and 8). Capped, so that glitches
+# of a few centimetres at camera rate, where the screw test can test few motions, stay
+# out (in full, one in ten camera translations 0.2 m off put an unknown scale 1.4% off).
+for seed in 7 8; do
+    "$SIM" --seed $seed --mount eye-to-hand --substeps 30 --stations 3000 --rot-noise 0.0002 \
+        >"$T/lownoise.txt"
+    run "$AXXB" --mount eye-to-hand "$T/lownoise.txt"
+    check "low-noise camera-rate stream, seed $seed: ok, no change called" \
+        test "$(summary_field "$T/out" status)" = ok -a "$(summary_field "$T/out" stream_changes)" = 0
+done
+"$SIM" --seed 5 --stations 1500 --substeps 30 --scale 0.37 |
+    awk '/^#/ {print; next} {n++; if (n >= 100 && n % 10 == 0) $9 += 0.074; print}' >"$T/glitch.txt"
+run "$AXXB" --unknown-scale "$T/glitch.txt"
+check "camera-rate glitches (one in ten camera translations 0.2 m off): the scale within 0.5%" \
+    awk -v s="$(summary_field "$T/out" scale)" 'BEGIN { exit !(s > 0.37 * 0.995 && s < 0.37 * 1.005) }'
 "$SIM" --stations 400 --seed 5 | grep -v '^#' >"$T/unmoved.lines"
 grep -v '^#' "$T/moved.txt" >"$T/moved.lines"
 head -n 200 "$T/unmoved.lines" >"$T/unmoved.200"
