@@ -652,7 +652,8 @@ typedef struct {
      * passed and none failed: the target moved, or the camera on its mount, or the
      * robot's base frame was set anew. A rejected sample that fails against two or
      * more of the watched samples, once they confirmed one another, and agrees with
-     * none, is an outlier and left out. The statistics and the gate then start again
+     * none, is an outlier and left out; one that agrees with some and fails only ones
+     * no test had joined to the others leaves those out. The statistics and the gate then start again
      * from the watched samples (the rejected ones between them, closer than that
      * rotation, are not taken back), and the estimate goes back to
      * AXXB_ERR_TOO_FEW_MOTIONS, the identity placeholder, its counts kept, until they
@@ -660,7 +661,9 @@ typedef struct {
      * counts the changes whose watched samples the X held then did not fit (through
      * it, they do not see the target at one pose: the median disagreement of two of
      * them beyond sqrt 2 x fused_gate_sigmas / 1.538 times the residual test's noise
-     * scales); a change of X too small for four samples to tell counts as none. An X
+     * scales, or, before the gate has any, 1.538 times the fit's residual scales,
+     * residual_*: an RMS, which outliers the fit took in inflate); a change of X too
+     * small for four samples to tell counts as none. An X
      * is not kept across a change on their word: on real streams whose noise let a
      * moved camera pass for a moved target, a kept X was reported ok 5-10 deg off.
      * Without the watch, a changed stream was rejected sample after sample, the old X

@@ -80,6 +80,13 @@ static void append(axxb_change_watch *w, const axxb_rt *Q, const axxb_rt *P, uin
     w->size++;
 }
 
+/* Is Q the keyframe rotation or more from the newest watched sample (w not empty)? */
+static int spaced(const axxb_change_watch *w, const axxb__gate_rules *rules, const axxb_rt *Q) {
+    double R[3][3];
+    axxb__mat3_mul_tn(R, AXXB__C3(w->Q[w->size - 1u].R), AXXB__C3(Q->R));
+    return axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad;
+}
+
 int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
                      axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
                      uint64_t sample) {
@@ -96,13 +103,9 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
      * camera-rate streams, before). A pending sample says nothing. */
     if ((v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) || !g->far)
         return 0;
-    if (w->size > 0) {
-        double R[3][3];
-        /* Spaced like keyframes: at camera rate, the next frames are the same pose
-         * again, and their tests would count one motion many times. */
-        axxb__mat3_mul_tn(R, AXXB__C3(w->Q[w->size - 1u].R), AXXB__C3(Q->R));
-        if (!(axxb__rot_angle(AXXB__C3(R)) >= rules->keyframe_rotation_rad)) return 0;
-    }
+    /* Spaced like keyframes: at camera rate, the next frames are the same pose again,
+     * and their tests would count one motion many times. */
+    if (w->size > 0 && !spaced(w, rules, Q)) return 0;
     for (i = 0; i < w->size; i++) {
         agree[i] = axxb__gate_agree(g, rules, &w->Q[i], &w->P[i], Q, P);
         failed += agree[i] == 0;
@@ -133,6 +136,9 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
             if (failed_mask & (1u << i)) drop(w, i);
         for (passed = 0, i = j = 0; i < held_before; i++) /* the kept ones' bits, renumbered */
             if (!(failed_mask & (1u << i))) passed |= (uint32_t)(agree[i] == 1) << j++;
+        /* its spacing was checked against the newest before the drops (a review: a
+         * sample 3 deg from the newest kept joined, and its tests counted twice) */
+        if (w->size > 0 && !spaced(w, rules, Q)) return 0;
     } else if (failed > 0) {
         axxb__watch_clear(w);
         passed = 0;

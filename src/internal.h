@@ -393,11 +393,14 @@ void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, do
 
 void axxb__watch_clear(axxb_change_watch *w);
 /* Watch one sample (its index: axxb_result.sample) after the gate's verdict v on it:
- * an acceptance clears the watch; a rejection by far (axxb_gate.far) that turned the keyframe spacing from the newest watched
- * sample is tested against the watched ones and joins them (alone, when one of its
- * tests fails; not at all when it fails against two or more that have confirmed one
- * another, and agrees with none). Nonzero when the watch is full and its samples
- * passed enough tests among themselves: a change. */
+ * an acceptance clears the watch; a rejection by far (axxb_gate.far) that turned the
+ * keyframe spacing from the newest watched sample is tested against the watched ones
+ * and joins them: alone, when one of its tests fails; not at all when it fails
+ * against two or more that have confirmed one another, and agrees with none; without
+ * the ones it failed when it agrees with others and those were confirmed by none (and
+ * not at all when that leaves it within the keyframe spacing of the newest kept).
+ * Nonzero when the watch is full and its samples passed enough tests among
+ * themselves: a change. */
 int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_rules *rules,
                      axxb__gate_verdict v, const axxb_rt *Q, const axxb_rt *P,
                      uint64_t sample);

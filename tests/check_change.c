@@ -394,6 +394,23 @@ START_TEST(test_watch_drops_an_outlier_it_took_untested) {
     ck_assert_uint_eq(w.step[1], 5); /* sample 2 to sample 7, across the one dropped */
     ck_assert_uint_eq(w.passed[1], 1u);
     ck_assert_uint_eq(w.passed[2], 3u);
+    /* A good sample 3 deg from the newest good one (18 deg) leaves the outlier out too,
+     * but does not join: it is within the keyframe spacing of the newest kept (it
+     * joined, its tests counted twice: a review) */
+    {
+        axxb_tf D;
+        axxb_rt Q18, P18;
+        const double t18[3] = {0.15, 0.0, 0.4};
+        tu_tf_axis_angle(&D, x_axis, 18.0 * AXXB_PI / 180.0, NULL);
+        exact_sample(&X, &W, &base, &D, t18, &Q18, &P18);
+        axxb__watch_clear(&w);
+        (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[0], &P[0], 1);
+        (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q[1], &P[1], 2);
+        (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Qo, &Po, 3);
+        (void)axxb__watch_step(&w, &g, &rules, AXXB__GATE_REJECT_SCREW, &Q18, &P18, 4);
+        ck_assert_uint_eq(w.size, 2);
+        ck_assert_uint_eq(w.passed[1], 1u);
+    }
 }
 END_TEST
 
