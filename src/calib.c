@@ -232,9 +232,10 @@ static axxb_status reported_status(const axxb_calib *c) {
  * few cm at camera rate, let in so, blew sigma_trans up and with it the limits (a
  * review: admitted 35 against 4, the final X 3x worse). So sigma is scaled down to the
  * gate's robust noise scale (the residuals' median norm, a component: median / 1.538)
- * where that is below the fit's. 0 when there is none (three samples fitted exactly:
- * nothing to allow for), or past a float's range, where a conversion is undefined
- * (lengths up to 1e30, AXXB_MAX_COORDINATE, leave sigmas far below 3e38). */
+ * where that is below the fit's. 0, no allowance, when the solve has no sigma (an X
+ * fitted exactly by three samples: unknown, axxb_estimate.sigma_rot_rad) or one past a
+ * float's range, where a conversion is undefined (lengths up to 1e30,
+ * AXXB_MAX_COORDINATE, leave sigmas far below 3e38). */
 static float gate_sigma(const axxb_gate *g, double sigma, double fit, int rotation) {
     double robust_rot, robust_trans, robust;
     if (axxb__gate_residual_scales(g, &robust_rot, &robust_trans)) {
