@@ -239,7 +239,7 @@ static axxb_status reported_status(const axxb_calib *c) {
 static float gate_sigma(const axxb_gate *g, double sigma, double fit, int rotation) {
     double robust_rot, robust_trans, robust;
     if (axxb__gate_residual_scales(g, &robust_rot, &robust_trans)) {
-        robust = (rotation ? robust_rot : robust_trans) / 1.538;
+        robust = (rotation ? robust_rot : robust_trans) / AXXB__NORM3_MEDIAN;
         if (robust < fit) sigma *= robust / fit;
     }
     return sigma < (double)FLT_MAX ? (float)sigma : 0.0f;

@@ -31,8 +31,6 @@
  * the others (one failure clears the watch). */
 #define CHANGE_PASSES 3u
 
-/* Half a residual test's width: the median of a 3-dof norm in sigmas (gate.c). */
-#define NORM3_MEDIAN 1.538
 /* as gate.c's: exact data leave rounding only */
 #define ROUNDING_FLOOR 1e-12
 
@@ -157,17 +155,17 @@ int axxb__watch_fits(const axxb_change_watch *w, const axxb_gate *g, const axxb_
     double vt[AXXB_WATCH_CAP * (AXXB_WATCH_CAP - 1) / 2];
     double scale_rot, scale_trans, rot, trans, lengths = axxb__norm3(X->t);
     /* a pair's disagreement is the difference of two samples' residuals: sqrt 2 of one */
-    double k = sigmas / NORM3_MEDIAN * 1.4142135623730951;
+    double k = sigmas / AXXB__NORM3_MEDIAN * 1.4142135623730951;
     axxb_rt Y[AXXB_WATCH_CAP], QX, Tct, E;
     uint32_t i, j, n = 0;
     if (w->size < 2) return 0;
     /* A change right after the estimate's first ok (a planar start, then one turn)
      * comes before the gate has residuals of its own to scale by: it was counted as X
      * not fitting, untested. The fit's residuals are of the same samples' noise, per
-     * component: the median norm of three such is NORM3_MEDIAN of them. */
+     * component: the median norm of three such is AXXB__NORM3_MEDIAN of them. */
     if (!axxb__gate_residual_scales(g, &scale_rot, &scale_trans)) {
-        scale_rot = NORM3_MEDIAN * fit_rot;
-        scale_trans = NORM3_MEDIAN * fit_trans;
+        scale_rot = AXXB__NORM3_MEDIAN * fit_rot;
+        scale_trans = AXXB__NORM3_MEDIAN * fit_trans;
     }
     /* The target (eye-in-hand: in the base; eye-to-hand: in the gripper) as each sample
      * sees it through X: one and the same, to the noise, when X still holds. */

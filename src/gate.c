@@ -68,7 +68,6 @@
  * where such runs were called a change, in 2 of 40); a 5 deg change of X put the
  * residuals at 14 times them. */
 #define FAR_LIMITS 3.0
-#define NORM3_MEDIAN 1.538  /* median of |n| for n ~ N(0, I_3), in sigmas */
 /* The most the residual test allows for the estimate's error, in its noise limits
  * (residual_ok): at camera rate most motions are too short for the screw test, and
  * the residual test is all that stands between a glitch and the statistics; allowed
@@ -204,7 +203,8 @@ typedef struct {
 } limits;
 
 static void limits_of(const axxb_gate *g, const axxb__gate_rules *rules, limits *L) {
-    double k_screw = rules->sigmas * MAD_TO_SIGMA, k_resid = rules->sigmas / NORM3_MEDIAN;
+    double k_screw = rules->sigmas * MAD_TO_SIGMA;
+    double k_resid = rules->sigmas / AXXB__NORM3_MEDIAN;
     L->angle = L->pitch = L->rot = L->trans = INFINITY;
 #ifndef AXXB_NO_MODEL_ALLOWANCE
     L->model_k = rules->sigmas;
@@ -438,7 +438,7 @@ static int recheck_limits(const axxb_gate *g, const axxb__gate_rules *rules,
         n++;
     }
     if (n == 0) return 0;
-    scale = rules->sigmas / NORM3_MEDIAN;
+    scale = rules->sigmas / AXXB__NORM3_MEDIAN;
     L->rot = scale * axxb__median_in_place(vr, n);
     L->trans = scale * axxb__median_in_place(vt, n);
 #ifndef AXXB_NO_MODEL_ALLOWANCE

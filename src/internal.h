@@ -22,6 +22,10 @@
  * at call sites that pass a matrix they own as a read-only input. */
 #define AXXB__C3(M) ((const double(*)[3])(M))
 
+/* The median of |n| for n ~ N(0, I_3), in sigmas: a 3-dof residual norm's median is
+ * this many per-component sigmas (the gate's residual scales, the change watch). */
+#define AXXB__NORM3_MEDIAN 1.538
+
 /* ---- se3.c: 3x3 and rigid-motion arithmetic ------------------------------------ */
 
 void axxb__mat3_mul(double C[3][3], const double A[3][3], const double B[3][3]);
