@@ -229,13 +229,20 @@ def _repeats(T_bg: np.ndarray, T_ct: np.ndarray) -> int:
     return int(same.sum())
 
 
+#: Poses up to which _largest_turn_deg compares all pairs (N^2 / 2 traces).
+_ALL_PAIRS_MAX = 256
+
+
 def _largest_turn_deg(T_bg: np.ndarray) -> float:
-    """The largest rotation between two of the robot poses, degrees (all pairs: an error
-    path, and one the gate reaches only with a ring's worth of poses or fewer)."""
+    """The largest rotation between two of the robot poses, degrees: over all pairs up to
+    _ALL_PAIRS_MAX poses; beyond, from each pose to the first and the last (O(N); at
+    least half the largest, by the triangle inequality, and the hint it serves is about
+    poses that do not turn at all)."""
     if len(T_bg) < 2:
         return 0.0
     R = T_bg[:, :3, :3].reshape(len(T_bg), 9)
-    traces = R @ R.T  # trace(R_i^T R_j)
+    # trace(R_i^T R_j) is the dot product of the flattened matrices
+    traces = R @ R.T if len(R) <= _ALL_PAIRS_MAX else R @ R[[0, -1]].T
     return math.degrees(math.acos(max(-1.0, min(1.0, (float(traces.min()) - 1.0) / 2.0))))
 
 
@@ -354,7 +361,8 @@ def calibrate_hand_eye(
         raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None
     if not est.ok:
         beta = float(config.get("gate_beta_deg", DEFAULTS["gate_beta_deg"]))
-        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct),
-                          beta if _largest_turn_deg(T_bg) < beta else None)
+        no_turn = (est.status == "too_few_motions" and not est.samples_accepted and
+                   _largest_turn_deg(T_bg) < beta)
+        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct), beta if no_turn else None)
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()

@@ -559,3 +559,16 @@ def test_rounded_rotations_get_a_hint_in_the_cv2_names(rng):
     assert ei.value.status == "not_orthonormal"
     R, t = axxb.calibrate_hand_eye(r6, tg, Rt, tt, orthonormal_tol=1e-4)
     assert errors(R, t, X)[0] < 1e-5
+
+
+@pytest.mark.parametrize("n", [10, 300])
+def test_largest_turn_is_cheap_and_a_bound(n):
+    """The hint's turn, over all pairs of a few poses, over the first and last beyond 256
+    (5000 poses took an N^2 matrix of 200 MB before): at least half the true largest."""
+    from axxb._opencv import _largest_turn_deg
+    angles = np.linspace(-10.0, 10.0, n)  # the largest pair: 20 deg apart
+    T = np.array([axxb.from_rvec([0, 0, 0], [0, 0, np.radians(a)]) for a in angles])
+    got = _largest_turn_deg(T)
+    assert 10.0 - 1e-9 <= got <= 20.0 + 1e-9
+    if n <= 256:
+        assert abs(got - 20.0) < 1e-6
