@@ -60,7 +60,7 @@ $(BUILD)/libaxxb.a: $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
 	rm -f $@ && ar rcs $@ $^
 
 # The shared library's soname carries the version the structs change with: the major,
-# and before 1.0 the minor too (0.2 grew axxb_calib, 0.3 axxb_estimate, 0.4 both, 0.5 rearranged axxb_calib), so that a
+# and before 1.0 the minor too (0.2 grew axxb_calib, 0.3 axxb_estimate, 0.4 both, 0.5 rearranged axxb_calib, 0.6 too), so that a
 # program linked against one refuses another at load time instead of misreading its
 # structs.
 VERSION := $(shell sed -n 's/^\#define AXXB_VERSION_STRING "\(.*\)"/\1/p' include/axxb.h)

@@ -22,6 +22,9 @@
 #   make bench-change  the fused mode's change watch on axxb-sim streams whose camera
 #                     or target moves halfway, against the CLI built without it
 #                     (bench/change_bench.py; docs/CHANGE.md), about 30 seconds
+#   make bench-shift  the change watch on shifts of a few noise widths with no turn, and
+#                     on unmoved streams whose rejections come in long runs (lagged
+#                     cameras) (bench/shift_bench.py; docs/SHIFT.md), about 1.5 minutes
 #   make bench-holdout  on each real image folder, how well each method's X predicts the
 #                     images it was not given (bench/detect_holdout.py; table in
 #                     docs/detect.md), a few seconds
@@ -125,6 +128,12 @@ bench-scale: venv
 # bench/change_bench.py: the change watch, with and without (build/bench/axxb-nowatch,
 # tools/tools.mk), on axxb-sim streams and on the real ones (REAL_DATA) moved likewise.
 CHANGE_SEEDS ?= 20
+.PHONY: bench-shift
+bench-shift: tools
+	$(BENCH_PY) bench/shift_bench.py --build $(BUILD) > docs/SHIFT.md.tmp && \
+	  mv docs/SHIFT.md.tmp docs/SHIFT.md
+	@cat docs/SHIFT.md
+
 .PHONY: bench-change
 bench-change: venv tools $(BUILD)/bench/axxb-nowatch
 	$(BENCH_PY) bench/change_bench.py --seeds $(CHANGE_SEEDS) --build $(BUILD) \

@@ -44,8 +44,10 @@
  *   axxb_push                         axxb_tf_inv
  *   axxb_estimate_get                 axxb_tf_apply
  *   axxb_refresh
+ *   axxb_refine_batch
  *   axxb_reset                        axxb_tf_check
  *   axxb_chain_break                  axxb_tf_from_quat / axxb_tf_to_quat
+ *   axxb_ring_capacity
  * Status                              axxb_tf_from_rvec / axxb_tf_to_rvec
  *   axxb_strerror                     axxb_tf_rotation_angle
  *   axxb_status_name                  axxb_tf_distance
@@ -76,9 +78,9 @@ extern "C" {
 #endif
 
 #define AXXB_VERSION_MAJOR 0
-#define AXXB_VERSION_MINOR 5
+#define AXXB_VERSION_MINOR 6
 #define AXXB_VERSION_PATCH 0
-#define AXXB_VERSION_STRING "0.5.0"
+#define AXXB_VERSION_STRING "0.6.0"
 
 /* The range of axxb_config.fused_gate_sigmas, besides 0 (the gate off). */
 #define AXXB_GATE_SIGMAS_MIN 3.0
@@ -129,7 +131,9 @@ extern "C" {
  * quaternion_tol) go through AXXB_ASSERT. Define it before including axxb.h, and when
  * building the library, to route them to your firmware's fault handler. The default
  * is the C library's assert(): it prints through stdio (the host library references
- * __assert_fail), and -DNDEBUG removes every such check. */
+ * __assert_fail), and -DNDEBUG removes every such check. The handler must not return:
+ * the call goes on as if the condition held (on a zeroed calibrator, axxb_push then
+ * returns AXXB_OK, its config all zeros). */
 #ifndef AXXB_ASSERT
 #include <assert.h>
 #define AXXB_ASSERT(cond) assert(cond)
@@ -647,8 +651,10 @@ typedef struct {
      * change watch, below axxb_calib), and of those, the times X no longer held for
      * the samples after the change. A change is called when AXXB_WATCH_CAP samples
      * the gate rejected in a row by far (a gate 3 times as wide would reject them too;
-     * none accepted between them; each at least fused_keyframe_rotation_rad from the
-     * one before) agree with one another on the screw test, three of their motions
+     * or, once 32 or more samples in a row were rejected, most of them by the residual
+     * test at twice its limits or more, rejected so: a shift of a few noise widths with
+     * no turn, never rejected by far; none accepted between them; each at least
+     * fused_keyframe_rotation_rad from the one before) agree with one another on the screw test, three of their motions
      * passed and none failed: the target moved, or the camera on its mount, or the
      * robot's base frame was set anew. A rejected sample that fails against two or
      * more of the watched samples, once they confirmed one another, and agrees with
@@ -754,7 +760,8 @@ typedef struct {
     uint32_t retro_done; /* what was judged again once its scales were trusted
                             (bits, gate.c) */
     uint32_t turn;       /* where in the ring the next screw test starts (gate.c) */
-    uint32_t far;        /* the last sample pushed was rejected by far (gate.c) */
+    uint32_t far;        /* how far the last sample pushed was rejected: bits
+                            AXXB__REJECT_FAR, AXXB__REJECT_WIDE (gate.c) */
 } axxb_gate;
 
 /* The fused mode's change watch (change.c): the latest samples the gate rejected in a
@@ -769,6 +776,9 @@ typedef struct {
     uint8_t passed[AXXB_WATCH_CAP]; /* bit i of passed[j]: the screw test of the motion
                                        from watched sample i to j passed */
     uint32_t size;
+    uint16_t run;      /* samples the gate rejected since it last accepted one, */
+    uint16_t run_wide; /* of which by twice the residual test's limits or more
+                          (both halved at 2^16 - 1: their ratio is what counts) */
 } axxb_change_watch;
 
 /* Motion-selection state (Algorithm I). */
@@ -877,7 +887,10 @@ void axxb_chain_break(axxb_calib *c);
  * one. Call it at the end of a stream, or whenever an estimate must include every
  * sample pushed (calling it after every push gives a solve per sample). Returns the
  * estimate's status, or AXXB_ERR_SOLVER (the estimate unchanged). No effect in the
- * other modes, whose every push is up to date. */
+ * other modes, whose every push is up to date. The outlier gate judges later samples
+ * by the estimate it finds (its residual test), so a stream pushed with refreshes in
+ * other places takes other samples in (calling it after every push of a 600-sample
+ * stream changed 57 outcomes): for bit-identical runs, refresh at the same samples. */
 axxb_status axxb_refresh(axxb_calib *c);
 
 /* *est <- the current estimate. Returns est->status: AXXB_OK when the data determine
@@ -936,7 +949,7 @@ typedef struct {
  * marginalised); every other field stays the online run's. info (may be NULL) says
  * what was measured; on a failure, only the counts of the last pass over the arrays
  * and the steps taken (0 when none was made). Otherwise *est is unchanged, and the
- * status is AXXB_ERR_BAD_CONFIG (a NULL array, an unknown mount, est not AXXB_OK or
+ * status is AXXB_ERR_BAD_CONFIG (est or an array NULL, an unknown mount, est not AXXB_OK or
  * its X no rigid transform),
  * AXXB_ERR_TOO_FEW_MOTIONS (fewer than 50 samples in the fit: the variances measured
  * from fewer are too uncertain for the weighted fit to beat the online estimate) or

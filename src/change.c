@@ -34,7 +34,23 @@
 /* as gate.c's: exact data leave rounding only */
 #define ROUNDING_FLOOR 1e-12
 
-void axxb__watch_clear(axxb_change_watch *w) { w->size = 0; }
+/* A run of rejections this long, wide in most of its samples, lets its wide ones into
+ * the watch (axxb__watch_step). Runs of outliers are short: at most 8 in a row on the
+ * real files, 11 on axxb-sim streams with 40% of the camera poses random. */
+#define WIDE_RUN 32u
+
+void axxb__watch_clear(axxb_change_watch *w) { w->size = w->run = w->run_wide = 0; }
+
+/* One more rejection in the run, wide or not. The counts are halved, not saturated,
+ * at their limit: what is judged is the share of wide ones. */
+static void count_run(axxb_change_watch *w, uint32_t wide) {
+    if (w->run == UINT16_MAX) {
+        w->run = (uint16_t)(w->run / 2u);
+        w->run_wide = (uint16_t)(w->run_wide / 2u);
+    }
+    w->run++;
+    w->run_wide = (uint16_t)(w->run_wide + (wide != 0u));
+}
 
 /* w <- w without its sample k, and the tests of its motions. */
 static void drop(axxb_change_watch *w, uint32_t k) {
@@ -99,7 +115,13 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
      * the change's), and fails the residual test by far; good samples that the tests
      * reject fail them by little, in runs that agree (false changes on axxb-sim's
      * camera-rate streams, before). A pending sample says nothing. */
-    if ((v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) || !g->far)
+    if (v != AXXB__GATE_REJECT_SCREW && v != AXXB__GATE_REJECT_RESIDUAL) return 0;
+    count_run(w, g->far & AXXB__REJECT_WIDE);
+    /* A shift of a few noise widths, with no turn, is never far, but it is wide in
+     * nearly every sample of the run it starts (WIDE_LIMITS, gate.c), which the runs of
+     * good samples rejected are not. */
+    if (!(g->far & AXXB__REJECT_FAR) &&
+        !((g->far & AXXB__REJECT_WIDE) && w->run >= WIDE_RUN && 2u * w->run_wide > w->run))
         return 0;
     /* Spaced like keyframes: at camera rate, the next frames are the same pose again,
      * and their tests would count one motion many times. */
@@ -138,7 +160,7 @@ int axxb__watch_step(axxb_change_watch *w, const axxb_gate *g, const axxb__gate_
          * sample 3 deg from the newest kept joined, and its tests counted twice) */
         if (w->size > 0 && !spaced(w, rules, Q)) return 0;
     } else if (failed > 0) {
-        axxb__watch_clear(w);
+        w->size = 0; /* the run goes on */
         passed = 0;
     }
     append(w, Q, P, sample, passed);

@@ -68,6 +68,16 @@
  * where such runs were called a change, in 2 of 40); a 5 deg change of X put the
  * residuals at 14 times them. */
 #define FAR_LIMITS 3.0
+/* A residual rejection by this many times the limits is wide (AXXB__REJECT_WIDE): a
+ * camera or target shifted by a few noise widths, and not turned, fails the residual
+ * test by about twice its limits, never by far, and X stayed the old one, reported ok
+ * (axxb-sim, 1% translation noise, shifted 50 mm at sample 200 of 400, eye-in-hand:
+ * the rejections' residual over limit 1.88 / 2.09 / 2.34, quartiles, 61% of them wide);
+ * good samples that it rejects fail by less (a camera one frame late at 300 frames a
+ * move: 1.22 / 1.40 / 1.58, 1% wide), so their runs are wide in a minority of their
+ * samples (change.c). Eye-to-hand, the same shift fails by 1.56 / 1.75 / 1.92 (17%
+ * wide): not told from those. */
+#define WIDE_LIMITS 2.0
 /* The most the residual test allows for the estimate's error, in its noise limits
  * (residual_ok): at camera rate most motions are too short for the screw test, and
  * the residual test is all that stands between a glitch and the statistics; allowed
@@ -299,7 +309,9 @@ static axxb__gate_verdict screw_test(axxb_gate *g, const axxb__gate_rules *rules
         v = (passed >= 1 && 2u * passed >= tested) ? AXXB__GATE_ACCEPT : AXXB__GATE_REJECT_SCREW;
 #ifndef AXXB_NO_CHANGE_WATCH
     /* rejected even by a gate FAR_LIMITS times as wide */
-    g->far = v == AXXB__GATE_REJECT_SCREW && !(near >= 1 && 2u * near >= tested);
+    g->far = v == AXXB__GATE_REJECT_SCREW && !(near >= 1 && 2u * near >= tested)
+                 ? AXXB__REJECT_FAR | AXXB__REJECT_WIDE
+                 : 0u;
 #else
     (void)near;
 #endif
@@ -403,7 +415,11 @@ NOINLINE int residual_ok(axxb_gate *g, const limits *L, const axxb__gate_model *
 #endif
     ok = (rr <= lim_rot || rr <= ROUNDING_FLOOR) && (rt <= lim_trans || rt <= rt_floor);
 #ifndef AXXB_NO_CHANGE_WATCH
-    if (record) g->far = !ok && (rr > FAR_LIMITS * lim_rot || rt > FAR_LIMITS * lim_trans);
+    if (record && !ok)
+        g->far = (rr > FAR_LIMITS * lim_rot || rt > FAR_LIMITS * lim_trans ? AXXB__REJECT_FAR
+                                                                             : 0u) |
+                 (rr > WIDE_LIMITS * lim_rot || rt > WIDE_LIMITS * lim_trans ? AXXB__REJECT_WIDE
+                                                                              : 0u);
 #endif
     if (record && ok) {
         axxb__median_push(&g->resid_rot, rr);

@@ -355,6 +355,10 @@ typedef struct {
     double sigma_rot, sigma_trans;
 } axxb__gate_model;
 
+/* Bits of axxb_gate.far: how far the gate rejected the last sample pushed. */
+#define AXXB__REJECT_FAR 1u  /* a gate FAR_LIMITS times as wide would reject it too */
+#define AXXB__REJECT_WIDE 2u /* the residual test's, WIDE_LIMITS times as wide, too */
+
 void axxb__gate_clear(axxb_gate *g);
 
 /* Screen one sample (Q as for axxb__fuse_add, P = Tct^-1): the screw test against the
@@ -397,7 +401,8 @@ void axxb__gate_consistency(const axxb_gate *g, const axxb_rt *X, double rho, do
 
 void axxb__watch_clear(axxb_change_watch *w);
 /* Watch one sample (its index: axxb_result.sample) after the gate's verdict v on it:
- * an acceptance clears the watch; a rejection by far (axxb_gate.far) that turned the
+ * an acceptance clears the watch; a rejection by far (axxb_gate.far), or by the
+ * residual test's WIDE_LIMITS in a long run of rejections most of which are, that turned the
  * keyframe spacing from the newest watched sample is tested against the watched ones
  * and joins them: alone, when one of its tests fails; not at all when it fails
  * against two or more that have confirmed one another, and agrees with none; without

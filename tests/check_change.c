@@ -490,6 +490,53 @@ START_TEST(test_early_change_is_told_by_the_fits_residuals) {
 }
 END_TEST
 
+/* The camera shifted on its mount by a few of the residual test's noise widths, and not
+ * turned: every sample after it fails the residual test by about 2.5 times its limits,
+ * never 3 (never by far), and its screw tests pass. Before the wide runs
+ * (AXXB__REJECT_WIDE) no change was called, and the old X was reported ok to the end,
+ * off by the shift, against a sigma a twentieth of it. Now the change is called, and the
+ * end is the X after the shift. */
+START_TEST(test_shift_of_a_few_noise_widths) {
+    static tu_stream s;
+    static axxb_calib c;
+    const double axis[3] = {1.0, 0.0, 0.0}, dir[3] = {0.6, -0.8, 0.0};
+    axxb_estimate e;
+    axxb_status after;
+    axxb_tf D, Dinv, T, X_after;
+    uint64_t at, x_at;
+    double scale_rot, scale_trans, shift, t[3], rot, trans;
+    int i;
+    noisy_stream(&s, AXXB_EYE_IN_HAND, 760);
+    init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+    s.n = AT;
+    run(&c, &s, &e, &after, &at, &x_at);
+    ck_assert_int_eq(e.status, AXXB_OK);
+    ck_assert(axxb__gate_residual_scales(&c.gate, &scale_rot, &scale_trans));
+    s.n = N;
+    /* 2.5 limits of the residual test (gate.c, limits_of) */
+    shift = 2.5 * c.cfg.fused_gate_sigmas / AXXB__NORM3_MEDIAN * scale_trans;
+    for (i = 0; i < 3; i++) t[i] = shift * dir[i];
+    tu_tf_axis_angle(&D, axis, 0.0, t);
+    for (i = AT; i < N; i++) {
+        T = s.T_ct[i];
+        axxb_tf_mul(&s.T_ct[i], &D, &T);
+    }
+    axxb_tf_inv(&Dinv, &D);
+    axxb_tf_mul(&X_after, &s.X, &Dinv);
+    init_fused(&c, AXXB_EYE_IN_HAND, 1.0);
+    run(&c, &s, &e, &after, &at, &x_at);
+    tu_tf_error(&e.X, &X_after, &rot, &trans);
+    printf("change: camera shifted %.1f mm, not turned: called at sample %llu, X %.2f mm "
+           "from the X after it (sigma %.2f mm)\n",
+           shift * 1e3, (unsigned long long)at, trans * 1e3, e.sigma_trans_m * 1e3);
+    ck_assert_uint_eq(e.stream_changes, 1);
+    ck_assert_uint_gt(at, AT);
+    ck_assert_int_eq(e.status, AXXB_OK);
+    ck_assert_double_le(trans, 3.0 * e.sigma_trans_m);
+    ck_assert_double_le(rot, 3.0 * e.sigma_rot_rad);
+}
+END_TEST
+
 /* A moved target with a batch refinement over the samples since the change
  * (segment_start): the refinement's one Y is the new target's. */
 #ifndef AXXB_NO_BATCH
@@ -538,6 +585,7 @@ Suite *change_suite(void) {
     tcase_add_test(tc, test_watch_leaves_out_an_outlier);
     tcase_add_test(tc, test_watch_drops_an_outlier_it_took_untested);
     tcase_add_test(tc, test_early_change_is_told_by_the_fits_residuals);
+    tcase_add_test(tc, test_shift_of_a_few_noise_widths);
 #ifndef AXXB_NO_BATCH
     tcase_add_test(tc, test_batch_after_a_change);
 #endif
