@@ -7,14 +7,20 @@
  * gate and accumulates the accepted ones in fixed-size statistics; AXXB_MODE_PAPER
  * selects the motion pairs that carry information (Shi, Wang and Liu, "An Approach to
  * Improve Online Hand-Eye Calibration", Algorithm I). It is C99 with no heap, no stdio, no globals, no clock and no rand:
- * every byte of state lives in structs the caller owns.
+ * every byte of state lives in structs the caller owns. Stack: axxb_push needs about
+ * 6-7 KB at its deepest, the fused solve (library frames, measured statically at -Os:
+ * 5.8 KB on a Cortex-M4F, 7.0 KB on a Cortex-M7; 7.6 KB on x86-64 at -O2, plus the
+ * LAPACK back end's own); the transform functions under 0.6 KB.
  *
  * ---------------------------------------------------------------------------------
  * CONVENTIONS
  * ---------------------------------------------------------------------------------
  * - T_a_b is the pose of frame b expressed in frame a: it maps b coordinates to a.
- *   Transforms are 4x4, row-major (m[row][col]), translations in metres (or in any
- *   one length unit used throughout), rotations in radians.
+ *   Transforms are 4x4, row-major (m[row][col]), translations in metres (or, in
+ *   fused mode, in any one length unit used throughout: it is unit-invariant; the
+ *   paper and traditional modes' thresholds and pair solve assume metres, and in
+ *   millimetres a clean stream's final paper estimate was 0.28 rad off, against 0.011
+ *   in metres), rotations in radians.
  * - Per sample: T_base_gripper (flange in robot base, as the controller reports it)
  *   and T_camera_target (target in the camera frame, as solvePnP returns it). These
  *   are OpenCV calibrateHandEye's R_gripper2base and R_target2cam.
@@ -28,7 +34,8 @@
  *
  * Errors and outcomes. Every fallible function returns an axxb_status: AXXB_OK (0)
  * or a negative error. Bad data (NaN, Inf, a matrix that is not a rigid transform)
- * is an error status and leaves all state exactly as it was. Outcomes that are not
+ * is an error status and leaves all state exactly as it was (with camera motions for
+ * input, but for the chain of motions, which breaks: axxb_camera_input). Outcomes that are not
  * errors ("sample kept, no motion yet", "motion rejected: rotation too small") come
  * back in the axxb_result out-parameter. API misuse (NULL pointers, a calibrator
  * that was never initialised) is a contract violation and trips AXXB_ASSERT.
@@ -116,7 +123,9 @@ extern "C" {
  * sample after sample, its old X reported ok until the rejections outnumber the
  * samples accepted. It changes sizeof(axxb_calib) (15576 against 16376 bytes at the
  * default ring), so, as for AXXB_RING_CAP, headers and library must agree on it:
- * define it for the program's build as for the library's. */
+ * define it for the program's build as for the library's. Unlike AXXB_RING_CAP
+ * (axxb_ring_capacity), no call tells the library's: a mismatch makes axxb_init write
+ * past a calibrator allocated by the smaller header. */
 
 /* -DAXXB_NO_MODEL_ALLOWANCE, when building the library, leaves out what the fused
  * mode's residual test allows for the estimate's own error (its sigmas, up to twice
@@ -317,7 +326,10 @@ axxb_status axxb_tf_check(const axxb_tf *T, double orthonormal_tol);
 /* T <- (t[3], q[4] = qx qy qz qw). A quaternion whose norm is within quaternion_tol
  * (>= 0) of 1 is normalised first; farther off, or zero, gives
  * AXXB_ERR_NOT_UNIT_QUATERNION; a NaN or infinity in t or q gives AXXB_ERR_NONFINITE.
- * T is untouched on error. q and -q give the same T. */
+ * T is untouched on error. q and -q give the same T. A tolerance of 1 or more admits
+ * quaternions of any length, and one longer than 1e154 or shorter than 1e-154 gives
+ * a T that is no rigid transform (its squares overflow or underflow; the Cortex-M4F
+ * build has no room for the rescaling): keep quaternion_tol under 1. */
 axxb_status axxb_tf_from_quat(axxb_tf *T, const double t[3], const double q[4],
                               double quaternion_tol);
 
@@ -427,7 +439,9 @@ typedef struct {
      * gripper about the base, which passes 1 m on ordinary cells. */
     double max_translation_m;
     /* Inputs whose rotation blocks are farther than this from orthonormal are rejected
-     * (axxb_tf_check); those within it are re-orthonormalised. [0, 0.1]. Default 1e-6. */
+     * (axxb_tf_check); those within it are re-orthonormalised. [0, 0.1]. Default 1e-6.
+     * 0 refuses any rotation with an entry of R^T R - I not exactly 0: nearly every
+     * computed one (300 of 300 made by axxb_tf_from_rvec and axxb_tf_mul). */
     double orthonormal_tol;
     /* A pair is degenerate when the rotation block of Eq. (7) (18 x 9) has sigma_8
      * below this times its largest possible value, 2 sqrt 2 (sigma_9 ~ 0 always:
@@ -713,7 +727,17 @@ typedef struct {
 
 /* The types below are public only so that the caller can allocate axxb_calib and
  * sizeof() is known at compile time. Their fields are private and may change between
- * versions; touch them only through the functions of this header. */
+ * versions; touch them only through the functions of this header.
+ *
+ * Saving a calibrator (to NVRAM, across a reboot): its bytes, copied out and back,
+ * make a calibrator that goes on bit for bit as the original would have, but only
+ * within one build of the library: the same version, AXXB_RING_CAP and
+ * AXXB_NO_CHANGE_WATCH. Nothing checks that for you (the magic word axxb_init writes
+ * is the same in every build): bytes from another build are misread, or crash. Store
+ * AXXB_VERSION_STRING, axxb_ring_capacity() and sizeof(axxb_calib) with them and
+ * compare before copying them back (the Python package's pickle does). After
+ * axxb_reset, the bytes are not those of a fresh axxb_init (buffers no longer in use
+ * keep their contents), though it behaves exactly as one. */
 
 /* A rigid motion in compact form: rotation R and translation t (12 doubles). */
 typedef struct {

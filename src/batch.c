@@ -480,11 +480,12 @@ axxb_status axxb_refine_batch(axxb_estimate *est, axxb_mount mount,
     double L[NP][NP];
     axxb_status st;
     int steps = 0, i, j;
+    /* zeroed first: a caller reads its counts after any failure (axxb.h) */
+    if (info != NULL) memset(info, 0, sizeof *info);
     if (est == NULL || T_base_gripper == NULL || T_camera_target == NULL ||
         (mount != AXXB_EYE_IN_HAND && mount != AXXB_EYE_TO_HAND) || est->status != AXXB_OK ||
         axxb_tf_check(&est->X, AXXB_DEFAULT_ORTHONORMAL_TOL) != AXXB_OK)
         return AXXB_ERR_BAD_CONFIG;
-    if (info != NULL) memset(info, 0, sizeof *info);
     axxb__rt_from_tf(&X, &est->X);
     if (!batch_start(mount, T_base_gripper, T_camera_target, n, &X, &Y, &m))
         return AXXB_ERR_TOO_FEW_MOTIONS;

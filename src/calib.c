@@ -526,11 +526,13 @@ axxb_status axxb_push(axxb_calib *c, const axxb_tf *T_base_gripper,
     axxb__selection sel;
     axxb__pair_solution sol;
     axxb_status st, solve_st = AXXB_OK;
-    uint64_t calibrations = c->est.calibrations;
+    uint64_t calibrations;
     int rebase = 0;
 
     AXXB_ASSERT(c != NULL && c->magic == CALIB_MAGIC);
     AXXB_ASSERT(T_base_gripper != NULL && T_camera_target != NULL);
+    /* read after the asserts: read before, c->... let the compiler drop the NULL test */
+    calibrations = c->est.calibrations;
     st = to_motion_frames(c, T_base_gripper, T_camera_target, &Q, &P, &Tct);
     if (st != AXXB_OK) {
         axxb_chain_break(c);

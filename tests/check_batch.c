@@ -271,6 +271,12 @@ START_TEST(test_batch_refuses_bad_calls) {
                      AXXB_ERR_BAD_CONFIG);
     ck_assert_int_eq(axxb_refine_batch(&est, (axxb_mount)7, s.T_bg, s.T_ct, 100, NULL),
                      AXXB_ERR_BAD_CONFIG);
+    /* info holds the counts on every failure: none here (it was left as the caller's) */
+    memset(&info, 0xff, sizeof info);
+    ck_assert_int_eq(axxb_refine_batch(&est, (axxb_mount)7, s.T_bg, s.T_ct, 100, &info),
+                     AXXB_ERR_BAD_CONFIG);
+    ck_assert_int_eq(info.iterations, 0);
+    ck_assert_uint_eq(info.samples_used + info.samples_rejected, 0);
     /* fewer than 50 samples measure the noise too poorly to weigh by it */
     ck_assert_int_eq(axxb_refine_batch(&est, AXXB_EYE_IN_HAND, s.T_bg, s.T_ct, 49, &info),
                      AXXB_ERR_TOO_FEW_MOTIONS);

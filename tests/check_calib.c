@@ -716,6 +716,16 @@ START_TEST(test_push_null_asserts) {
 }
 END_TEST
 
+/* the calibrator NULL: read before the assert, c->... let the compiler drop its test,
+ * and the push crashed (SIGSEGV) instead */
+START_TEST(test_push_null_calibrator_asserts) {
+    axxb_tf T;
+    tu_quiet_stderr();
+    axxb_tf_identity(&T);
+    axxb_push(NULL, &T, &T, NULL);
+}
+END_TEST
+
 START_TEST(test_init_null_asserts) {
     tu_quiet_stderr();
     axxb_init(NULL, NULL);
@@ -768,6 +778,7 @@ Suite *calib_suite(void) {
     tcase_add_test(tc, test_slightly_off_rotation_is_polished);
     tcase_add_test_raise_signal(misuse, test_push_uninitialised_asserts, SIGABRT);
     tcase_add_test_raise_signal(misuse, test_push_null_asserts, SIGABRT);
+    tcase_add_test_raise_signal(misuse, test_push_null_calibrator_asserts, SIGABRT);
     tcase_add_test_raise_signal(misuse, test_init_null_asserts, SIGABRT);
     tcase_add_test_raise_signal(misuse, test_failed_init_leaves_calibrator_unusable, SIGABRT);
     suite_add_tcase(s, tc);
