@@ -33,7 +33,7 @@ endif
 TEST_SRC := $(wildcard tests/check_*.c) tests/testutil.c
 APT_PKGS := liblapacke-dev check pkg-config
 
-.PHONY: all lib deps test test-c test-sanitize check-symbols example footprint install \
+.PHONY: all lib deps test test-c test-sanitize test-build-guard check-symbols example footprint install \
         uninstall test-install clean
 all: lib check-symbols example tools
 
@@ -128,6 +128,7 @@ test: deps
 	$(MAKE) test-sanitize
 	$(BUILD)/example >/dev/null
 	$(MAKE) test-install
+	$(MAKE) test-build-guard
 	$(MAKE) test-backends
 	$(MAKE) test-cli
 	$(MAKE) test-python
@@ -177,6 +178,18 @@ uninstall:
 # would (pkg-config only, no path into the checkout), against the shared library and
 # statically, and run; and the installed filter run on a generated stream.
 STAGE := $(abspath $(BUILD))/stage
+# A program built with -DAXXB_NO_CHANGE_WATCH against the library built without it
+# must not link (axxb.h, axxb_init): their axxb_calib sizes differ, and axxb_init would
+# write past the program's. The object must compile, so the link is what fails.
+test-build-guard: $(BUILD)/libaxxb.a
+	$(CC) $(ALLCFLAGS) -DAXXB_NO_CHANGE_WATCH -c examples/synthetic.c -o $(BUILD)/guard.o
+	! $(CC) $(BUILD)/guard.o -o $(BUILD)/guard $(BUILD)/libaxxb.a $(LAPACK_LIBS) -lm \
+	  2> $(BUILD)/guard.err
+	grep -q 'axxb_init_no_change_watch' $(BUILD)/guard.err
+	$(CC) $(ALLCFLAGS) -c examples/synthetic.c -o $(BUILD)/guard.o
+	$(CC) $(BUILD)/guard.o -o $(BUILD)/guard $(BUILD)/libaxxb.a $(LAPACK_LIBS) -lm
+	@echo "test-build-guard: a program and library that disagree on AXXB_NO_CHANGE_WATCH fail to link"
+
 test-install:
 	rm -rf $(STAGE)
 	$(MAKE) --no-print-directory install PREFIX=$(STAGE)

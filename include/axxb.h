@@ -124,8 +124,8 @@ extern "C" {
  * samples accepted. It changes sizeof(axxb_calib) (15576 against 16376 bytes at the
  * default ring), so, as for AXXB_RING_CAP, headers and library must agree on it:
  * define it for the program's build as for the library's. Unlike AXXB_RING_CAP
- * (axxb_ring_capacity), no call tells the library's: a mismatch makes axxb_init write
- * past a calibrator allocated by the smaller header. */
+ * (axxb_ring_capacity), no call tells the library's, so axxb_init takes another
+ * symbol name with it (there): a mismatch fails to link. */
 
 /* -DAXXB_NO_MODEL_ALLOWANCE, when building the library, leaves out what the fused
  * mode's residual test allows for the estimate's own error (its sigmas, up to twice
@@ -877,7 +877,15 @@ void axxb_config_default(axxb_config *cfg);
 
 /* Initialise c with a copy of cfg. Returns AXXB_ERR_BAD_CONFIG, and leaves c
  * uninitialised, when a field is out of its documented range or not finite. Any
- * previous content of c (garbage included) is irrelevant. */
+ * previous content of c (garbage included) is irrelevant.
+ *
+ * Built with AXXB_NO_CHANGE_WATCH, its symbol is axxb_init_no_change_watch: sizeof
+ * (axxb_calib) differs by the watch, no call tells a program which the library has
+ * (above), and a program whose header disagrees with its library on it fails to link
+ * instead of having axxb_init write past the calibrator it allocated. */
+#ifdef AXXB_NO_CHANGE_WATCH
+#define axxb_init axxb_init_no_change_watch
+#endif
 axxb_status axxb_init(axxb_calib *c, const axxb_config *cfg);
 
 /* The AXXB_RING_CAP the library was built with (see there). */
