@@ -10,8 +10,9 @@
  *
  * Beyond "no crash, no sanitizer report" it checks:
  *   - every line returned is NUL-terminated at its length, within the limit;
- *   - the reader returns the same lines whatever the read sizes (the stream read in
- *     one piece gives the same sequence: incremental equals one-shot);
+ *   - the reader returns the same lines, and says the same of a last line without a
+ *     line end, whatever the read sizes (the stream read in one piece gives the same
+ *     sequence: incremental equals one-shot);
  *   - a calibration is always a finite rigid transform.
  */
 #include <stdint.h>
@@ -67,6 +68,7 @@ static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout 
         if (len > STREAM_MAX_LINE || line[len] != '\0') abort();
         h = fnv(h, &ev, sizeof ev);
         h = fnv(h, line, len);
+        h = fnv(h, &rd.no_line_end, sizeof rd.no_line_end);
         if (ev != STREAM_LINE || c == NULL) continue;
         if (stream_parse(line, len, v, &n, &where, &tok, &tok_len) != STREAM_NUMBERS) continue;
         if (n != pose_layout_fields(layout)) continue;

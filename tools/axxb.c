@@ -1265,6 +1265,11 @@ static void read_input(run *R, int fd) {
     for (;;) {
         switch (stream_next(&rd, &line, &len)) {
         case STREAM_LINE:
+            /* a sample cut mid-number reads as a good one (a shorter number), and a
+             * missing final line end is legal: said, not refused */
+            if (rd.no_line_end && !stream_blank(line, len))
+                warn_line(R, rd.line_no, "warning: the last line has no line end: the input "
+                          "may have been cut short (the line is read as it is)");
             handle_line(R, line, len, rd.line_no);
             progress_tick(R);
             break;

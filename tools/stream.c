@@ -22,6 +22,7 @@ void stream_init(stream_reader *r, stream_read_fn read, void *ctx) {
     r->eof = 0;
     r->read_errno = 0;
     r->after_cr = 0;
+    r->no_line_end = 0;
     r->bom_settled = 0;
 }
 
@@ -94,6 +95,7 @@ static int settle_bom(stream_reader *r) {
 static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, const char **line,
                          size_t *len) {
     stream_event ev = STREAM_LINE;
+    r->no_line_end = next == e; /* else next is past the line end */
     if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
         e = s + STREAM_MAX_LINE;
         ev = STREAM_LONG_LINE;
@@ -125,6 +127,7 @@ static stream_event skip_long(stream_reader *r, const char **line, size_t *len) 
             break;
         }
     }
+    r->no_line_end = r->eof; /* the loop stops at eof only when no line end came */
     if (r->eof || r->read_errno) r->start = r->end;
     r->line_no++;
     *line = r->buf;
@@ -174,6 +177,12 @@ stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
 }
 
 static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+int stream_blank(const char *line, size_t len) {
+    size_t i = 0;
+    while (i < len && is_sep(line[i])) i++;
+    return i == len || line[i] == '#';
+}
 
 /* strtod skips leading white space of every kind (\v, \f, \r...): only a field that
  * starts like a number is handed to it, so such bytes inside a line stay errors. */

@@ -47,6 +47,8 @@ typedef struct {
     int eof;           /* the read function returned 0 */
     int read_errno;    /* errno of a failed read, 0 if none */
     int after_cr;      /* the last line ended at a '\r': a '\n' next is its CRLF's */
+    int no_line_end;   /* the line last returned ended with the input, not at a line end:
+                          the format allows it, but it is also how a cut stream ends */
     int bom_settled;   /* the input's first bytes are known to be, or not to be, a
                           UTF-8 byte-order mark (dropped) */
     /* one full line, its terminator, a chunk, and a NUL after the last line */
@@ -97,6 +99,10 @@ typedef enum {
 stream_parse_status stream_parse(const char *line, size_t len, double out[STREAM_MAX_FIELDS],
                                  size_t *count, size_t *where, const char **tok,
                                  size_t *tok_len);
+
+/* Is line[0, len) blank by the syntax stream_parse reads: separators only, up to its end
+ * or a '#'? No number is looked at, so a line with a field that is not one is not. */
+int stream_blank(const char *line, size_t len);
 
 /* Writes into buf (size >= 4 * max + 8) a printable rendering of s[0, n): at most
  * max bytes of it, non-printable bytes as \xHH, and "..." when cut. For messages

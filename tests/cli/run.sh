@@ -643,10 +643,36 @@ if [ "$(summary_X "$T/out")" = "$base_X" ] && [ "$(wc -l <"$T/err")" -eq 2 ] &&
 else
     fail "a CR inside a line: $(head -c 300 "$T/err")"
 fi
+# A last line without a line end is read (the format allows it), and a warning says the
+# input may have been cut short: stdout is that of the whole file, to the byte.
+run "$AXXB" $BASE
+sed "s|$BASE|FILE|g" "$T/out" >"$T/base-out"
+last_no=$(wc -l <$BASE)
+no_line_end() { # NAME FILE: stdout the base's, stderr only the warning on the last line
+    run "$AXXB" "$2"
+    if sed "s|$2|FILE|g" "$T/out" | cmp -s - "$T/base-out" && [ "$(wc -l <"$T/err")" -eq 1 ] &&
+        grep -q "^axxb: $2:$last_no: warning: the last line has no line end: the input may have been cut short (the line is read as it is)\$" "$T/err"; then
+        pass
+    else
+        fail "$1: $(head -c 300 "$T/err")"
+    fi
+}
 printf '%s' "$(cat $BASE)" >"$T/no-final-newline.txt"
-same_X "no final newline" "$T/no-final-newline.txt"
+no_line_end "no final newline" "$T/no-final-newline.txt"
 printf '%s' "$(cat "$T/crlf.txt")" >"$T/crlf-no-final-newline.txt"
+# (its last line ends at the '\r' that $(...) leaves)
 same_X "CRLF, no final newline" "$T/crlf-no-final-newline.txt"
+# a last line that is only a comment or blank loses nothing if cut: no warning
+{ cat $BASE; printf '# the end'; } >"$T/comment-no-final-newline.txt"
+same_X "a last comment line without a line end: no warning" "$T/comment-no-final-newline.txt"
+{ cat $BASE; printf ' ,\t'; } >"$T/blank-no-final-newline.txt"
+same_X "a last blank line without a line end: no warning" "$T/blank-no-final-newline.txt"
+# A stream cut mid-number: the cut sample is used (it parses), and the warning names it.
+"$SIM" --stations 60 --layout matrix --seed 2 >"$T/cut-full.txt"
+head -c -12 "$T/cut-full.txt" >"$T/cut.txt"
+run "$AXXB" --mode paper --layout matrix "$T/cut.txt"
+check "a stream cut mid-number: exit 0, warned at its last line" sh -c "[ $rc = 0 ] &&
+    grep -q '^axxb: $T/cut.txt:$(wc -l <"$T/cut-full.txt"): warning: the last line has no line end' '$T/err'"
 sed -e '/^#/!s/  */,/g' $BASE >"$T/commas.txt"
 same_X "comma separators" "$T/commas.txt"
 sed -e '/^#/!s/  */\t/g' $BASE >"$T/tabs.txt"
