@@ -11,7 +11,7 @@
  * Beyond "no crash, no sanitizer report" it checks:
  *   - every line returned is NUL-terminated at its length, within the limit;
  *   - the reader returns the same lines, and says the same of a last line without a
- *     line end, whatever the read sizes (the stream read in one piece gives the same
+ *     line end and of what a long line's cut held, whatever the read sizes (the stream read in one piece gives the same
  *     sequence: incremental equals one-shot);
  *   - a calibration is always a finite rigid transform.
  */
@@ -69,6 +69,7 @@ static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout 
         h = fnv(h, &ev, sizeof ev);
         h = fnv(h, line, len);
         h = fnv(h, &rd.no_line_end, sizeof rd.no_line_end);
+        if (ev == STREAM_LONG_LINE) h = fnv(h, &rd.cut, sizeof rd.cut);
         if (ev != STREAM_LINE || c == NULL) continue;
         if (stream_parse(line, len, v, &n, &where, &tok, &tok_len) != STREAM_NUMBERS) continue;
         if (n != pose_layout_fields(layout)) continue;

@@ -1250,11 +1250,9 @@ static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) 
     push_sample(R, v, line_no);
 }
 
-/* A long line that is a comment is as harmless as a short one. */
-static int is_comment(const char *line, size_t len) {
-    size_t i = 0;
-    while (i < len && (line[i] == ' ' || line[i] == '\t')) i++;
-    return i < len && line[i] == '#';
+/* Only separators and comment, however long: nothing to read, nothing lost. */
+static int blank_line(const stream_reader *rd, stream_event ev, const char *line, size_t len) {
+    return (ev != STREAM_LONG_LINE || rd->cut != STREAM_CUT_FIELDS) && stream_blank(line, len);
 }
 
 static void read_input(run *R, int fd) {
@@ -1263,23 +1261,25 @@ static void read_input(run *R, int fd) {
     size_t len;
     stream_init(&rd, stream_read_fd, &fd);
     for (;;) {
-        switch (stream_next(&rd, &line, &len)) {
+        stream_event ev = stream_next(&rd, &line, &len);
+        /* a sample cut mid-number reads as a good one (a shorter number), and a
+         * missing final line end is legal: said, not refused */
+        if ((ev == STREAM_LINE || ev == STREAM_LONG_LINE) && rd.no_line_end &&
+            !blank_line(&rd, ev, line, len))
+            warn_line(R, rd.line_no, "warning: the last line has no line end: the input "
+                      "may have been cut short (the line is read as it is)");
+        switch (ev) {
         case STREAM_LINE:
-            /* a sample cut mid-number reads as a good one (a shorter number), and a
-             * missing final line end is legal: said, not refused */
-            if (rd.no_line_end && !stream_blank(line, len))
-                warn_line(R, rd.line_no, "warning: the last line has no line end: the input "
-                          "may have been cut short (the line is read as it is)");
             handle_line(R, line, len, rd.line_no);
             progress_tick(R);
             break;
         case STREAM_LONG_LINE:
-            /* '#' within the bytes kept: the sample before it is whole, and what is cut
-             * is comment, which has no length limit (a logger's long note after a good
-             * sample cost the sample). A comment line so long is no header. */
-            if (memchr(line, '#', len) == NULL)
+            /* what is cut is blanks or comment, which have no length limit (a logger's
+             * long note after a good sample cost the sample, a line of padding broke a
+             * motion chain). A comment line so long is no header. */
+            if (rd.cut == STREAM_CUT_FIELDS)
                 bad_line(R, rd.line_no, "line longer than %d bytes", STREAM_MAX_LINE);
-            else if (!is_comment(line, len))
+            else if (!blank_line(&rd, ev, line, len))
                 handle_line(R, line, len, rd.line_no);
             progress_tick(R);
             break;

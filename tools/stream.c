@@ -46,6 +46,24 @@ long stream_read_fd(void *ctx, char *buf, size_t n) {
     }
 }
 
+static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+/* Reads the bytes [p, end) of a long line past the ones it returns into r->cut, one piece
+ * at a time as they pass, from STREAM_CUT_BLANK; settled at the first byte that is not
+ * a separator. */
+static void scan_cut(stream_reader *r, const char *p, const char *end) {
+    for (; p < end && r->cut == STREAM_CUT_BLANK; p++)
+        if (*p == '#')
+            r->cut = STREAM_CUT_COMMENT;
+        else if (!is_sep(*p))
+            r->cut = STREAM_CUT_FIELDS;
+}
+
+/* A '#' among the bytes returned makes all the rest comment, whatever it holds. */
+static void settle_cut(stream_reader *r, const char *kept) {
+    if (memchr(kept, '#', STREAM_MAX_LINE) != NULL) r->cut = STREAM_CUT_BLANK;
+}
+
 /* The room kept free at the end of buf for the NUL after a last line that has no
  * line end. */
 #define CAP (sizeof(((stream_reader *)0)->buf) - 1)
@@ -97,6 +115,9 @@ static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, cons
     stream_event ev = STREAM_LINE;
     r->no_line_end = next == e; /* else next is past the line end */
     if (e - s > STREAM_MAX_LINE) { /* it fitted in the buffer, but the limit is the limit */
+        r->cut = STREAM_CUT_BLANK;
+        scan_cut(r, r->buf + s + STREAM_MAX_LINE, r->buf + e);
+        settle_cut(r, r->buf + s);
         e = s + STREAM_MAX_LINE;
         ev = STREAM_LONG_LINE;
     }
@@ -113,6 +134,8 @@ static stream_event emit(stream_reader *r, size_t s, size_t e, size_t next, cons
  * the space behind them, discarding it, until its line end (or the end of input). */
 static stream_event skip_long(stream_reader *r, const char **line, size_t *len) {
     const size_t scratch = STREAM_MAX_LINE + 1;
+    r->cut = STREAM_CUT_BLANK;
+    scan_cut(r, r->buf + r->start + STREAM_MAX_LINE, r->buf + r->end); /* moved over next */
     memmove(r->buf, r->buf + r->start, STREAM_MAX_LINE);
     r->buf[STREAM_MAX_LINE] = '\0';
     r->start = r->end = scratch;
@@ -121,6 +144,7 @@ static stream_event skip_long(stream_reader *r, const char **line, size_t *len) 
         r->start = r->end = scratch;
         fill(r); /* start > 0 and the tail holds a chunk: no move, prefix intact */
         nl = line_end(r->buf + r->start, r->buf + r->end);
+        scan_cut(r, r->buf + r->start, nl != NULL ? nl : r->buf + r->end);
         if (nl != NULL) {
             r->start = (size_t)(nl - r->buf) + 1;
             r->after_cr = *nl == '\r';
@@ -128,6 +152,8 @@ static stream_event skip_long(stream_reader *r, const char **line, size_t *len) 
         }
     }
     r->no_line_end = r->eof; /* the loop stops at eof only when no line end came */
+    if (r->read_errno && r->cut == STREAM_CUT_BLANK) r->cut = STREAM_CUT_FIELDS; /* unread */
+    settle_cut(r, r->buf);
     if (r->eof || r->read_errno) r->start = r->end;
     r->line_no++;
     *line = r->buf;
@@ -175,8 +201,6 @@ stream_event stream_next(stream_reader *r, const char **line, size_t *len) {
         fill(r);
     }
 }
-
-static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
 
 int stream_blank(const char *line, size_t len) {
     size_t i = 0;

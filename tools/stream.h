@@ -8,9 +8,9 @@
  *
  * Memory is constant: a reader owns one fixed buffer and holds at most one line of
  * STREAM_MAX_LINE bytes. A longer line is not truncated: it is consumed whole and
- * reported as STREAM_LONG_LINE with its first STREAM_MAX_LINE bytes, so the caller can
- * report and skip it, or parse what comes before a '#' among those bytes (the rest is
- * comment).
+ * reported as STREAM_LONG_LINE with its first STREAM_MAX_LINE bytes and what the rest
+ * held (stream_reader.cut), so the caller can report and skip it, or parse those bytes
+ * when the rest is only blanks or comment.
  */
 #ifndef AXXB_TOOLS_STREAM_H
 #define AXXB_TOOLS_STREAM_H
@@ -49,6 +49,8 @@ typedef struct {
     int after_cr;      /* the last line ended at a '\r': a '\n' next is its CRLF's */
     int no_line_end;   /* the line last returned ended with the input, not at a line end:
                           the format allows it, but it is also how a cut stream ends */
+    int cut;           /* on STREAM_LONG_LINE: what the bytes not returned hold, a
+                          stream_cut */
     int bom_settled;   /* the input's first bytes are known to be, or not to be, a
                           UTF-8 byte-order mark (dropped) */
     /* one full line, its terminator, a chunk, and a NUL after the last line */
@@ -62,6 +64,17 @@ typedef enum {
     STREAM_END,       /* end of input */
     STREAM_READ_ERROR /* the read function failed; read_errno says why */
 } stream_event;
+
+/* What a long line's bytes past the STREAM_MAX_LINE returned hold, by the syntax
+ * stream_parse reads. */
+typedef enum {
+    STREAM_CUT_BLANK,   /* separators, or the rest of a comment begun in the bytes
+                           returned: those are the whole line's content */
+    STREAM_CUT_COMMENT, /* separators, then a comment begun past the bytes returned:
+                           every field is returned, the comment's text is not */
+    STREAM_CUT_FIELDS   /* a field or the rest of one (or bytes a failed read never
+                           gave): the line cannot be read */
+} stream_cut;
 
 /* r <- a reader over read(ctx, ...). The struct is large (~128 KiB): allocate it
  * statically or on the heap rather than on a small stack. */

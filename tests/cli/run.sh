@@ -698,6 +698,39 @@ for bin in "$AXXB" "$ASAN"; do
     check "a sample with a long trailing comment, in 7-byte pieces ($bin): read" \
         sh -c "[ '$(summary_X "$T/out")' = '$base_X' ] && [ ! -s '$T/err' ]"
 done
+# A blank line (separators only) past the line limit is a blank line: skipped without a
+# word, and it does not break a chain of camera motions (it was a bad line, and did).
+# 70000 bytes fit the reader's buffer, 200000 do not; a sample followed by blanks past
+# the limit is read whole, and blanks past the limit before a sample cut it: refused.
+"$SIM" --stations 400 --camera-input motions --seed 3 >"$T/motions.txt"
+run "$AXXB" --camera-input motions "$T/motions.txt"
+tail -1 "$T/out" >"$T/motions-out"
+for n in 70000 200000; do
+    { head -100 "$T/motions.txt"; awk -v n=$n 'BEGIN { for (i = 0; i < n; i++)
+        printf (i % 3 == 0 ? " " : i % 3 == 1 ? "," : "\t"); print "" }'
+      tail -n +101 "$T/motions.txt"; } >"$T/long-blank.txt"
+    for bin in "$AXXB" "$ASAN"; do
+        run "$bin" --camera-input motions "$T/long-blank.txt"
+        check "a blank line of $n bytes ($bin): skipped, the chain unbroken" \
+            sh -c "tail -1 '$T/out' | cmp -s - '$T/motions-out' && [ ! -s '$T/err' ]"
+    done
+    dd if="$T/long-blank.txt" bs=7 2>/dev/null | "$AXXB" --camera-input motions >"$T/out" 2>"$T/err"
+    check "a blank line of $n bytes, in 7-byte pieces: skipped" \
+        sh -c "tail -1 '$T/out' | cmp -s - '$T/motions-out' && [ ! -s '$T/err' ]"
+done
+awk '!/^#/ { n++ } !/^#/ && (n == 20 || n == 40) { printf "%s", $0
+    for (i = 0; i < (n == 20 ? 70000 : 200000); i++) printf " "; print ""; next } { print }' \
+    $BASE >"$T/long-trailing-blank.txt"
+same_X "a sample followed by blanks past the line limit is read" "$T/long-trailing-blank.txt"
+{ sed -n 1,20p $BASE; head -c 70000 /dev/zero | tr '\0' ' '; sed -n 21p $BASE
+  sed -n '21,$p' $BASE; } >"$T/long-lead-blank.txt"
+run "$AXXB" "$T/long-lead-blank.txt"
+check "blanks past the line limit, then a sample: refused as too long" sh -c \
+    "[ '$(summary_X "$T/out")' = '$base_X' ] &&
+     grep -q '^axxb: $T/long-lead-blank.txt:21: line longer than 65536 bytes\$' '$T/err'"
+{ cat $BASE; head -c 200000 /dev/zero | tr '\0' ' '; } >"$T/long-no-final-newline.txt"
+same_X "a last long line of blanks without a line end: skipped, no warning" \
+    "$T/long-no-final-newline.txt"
 # Long comments between the samples, read through a pipe in 7-byte writes: lines cross
 # the reader's read boundaries everywhere (the fuzz target checks this exhaustively).
 awk '{ print } !/^#/ { for (i = 1; i <= 5; i++) { printf "#"; n = (NR * i * 97) % 3000
