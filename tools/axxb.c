@@ -1081,8 +1081,9 @@ static void start(run *R) {
 /* A "# mount: eye-to-hand ..." header: remembered before the first sample (the last
  * one counts), checked against the mount in use after it. The value is the word after
  * "mount:"; a word that names no mount is reported, not passed over: a typo there
- * would otherwise calibrate the wrong mount without a word. */
-static void header_line(run *R, const char *line, size_t len, uint64_t line_no) {
+ * would otherwise calibrate the wrong mount without a word. `cut`: the line went on
+ * past len (a long line), so a word that reaches len may be the start of a longer one. */
+static void header_line(run *R, const char *line, size_t len, uint64_t line_no, int cut) {
     const char *v, *end = line + len;
     char word[16], q[4 * 24 + 8];
     size_t n = 0;
@@ -1090,6 +1091,11 @@ static void header_line(run *R, const char *line, size_t len, uint64_t line_no) 
     axxb_mount in_use;
     if (!stream_comment_value(line, len, "mount:", &v)) return;
     while (v + n < end && v[n] != ' ' && v[n] != '\t') n++;
+    if (cut && v + n == end) {
+        warn_line(R, line_no, "warning: the header's mount is cut at the line limit of %d "
+                  "bytes; ignored", STREAM_MAX_LINE);
+        return;
+    }
     if (n < sizeof word) {
         memcpy(word, v, n);
         word[n] = '\0';
@@ -1214,13 +1220,14 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->status = res.estimate.status;
 }
 
-static void handle_line(run *R, const char *line, size_t len, uint64_t line_no) {
+/* `cut`: a long line, of which line[0, len) is all that holds fields (stream_cut). */
+static void handle_line(run *R, const char *line, size_t len, uint64_t line_no, int cut) {
     double v[STREAM_MAX_FIELDS];
     size_t n = 0, where = 0, tok_len = 0, want = pose_layout_fields(R->opt->layout);
     const char *tok = NULL;
     char q[4 * 24 + 8];
     switch (stream_parse(line, len, v, &n, &where, &tok, &tok_len)) {
-    case STREAM_EMPTY: header_line(R, line, len, line_no); return;
+    case STREAM_EMPTY: header_line(R, line, len, line_no, cut); return;
     case STREAM_NUMBERS: break;
     case STREAM_ERR_NUL:
         bad_line(R, line_no, "NUL byte at byte %zu (binary data?)", where);
@@ -1270,17 +1277,22 @@ static void read_input(run *R, int fd) {
                       "may have been cut short (the line is read as it is)");
         switch (ev) {
         case STREAM_LINE:
-            handle_line(R, line, len, rd.line_no);
+            handle_line(R, line, len, rd.line_no, 0);
             progress_tick(R);
             break;
         case STREAM_LONG_LINE:
             /* what is cut is blanks or comment, which have no length limit (a logger's
              * long note after a good sample cost the sample, a line of padding broke a
-             * motion chain). A comment line so long is no header. */
+             * motion chain); a header is read from the bytes kept (a long one was
+             * dropped, and the other mount calibrated) */
             if (rd.cut == STREAM_CUT_FIELDS)
                 bad_line(R, rd.line_no, "line longer than %d bytes", STREAM_MAX_LINE);
-            else if (!blank_line(&rd, ev, line, len))
-                handle_line(R, line, len, rd.line_no);
+            else if (rd.cut == STREAM_CUT_COMMENT && stream_blank(line, len))
+                warn_line(R, rd.line_no, "warning: a comment begins past the line limit of "
+                          "%d bytes: not read (were it a header, it is not seen)",
+                          STREAM_MAX_LINE);
+            else
+                handle_line(R, line, len, rd.line_no, 1);
             progress_tick(R);
             break;
         case STREAM_READ_ERROR:

@@ -889,6 +889,28 @@ sed 's/^# mount: eye-to-hand/# mount: eye-to-handX/' "$T/e2h.txt" >"$T/e2h-typo.
 run "$AXXB" "$T/e2h-typo.txt"
 check "a mount header word with more letters is unknown" grep -q "unknown mount 'eye-to-handX'" "$T/err"
 check "an unknown mount header: the default mount" test "$(summary_field "$T/out" mount)" = eye-in-hand
+# A mount header past the line limit is read from the bytes kept (it was dropped, and
+# the other mount calibrated); one whose word the limit cuts, or whose '#' comes after
+# it, is not read, and said so. 70000 bytes fit the reader's buffer, 200000 do not.
+for n in 70000 200000; do
+    { sed -n 1,3p "$T/e2h.txt"; printf '# mount: eye-to-hand '; head -c $n /dev/zero | tr '\0' 0
+      echo; sed -n '5,$p' "$T/e2h.txt"; } >"$T/e2h-long.txt"
+    run "$AXXB" "$T/e2h-long.txt"
+    check "a mount header of $n bytes is read" sh -c "[ '$(summary_X "$T/out")' = '$e2h_X' ] &&
+        [ '$(summary_field "$T/out" mount)' = eye-to-hand ] && [ ! -s '$T/err' ]"
+done
+{ sed -n 1,3p "$T/e2h.txt"; printf '# mount:'; head -c 65517 /dev/zero | tr '\0' ' '
+  echo eye-to-handX; sed -n '5,$p' "$T/e2h.txt"; } >"$T/e2h-cut.txt"
+run "$AXXB" "$T/e2h-cut.txt"
+check "a mount header whose word the line limit cuts: warned, ignored" sh -c \
+    "[ '$(summary_field "$T/out" mount)' = eye-in-hand ] && grep -q \
+     '^axxb: $T/e2h-cut.txt:4: warning: the header.s mount is cut at the line limit of 65536 bytes; ignored\$' '$T/err'"
+{ sed -n 1,3p "$T/e2h.txt"; head -c 70000 /dev/zero | tr '\0' ' '; echo '# mount: eye-to-hand'
+  sed -n '5,$p' "$T/e2h.txt"; } >"$T/e2h-far.txt"
+run "$AXXB" "$T/e2h-far.txt"
+check "a comment that begins past the line limit: warned that it is not read" grep -q \
+    "^axxb: $T/e2h-far.txt:4: warning: a comment begins past the line limit of 65536 bytes: not read" \
+    "$T/err"
 sed 's/^# mount: eye-to-hand/# Mount: eye-to-hand/' "$T/e2h.txt" >"$T/e2h-cap.txt"
 run "$AXXB" "$T/e2h-cap.txt"
 check "a '# Mount:' header (capital M) gives the mount too" \
