@@ -631,6 +631,10 @@ same_X "a UTF-8 byte-order mark before the first line" "$T/bom.txt"
 same_X "a byte-order mark before a first comment line of 200000 bytes" "$T/bom-long.txt"
 tr '\n' '\r' <$BASE >"$T/cr.txt"
 same_X "CR line ends (a lone CR ends a line)" "$T/cr.txt"
+# 4 MB of lone CRs before it: each line end is found by looking at bytes near it (the
+# search for a '\n' went on to the end of the buffer each time, 10 s for these)
+{ head -c 4000000 /dev/zero | tr '\0' '\r'; cat "$T/cr.txt"; } >"$T/cr-many.txt"
+same_X "4 MB of blank CR lines, then CR line ends" "$T/cr-many.txt"
 awk '{ printf "%s%s", $0, (NR % 3 == 0 ? "\r\n" : NR % 3 == 1 ? "\r" : "\n") }' $BASE >"$T/mixed-ends.txt"
 same_X "LF, CRLF and CR line ends mixed" "$T/mixed-ends.txt"
 # A CR inside a sample line ends it: both halves are reported, each with its own number.
