@@ -60,6 +60,7 @@ typedef struct {
     int mount_auto; /* take the mount from the stream's "# mount:" header */
     pose_layout layout;
     double quat_tol;
+    int quat_tol_given; /* read by the quat layout only */
     int text;
     int progress;
     int batch;      /* --batch: refine the final estimate over every sample used */
@@ -468,6 +469,7 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
         o->cfg.camera_input = strcmp(v, "motions") == 0 ? AXXB_CAMERA_MOTIONS : AXXB_CAMERA_POSES;
     } else if (args_match(argc, argv, i, "--quat-tol", &v)) {
         o->quat_tol = number_in("--quat-tol", v, 0, HUGE_VAL, 0, 0);
+        o->quat_tol_given = 1;
     } else if (args_match(argc, argv, i, "--layout", &v)) {
         if (!pose_layout_parse(need("--layout", v), &o->layout))
             die_usage("--layout: expected quat, rvec or matrix, got '%s'", v);
@@ -538,6 +540,9 @@ static void warn_unread_flags(const options *o) {
         if ((o->mode_flags_given >> k & 1u) && !(mode_flags[k].modes & READ_BY(o->cfg.mode)))
             fprintf(stderr, "axxb: warning: %s has no effect in --mode %s\n", mode_flags[k].name,
                     mode_name(o->cfg.mode));
+    if (o->quat_tol_given && o->layout != POSE_LAYOUT_QUAT)
+        fprintf(stderr, "axxb: warning: --quat-tol has no effect with --layout %s (no "
+                "quaternions)\n", pose_layout_name(o->layout));
 }
 
 /* Checks every input before reading any, so a misspelt name is a usage error (exit 2)

@@ -156,6 +156,15 @@ check "traditional: --max-translation warned, --min-conditioning not" \
            ! grep -q 'min-conditioning' '$T/err'"
 run "$AXXB" --mode paper --alpha-deg 20 --max-translation 5 $GOLDEN/sim-eye-in-hand.txt
 check "paper: its own flags, no warning" test -z "$(grep 'has no effect' "$T/err")"
+# and a flag the layout does not read
+for l in rvec matrix; do
+    "$SIM" --stations 100 --layout $l >"$T/qtol-$l.txt"
+    run "$AXXB" --layout $l --quat-tol 0.5 "$T/qtol-$l.txt"
+    check "--layout $l: --quat-tol has no effect, and stderr says so" \
+        sh -c "[ $rc = 0 ] && [ \"\$(cat '$T/err')\" = 'axxb: warning: --quat-tol has no effect with --layout $l (no quaternions)' ]"
+done
+run "$AXXB" --layout quat --quat-tol 0.5 $GOLDEN/sim-eye-in-hand.txt
+check "--layout quat: --quat-tol read, no warning" test ! -s "$T/err"
 for k in 2.5 -1 101 1e999 x; do
     usage_error --gate-sigmas $k
     check "--gate-sigmas $k: the one message, with the range and why" \
