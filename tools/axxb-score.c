@@ -8,13 +8,15 @@
  * Lines (standard input when absent or '-'). It prints the final estimate, the
  * reference and the difference. Exit status: 0 the estimate is within the bounds given
  * (or none were given), 1 it is not, or there is no estimate, or the output could not
- * be written; 2 usage error, no reference, or an input that could not be read. It exists
- * for `make demo` and the CLI tests.
+ * be written; 2 usage error, no reference or a malformed one, or an input that could not
+ * be read (an OUTPUT without axxb's JSON summary too). It exists for `make demo` and the
+ * CLI tests.
  */
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
 #include <fcntl.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -46,14 +48,62 @@ static int open_input(const char *path) {
     return fd;
 }
 
+/* How an input is named in messages. */
+static const char *input_name(const char *path) {
+    return strcmp(path, "-") == 0 ? "<stdin>" : path;
+}
+
 /* A failed read is said as such, exit 2: a stream or an output read in part would
  * say "no reference" or "no summary" of a file that has them. */
 static void read_failed(const char *path, const stream_reader *rd) {
-    die(2, "%s: read error: %s", strcmp(path, "-") == 0 ? "<stdin>" : path,
-        strerror(rd->read_errno));
+    die(2, "%s: read error: %s", input_name(path), strerror(rd->read_errno));
 }
 
-/* The reference of the stream's header: *name <- "T_gripper_camera" or similar. */
+/* "FILE:LINE: malformed reference: ..." and exit 2: a header read in part would score
+ * against another X (a missing 7th number read as 0). */
+static void malformed(const char *path, uint64_t line_no, const char *fmt, ...) {
+    va_list ap;
+    fprintf(stderr, "axxb-score: %s:%" PRIu64 ": malformed reference: ", path, line_no);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(2);
+}
+
+/* X <- the 7 numbers of a reference header, s[0, n) (NUL-terminated at n), by the
+ * stream's syntax: separators blanks or commas, '#' a comment. */
+static void parse_reference(const char *path, uint64_t line_no, const char *s, size_t n,
+                            axxb_tf *X) {
+    double p[STREAM_MAX_FIELDS];
+    size_t count = 0, where = 0, tok_len = 0;
+    const char *tok = NULL;
+    char msg[STREAM_MESSAGE_MAX];
+    int i;
+    stream_parse_status st = stream_parse(s, n, p, &count, &where, &tok, &tok_len);
+    switch (st) {
+    case STREAM_NUMBERS:
+    case STREAM_EMPTY: break;
+    case STREAM_ERR_NUL:
+    case STREAM_ERR_TOKEN:
+    case STREAM_ERR_OVERFLOW:
+        malformed(path, line_no, "%s", stream_parse_message(msg, st, where, tok, tok_len));
+        break;
+    case STREAM_ERR_FIELDS: break; /* count is over 7: said below */
+    }
+    if (count != 7)
+        malformed(path, line_no, "expected 7 numbers (x y z qx qy qz qw), found %s%zu",
+                  count > STREAM_MAX_FIELDS ? "more than " : "",
+                  count > STREAM_MAX_FIELDS ? (size_t)STREAM_MAX_FIELDS : count);
+    for (i = 0; i < 7; i++)
+        if (!isfinite(p[i])) malformed(path, line_no, "field %d is not finite: %g", i + 1, p[i]);
+    if (axxb_tf_from_quat(X, p, p + 3, AXXB_DEFAULT_QUATERNION_TOL) != AXXB_OK)
+        malformed(path, line_no, "the quaternion's norm is %.9g, not 1 within %g",
+                  sqrt(p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]),
+                  AXXB_DEFAULT_QUATERNION_TOL);
+}
+
+/* The reference of the stream's first header: *name <- "T_gripper_camera" or similar. */
 static int read_reference(const char *path, axxb_tf *X, char name[64]) {
     static stream_reader rd;
     const char *line, *v;
@@ -62,17 +112,15 @@ static int read_reference(const char *path, axxb_tf *X, char name[64]) {
     stream_event ev;
     stream_init(&rd, stream_read_fd, &fd);
     while (!found && (ev = stream_next(&rd, &line, &len)) != STREAM_END) {
-        double p[7];
-        char *end;
-        int i, n;
+        const char *end = line + len;
+        size_t n;
         if (ev == STREAM_READ_ERROR) read_failed(path, &rd);
         if (ev != STREAM_LINE || !stream_comment_value(line, len, "reference ", &v)) continue;
-        for (n = 0; n < 63 && v[n] != ':' && v[n] != '\0'; n++) name[n] = v[n];
+        for (n = 0; n < 63 && v + n < end && v[n] != ':'; n++) name[n] = v[n];
         name[n] = '\0';
-        if (v[n] != ':') continue;
-        end = (char *)(v + n + 1);
-        for (i = 0; i < 7; i++) p[i] = strtod(end, &end);
-        found = axxb_tf_from_quat(X, p, p + 3, 1e-6) == AXXB_OK;
+        if (v + n == end || v[n] != ':') continue; /* prose: "# reference frames ..." */
+        parse_reference(path, rd.line_no, v + n + 1, (size_t)(end - (v + n + 1)), X);
+        found = 1;
     }
     if (fd != STDIN_FILENO) close(fd);
     return found;
@@ -144,8 +192,9 @@ static void print_pose(const char *label, const axxb_tf *T) {
     "  --max-trans-m M   exit 1 when the translation error is above M metres\n"           \
     "Exit status: 0 within the bounds given (or none given), 1 over one or no estimate\n"  \
     "(a status other than ok, even with part of X) or the output could not be written,\n" \
-    "2 usage error, no reference in STREAM, a reference of the other mount than\n"      \
-    "axxb's summary, or an input that could not be read.\n"
+    "2 usage error, no reference in STREAM or a malformed one, a reference of the\n"    \
+    "other mount than axxb's summary, or an input that could not be read (an OUTPUT\n"  \
+    "without axxb's JSON summary, or a summary of status ok without an X).\n"
 
 int main(int argc, char **argv) {
     static char summary[1 << 16];
@@ -180,7 +229,11 @@ int main(int argc, char **argv) {
     }
     if (stream == NULL) die(2, "%s", USAGE);
     if (!read_reference(stream, &X_ref, name)) die(2, "%s: no '# reference' header", stream);
-    if (!read_summary(output, summary, sizeof summary)) die(1, "no summary in axxb's output");
+    /* an input that is not axxb's JSON Lines (its text format, an empty file) is one that
+     * could not be read, as --help says: not a failed estimate */
+    if (!read_summary(output, summary, sizeof summary))
+        die(2, "%s: no summary: not axxb's JSON Lines output (--format json)",
+            input_name(output));
     field(summary, "\"status\":", status, sizeof status);
     field(summary, "\"calibrations\":", calibs, sizeof calibs);
     field(summary, "\"mount\":", mount, sizeof mount);
@@ -200,7 +253,8 @@ int main(int argc, char **argv) {
         args_flush_stdout("axxb-score");
         return 1;
     }
-    if (!summary_X(summary, &X)) die(1, "a summary of status ok without an X");
+    if (!summary_X(summary, &X))
+        die(2, "%s: a summary of status ok without an X", input_name(output));
     axxb_tf_distance(&rot, &trans, &X, &X_ref);
     printf("%s after %s calibrations (status %s):\n", name, calibs, status);
     print_pose("estimate", &X);

@@ -1230,20 +1230,15 @@ static void handle_line(run *R, const char *line, size_t len, uint64_t line_no, 
     double v[STREAM_MAX_FIELDS];
     size_t n = 0, where = 0, tok_len = 0, want = pose_layout_fields(R->opt->layout);
     const char *tok = NULL;
-    char q[4 * 24 + 8];
-    switch (stream_parse(line, len, v, &n, &where, &tok, &tok_len)) {
+    char msg[STREAM_MESSAGE_MAX];
+    stream_parse_status st = stream_parse(line, len, v, &n, &where, &tok, &tok_len);
+    switch (st) {
     case STREAM_EMPTY: header_line(R, line, len, line_no, cut); return;
     case STREAM_NUMBERS: break;
     case STREAM_ERR_NUL:
-        bad_line(R, line_no, "NUL byte at byte %zu (binary data?)", where);
-        return;
     case STREAM_ERR_TOKEN:
-        bad_line(R, line_no, "field %zu is not a number: \"%s\"", where,
-                 stream_quote(q, tok, tok_len, 24));
-        return;
     case STREAM_ERR_OVERFLOW:
-        bad_line(R, line_no, "field %zu is out of the range of a double: \"%s\"", where,
-                 stream_quote(q, tok, tok_len, 24));
+        bad_line(R, line_no, "%s", stream_parse_message(msg, st, where, tok, tok_len));
         return;
     case STREAM_ERR_FIELDS:
         bad_line(R, line_no, "expected %zu numbers (--layout %s), found more than %d", want,

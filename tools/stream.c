@@ -285,6 +285,28 @@ char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
     return buf;
 }
 
+const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_status st,
+                                 size_t where, const char *tok, size_t tok_len) {
+    char q[4 * 24 + 8];
+    switch (st) {
+    case STREAM_ERR_NUL:
+        snprintf(buf, STREAM_MESSAGE_MAX, "NUL byte at byte %zu (binary data?)", where);
+        break;
+    case STREAM_ERR_TOKEN:
+        snprintf(buf, STREAM_MESSAGE_MAX, "field %zu is not a number: \"%s\"", where,
+                 stream_quote(q, tok, tok_len, 24));
+        break;
+    case STREAM_ERR_OVERFLOW:
+        snprintf(buf, STREAM_MESSAGE_MAX, "field %zu is out of the range of a double: \"%s\"",
+                 where, stream_quote(q, tok, tok_len, 24));
+        break;
+    case STREAM_NUMBERS:
+    case STREAM_EMPTY:
+    case STREAM_ERR_FIELDS: buf[0] = '\0'; break; /* no error, or the caller's to say */
+    }
+    return buf;
+}
+
 int stream_comment_value(const char *line, size_t len, const char *key, const char **value) {
     const char *p = line, *end = line + len;
     size_t i, k = strlen(key);

@@ -117,6 +117,16 @@ stream_parse_status stream_parse(const char *line, size_t len, double out[STREAM
  * or a '#'? No number is looked at, so a line with a field that is not one is not. */
 int stream_blank(const char *line, size_t len);
 
+/* The room stream_parse_message needs. */
+#define STREAM_MESSAGE_MAX 192
+
+/* Writes into buf, and returns, what is wrong with a line stream_parse refused with st,
+ * STREAM_ERR_NUL, _TOKEN or _OVERFLOW, from its *where, *tok, *tok_len: "field 3 is not
+ * a number: \"x\"". One wording for every tool (python/axxb/_stream.py says it too);
+ * STREAM_ERR_FIELDS is the caller's to say, for only it knows how many it wants. */
+const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_status st,
+                                 size_t where, const char *tok, size_t tok_len);
+
 /* Writes into buf (size >= 4 * max + 8) a printable rendering of s[0, n): at most
  * max bytes of it, non-printable bytes as \xHH, and "..." when cut. For messages
  * that quote input which may be binary. Returns buf. */

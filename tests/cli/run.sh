@@ -829,6 +829,39 @@ check "axxb-score: an unknown option is a usage error" sh -c "[ $rc = 2 ] && gre
 run "$SCORE" --max-rot-deg 1e-9 "$T/e2h.txt" "$T/e2h.jsonl"
 check "axxb-score: over a bound, exit 1, naming that bound only" \
     sh -c "[ $rc = 1 ] && grep -q 'over the bound: rotation error above 1e-09 deg' '$T/out' && ! grep -q translation.error.above '$T/out'"
+# A malformed '# reference' header is said, by file and line, exit 2 (a missing 7th
+# number was read as 0, a bad header as none); commas separate, as in samples.
+score_ref() { # REFERENCE-NUMBERS: the e2h stream with them as its reference, scored
+    sed "s/^# reference T_base_camera:.*/# reference T_base_camera: $1/" "$T/e2h.txt" >"$T/ref.txt"
+    run "$SCORE" "$T/ref.txt" "$T/e2h.jsonl"
+}
+refused_with() { [ "$rc" = 2 ] && [ ! -s "$T/out" ] && [ "$(cat "$T/err")" = "$1" ]; }
+ref=$(sed -n 's/^# reference T_base_camera: //p' "$T/e2h.txt")
+ref_line=$(grep -n '^# reference' "$T/e2h.txt" | cut -d: -f1)
+for bad in "1 2 3 0 0 0|expected 7 numbers (x y z qx qy qz qw), found 6" \
+    "$ref junk|field 8 is not a number: \"junk\"" \
+    "$ref 5|expected 7 numbers (x y z qx qy qz qw), found 8" \
+    "1 2 3 0 0 0 0.9|the quaternion's norm is 0.9, not 1 within 1e-06" \
+    "nan 2 3 0 0 0 1|field 1 is not finite: nan" \
+    "1e400 2 3 0 0 0 1|field 1 is out of the range of a double: \"1e400\""; do
+    score_ref "${bad%%|*}"
+    check "axxb-score: a malformed reference (${bad%%|*}): exit 2, said where and why" \
+        refused_with "axxb-score: $T/ref.txt:$ref_line: malformed reference: ${bad#*|}"
+done
+score_ref "$(echo "$ref" | tr ' ' ,)"
+"$SCORE" "$T/e2h.txt" "$T/e2h.jsonl" >"$T/score-plain"
+check "axxb-score: a comma-separated reference is read" \
+    sh -c "[ $rc = 0 ] && cmp -s '$T/out' '$T/score-plain'"
+# an OUTPUT that is not axxb's JSON Lines could not be read, as --help says: exit 2
+"$AXXB" --format text "$T/e2h.txt" >"$T/e2h-text.txt" 2>/dev/null
+for out in /dev/null "$T/e2h-text.txt"; do
+    run "$SCORE" "$T/e2h.txt" "$out"
+    check "axxb-score: $out is no axxb JSON output: exit 2" sh -c "[ $rc = 2 ] &&
+        grep -q '^axxb-score: $out: no summary: not axxb.s JSON Lines output' '$T/err'"
+done
+run "$SCORE" --help
+check "axxb-score --help: an OUTPUT without a summary is exit 2" \
+    sh -c "tr '\n' ' ' <'$T/out' | grep -q '2 usage error.*could not be read (an OUTPUT *without axxb.s JSON summary'"
 # a summary of the other mount, and one that is only part of X, are no pass
 "$SIM" --stations 100 --seed 5 >"$T/e2i.txt"
 run "$SCORE" "$T/e2i.txt" "$T/e2h.jsonl"
