@@ -13,6 +13,8 @@
  *   - the reader returns the same lines, and says the same of a last line without a
  *     line end and of what a long line's cut held, whatever the read sizes (the stream read in one piece gives the same
  *     sequence: incremental equals one-shot);
+ *   - a header's value (stream_comment_value) starts within its line, and the same
+ *     whatever the read sizes;
  *   - a calibration is always a finite rigid transform.
  */
 #include <stdint.h>
@@ -45,6 +47,23 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n) {
     return h;
 }
 
+/* Where a header's value starts, if the line is one: within the line, whatever its
+ * bytes (a key with a space, which matches a run of separators, and one without). */
+static uint64_t header(uint64_t h, const char *line, size_t len) {
+    static const char *const keys[] = {"mount:", "reference "};
+    size_t k;
+    for (k = 0; k < 2; k++) {
+        const char *v = NULL;
+        size_t at = (size_t)-1;
+        if (stream_comment_value(line, len, keys[k], &v)) {
+            if (v < line || v > line + len) abort();
+            at = (size_t)(v - line);
+        }
+        h = fnv(h, &at, sizeof at);
+    }
+    return h;
+}
+
 /* Reads the whole stream with reads of `chunk` bytes, pushing samples when c is not
  * NULL. Returns a hash of the sequence of events and lines. */
 static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout layout,
@@ -70,6 +89,7 @@ static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout 
         h = fnv(h, line, len);
         h = fnv(h, &rd.no_line_end, sizeof rd.no_line_end);
         if (ev == STREAM_LONG_LINE) h = fnv(h, &rd.cut, sizeof rd.cut);
+        h = header(h, line, len);
         if (ev != STREAM_LINE || c == NULL) continue;
         if (stream_parse(line, len, v, &n, &where, &tok, &tok_len) != STREAM_NUMBERS) continue;
         if (n != pose_layout_fields(layout)) continue;

@@ -1095,7 +1095,7 @@ static void header_line(run *R, const char *line, size_t len, uint64_t line_no, 
     axxb_mount m;
     axxb_mount in_use;
     if (!stream_comment_value(line, len, "mount:", &v)) return;
-    while (v + n < end && v[n] != ' ' && v[n] != '\t') n++;
+    while (v + n < end && !stream_is_sep(v[n])) n++;
     if (cut && v + n == end) {
         warn_line(R, line_no, "warning: the header's mount is cut at the line limit of %d "
                   "bytes; ignored", STREAM_MAX_LINE);

@@ -48,6 +48,8 @@ long stream_read_fd(void *ctx, char *buf, size_t n) {
 
 static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
 
+int stream_is_sep(char c) { return is_sep(c); }
+
 /* Reads the bytes [p, end) of a long line past the ones it returns into r->cut, one piece
  * at a time as they pass, from STREAM_CUT_BLANK; settled at the first byte that is not
  * a separator. */
@@ -309,16 +311,21 @@ const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_stat
 
 int stream_comment_value(const char *line, size_t len, const char *key, const char **value) {
     const char *p = line, *end = line + len;
-    size_t i, k = strlen(key);
-    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    while (p < end && is_sep(*p)) p++;
     if (p == end || *p != '#') return 0;
     p++;
-    while (p < end && (*p == ' ' || *p == '\t')) p++;
-    if ((size_t)(end - p) < k) return 0;
-    for (i = 0; i < k; i++) /* "# Mount:" is a mount header too: ASCII case ignored */
-        if (tolower((unsigned char)p[i]) != tolower((unsigned char)key[i])) return 0;
-    p += k;
-    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    while (p < end && is_sep(*p)) p++;
+    for (; *key != '\0'; key++) {
+        if (*key == ' ') { /* a run of one or more separators */
+            if (p == end || !is_sep(*p)) return 0;
+            while (p < end && is_sep(*p)) p++;
+            continue;
+        }
+        /* "# Mount:" is a mount header too: ASCII case ignored */
+        if (p == end || tolower((unsigned char)*p) != tolower((unsigned char)*key)) return 0;
+        p++;
+    }
+    while (p < end && is_sep(*p)) p++;
     *value = p;
     return 1;
 }

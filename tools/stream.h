@@ -132,9 +132,15 @@ const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_stat
  * that quote input which may be binary. Returns buf. */
 char *stream_quote(char *buf, const char *s, size_t n, size_t max);
 
-/* Is line[0, len) a comment whose text, after '#' and blanks, starts with key (ASCII
- * case ignored: "# Mount:" too)? Then *value points just after key, past blanks. For
- * headers such as "# mount:". */
+/* Is c a field separator: a space, a tab or a comma? */
+int stream_is_sep(char c);
+
+/* Is line[0, len) a comment whose text, after '#' and separators, starts with key (ASCII
+ * case ignored: "# Mount:" too)? A space in key stands for a run of separators. Then
+ * *value points just after key, past separators. For headers such as "# mount:":
+ * separators are those of the fields, so "#,mount:,eye-to-hand" of a comma-separated
+ * file is a header as "# mount: eye-to-hand" is, and the numbers of a header are read by
+ * stream_parse with commas too. */
 int stream_comment_value(const char *line, size_t len, const char *key, const char **value);
 
 #endif

@@ -961,6 +961,25 @@ sed 's/^# mount: eye-to-hand/# Mount: eye-to-hand/' "$T/e2h.txt" >"$T/e2h-cap.tx
 run "$AXXB" "$T/e2h-cap.txt"
 check "a '# Mount:' header (capital M) gives the mount too" \
     test "$(summary_field "$T/out" mount)" = eye-to-hand
+# Headers are read by the syntax of the fields: a comma separates as a blank does (a
+# comma-separated file's "#,mount:,eye-to-hand" was passed over, and the other mount ran)
+tr ' ' , <"$T/e2h.txt" >"$T/e2h-csv.txt"
+run "$AXXB" "$T/e2h-csv.txt"
+check "a stream comma-separated throughout, headers too: the header's mount, the same X, silent" \
+    sh -c "[ '$(summary_field "$T/out" mount)' = eye-to-hand ] &&
+        [ '$(summary_X "$T/out")' = '$(summary_X "$T/e2h.jsonl")' ] && [ ! -s '$T/err' ]"
+cp "$T/out" "$T/e2h-csv.jsonl"
+run "$SCORE" "$T/e2h-csv.txt" "$T/e2h-csv.jsonl"
+check "axxb-score: a '#,reference,T_base_camera:,...' header is read" \
+    sh -c "[ $rc = 0 ] && grep -q '^T_base_camera after' '$T/out'"
+sed 's/^# mount: eye-to-hand .*/# mount: eye-to-hand, camera on a stand/' "$T/e2h.txt" >"$T/e2h-comma.txt"
+run "$AXXB" "$T/e2h-comma.txt"
+check "a mount word ended by a comma is read" \
+    sh -c "[ '$(summary_field "$T/out" mount)' = eye-to-hand ] && [ ! -s '$T/err' ]"
+sed 's/^# mount: eye-to-hand .*/#,mount:,eye_to_hand,/' "$T/e2h.txt" >"$T/e2h-typo.txt"
+run "$AXXB" "$T/e2h-typo.txt"
+check "a comma-separated mount header of an unknown word: warned, by name and line" grep -q \
+    "^axxb: $T/e2h-typo.txt:4: warning: unknown mount 'eye_to_hand' in the header" "$T/err"
 { echo "# mount: eye-in-hand"; cat "$T/e2h.txt"; } >"$T/e2h-two.txt"
 run "$AXXB" "$T/e2h-two.txt"
 check "two headers that disagree: warned" grep -q \
