@@ -2,6 +2,7 @@
  * args.c -- see args.h.
  */
 #include "args.h"
+#include "stream.h"
 
 #include <errno.h>
 #include <math.h>
@@ -75,4 +76,23 @@ void args_die_usage(const char *prog, const char *fmt, ...) {
     va_end(ap);
     fprintf(stderr, "\nTry '%s --help'.\n", prog);
     exit(2);
+}
+
+/* Every name made, kept reachable from here: they live as long as the program, and
+ * LeakSanitizer (the CLI tests run axxb under it) sees that they are not lost. */
+typedef struct shown_name {
+    struct shown_name *next;
+    char text[1]; /* 4 * strlen + 8 bytes, stream_quote's room */
+} shown_name;
+static shown_name *shown_names;
+
+const char *args_input_name(const char *path) {
+    size_t n = strlen(path);
+    shown_name *s;
+    if (strcmp(path, "-") == 0) return "<stdin>";
+    s = malloc(sizeof *s + 4 * n + 8);
+    if (s == NULL) return "(name not shown: out of memory)";
+    s->next = shown_names;
+    shown_names = s;
+    return stream_quote(s->text, path, n, n);
 }

@@ -22,6 +22,12 @@ int args_double(const char *s, double *out);
 /* s, whole, as a decimal integer in [lo, hi]. Returns 0 when it is not one. */
 int args_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
 
+/* How the FILE operand path is named on stderr: "<stdin>" for "-", else path with
+ * stream_quote's escapes (bytes outside printable ASCII, and '\\', as \xHH): a newline
+ * in a name forged a message line of its own, an ESC recoloured the terminal. The
+ * string lives as long as the program (call it once a name, or on the way out). */
+const char *args_input_name(const char *path);
+
 /* "PROG: <message>" and "Try 'PROG --help'." on stderr, then exit status 2 (usage
  * error), the same for every tool. */
 void args_die_usage(const char *prog, const char *fmt, ...)

@@ -44,26 +44,22 @@ static int open_input(const char *path) {
     int fd;
     if (strcmp(path, "-") == 0) return STDIN_FILENO;
     fd = open(path, O_RDONLY);
-    if (fd < 0) die(2, "cannot open '%s': %s", path, strerror(errno));
+    if (fd < 0) die(2, "cannot open '%s': %s", args_input_name(path), strerror(errno));
     return fd;
-}
-
-/* How an input is named in messages. */
-static const char *input_name(const char *path) {
-    return strcmp(path, "-") == 0 ? "<stdin>" : path;
 }
 
 /* A failed read is said as such, exit 2: a stream or an output read in part would
  * say "no reference" or "no summary" of a file that has them. */
 static void read_failed(const char *path, const stream_reader *rd) {
-    die(2, "%s: read error: %s", input_name(path), strerror(rd->read_errno));
+    die(2, "%s: read error: %s", args_input_name(path), strerror(rd->read_errno));
 }
 
 /* "FILE:LINE: malformed reference: ..." and exit 2: a header read in part would score
  * against another X (a missing 7th number read as 0). */
 static void malformed(const char *path, uint64_t line_no, const char *fmt, ...) {
     va_list ap;
-    fprintf(stderr, "axxb-score: %s:%" PRIu64 ": malformed reference: ", path, line_no);
+    fprintf(stderr, "axxb-score: %s:%" PRIu64 ": malformed reference: ", args_input_name(path),
+            line_no);
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
     va_end(ap);
@@ -228,19 +224,20 @@ int main(int argc, char **argv) {
         }
     }
     if (stream == NULL) die(2, "%s", USAGE);
-    if (!read_reference(stream, &X_ref, name)) die(2, "%s: no '# reference' header", stream);
+    if (!read_reference(stream, &X_ref, name))
+        die(2, "%s: no '# reference' header", args_input_name(stream));
     /* an input that is not axxb's JSON Lines (its text format, an empty file) is one that
      * could not be read, as --help says: not a failed estimate */
     if (!read_summary(output, summary, sizeof summary))
         die(2, "%s: no summary: not axxb's JSON Lines output (--format json)",
-            input_name(output));
+            args_input_name(output));
     field(summary, "\"status\":", status, sizeof status);
     field(summary, "\"calibrations\":", calibs, sizeof calibs);
     field(summary, "\"mount\":", mount, sizeof mount);
     /* an X of the other mount is another transform: comparing them is a usage error */
     if ((strcmp(name, "T_gripper_camera") == 0 && strcmp(mount, "eye-to-hand") == 0) ||
         (strcmp(name, "T_base_camera") == 0 && strcmp(mount, "eye-in-hand") == 0))
-        die(2, "%s: the reference is %s, but axxb ran %s", stream, name, mount);
+        die(2, "%s: the reference is %s, but axxb ran %s", args_input_name(stream), name, mount);
     if (strcmp(status, "ok") != 0) {
         /* a part of X (the rotation, say) is no estimate: that is a fail, whatever the
          * bounds, and the part is shown only for what it is worth */
@@ -254,7 +251,7 @@ int main(int argc, char **argv) {
         return 1;
     }
     if (!summary_X(summary, &X))
-        die(2, "%s: a summary of status ok without an X", input_name(output));
+        die(2, "%s: a summary of status ok without an X", args_input_name(output));
     axxb_tf_distance(&rot, &trans, &X, &X_ref);
     printf("%s after %s calibrations (status %s):\n", name, calibs, status);
     print_pose("estimate", &X);

@@ -97,9 +97,10 @@ typedef struct {
     int header_seen;         /* a "# mount:" header was read before the first sample */
     axxb_mount header_mount; /* what it said */
     uint64_t header_line;    /* and where: its line, */
-    const char *header_file; /* the name of its input */
+    const char *header_file; /* the name of its input, as shown */
     int header_input;        /* and that input's number (a name may be given twice) */
-    const char *file;        /* display name of the input being read */
+    const char *file;        /* name of the input being read, for the JSON events */
+    const char *shown;       /* and for stderr (args_input_name) */
     int input;               /* 1-based number of that input among the FILEs */
     uint64_t samples_read;   /* sample lines: used + skipped */
     uint64_t samples_used;   /* pushed into the calibrator */
@@ -113,7 +114,7 @@ typedef struct {
     double est_t; /* time of the sample that made the current estimate */
     double lo[3], hi[3]; /* the box of the robot's positions used (a unit check) */
     /* the last valid sample: where a final solve (axxb_refresh) is reported */
-    const char *last_file;
+    const char *last_file, *last_shown;
     uint64_t last_line;
     double last_t;
     /* --batch: the samples used, and what the refinement made of them */
@@ -144,7 +145,7 @@ static void progress_break(run *R) {
 /* "axxb: FILE:LINE: " and the message, on stderr, clear of the progress line. */
 static void report(run *R, uint64_t line_no, const char *fmt, va_list ap) {
     progress_break(R);
-    fprintf(stderr, "axxb: %s:%" PRIu64 ": ", R->file, line_no);
+    fprintf(stderr, "axxb: %s:%" PRIu64 ": ", R->shown, line_no);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
 }
@@ -555,8 +556,8 @@ static void check_files(const options *o) {
         const char *f = o->files[i];
         if (strcmp(f, "-") == 0) continue;
         if (stat(f, &st) != 0 || access(f, R_OK) != 0)
-            die_usage("cannot open '%s': %s", f, strerror(errno));
-        if (S_ISDIR(st.st_mode)) die_usage("'%s' is a directory", f);
+            die_usage("cannot open '%s': %s", args_input_name(f), strerror(errno));
+        if (S_ISDIR(st.st_mode)) die_usage("'%s' is a directory", args_input_name(f));
     }
 }
 
@@ -1129,7 +1130,7 @@ static void header_line(run *R, const char *line, size_t len, uint64_t line_no, 
         R->header_seen = 1;
         R->header_mount = m;
         R->header_line = line_no;
-        R->header_file = R->file;
+        R->header_file = R->shown;
         R->header_input = R->input;
         return;
     }
@@ -1206,6 +1207,7 @@ static void push_sample(run *R, const double *v, uint64_t line_no) {
     R->samples_read++;
     R->samples_used++;
     R->last_file = R->file;
+    R->last_shown = R->shown;
     R->last_line = line_no;
     R->last_t = t;
     R->outcomes[res.outcome]++;
@@ -1297,7 +1299,7 @@ static void read_input(run *R, int fd) {
             break;
         case STREAM_READ_ERROR:
             progress_break(R);
-            fprintf(stderr, "axxb: %s: read error: %s\n", R->file, strerror(rd.read_errno));
+            fprintf(stderr, "axxb: %s: read error: %s\n", R->shown, strerror(rd.read_errno));
             R->read_errors++;
             break;
         case STREAM_END: return;
@@ -1308,6 +1310,7 @@ static void read_input(run *R, int fd) {
 static void read_file(run *R, const char *path) {
     int fd;
     R->input++;
+    R->shown = args_input_name(path);
     if (strcmp(path, "-") == 0) {
         R->file = "<stdin>";
         read_input(R, STDIN_FILENO);
@@ -1317,7 +1320,7 @@ static void read_file(run *R, const char *path) {
     fd = open(path, O_RDONLY);
     if (fd < 0) { /* it opened in check_files: it went away since */
         progress_break(R);
-        fprintf(stderr, "axxb: cannot open '%s': %s\n", path, strerror(errno));
+        fprintf(stderr, "axxb: cannot open '%s': %s\n", R->shown, strerror(errno));
         R->read_errors++;
         return;
     }
@@ -1364,6 +1367,7 @@ int main(int argc, char **argv) {
         R.status = axxb_estimate_get(&R.calib, &est);
         if (R.last_file != NULL) { /* events are of the last valid sample */
             R.file = R.last_file;
+            R.shown = R.last_shown;
             emit_change(&R, &est, est.calibrations > before, was, R.last_t, R.last_line);
         }
     }

@@ -1001,6 +1001,35 @@ run "$AXXB" "$T/head-both.txt" "$T/head-both.txt" "$T/e2h.txt"
 check "a file of two headers given twice: the first copy's line by file and line" grep -q \
     "^axxb: $T/head-both.txt:1: warning: the stream said eye-in-hand ($T/head-both.txt:2), this header says eye-to-hand" \
     "$T/err"
+# File names are shown on stderr with stream_quote's escapes: a newline in one forged a
+# message line of its own, an ESC reached the terminal. The JSON "file" keeps the name.
+nl=$(printf '\nx') && nl=${nl%x}
+esc=$(printf '\033')
+nl_name="$T/cut${nl}here.txt"
+esc_name="$T/${esc}[31mred.txt"
+sed '20s/^[^ ]*/nan/' "$T/e2h.txt" >"$nl_name"
+echo "# mount: eye-in-hand" >"$esc_name"
+for bin in "$AXXB" "$ASAN"; do
+    run "$bin" "$esc_name" "$nl_name"
+    check "$bin: a bad line in a file with a newline in its name: said on one line, the name escaped" \
+        sh -c "[ \$(wc -l <'$T/err') = 2 ] && grep -qxF 'axxb: $T/cut\\x0ahere.txt:20: time t is not finite' '$T/err'"
+    check "$bin: a header of a file with an ESC in its name: named escaped, no ESC on stderr" \
+        sh -c "grep -qF '($T/\\x1b[31mred.txt:1), this header says eye-to-hand' '$T/err' && ! grep -q '$esc' '$T/err'"
+    check "$bin: files with control characters in their names: the rest read, the JSON names them" \
+        sh -c "[ '$(summary_field "$T/out" mount)' = eye-to-hand ] && [ $rc = 0 ] &&
+            grep -qF '\"file\":\"$T/cut\\u000ahere.txt\"' '$T/out'"
+done
+run "$AXXB" "$T/no${nl}such.txt"
+check "a missing file with a newline in its name: one line, named escaped" \
+    sh -c "[ $rc = 2 ] && grep -qxF \"axxb: cannot open '$T/no\\x0asuch.txt': No such file or directory\" '$T/err' &&
+        [ \$(wc -l <'$T/err') = 2 ]"
+run "$SCORE" "$esc_name" "$T/e2h.jsonl"
+check "axxb-score: a stream with an ESC in its name and no reference: named escaped" \
+    sh -c "[ $rc = 2 ] && grep -qxF \"axxb-score: $T/\\x1b[31mred.txt: no '# reference' header\" '$T/err'"
+run "$SCORE" "$T/e2h.txt" "$nl_name"
+check "axxb-score: an OUTPUT with a newline in its name that is no JSON: named escaped, one line" \
+    sh -c "[ $rc = 2 ] && [ \$(wc -l <'$T/err') = 1 ] &&
+        grep -qF 'axxb-score: $T/cut\\x0ahere.txt: no summary' '$T/err'"
 run "$AXXB" --mode traditional $BASE
 used=$(summary_field "$T/out" samples_used)
 cal=$(summary_field "$T/out" calibrations)
