@@ -365,8 +365,13 @@ static void print_help(void) {
         "                        axxb's default --quat-tol (1e-6): read them with a wider\n"
         "                        one (this warns with the one to use); with --layout\n"
         "                        matrix, 6 and below leave the matrices off orthonormal\n"
-        "                        past axxb's default --orthonormal-tol (it warns too)\n"
-        "  --help, --version\n");
+        "                        past axxb's default --orthonormal-tol (it warns too;\n"
+        "                        1 digit, beyond any tolerance axxb takes)\n"
+        "  --help, --version\n"
+        "\n"
+        "Exit status: 0 the stream was written, 1 it could not be (a write error: a\n"
+        "full disk, or a reader that went away with SIGPIPE ignored), 2 usage error\n"
+        "(a bad flag or value).\n");
 }
 
 static double number_at_least(const char *flag, const char *v, double lo, int open) {
@@ -554,12 +559,24 @@ int main(int argc, char **argv) {
                 "norm: read them with axxb --quat-tol 1e-%d\n",
                 o.digits, o.digits - 1, o.digits - 1);
     /* a rotation matrix's entries rounded so leave R^T R - I up to ~1.7 10^-digits, past
-     * the default --orthonormal-tol (1e-6) from 6 digits down (a fifth of them at 6) */
-    if (o.layout == POSE_LAYOUT_MATRIX && o.digits <= 6)
-        fprintf(stderr,
-                "axxb-sim: warning: with --digits %d the matrices are up to ~2e-%d off "
-                "orthonormal: read them with axxb --orthonormal-tol 1e-%d\n",
-                o.digits, o.digits, o.digits - 1);
+     * the default --orthonormal-tol (1e-6) from 6 digits down (a fifth of them at 6); the
+     * advice is checked as axxb reads it (strtod): at 1 digit it would be 1e-0, which
+     * axxb refuses, and no tolerance it takes reads a fifth of such lines */
+    if (o.layout == POSE_LAYOUT_MATRIX && o.digits <= 6) {
+        char tol[16];
+        snprintf(tol, sizeof tol, "1e-%d", o.digits - 1);
+        if (strtod(tol, NULL) <= POSE_MAX_ORTHONORMAL_TOL)
+            fprintf(stderr,
+                    "axxb-sim: warning: with --digits %d the matrices are up to ~2e-%d off "
+                    "orthonormal: read them with axxb --orthonormal-tol %s\n",
+                    o.digits, o.digits, tol);
+        else
+            fprintf(stderr,
+                    "axxb-sim: warning: with --digits %d the matrices are up to ~2e-%d off "
+                    "orthonormal, beyond any --orthonormal-tol axxb takes (at most %g): it "
+                    "will refuse many lines; give --digits 2 or more\n",
+                    o.digits, o.digits, POSE_MAX_ORTHONORMAL_TOL);
+    }
     rng = o.seed;
     make_scene(&s, o.mount);
     header(&o, &s);

@@ -446,7 +446,7 @@ static int parse_valued(options *o, int argc, char **argv, int *i) {
                       UINT32_MAX, v);
         o->cfg.search_cap = (uint32_t)u;
     } else if (args_match(argc, argv, i, "--orthonormal-tol", &v)) {
-        o->cfg.orthonormal_tol = number_in("--orthonormal-tol", v, 0, 0.1, 0, 0);
+        o->cfg.orthonormal_tol = number_in("--orthonormal-tol", v, 0, POSE_MAX_ORTHONORMAL_TOL, 0, 0);
     } else if (args_match(argc, argv, i, "--min-conditioning", &v)) {
         o->cfg.min_pair_conditioning = number_in("--min-conditioning", v, 1e-7, 1, 0, 1);
     } else if (args_match(argc, argv, i, "--keyframe-deg", &v)) {

@@ -31,6 +31,10 @@ const char *pose_mount_name(axxb_mount mount);
 /* The frame pair X is, by mount: "T_gripper_camera" or "T_base_camera". */
 const char *pose_x_name(axxb_mount mount);
 
+/* The widest --orthonormal-tol axxb takes: axxb_config's orthonormal_tol range, [0, 0.1]
+ * (axxb.h, which gives it no name). axxb-sim's advice must stay within it. */
+#define POSE_MAX_ORTHONORMAL_TOL 0.1
+
 /* Which pose of a sample a conversion error is about. */
 typedef enum { POSE_ROBOT = 0, POSE_CAMERA = 1 } pose_which;
 /* "T_base_gripper", "T_camera_target" */

@@ -249,6 +249,30 @@ check "axxb-sim --layout matrix --digits 6: warns with the tolerance to use" \
     grep -q 'read them with axxb --orthonormal-tol 1e-5$' "$T/sim-err"
 run "$AXXB" --layout matrix --orthonormal-tol 1e-5 "$T/m6.txt"
 check "6-digit matrices with --orthonormal-tol 1e-5: no line refused" test ! -s "$T/err"
+# The tolerance advised is one axxb takes, and reads the lines with (1 digit advised
+# --orthonormal-tol 1e-0, a usage error); at 1 digit no tolerance it takes does: said
+for d in 1 2 3 4 5 6; do
+    for l in matrix quat; do
+        "$SIM" --stations 100 --seed 2 --layout $l --digits $d >"$T/dig.txt" 2>"$T/sim-err"
+        flag=--orthonormal-tol && [ $l = quat ] && flag=--quat-tol
+        tol=$(sed -n "s/.*read them with axxb $flag \([^ ]*\)\$/\1/p" "$T/sim-err")
+        [ -n "$tol" ] || continue
+        run "$AXXB" --layout $l $flag "$tol" "$T/dig.txt"
+        check "axxb-sim --layout $l --digits $d: the advised $flag $tol is taken, no line refused" \
+            sh -c "[ $rc != 2 ] && [ ! -s '$T/err' ]"
+    done
+done
+"$SIM" --stations 100 --seed 2 --layout matrix --digits 1 >"$T/dig.txt" 2>"$T/sim-err"
+check "axxb-sim --layout matrix --digits 1: no tolerance advised, said it cannot be met" \
+    sh -c "! grep -q 'read them with' '$T/sim-err' &&
+        grep -q 'beyond any --orthonormal-tol axxb takes (at most 0.1).*give --digits 2 or more\$' '$T/sim-err'"
+run "$AXXB" --layout matrix --orthonormal-tol 0.1 "$T/dig.txt"
+check "1-digit matrices: even --orthonormal-tol 0.1 refuses lines, as said" \
+    grep -q 'rotation block is not orthonormal within tolerance' "$T/err"
+for tool in "$AXXB" "$SIM" "$SCORE"; do
+    run "$tool" --help
+    check "$tool --help: an 'Exit status:' paragraph" grep -q '^Exit status: 0 ' "$T/out"
+done
 # a file name that is not UTF-8 still gives valid JSON: its bad byte as U+FFFD, the
 # rest (here an e-acute) as it is
 bad_name="$T/bad$(printf '\377')-$(printf '\303\251').txt"
