@@ -94,5 +94,5 @@ const char *args_input_name(const char *path) {
     if (s == NULL) return "(name not shown: out of memory)";
     s->next = shown_names;
     shown_names = s;
-    return stream_quote(s->text, path, n, n);
+    return stream_quote_name(s->text, path, n);
 }

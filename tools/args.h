@@ -23,8 +23,8 @@ int args_double(const char *s, double *out);
 int args_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
 
 /* How the FILE operand path is named on stderr: "<stdin>" for "-", else path with
- * stream_quote's escapes (bytes outside printable ASCII, and '\\', as \xHH): a newline
- * in a name forged a message line of its own, an ESC recoloured the terminal. The
+ * stream_quote_name's escapes (control bytes, '\\' and bytes of no well-formed, safe
+ * UTF-8 character, as \xHH): a newline in a name forged a message line of its own, an ESC recoloured the terminal. The
  * string lives as long as the program (call it once a name, or on the way out). */
 const char *args_input_name(const char *path);
 

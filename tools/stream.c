@@ -265,13 +265,41 @@ stream_parse_status stream_parse(const char *line, size_t len, double out[STREAM
     return n == 0 ? STREAM_EMPTY : STREAM_NUMBERS;
 }
 
-char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
+/* The length of the UTF-8 sequence at s[0, n) when it is well formed (shortest form,
+ * no surrogates) and its character is safe to show on a terminal, else 0: the C1
+ * controls (U+0080-U+009F: 0x9b is a CSI on some terminals), the line and paragraph
+ * separators and the bidirectional overrides and isolates, which make a name read
+ * other than it is ("Trojan Source"). */
+static size_t shown_utf8(const unsigned char *s, size_t n) {
+    size_t len, i;
+    unsigned long cp;
+    if (s[0] >= 0xc2 && s[0] <= 0xdf) len = 2, cp = s[0] & 0x1fu;
+    else if (s[0] >= 0xe0 && s[0] <= 0xef) len = 3, cp = s[0] & 0x0fu;
+    else if (s[0] >= 0xf0 && s[0] <= 0xf4) len = 4, cp = s[0] & 0x07u;
+    else return 0;
+    if (len > n) return 0;
+    for (i = 1; i < len; i++) {
+        if ((s[i] & 0xc0) != 0x80) return 0;
+        cp = cp << 6 | (s[i] & 0x3fu);
+    }
+    if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10ffff)) ||
+        (cp >= 0xd800 && cp <= 0xdfff) || cp < 0xa0 || cp == 0x2028 || cp == 0x2029 ||
+        (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069))
+        return 0;
+    return len;
+}
+
+static char *quote(char *buf, const char *s, size_t n, size_t max, int keep_utf8) {
     static const char hex[] = "0123456789abcdef";
-    size_t i, o = 0;
+    size_t i, o = 0, len;
     for (i = 0; i < n && i < max; i++) {
         unsigned char c = (unsigned char)s[i];
         if (c >= 0x20 && c < 0x7f && c != '\\') {
             buf[o++] = (char)c;
+        } else if (keep_utf8 && (len = shown_utf8((const unsigned char *)s + i, n - i)) > 0) {
+            memcpy(buf + o, s + i, len);
+            o += len;
+            i += len - 1;
         } else {
             buf[o++] = '\\';
             buf[o++] = 'x';
@@ -285,6 +313,14 @@ char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
     }
     buf[o] = '\0';
     return buf;
+}
+
+char *stream_quote(char *buf, const char *s, size_t n, size_t max) {
+    return quote(buf, s, n, max, 0);
+}
+
+char *stream_quote_name(char *buf, const char *s, size_t n) {
+    return quote(buf, s, n, n, 1);
 }
 
 const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_status st,

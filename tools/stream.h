@@ -132,6 +132,12 @@ const char *stream_parse_message(char buf[STREAM_MESSAGE_MAX], stream_parse_stat
  * that quote input which may be binary. Returns buf. */
 char *stream_quote(char *buf, const char *s, size_t n, size_t max);
 
+/* stream_quote for a name (a file's), whole: well-formed UTF-8 is kept as it is, but
+ * for characters that would make the name read as another (C1 controls, line
+ * separators, bidirectional overrides), so that "données.txt" is not "donn\xc3\xa9es.txt".
+ * buf's size >= 4 * n + 8. */
+char *stream_quote_name(char *buf, const char *s, size_t n);
+
 /* Is c a field separator: a space, a tab or a comma? */
 int stream_is_sep(char c);
 

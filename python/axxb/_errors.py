@@ -140,12 +140,36 @@ class SolverError(Error):
     """The least-squares back end failed (LAPACK's SVD did not converge)."""
 
 
+# Characters that make a name read as another on a terminal: C1 controls (0x9b is a CSI
+# to some), line and paragraph separators, bidirectional overrides and isolates.
+_UNSAFE_NAME_CHARS = frozenset([*range(0x80, 0xA0), 0x2028, 0x2029, *range(0x202A, 0x202F),
+                                *range(0x2066, 0x206A)])
+
+
+def quote_name(name: str) -> str:
+    """A file name as the CLI shows it on stderr (stream_quote_name): controls, '\\',
+    characters that make it read as another and bytes of no UTF-8 character as \\xHH of
+    their bytes; other characters as they are. A newline in a name forged a line."""
+    out = []
+    for ch in name:
+        c = ord(ch)
+        if 0xDC80 <= c <= 0xDCFF:  # os.fsdecode's stand-in for an undecodable byte
+            out.append(f"\\x{c - 0xDC00:02x}")
+        elif (c < 0x20 or c == 0x7F or c == 0x5C or c in _UNSAFE_NAME_CHARS
+              or 0xD800 <= c <= 0xDFFF):
+            out.append("".join(f"\\x{b:02x}" for b in ch.encode("utf-8", "surrogatepass")))
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
 class StreamWarning(UserWarning):
     """A bad line of a pose stream that was skipped. str() is the CLI's report,
-    "axxb: <file>:<line>: <reason>"; attributes file, line and reason hold the parts."""
+    "axxb: <file>:<line>: <reason>", the file's name escaped as the CLI escapes it
+    (quote_name); attributes file, line and reason hold the parts, file as it is."""
 
     def __init__(self, file: str, line: int, reason: str) -> None:
-        super().__init__(f"axxb: {file}:{line}: {reason}")
+        super().__init__(f"axxb: {quote_name(file)}:{line}: {reason}")
         self.file = file
         self.line = line
         self.reason = reason

@@ -17,8 +17,11 @@ the same X bit for bit, and the same bad-line reports through Python and through
   makes the line bad;
 - quaternions and rotation vectors become matrices through the C library
   (axxb_tf_from_quat with quat_tol, axxb_tf_from_rvec);
-- a line longer than 65536 bytes with no '#' in them (a comment may be of any length:
-  the sample before it is read) or holding a NUL byte is bad.
+- a line longer than 65536 bytes is read from its first 65536 when what is cut is
+  blanks or comment (a comment may be of any length: the sample before it, or a header,
+  is read), and bad when a field is cut; a line holding a NUL byte is bad;
+- a path's or a file's last line without a line end is read, with a StreamWarning
+  that the input may have been cut short (a sample cut mid-number reads as a good one).
 
 A line ends at an LF, a CRLF or a lone CR (as Python's universal newlines and the
 CLI's reader end it), and at the end of each item the source yields. A path, a binary
@@ -49,7 +52,7 @@ from ._axxb import ffi, lib
 from ._core import (Calibrator, Estimate, batch_refine_wanted, check_keywords,
                     warn_if_units_look_wrong)
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, StreamError,
-                      StreamWarning, strerror, warn_at_caller)
+                      StreamWarning, quote_name, strerror, warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
 
 __all__ = ["LAYOUTS", "MAX_LINE", "Sample", "read_stream", "calibrate_file"]
@@ -71,7 +74,7 @@ _INF = re.compile(rb"[+-]?(?:inf|infinity)\Z", re.IGNORECASE)
 _NAN = re.compile(rb"[+-]?nan(?:\([0-9A-Za-z_]*\))?\Z", re.IGNORECASE)
 # A "# mount: VALUE" comment line (stream_comment_value in tools/stream.c); VALUE is the
 # word after it, up to the first space or tab.
-_HEADER_MOUNT = re.compile(rb"[ \t]*#[ \t]*(?i:mount):[ \t]*([^ \t]*)")
+_HEADER_MOUNT = re.compile(rb"[ \t,]*#[ \t,]*(?i:mount):[ \t,]*([^ \t,]*)")  # commas separate
 _MOUNTS = ("eye-in-hand", "eye-to-hand")
 
 
@@ -200,11 +203,11 @@ def _as_bytes(raw: Any) -> bytes:
 _LINE_END = re.compile(rb"\r\n|\r|\n")
 
 
-def _lines_of(items: Iterable[Any]) -> Iterator[bytes]:
-    """The lines of the items, without their ends: tools/stream.c's rule, a line ends
-    at an LF, a CRLF or a lone CR. A binary file's items are split at LF only, so a CR
-    inside one ends a line too; an LF that starts an item after one that ended with a
-    CR is that CR's CRLF."""
+def _lines_of(items: Iterable[Any]) -> Iterator[Tuple[bytes, bool]]:
+    """The lines of the items, without their ends, and whether each had one: tools/
+    stream.c's rule, a line ends at an LF, a CRLF or a lone CR. A binary file's items are
+    split at LF only, so a CR inside one ends a line too; an LF that starts an item after
+    one that ended with a CR is that CR's CRLF."""
     after_cr = False
     for raw in items:
         line = _as_bytes(raw)
@@ -217,12 +220,41 @@ def _lines_of(items: Iterable[Any]) -> Iterator[bytes]:
         if b"\r" not in line and line.find(b"\n") in (-1, len(line) - 1):
             # the common case: one line, LF-ended or not (a str or bytes item may hold
             # many, as read() returns them)
-            yield line[:-1] if line.endswith(b"\n") else line
+            ended = line.endswith(b"\n")
+            yield (line[:-1] if ended else line), ended
             continue
         parts = _LINE_END.split(line)
-        if line.endswith((b"\n", b"\r")):
+        ended = line.endswith((b"\n", b"\r"))
+        if ended:
             parts.pop()  # the empty text after the last line end
-        yield from parts
+        for i, part in enumerate(parts):
+            yield part, ended or i < len(parts) - 1
+
+
+def _with_last(pairs: Iterator[Tuple[bytes, bool]]) -> Iterator[Tuple[bytes, bool, bool]]:
+    """(line, ended, is the last line) of each pair: one line of lookahead."""
+    prev = next(pairs, None)
+    for pair in pairs:
+        yield (*prev, False)
+        prev = pair
+    if prev is not None:
+        yield (*prev, True)
+
+
+def _blank(line: bytes) -> bool:
+    """Only separators and comment (tools/stream.c stream_blank)."""
+    rest = line.lstrip(b" \t,")
+    return not rest or rest.startswith(b"#")
+
+
+def _cut_holds(kept: bytes, rest: bytes) -> str:
+    """What the bytes past a long line's first MAX_LINE hold (the CLI's stream_cut):
+    "blank" (separators, or the rest of a comment begun in kept), "comment" (separators,
+    then a comment begun past kept) or "fields"."""
+    if b"#" in kept:
+        return "blank"
+    rest = rest.lstrip(b" \t,")
+    return "blank" if not rest else "comment" if rest.startswith(b"#") else "fields"
 
 
 def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]], None]:
@@ -238,19 +270,20 @@ def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]]
         return lambda file, line, reason, code: None
     if on_bad_line == "raise":
         def fail(file: str, line: int, reason: str, code: Optional[int]) -> None:
-            raise StreamError(f"axxb: {file}:{line}: {reason}", file=file, line=line,
+            raise StreamError(f"axxb: {quote_name(file)}:{line}: {reason}", file=file, line=line,
                               reason=reason, code=code)
         return fail
     raise ConfigError(f"on_bad_line={on_bad_line!r}: expected 'warn', 'skip', 'raise' or a "
                       "callable", argument="on_bad_line")
 
 
-_HeaderHook = Callable[[str, int, bytes], None]
+_HeaderHook = Callable[[str, int, bytes, bool], None]
 
 
 class _Reader:
     """Lines -> samples. Lines with no numbers (comments, blank lines) go to
-    on_header(file, line, text), when given, in their place among the samples.
+    on_header(file, line, text, cut), when given, in their place among the samples
+    (cut: the line went on past text, the first MAX_LINE bytes of a long one).
     finite_matrix: a matrix-layout line with NaN or Inf is bad here (else the caller's
     calibrator refuses it)."""
 
@@ -272,24 +305,36 @@ class _Reader:
 
     def __iter__(self) -> Iterator[Tuple[int, Sample]]:
         lines, self.name, to_close = _open(self.source)
+        # a byte stream's last line may lack its end; an iterable's items are lines
+        whole_input = to_close is not None or hasattr(self.source, "read")
         try:
-            for lineno, line in enumerate(_lines_of(lines), 1):
+            for lineno, (line, ended, last) in enumerate(_with_last(_lines_of(lines)), 1):
                 if lineno == 1 and line.startswith(b"\xef\xbb\xbf"):
                     line = line[3:]  # a byte-order mark, as the CLI's reader drops it
-                if len(line) > MAX_LINE:
-                    # as the CLI keeps a long line's first MAX_LINE bytes: a '#' among them
-                    # makes the rest comment, and the sample before it is read
-                    if b"#" not in line[:MAX_LINE]:
+                long_line = len(line) > MAX_LINE
+                cut = _cut_holds(line[:MAX_LINE], line[MAX_LINE:]) if long_line else "blank"
+                if (whole_input and last and not ended
+                        and (cut == "fields" or not _blank(line[:MAX_LINE]))):
+                    _header_warning(self.name, lineno, "the last line has no line end: the "
+                                    "input may have been cut short (the line is read as it is)")
+                if long_line:
+                    # blanks and comment have no length limit (a logger's long note after
+                    # a sample, a line of padding, a long header): the first MAX_LINE
+                    # bytes are read, as the CLI reads them
+                    if cut == "fields":
                         self.report(self.name, lineno, f"line longer than {MAX_LINE} bytes", None)
                         continue
-                    if line.lstrip(b" \t").startswith(b"#"):
-                        continue  # a comment line so long is no header, as in the CLI
                     line = line[:MAX_LINE]
+                    if cut == "comment" and _blank(line):
+                        _header_warning(self.name, lineno, "a comment begins past the line "
+                                        f"limit of {MAX_LINE} bytes: not read (were it a "
+                                        "header, it is not seen)")
+                        continue
                 try:
                     values = _numbers(line, self.layout)
                     if values is None:
                         if self.on_header is not None:
-                            self.on_header(self.name, lineno, line)
+                            self.on_header(self.name, lineno, line, long_line)
                         continue
                     self.layout_counts[self.layout] += 1
                     sample = _sample(values, self.layout, self.tol, self.finite_matrix)
@@ -348,11 +393,15 @@ class _MountChooser:
         self.header: Optional[Tuple[str, int]] = None  # (mount, line) of the one that counts
         self.in_use: Optional[str] = None  # final at the first accepted sample
 
-    def header_line(self, file: str, line: int, text: bytes) -> None:
+    def header_line(self, file: str, line: int, text: bytes, cut: bool) -> None:
         m = _HEADER_MOUNT.match(text)
         if m is None:
             return
         word = m.group(1)
+        if cut and m.end() == len(text):  # the word may go on past the bytes kept
+            _header_warning(file, line, "the header's mount is cut at the line limit of "
+                            f"{MAX_LINE} bytes; ignored")
+            return
         mount = word.decode("ascii", errors="replace")
         if mount not in _MOUNTS:
             _header_warning(file, line, f"unknown mount '{_quote(word)}' in the header "

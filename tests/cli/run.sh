@@ -1043,6 +1043,14 @@ for bin in "$AXXB" "$ASAN"; do
         sh -c "[ '$(summary_field "$T/out" mount)' = eye-to-hand ] && [ $rc = 0 ] &&
             grep -qF '\"file\":\"$T/cut\\u000ahere.txt\"' '$T/out'"
 done
+# UTF-8 names are shown as they are, but for characters that make a name read as another:
+# a right-to-left override (U+202E), a C1 control (U+009B, a CSI to some terminals),
+# and bytes of no character
+utf_name="$T/données-$(printf '\342\200\256')txt.-$(printf '\302\233')-$(printf '\377').txt"
+sed '20s/^[^ ]*/nan/' "$T/e2h.txt" >"$utf_name"
+run "$AXXB" "$utf_name"
+check "a bad line in a file with UTF-8 in its name: the name as it is, overrides and C1 escaped" \
+    grep -qxF "axxb: $T/données-\\xe2\\x80\\xaetxt.-\\xc2\\x9b-\\xff.txt:20: time t is not finite" "$T/err"
 run "$AXXB" "$T/no${nl}such.txt"
 check "a missing file with a newline in its name: one line, named escaped" \
     sh -c "[ $rc = 2 ] && grep -qxF \"axxb: cannot open '$T/no\\x0asuch.txt': No such file or directory\" '$T/err' &&

@@ -47,18 +47,31 @@ def python_run(path, **kw):
 
     # as calibrate_file reads: a matrix with NaN is the calibrator's to refuse, in the
     # CLI's order (read_stream refuses it itself, whatever the line's other matrix holds)
+    said = []  # the reader's own warnings (recorded below), in their place among reports
+
+    def report(line):
+        reports.extend(str(w.message) for w in said)
+        said.clear()
+        reports.append(line)
+
     r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
-                lambda f, n, why: reports.append(f"axxb: {f}:{n}: {why}"), finite_matrix=False)
+                lambda f, n, why: report(f"axxb: {f}:{n}: {why}"), finite_matrix=False)
     last = None
-    for lineno, (t, a, b) in r:
-        try:
-            e = c.push(a, b, t=t)
-        except axxb.InvalidInputError as err:
-            reports.append(f"axxb: {r.name}:{lineno}: {err.argument}: {axxb.strerror(err.code)}")
-            continue
-        last = lineno
-        if e is not None:
-            made.append((e, lineno))
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        said = record  # report() sees it too
+        for lineno, (t, a, b) in r:
+            reports.extend(str(w.message) for w in said)
+            said.clear()
+            try:
+                e = c.push(a, b, t=t)
+            except axxb.InvalidInputError as err:
+                report(f"axxb: {r.name}:{lineno}: {err.argument}: {axxb.strerror(err.code)}")
+                continue
+            last = lineno
+            if e is not None:
+                made.append((e, lineno))
+    reports.extend(str(w.message) for w in said)
     # the end of the input: the CLI solves what fused mode deferred (axxb_refresh), and a
     # solve made then is an estimate event at the last sample
     before = c.estimate.calibrations
@@ -243,8 +256,10 @@ MOVEIT = REAL_DATA / "moveit-eye-to-hand.txt"
     ["# mount: eye-in-hand", "nan 0 0 0 0 0 0 1 0 0 0 0 0 0 1"],  # then the file's header
     ["# mount: eye-to-hand", "#\tmount:\teye-to-hand\tagain"],
     ["# Mount: eye-in-hand", "# MOUNT: eye_to_hand"],  # the key in any case
+    ["# mount: eye-in-hand", "#,mount:,eye-to-hand,camera on a stand"],  # commas separate
+    ["#,mount:,eye_to_hand,", ",#mount:eye-to-hand"],
 ], ids=["nan-line", "bad-line-then-header", "unknown-values", "two-headers", "same-twice",
-        "key-case"])
+        "key-case", "commas", "commas-unknown"])
 def test_mount_headers_as_the_cli_reads_them(tmp_path, head, mount):
     """Headers and lines the CLI skips before the first sample: the same mount, the same
     X bit for bit and the same reports and warnings, in the same order."""
@@ -256,6 +271,87 @@ def test_mount_headers_as_the_cli_reads_them(tmp_path, head, mount):
     assert est.mount == events[-1]["mount"]
     assert reports == stderr
     assert est.ok and np.array_equal(bits(np.array(events[-1]["X"])), bits(est.X))
+
+
+def stream_lines(rng, n=20, mount="eye-to-hand"):
+    X, A, B = make_data(rng, n, mount, rot_noise=1e-3, trans_noise=1e-3)
+    return [f"# mount: {mount}"] + [
+        " ".join(f"{v:.17g}" for v in [i, *axxb.to_quat(a)[0], *axxb.to_quat(a)[1],
+                                       *axxb.to_quat(b)[0], *axxb.to_quat(b)[1]])
+        for i, (a, b) in enumerate(zip(A, B))]
+
+
+PAD = " " * 70000  # past the CLI's 65536-byte line limit
+
+
+@pytest.mark.parametrize("name", [
+    "cut\nhere.txt", "\x1b[31mred.txt", "back\\slash.txt", "données.txt",
+    "rtl-\u202etxt.exe", "c1-\x9b.txt", os.fsdecode(b"bad-\xff-byte.txt"),
+])
+def test_file_names_in_reports_as_the_cli(tmp_path, rng, name):
+    """A bad line and a header warning of a file with an odd name: the same reports,
+    the name escaped alike (a newline in one forged a line of its own)."""
+    p = tmp_path / name
+    lines = stream_lines(rng)
+    lines.insert(1, "# mount: nowhere")
+    lines[7] = "nan" + lines[7][1:]
+    p.write_text("\n".join(lines) + "\n")
+    events, stderr, code = run_cli(p)
+    est, reports = python_file_run(p)
+    assert len(stderr) == 2 and reports == stderr
+    assert "\n" not in "".join(stderr) and "\x1b" not in "".join(stderr)
+    with pytest.raises(axxb.StreamError) as e, pytest.warns(axxb.StreamWarning):
+        axxb.calibrate_file(p, on_bad_line="raise")  # the header's warning, then the line
+    assert e.value.file == str(p) and str(e.value) == stderr[1]
+
+
+@pytest.mark.parametrize("case", [
+    "cut-mid-number", "ends-in-comment", "long-blank", "padded-sample", "long-header",
+    "header-word-cut", "comment-past-limit", "field-past-limit", "long-last-line",
+])
+def test_line_ends_and_long_lines_as_the_cli(tmp_path, rng, case):
+    """A last line without its end, and lines past the 65536-byte limit whose cut part
+    is blanks, a comment or a field: the same samples, X bit for bit and reports."""
+    lines = stream_lines(rng)
+    end = "\n"
+    if case == "cut-mid-number":
+        lines[-1] = lines[-1][:-9]
+        end = ""
+    elif case == "ends-in-comment":
+        lines.append("# the end")
+        end = ""
+    elif case == "long-blank":
+        lines.insert(8, PAD)
+    elif case == "padded-sample":
+        lines[8] += PAD + "# a note"
+    elif case == "long-header":  # the later header counts: read, or the X is wrong
+        lines[0] = "# mount: eye-in-hand\n# mount: eye-to-hand" + PAD
+    elif case == "header-word-cut":
+        lines.insert(1, "# mount: " + "x" * 70000)
+    elif case == "comment-past-limit":
+        lines.insert(1, PAD + "# mount: eye-in-hand")
+    elif case == "field-past-limit":
+        lines[8] += PAD + "5"
+    else:
+        lines[-1] += PAD + "5"
+        end = ""
+    p = tmp_path / "s.txt"
+    p.write_text("\n".join(lines) + end)
+    events, stderr, code = run_cli(p)
+    est, reports = python_file_run(p)
+    assert reports == stderr
+    assert est.mount == events[-1]["mount"] and est.ok
+    assert np.array_equal(bits(np.array(events[-1]["X"])), bits(est.X))
+    with open(p, "rb") as f:  # a file object is a whole input too
+        assert python_file_run(f)[1] == stderr
+    # these are said (long-header: that the later header counts); blanks and comments
+    # cut, and a comment last, are not
+    said = ("cut-mid-number", "long-last-line", "field-past-limit", "header-word-cut",
+            "comment-past-limit", "long-header")
+    assert bool(stderr) == (case in said)
+    # an iterable's items are lines: none lacks an end
+    as_items = python_file_run([ln + "\n" for ln in "\n".join(lines).split("\n")])[1]
+    assert not [r for r in as_items if "no line end" in r]
 
 
 def test_a_refused_matrix_before_the_header_as_the_cli(tmp_path, rng):

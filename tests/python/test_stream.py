@@ -82,9 +82,11 @@ def test_separators_comments_crlf_and_no_final_newline(tmp_path, rng):
         lines[5],
     ]
     p = write(tmp_path / "mixed.txt", mixed, newline="\r\n", final_newline=False)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    with pytest.warns(axxb.StreamWarning) as record:  # a cut file ends so too: said
         got = list(axxb.read_stream(p))
+    assert [str(w.message) for w in record] == [
+        f"axxb: {p}:9: warning: the last line has no line end: the input may have been cut "
+        "short (the line is read as it is)"]
     assert len(got) == 6
     for s1, s2 in zip(plain, got):
         assert s1.t == s2.t
@@ -377,7 +379,7 @@ def test_a_sample_the_calibrator_refuses_does_not_end_the_header(tmp_path, rng):
 
 
 @pytest.mark.parametrize("value", ["eye_to_hand", "Eye-To-Hand", "eye-in-handX", "fixed",
-                                   "eye-to-hand,", ""])
+                                   "eye-to-hand;", ""])
 @pytest.mark.parametrize("on_bad_line", ["warn", "skip", "raise"])
 def test_an_unknown_mount_warns_and_is_ignored(tmp_path, rng, value, on_bad_line):
     X, A, B = make_data(rng, 12, "eye-to-hand")
