@@ -40,9 +40,9 @@ from ._axxb import ffi as _ffi
 from ._axxb import lib as _lib
 from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, BatchFit, Calibrator, Estimate, PushResult,
                     calibrate)
-from ._errors import (ConfigError, ConfigWarning, DegenerateError, Error, InvalidInputError,
-                      SolverError, StreamError, StreamWarning, UnitWarning, status_name,
-                      strerror)
+from ._errors import (ChangeWarning, ConfigError, ConfigWarning, DegenerateError, Error,
+                      InvalidInputError, SolverError, StreamError, StreamWarning, UnitWarning,
+                      status_name, strerror)
 from ._opencv import calibrate_hand_eye
 from ._stream import LAYOUTS, Sample, calibrate_file, read_stream
 from ._tf import DEFAULT_QUAT_TOL, check_pose, from_quat, from_rvec, to_quat, to_rvec
@@ -103,6 +103,7 @@ __all__ = [
     "StreamWarning",
     "UnitWarning",
     "ConfigWarning",
+    "ChangeWarning",
     "strerror",
     "status_name",
     "BACKEND",

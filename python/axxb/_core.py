@@ -14,8 +14,8 @@ import numpy as np
 
 from ._arrays import as_pose, as_poses, as_real_array, real_scalar
 from ._axxb import ffi, lib
-from ._errors import (ConfigError, ConfigWarning, InvalidInputError, UnitWarning,
-                      from_status, orthonormal_hint, status_name, warn_at_caller)
+from ._errors import (ChangeWarning, ConfigError, ConfigWarning, InvalidInputError,
+                      UnitWarning, from_status, orthonormal_hint, status_name, warn_at_caller)
 from ._fielddoc import documented
 
 __all__ = [
@@ -599,7 +599,9 @@ class Calibrator:
     alpha_deg         rule 1: min angle between the rotation axes of successive selected
                       motions, degrees in [0, 90]
     beta_deg          rule 2: min rotation angle of a motion, degrees in [0, 180]
-    max_translation   rule 3: max translation norm of a robot motion, metres (> 0)
+    max_translation   rule 3: max translation norm of a robot motion, metres (> 0);
+                      fused mode's gate tests only motions within it too (poses in
+                      millimetres need it in millimetres: 2000)
     search_cap        samples searched for one motion before the search restarts (>= 1)
     orthonormal_tol   input rotations farther than this from orthonormal are rejected,
                       nearer ones re-orthonormalised; [0, 0.1]
@@ -787,6 +789,7 @@ class Calibrator:
             raise
         pa = ffi.from_buffer("axxb_tf *", a)
         pb = ffi.from_buffer("axxb_tf *", b)
+        before = self._changes()
         status = lib.axxb_push(self._c, pa, pb, self._result)
         if status != lib.AXXB_OK:  # pragma: no cover - _check_sample made C's checks
             self._last = None
@@ -797,9 +800,37 @@ class Calibrator:
         self._last = _push_result(r)
         self._pushed(int(r.sample), 1, None if t_value is None else [t_value],
                      int(r.estimate.sample))
+        self._say_changes(before, r.estimate)
         if r.calibrated:
             return self._estimate_from(r.estimate)
         return None
+
+    def _changes(self) -> Tuple[int, int]:
+        """(stream_changes, x_changes) of the current estimate."""
+        e = self._current()
+        return int(e.stream_changes), int(e.x_changes)
+
+    def _say_changes(self, before: Tuple[int, int], e: Any) -> None:
+        """A ChangeWarning when the change watch called changes since before (_changes):
+        the estimate starts again from them, and the samples before are in none later
+        (calibrate_hand_eye's X, say, is of the new segment's samples only)."""
+        n = int(e.stream_changes) - before[0]
+        if n <= 0:
+            return
+        dx = int(e.x_changes) - before[1]
+        start = int(e.segment_start)
+        why = "X no longer fits them: the camera moved?" if dx == n else \
+            "X still fits them: the target or the base frame moved?" if dx == 0 else \
+            f"X no longer fits the samples after {dx} of them"
+        what = "the stream changed" if n == 1 else f"the stream changed {n} times, the last"
+        self._change_said(
+            f"{what}: the {lib.AXXB_WATCH_CAP} samples the gate rejected last (from sample "
+            f"{start} on) agree with one another, not with the samples before ({why}); "
+            "calibrating again from them, no estimate until they make one", start, dx > 0)
+
+    def _change_said(self, text: str, segment_start: int, x_changed: bool) -> None:
+        # calibrate_file says it at the line instead, as the CLI (an instance attribute)
+        warn_at_caller(ChangeWarning(text, segment_start, x_changed))
 
     def _pushed(self, first: int, n: int, ts: Optional[Sequence[float]],
                 est_sample: int) -> None:
@@ -864,6 +895,7 @@ class Calibrator:
             self._refused()  # these samples are lost to a chain of motions
             raise
         first = self.samples + 1
+        before = self._changes()
         last_cal = ffi.new("int64_t *")
         cal_est = ffi.new("axxb_estimate *")
         err = ffi.new("axxb_status *")
@@ -877,6 +909,7 @@ class Calibrator:
             self._last = _push_result(self._result)
         # before a raise too: the samples before a bad one went in, with their t
         self._pushed(first, int(done), ts, int(self._current().sample))
+        self._say_changes(before, self._est[0])
         if err[0] != lib.AXXB_OK:
             self._last = None
             self._invalid += 1
@@ -1180,20 +1213,27 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     return est
 
 
+def unit_hint(est: Estimate, config: Mapping[str, Any], span: float) -> Optional[str]:
+    """The CLI's unit hint (tools/axxb.c unit_hint), in its words, when a batch ends
+    without an estimate and the robot's positions span over 10x max_translation (every
+    motion refused by its length, as poses in millimetres with d in metres make it)."""
+    d = float(config["max_translation"])
+    if est.ok or config["mode"] == "traditional" or not span > 10.0 * d:
+        return None
+    return (f"the robot's positions span {span:g} (in the poses' unit), and motions longer "
+            f"than max_translation={d:g} are not used: if the poses are in millimetres, pass "
+            f"max_translation={d * 1000.0:g}")
+
+
 def warn_if_units_look_wrong(est: Estimate, config: Mapping[str, Any], span: float) -> None:
-    """A UnitWarning when a batch ends without an estimate and the robot's positions
-    span over 10x max_translation, or inconsistent when the rotations fit and no X fits
-    the translations: the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in its
+    """A UnitWarning of unit_hint, or when inconsistent with no X that fits the
+    translations: the CLI's hints (tools/axxb.c, unit_hint and scale_hint), in its
     words."""
     if est.contradiction == "translations":
         warn_at_caller(UnitWarning(
             "no X fits these poses: if the camera's translations are in another unit than "
             "the robot's (millimetres against metres), unknown_scale=True fits it; else "
             "check the mount and that no pose is inverted"))
-    d = float(config["max_translation"])
-    if est.ok or config["mode"] == "traditional" or not span > 10.0 * d:
-        return
-    warn_at_caller(UnitWarning(
-        f"the robot's positions span {span:g} (in the poses' unit), and motions longer "
-        f"than max_translation={d:g} are not used: if the poses are in millimetres, pass "
-        f"max_translation={d * 1000.0:g}"))
+    hint = unit_hint(est, config, span)
+    if hint is not None:
+        warn_at_caller(UnitWarning(hint))

@@ -189,6 +189,24 @@ class ConfigWarning(UserWarning):
     default passed from one left out)."""
 
 
+class ChangeWarning(UserWarning):
+    """The change watch (fused mode, camera poses) called a change of the stream: the
+    last samples the gate rejected agree with one another and not with the samples
+    before it (the camera moved on its mount, or the target or the robot's base did).
+    The calibrator calibrates again from them: the samples before segment_start are in
+    no later estimate. Attributes: segment_start, the first sample of the new segment,
+    and x_changed, whether X no longer fits them. The CLI says the same on stderr, and
+    calibrate_file says it as a StreamWarning at the line, as the CLI does."""
+
+    def __init__(self, message: str, segment_start: int, x_changed: bool) -> None:
+        super().__init__(message)
+        self.segment_start = segment_start
+        self.x_changed = x_changed
+
+    def __reduce__(self) -> Any:
+        return (type(self), (str(self), self.segment_start, self.x_changed), self.__dict__)
+
+
 class UnitWarning(UserWarning):
     """A batch gave no estimate from a robot whose positions span far more than
     max_translation (rule 3's d, a length in the poses' unit): most likely poses in

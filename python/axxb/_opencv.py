@@ -14,7 +14,7 @@ import numpy as np
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
-from ._core import DEFAULTS, MODES, Estimate, calibrate, check_keywords
+from ._core import DEFAULTS, MODES, Estimate, calibrate, check_keywords, unit_hint
 from ._errors import (DegenerateError, InvalidInputError, from_status, orthonormal_hint,
                       status_code, strerror)
 
@@ -186,8 +186,10 @@ _HINTS = {
 }
 #: inconsistent, by Estimate.contradiction: which poses contradict AX = XB.
 _CONTRADICTION_HINTS = {
-    "rotations": "no X fits the rotations: check the mount (eye-in-hand: R_gripper2base, "
-                 "R_target2cam as OpenCV defines them) and that no transform is inverted",
+    "rotations": "no X fits the rotations: for a camera fixed beside the robot pass "
+                 "base2gripper (the inverse robot poses) where gripper2base goes, as OpenCV "
+                 "documents (mount= does not change what is passed); else check that no "
+                 "transform is inverted",
     "translations": "the rotations fit and the translations do not: check that "
                     "t_target2cam and t_gripper2base are in one unit (metres both, or pass "
                     "unknown_scale=True), and, every rotation being about one axis, the "
@@ -205,6 +207,9 @@ _NO_TURN_HINT = ("no two robot poses differ by gate_beta_deg ({beta:g} deg) of r
                  "rotate the robot between poses, or pass gate_sigmas=0 to use them untested")
 _SELECTION_HINT = ("too few poses, or no motion pair passing the selection rules; try more "
                    "varied rotations, smaller alpha_deg/beta_deg, or mode='traditional'")
+_FUSED_FEW_HINT = ("the outlier gate accepted {accepted} of the poses, too few to fix X: add "
+                   "poses with more varied rotations (motions of gate_beta_deg, {beta:g} deg, "
+                   "or more are the ones it tests), or pass gate_sigmas=0 to use them untested")
 
 
 def _user_names(e: InvalidInputError, poses: Dict[str, np.ndarray],
@@ -246,20 +251,26 @@ def _largest_turn_deg(T_bg: np.ndarray) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, (float(traces.min()) - 1.0) / 2.0))))
 
 
-def _degenerate(est: Estimate, n: int, repeats: int = 0,
-                no_turn_beta_deg: Optional[float] = None) -> DegenerateError:
-    """no_turn_beta_deg: gate_beta_deg, when no two robot poses turn by that much."""
+def _degenerate(est: Estimate, n: int, config: Dict[str, Any], span: float, repeats: int = 0,
+                no_turn: bool = False) -> DegenerateError:
+    """config: the Calibrator's; span: the largest extent of the robot's positions;
+    no_turn: no two robot poses turn by gate_beta_deg."""
     code = status_code(est.status)
+    unit = unit_hint(est, config, span)
     if n < 3:
         hint = "at least three poses are needed"
+    elif unit is not None:  # every motion refused by its length: the cause, said first
+        hint = unit
     elif est.status == "too_few_motions" and est.mode == "fused" and n - repeats < 3:
         hint = (f"{repeats} of the {n} poses repeat the one before, bit for bit: the robot "
                 "and the camera did not move between them")
     elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted \
-            and no_turn_beta_deg is not None:
-        hint = _NO_TURN_HINT.format(beta=no_turn_beta_deg, ring=int(lib.AXXB_RING_CAP))
+            and no_turn:
+        hint = _NO_TURN_HINT.format(beta=config["gate_beta_deg"], ring=int(lib.AXXB_RING_CAP))
     elif est.status == "too_few_motions" and est.mode == "fused" and not est.samples_accepted:
         hint = _GATE_HINT
+    elif est.status == "too_few_motions" and est.mode == "fused":
+        hint = _FUSED_FEW_HINT.format(accepted=est.samples_accepted, beta=config["gate_beta_deg"])
     elif est.status == "inconsistent":
         hint = _CONTRADICTION_HINTS[est.contradiction].format(
             rejected=est.rejected_screw + est.rejected_residual, accepted=est.samples_accepted)
@@ -300,7 +311,10 @@ def calibrate_hand_eye(
     60-pose recordings): pass mount="eye-to-hand" for a fixed camera's model.
 
     The estimate is calibrate's: the fused online run, refined by maximum likelihood
-    over every pose (batch_refine as for calibrate; False: the online estimate alone).
+    over every pose (batch_refine as for calibrate; False: the online estimate alone)
+    since the last change of the recording, if the change watch called one (the camera
+    moved on the gripper, or the target moved: a ChangeWarning says from which pose on;
+    the poses before it are then in no part of X).
 
     config: the keywords of axxb.Calibrator (mode, alpha_deg, beta_deg, ...). There is no
     OpenCV method: passing it, as method= or as a fifth positional argument, raises
@@ -360,9 +374,10 @@ def calibrate_hand_eye(
         tol = config.get("orthonormal_tol", DEFAULTS["orthonormal_tol"])
         raise _user_names(e, {"T_base_gripper": T_bg, "T_camera_target": T_ct}, tol) from None
     if not est.ok:
-        beta = float(config.get("gate_beta_deg", DEFAULTS["gate_beta_deg"]))
+        settings = {**DEFAULTS, **config}
         no_turn = (est.status == "too_few_motions" and not est.samples_accepted and
-                   _largest_turn_deg(T_bg) < beta)
-        raise _degenerate(est, T_bg.shape[0], _repeats(T_bg, T_ct), beta if no_turn else None)
+                   _largest_turn_deg(T_bg) < float(settings["gate_beta_deg"]))
+        span = float(np.ptp(T_bg[:, :3, 3], axis=0).max()) if len(T_bg) else 0.0
+        raise _degenerate(est, T_bg.shape[0], settings, span, _repeats(T_bg, T_ct), no_turn)
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()

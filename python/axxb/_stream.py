@@ -513,7 +513,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
     eye-to-hand (ignored); with mount="auto", a header before the first sample that
     names another mount than an earlier one (the later one counts); and a header that
     contradicts the mount in use (after the first sample, or any header when mount= is
-    given).
+    given). So does a change of the stream the change watch calls ("warning: the stream
+    changed: ...", at the line of the sample that called it; a Calibrator says it as a
+    ChangeWarning): the final estimate is then of the samples from segment_start on.
     """
     check_keywords("calibrate_file", config)
     batch_refine = batch_refine_wanted(batch_refine, config)
@@ -545,6 +547,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             if cal is None:  # the mount is final at the first sample accepted
                 probe._check_sample(a, b, t)
                 cal = Calibrator(mount=chooser.final(), **config)
+                # a change is said at its line, as the CLI says it
+                cal._change_said = lambda text, *_: _header_warning(  # type: ignore
+                    reader.name, lineno, text)
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
             report(reader.name, lineno, _refusal(e, a, b), e.code)  # the chain broke

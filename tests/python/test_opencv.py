@@ -270,7 +270,9 @@ def test_contradiction_says_which_data_contradict_ax_xb(rng, mount):
     est = axxb.calibrate(A, B, mount=other)
     assert est.status == "inconsistent" and est.contradiction == "rotations"
     assert est.residual_rot_rad > axxb._lib.AXXB_INCONSISTENT_ROT_RAD
-    with pytest.raises(axxb.DegenerateError, match="no X fits the rotations: check the mount"):
+    # mount= does not change what calibrate_hand_eye is passed: the hint says what does
+    with pytest.raises(axxb.DegenerateError, match="no X fits the rotations: for a camera "
+                       "fixed beside the robot pass base2gripper .*mount= does not change"):
         axxb.calibrate_hand_eye(*opencv_inputs(A, B, other), mount=other)
     B = np.array(B, copy=True)
     B[12:] = make_data(rng, 28, mount)[2]  # another X, another target: outliers
@@ -282,6 +284,34 @@ def test_contradiction_says_which_data_contradict_ax_xb(rng, mount):
                        f"the poses and accepted {est.samples_accepted}: mostly outliers"):
         axxb.calibrate_hand_eye(*opencv_inputs(A, B, mount), mount=mount)
     assert axxb.calibrate(*_one_joint(rng)).contradiction is None  # parallel_axes
+
+
+def test_poses_in_millimetres_name_max_translation(rng):
+    """Every motion of a recording in millimetres is longer than max_translation (2 m):
+    the error names that keyword (its advice was gate_sigmas=0, which turns the outlier
+    gate off), and the value it gives works."""
+    X, A, B = make_data(rng, 40, rot_noise=1e-3, trans_noise=1e-3)
+    A, B = np.array(A), np.array(B)
+    A[:, :3, 3] *= 1000.0
+    B[:, :3, 3] *= 1000.0
+    inputs = opencv_inputs(A, B, "eye-in-hand")
+    with pytest.warns(axxb.UnitWarning), pytest.raises(
+            axxb.DegenerateError, match=r"too_few_motions \(the robot's positions span .* "
+            r"if the poses are in millimetres, pass max_translation=2000\)"):
+        axxb.calibrate_hand_eye(*inputs)
+    R, t = axxb.calibrate_hand_eye(*inputs, max_translation=2000)
+    assert np.linalg.norm(t.ravel() - 1000.0 * X[:3, 3]) < 5.0  # mm
+
+
+def test_fused_too_few_names_what_fused_reads(rng):
+    """Ten poses turning by under 10 degrees: two accepted. The hint names gate_beta_deg
+    and gate_sigmas (fused mode's), not alpha_deg/beta_deg (the paper's, ignored here)."""
+    X, A, B = make_data(np.random.default_rng(106), 10, max_angle=np.radians(10),
+                        rot_noise=5e-4, trans_noise=5e-4)
+    with pytest.raises(axxb.DegenerateError) as e:
+        axxb.calibrate_hand_eye(*opencv_inputs(A, B, "eye-in-hand"))
+    assert "the outlier gate accepted 2 of the poses, too few" in str(e.value)
+    assert "gate_beta_deg, 10 deg" in str(e.value) and "alpha_deg" not in str(e.value)
 
 
 def test_a_robot_that_never_moved_is_said_so(rng):

@@ -211,7 +211,7 @@ def test_sources_path_file_binary_iterable(tmp_path, rng):
         got1 = [s.T_camera_target for s in axxb.read_stream(f)]
     with open(p, "rb") as f:
         got2 = [s.T_camera_target for s in axxb.read_stream(f)]
-    got3 = [s.T_camera_target for s in axxb.read_stream(io.StringIO("\n".join(lines)))]
+    got3 = [s.T_camera_target for s in axxb.read_stream(io.StringIO("\n".join(lines) + "\n"))]
     got4 = [s.T_camera_target for s in axxb.read_stream(lines)]
     got5 = [s.T_camera_target for s in axxb.read_stream(str(p))]
     for got in (got1, got2, got3, got4, got5):
