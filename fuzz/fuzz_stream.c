@@ -15,6 +15,8 @@
  *     sequence: incremental equals one-shot);
  *   - a header's value (stream_comment_value) starts within its line, and the same
  *     whatever the read sizes;
+ *   - a line quoted as a name (stream_quote_name) fits its buffer and is well-formed
+ *     UTF-8 with no control, C1 control, line separator or bidirectional override;
  *   - a calibration is always a finite rigid transform.
  */
 #include <stdint.h>
@@ -64,6 +66,30 @@ static uint64_t header(uint64_t h, const char *line, size_t len) {
     return h;
 }
 
+/* stream_quote_name's promise, on any bytes: within 4 n + 8, and nothing a terminal would
+ * act on or show as other than it is. */
+static void quoted_name(const char *line, size_t len) {
+    static char q[4 * STREAM_MAX_LINE + 8];
+    const unsigned char *p = (const unsigned char *)stream_quote_name(q, line, len);
+    size_t n = strlen(q), i, k;
+    if (n > 4 * len + 8) abort();
+    for (i = 0; i < n; i += k) {
+        unsigned long cp;
+        k = p[i] < 0x80 ? 1 : p[i] >= 0xc2 && p[i] <= 0xdf ? 2 : p[i] >= 0xe0 && p[i] <= 0xef ? 3
+            : p[i] >= 0xf0 && p[i] <= 0xf4 ? 4 : 0;
+        if (k == 0 || i + k > n) abort();
+        cp = k == 1 ? p[i] : p[i] & (0x7fu >> k);
+        for (size_t j = 1; j < k; j++) {
+            if ((p[i + j] & 0xc0) != 0x80) abort();
+            cp = cp << 6 | (p[i + j] & 0x3fu);
+        }
+        if (cp < 0x20 || (cp >= 0x7f && cp < 0xa0) || cp == 0x2028 || cp == 0x2029 ||
+            (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069) ||
+            (cp >= 0xd800 && cp <= 0xdfff) || cp > 0x10ffff)
+            abort();
+    }
+}
+
 /* Reads the whole stream with reads of `chunk` bytes, pushing samples when c is not
  * NULL. Returns a hash of the sequence of events and lines. */
 static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout layout,
@@ -90,6 +116,7 @@ static uint64_t run(const uint8_t *data, size_t size, size_t chunk, pose_layout 
         h = fnv(h, &rd.no_line_end, sizeof rd.no_line_end);
         if (ev == STREAM_LONG_LINE) h = fnv(h, &rd.cut, sizeof rd.cut);
         h = header(h, line, len);
+        quoted_name(line, len);
         if (ev != STREAM_LINE || c == NULL) continue;
         if (stream_parse(line, len, v, &n, &where, &tok, &tok_len) != STREAM_NUMBERS) continue;
         if (n != pose_layout_fields(layout)) continue;
