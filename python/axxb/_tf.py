@@ -32,6 +32,8 @@ def _out() -> Tuple[np.ndarray, Any]:
 
 #: The C library's range of axxb_tf_check's orthonormal_tol (axxb.h), as axxb_config's.
 MAX_ORTHONORMAL_TOL = 0.1
+#: The default orthonormal_tol (AXXB_DEFAULT_ORTHONORMAL_TOL), the Calibrator's too.
+DEFAULT_ORTHONORMAL_TOL: float = float(lib.AXXB_DEFAULT_ORTHONORMAL_TOL)
 
 
 def _tolerance(name: str, value: Any, hi: float) -> float:
@@ -92,7 +94,7 @@ def from_rvec(t: Any, rvec: Any) -> np.ndarray:
     return T
 
 
-def check_pose(T: Any, orthonormal_tol: float = float(lib.AXXB_DEFAULT_ORTHONORMAL_TOL),
+def check_pose(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL,
                name: str = "T") -> np.ndarray:
     """T as a checked 4x4 rigid transform (axxb_tf_check); InvalidInputError if not.
     orthonormal_tol: the largest entry of R^T R - I accepted, in [0, 0.1] (ConfigError
@@ -106,9 +108,10 @@ def check_pose(T: Any, orthonormal_tol: float = float(lib.AXXB_DEFAULT_ORTHONORM
     return a
 
 
-def _split_pose(T: Any, c_function: Any, n: int) -> Tuple[np.ndarray, np.ndarray]:
+def _split_pose(T: Any, c_function: Any, n: int,
+                orthonormal_tol: float) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), v (n,)) written by a C function f(t, v, T) on a checked rigid T."""
-    a = check_pose(T)
+    a = check_pose(T, orthonormal_tol)
     t, v = np.empty(3), np.empty(n)
     c_function(ffi.from_buffer("double[]", t, require_writable=True),
                ffi.from_buffer("double[]", v, require_writable=True),
@@ -116,12 +119,17 @@ def _split_pose(T: Any, c_function: Any, n: int) -> Tuple[np.ndarray, np.ndarray
     return t, v
 
 
-def to_quat(T: Any) -> Tuple[np.ndarray, np.ndarray]:
-    """(t (3,), q (4,) = qx qy qz qw with qw >= 0) of a rigid 4x4 transform."""
-    return _split_pose(T, lib.axxb_tf_to_quat, 4)
+def to_quat(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL
+            ) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (3,), q (4,) = qx qy qz qw with qw >= 0) of a rigid 4x4 transform, checked
+    as check_pose checks it (orthonormal_tol as there: a pose printed to 6 decimals
+    needs about 1e-4)."""
+    return _split_pose(T, lib.axxb_tf_to_quat, 4, orthonormal_tol)
 
 
-def to_rvec(T: Any) -> Tuple[np.ndarray, np.ndarray]:
-    """(t (3,), rvec (3,), |rvec| in [0, pi]) of a rigid 4x4 transform."""
-    return _split_pose(T, lib.axxb_tf_to_rvec, 3)
+def to_rvec(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL
+            ) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (3,), rvec (3,), |rvec| in [0, pi]) of a rigid 4x4 transform, checked as
+    to_quat checks it."""
+    return _split_pose(T, lib.axxb_tf_to_rvec, 3, orthonormal_tol)
 

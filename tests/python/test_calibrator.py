@@ -655,6 +655,37 @@ def test_not_orthonormal_errors_hint_at_orthonormal_tol(rng):
     assert str(ei.value) == "T_base_gripper: rotation block is not orthonormal within tolerance"
 
 
+@pytest.mark.parametrize("function", [axxb.check_pose, axxb.to_quat, axxb.to_rvec])
+def test_pose_functions_take_the_orthonormal_tol_their_hint_names(rng, function):
+    """to_quat and to_rvec refused a pose printed to 6 decimals with a hint to pass
+    orthonormal_tol=1e-4, a keyword they did not take (TypeError)."""
+    import inspect
+    import re
+
+    X, A, B = make_data(rng, 12)
+    rounded = np.round(A, 6)
+    bad = next(T for T in rounded if not _passes_check(T))
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        function(bad)
+    assert ei.value.status == "not_orthonormal" and ei.value.argument == "T"
+    keyword, value = re.search(r"e\.g\. (\w+)=([0-9.e-]+)\)$", str(ei.value)).groups()
+    parameter = inspect.signature(function).parameters[keyword]
+    assert parameter.default == axxb.DEFAULTS[keyword]
+    function(bad, **{keyword: float(value)})
+    for wrong in (0.2, -1.0, "1e-4", True):
+        with pytest.raises(axxb.ConfigError) as ei:
+            function(A[0], orthonormal_tol=wrong)
+        assert ei.value.argument == "orthonormal_tol"
+
+
+def _passes_check(T):
+    try:
+        axxb.check_pose(T)
+    except axxb.InvalidInputError:
+        return False
+    return True
+
+
 @pytest.mark.parametrize("mount", axxb.MOUNTS)
 def test_samples_written_many_times_are_repeats_and_change_nothing(rng, mount):
     """A logger holding its last value while the robot dwells: in fused mode every copy
