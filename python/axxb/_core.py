@@ -1,6 +1,7 @@
 """The calibrator, its estimate, and the batch entry point calibrate()."""
 from __future__ import annotations
 
+import copy
 import functools
 import math
 import numbers
@@ -636,8 +637,9 @@ class Calibrator:
     the error and continue.
 
     copy.copy, copy.deepcopy and pickle give an independent calibrator in the same
-    state, which goes on bit for bit as the original would (a pickle loads only into a
-    build of axxb with the same C layout: ValueError otherwise).
+    state, of the same class and with a subclass's attributes, which goes on bit for bit
+    as the original would (a pickle loads only into a build of axxb with the same C
+    layout: ValueError otherwise).
 
     Not thread-safe: use one Calibrator per thread, or a lock.
     """
@@ -702,23 +704,32 @@ class Calibrator:
     # bit-identically), so a copy is a new allocation with the same bytes.
     def __copy__(self) -> "Calibrator":
         """An independent calibrator in the same state: the C state is copied (not
-        shared), so each goes on, or is reset, without the other."""
-        new = Calibrator.__new__(Calibrator)
+        shared), so each goes on, or is reset, without the other. A subclass's own
+        attributes are shared, as copy.copy shares them."""
+        new = type(self).__new__(type(self))
         new.__setstate__(self.__getstate__())
         return new
 
     def __deepcopy__(self, memo: Dict[int, Any]) -> "Calibrator":
-        return self.__copy__()  # nothing is shared: the copy is already deep
+        new = type(self).__new__(type(self))
+        memo[id(self)] = new  # an attribute that refers back to self
+        state = self.__getstate__()
+        state["attributes"] = copy.deepcopy(state["attributes"], memo)
+        new.__setstate__(state)
+        return new
 
     def __getstate__(self) -> Dict[str, Any]:
-        """The pickled state: the settings, the bytes of the C calibrator, and the
-        layout they were made by (sizeof(axxb_calib), version, ring capacity)."""
+        """The pickled state: the settings, the bytes of the C calibrator, the layout
+        they were made by (sizeof(axxb_calib), version, ring capacity), and a
+        subclass's own attributes."""
         return {
             "layout": _c_layout(),
             "settings": dict(self._settings),
             "c": bytes(ffi.buffer(self._c)),
             "python": (self._last, self._push_t, self._est_t, list(self._counts),
                        self._invalid),
+            "attributes": {k: v for k, v in self.__dict__.items()
+                           if k not in _CALIBRATOR_ATTRIBUTES},
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
@@ -748,6 +759,7 @@ class Calibrator:
         last, self._push_t, self._est_t, counts, self._invalid = state["python"]
         self._last = last
         self._counts = list(counts)
+        self.__dict__.update(state.get("attributes", {}))
 
     # ---- configuration ------------------------------------------------------------
     @property
@@ -1061,6 +1073,11 @@ class Calibrator:
         """Forget every sample and estimate; keep the configuration."""
         lib.axxb_reset(self._c)
         self._clear_python_state()
+
+
+#: What a Calibrator itself keeps (the C state, unpicklable, and its Python mirror), read
+#: from one: every other attribute is a subclass's, copied and pickled as it is.
+_CALIBRATOR_ATTRIBUTES = frozenset(vars(Calibrator()))
 
 
 def _time(t: Any) -> Optional[float]:

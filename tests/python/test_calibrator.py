@@ -570,6 +570,33 @@ def test_a_copy_is_independent_and_goes_on_bit_for_bit(rng, how, mode):
     assert _continue(c, A[25:], B[25:], t[25:]) == expected
 
 
+class _LabelledCalibrator(axxb.Calibrator):  # module level: pickle finds it by name
+    def label(self):
+        return f"cell {self.cell}"
+
+
+@pytest.mark.parametrize("how", ["copy", "deepcopy", "pickle"])
+def test_a_subclass_copies_to_itself_with_its_attributes(rng, how):
+    """Copies were built as a base Calibrator, and every copy lost the subclass's
+    attributes."""
+    import copy
+    import pickle
+
+    X, A, B = make_data(rng, 12)
+    c = _LabelledCalibrator(mode="paper")
+    c.cell, c.log = 3, ["started"]
+    c.push_many(A, B)
+    dup = {"copy": copy.copy, "deepcopy": copy.deepcopy,
+           "pickle": lambda x: pickle.loads(pickle.dumps(x))}[how](c)
+    assert type(dup) is _LabelledCalibrator and dup.label() == "cell 3"
+    assert dup.log == ["started"] and (dup.log is c.log) == (how == "copy")
+    assert dup.config == c.config and dup.samples == 12 and dup._c != c._c
+    assert bits(dup.estimate.X).tobytes() == bits(c.estimate.X).tobytes()
+    c.me = c  # a cycle: deepcopy's memo makes it the copy's own
+    deep = copy.deepcopy(c)
+    assert deep.me is deep
+
+
 def test_a_pickle_of_another_build_is_refused():
     state = axxb.Calibrator().__getstate__()
     size, version, ring = state["layout"]
