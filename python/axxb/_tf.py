@@ -17,10 +17,12 @@ __all__ = ["DEFAULT_QUAT_TOL", "from_quat", "to_quat", "from_rvec", "to_rvec", "
 DEFAULT_QUAT_TOL: float = float(lib.AXXB_DEFAULT_QUATERNION_TOL)
 
 
-def _vec(name: str, a: Any, n: int) -> np.ndarray:
+def _vec(name: str, a: Any, n: int, flat: bool = False) -> np.ndarray:
+    """a as n numbers: a row or a column too (OpenCV's 3x1 vectors) unless flat."""
     arr = as_real_array(name, a)
-    if arr.size != n or arr.ndim > 2:
-        raise InvalidInputError(f"{name}: expected {n} numbers, got shape {arr.shape}",
+    if arr.size != n or arr.ndim > 2 or (flat and arr.shape != (n,)):
+        expected = f"{n} numbers, shape ({n},)" if flat else f"{n} numbers"
+        raise InvalidInputError(f"{name}: expected {expected}, got shape {arr.shape}",
                                 argument=name)
     return np.ascontiguousarray(arr.reshape(n))
 
@@ -61,11 +63,12 @@ def check_orthonormal_tol(orthonormal_tol: Any) -> float:
 
 
 def from_quat(t: Any, q: Any, quat_tol: float = DEFAULT_QUAT_TOL) -> np.ndarray:
-    """4x4 transform from a translation t (3) and a quaternion q = (qx, qy, qz, qw).
+    """4x4 transform from a translation t (3) and a quaternion q = (qx, qy, qz, qw),
+    shape (4,).
     A quaternion within quat_tol of unit norm is normalised; farther off raises
     InvalidInputError (status not_unit_quaternion); NaN/Inf raise (status nonfinite)."""
     tol = check_quat_tol(quat_tol)
-    tv, qv = _vec("t", t, 3), _vec("q", q, 4)
+    tv, qv = _vec("t", t, 3), _vec("q", q, 4, flat=True)  # a 2x2 q is no quaternion
     T, p = _out()
     s = lib.axxb_tf_from_quat(p, ffi.from_buffer("double[]", tv), ffi.from_buffer("double[]", qv),
                               tol)

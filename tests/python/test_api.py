@@ -192,6 +192,19 @@ def test_from_quat_tolerance():
         axxb.from_quat([1, 2], [0, 0, 0, 1])
 
 
+@pytest.mark.parametrize("q", [[[0, 0], [0, 1]], [[0], [0], [0], [1]], [[0, 0, 0, 1]],
+                               np.eye(2)])
+def test_from_quat_takes_a_quaternion_of_shape_4_only(q):
+    """A 2x2 q was read as (qx, qy, qz, qw), as any 4 numbers were."""
+    with pytest.raises(axxb.InvalidInputError, match=r"^q: expected 4 numbers, shape \(4,\), "
+                                                     r"got shape \(") as ei:
+        axxb.from_quat([0, 0, 0], q)
+    assert ei.value.argument == "q"
+    # t and rvec keep OpenCV's 3x1 and 1x3 forms
+    np.testing.assert_array_equal(axxb.from_quat([[1], [2], [3]], [0, 0, 0, 1])[:3, 3],
+                                  [1, 2, 3])
+
+
 def test_defaults_are_read_only_and_cannot_change_a_keyword():
     """The review's sugg_defaults_mutable: DEFAULTS["beta_deg"] = 20 made beta_deg=20 run
     with the C default 30 deg."""
