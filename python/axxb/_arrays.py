@@ -30,9 +30,23 @@ def real_scalar(value: Any) -> Optional[float]:
         return math.inf if value > 0 else -math.inf
 
 
-def as_real_array(name: str, a: Any) -> np.ndarray:
+def _bool_at(a: Any) -> Optional[Tuple[int, ...]]:
+    """Where the first bool (or array of bools) is inside the lists and tuples of a, or
+    None: numpy converts it silently when floats stand beside it."""
+    if isinstance(a, (bool, np.bool_)) or (isinstance(a, np.ndarray) and a.dtype.kind == "b"):
+        return ()
+    if isinstance(a, (list, tuple)):
+        for i, item in enumerate(a):
+            inner = _bool_at(item)
+            if inner is not None:
+                return (i, *inner)
+    return None
+
+
+def as_real_array(name: str, a: Any, batch: bool = False) -> np.ndarray:
     """a as a float64 ndarray; InvalidInputError unless it holds real numbers (int or
-    float; not bool, complex, str or object)."""
+    float; not bool, complex, str or object, nor a bool in a list of numbers). With
+    batch, the first axis is the sample index, set as the error's index."""
     try:
         arr = np.asarray(a)
     except (ValueError, TypeError) as e:  # ragged nested sequences
@@ -46,6 +60,10 @@ def as_real_array(name: str, a: Any) -> np.ndarray:
         raise InvalidInputError(
             f"{name}: expected real numbers, got an array of dtype {arr.dtype}", argument=name
         )
+    where = _bool_at(a) if isinstance(a, (list, tuple)) else None
+    if where is not None:
+        raise InvalidInputError(f"{name}{_index_str(where)}: expected real numbers, got bool",
+                                argument=name, index=where[0] if batch else None)
     # ascontiguousarray makes a 0-d array 1-d: keep the shape, so that a scalar is
     # reported (and refused) as the scalar it is
     return np.ascontiguousarray(arr, dtype=np.float64).reshape(arr.shape)
@@ -88,7 +106,7 @@ def as_poses(name: str, a: Any, n: Optional[int] = None) -> np.ndarray:
     """A batch of 4x4 transforms, shape (N, 4, 4), C-contiguous float64, finite. A single
     4x4 is not accepted here (say [T] for a batch of one); an empty list is the batch of
     none."""
-    arr = as_real_array(name, a)
+    arr = as_real_array(name, a, batch=True)
     if arr.shape == (0,):  # an empty list: the empty batch, as np.empty((0, 4, 4)) is
         arr = arr.reshape(0, 4, 4)
     if arr.ndim != 3 or arr.shape[1:] != (4, 4):

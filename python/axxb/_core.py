@@ -1101,7 +1101,7 @@ def _times(t: Any, n: int) -> Optional[np.ndarray]:
     """N time stamps for push_many, as _time checks one, or None."""
     if t is None:
         return None
-    ts = as_real_array("t", t)
+    ts = as_real_array("t", t, batch=True)
     if ts.shape != (n,):
         raise InvalidInputError(f"t: expected {n} time stamps, got shape {ts.shape}",
                                 argument="t")

@@ -276,6 +276,43 @@ def test_push_validates_shape_and_dtype(value, match):
     assert c.samples == 0
 
 
+def test_a_bool_among_numbers_in_a_list_is_refused_by_name_and_index(rng):
+    """numpy makes [float array, bool array] a float array: the bool, documented as
+    refused, went in as 1.0 and 0.0."""
+    X, A, B = make_data(rng, 5)
+    with_bool = list(A)
+    with_bool[2] = np.eye(4, dtype=bool)
+    c = axxb.Calibrator()
+    for call in (lambda: axxb.calibrate(with_bool, B), lambda: c.push_many(with_bool, B)):
+        with pytest.raises(axxb.InvalidInputError,
+                           match=r"^T_base_gripper\[2\]: expected real numbers, got bool$") as ei:
+            call()
+        assert (ei.value.argument, ei.value.index) == ("T_base_gripper", 2)
+    mixed = [B[0], B[1], B[2], B[3].tolist(), np.eye(4, dtype=int)]  # numbers alike
+    assert axxb.calibrate(A, mixed).sample >= 0
+    with pytest.raises(axxb.InvalidInputError, match=r"^t\[3\]: ") as ei:
+        c.push_many(A, B, t=[0.0, 1.0, 2.0, True, 4.0])
+    assert (ei.value.argument, ei.value.index) == ("t", 3)
+    one = A[0].tolist()
+    one[1][1] = True
+    with pytest.raises(axxb.InvalidInputError, match=r"^T_camera_target\[1\]\[1\]: ") as ei:
+        c.push(A[0], one)
+    assert (ei.value.argument, ei.value.index) == ("T_camera_target", None)
+    with pytest.raises(axxb.InvalidInputError, match=r"^q\[3\]: "):
+        axxb.from_quat([0, 0, 0], [0.0, 0.0, 0.0, True])
+    assert c.samples == 0
+
+
+@pytest.mark.xfail(strict=True, reason="_opencv._rotations reads a list through "
+                   "np.asarray before as_real_array sees it: its bools are floats by then")
+def test_calibrate_hand_eye_refuses_a_bool_rotation_in_a_list():
+    R = [np.eye(3)] * 5
+    R[1] = np.eye(3, dtype=bool)
+    with pytest.raises(axxb.InvalidInputError) as ei:
+        axxb.calibrate_hand_eye(R, [np.zeros(3)] * 5, [np.eye(3)] * 5, [np.zeros(3)] * 5)
+    assert (ei.value.argument, ei.value.index) == ("R_gripper2base", 1)
+
+
 def test_push_accepts_lists_ints_float32_and_non_contiguous(rng):
     X, A, B = make_data(rng, 12)
     ref = axxb.Calibrator()
