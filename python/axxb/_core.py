@@ -7,7 +7,7 @@ import math
 import numbers
 import struct
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
@@ -348,7 +348,8 @@ class Estimate:
     """One estimate of the hand-eye transform X, as the C library reports it.
 
     X is T_gripper_camera (eye-in-hand) or T_base_camera (eye-to-hand), a 4x4 float64
-    ndarray (row-major, metres), a copy owned by this object. It is fully determined by
+    ndarray (row-major, metres), a copy owned by this object and read-only, as its other
+    arrays are (rotation and translation are writable copies). It is fully determined by
     the data only when status == "ok" (the property ok); otherwise status names why not,
     and X holds what the data do determine (include/axxb.h, axxb_estimate.status):
 
@@ -477,6 +478,17 @@ class Estimate:
     #: its status is "ok", X, covariance and the sigmas are the refined ones; the other
     #: fields are the online run's.
     batch: Optional[BatchFit] = None
+
+    def __post_init__(self) -> None:
+        # frozen stops a field being rebound, not an array being written in place under
+        # the status and sigmas that vouch for it: a read-only view (the caller's own
+        # array, if one was passed, stays writable)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                view = value.view()
+                view.flags.writeable = False
+                object.__setattr__(self, f.name, view)
 
     @property
     def ok(self) -> bool:

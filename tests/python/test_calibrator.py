@@ -69,13 +69,28 @@ def test_estimate_before_any_calibration_is_a_placeholder():
     assert est.status == "too_few_motions"
 
 
-def test_estimate_X_is_a_copy(rng):
+def test_estimate_X_is_a_read_only_copy(rng):
+    """Estimate is frozen, but its arrays were writable: est.X[0, 0] = 99 changed an
+    estimate whose status and sigmas still vouched for it."""
     X, A, B = make_data(rng, 12)
     c = axxb.Calibrator()
     c.push_many(A, B)
     e1 = c.estimate
-    e1.X[0, 0] = 42.0
-    assert c.estimate.X[0, 0] != 42.0
+    for name in ("X", "covariance"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(e1, name)[0, 0] = 42.0
+    assert c.estimate.X[0, 0] != 42.0 and e1.X.base is not c.estimate.X.base
+    rotation, translation = e1.rotation, e1.translation  # copies to work on
+    rotation[0, 0] = translation[0] = 42.0
+    assert e1.X[0, 0] != 42.0 and e1.X[0, 3] != 42.0
+    refined = axxb.calibrate(*make_data(rng, 60, rot_noise=1e-3, trans_noise=1e-3)[1:])
+    assert refined.batch.ok and not refined.X.flags.writeable
+    assert not refined.covariance.flags.writeable
+    mine = np.eye(4)  # an Estimate made by hand: the caller's array stays its own
+    assert axxb.Estimate(X=mine, status="ok", sample=0, calibrations=0, residual_rot_rad=0.0,
+                         residual_trans_m=0.0, pair_conditioning=0.0, mount="eye-in-hand",
+                         mode="fused").X.flags.writeable is False
+    assert mine.flags.writeable
 
 
 def test_reserved_fields_are_none(rng):
@@ -521,8 +536,8 @@ def test_parallel_axes_carry_the_unobservable_axis_and_the_partial_X(rng, mount)
     # it is copied out, and None where it does not apply
     # X's rotation maps the camera's axis onto the robot's, as the truth does
     np.testing.assert_allclose(e.X[:3, :3] @ (X[:3, :3].T @ axis), axis, atol=1e-9)
-    axis[:] = 7.0
-    assert axxb.calibrate(A, B, mount=mount).unobservable_axis[2] != 7.0
+    with pytest.raises(ValueError, match="read-only"):
+        axis[:] = 7.0
     assert axxb.Calibrator().estimate.unobservable_axis is None
     X, A, B = make_data(rng, 20, mount)
     ok = axxb.calibrate(A, B, mount=mount)
