@@ -342,6 +342,10 @@ class BatchFit:
         return self.status == "ok"
 
 
+def _g3(value: Optional[float]) -> str:
+    return "None" if value is None else f"{value:.3g}"  # None: a sigma unknown
+
+
 @documented
 @dataclass(frozen=True, eq=False, repr=False)
 class Estimate:
@@ -416,10 +420,12 @@ class Estimate:
     #: when none was given, or no sample made one: sample == 0).
     t: Optional[float] = None
     #: Fused mode, status ok (None otherwise): the 6x6 covariance of X in its tangent
-    #: space X = (exp([phi]x) R, t + dt), order (phi rad, dt m).
+    #: space X = (exp([phi]x) R, t + dt), order (phi rad, dt m). None also when unknown:
+    #: an X fitted exactly by three samples (gate_sigmas=0) leaves no residual to
+    #: measure the noise by (the C library's diagonal is infinite, the CLI's sigmas null).
     covariance: Optional[np.ndarray] = field(default=None)
     #: Fused mode, status ok: the predicted RMS rotation error angle (deg) and RMS
-    #: translation error norm (m), from the covariance.
+    #: translation error norm (m), from the covariance (None when unknown, as it).
     sigma_rot_deg: Optional[float] = None
     sigma_trans_m: Optional[float] = None
     #: Fused mode: the consistency residual, medians over the motions between the
@@ -443,7 +449,8 @@ class Estimate:
     #: unknown_scale=True only (None otherwise): the camera's length unit per metre
     #: (camera translations = scale x metric ones; 0 unless ok).
     scale: Optional[float] = None
-    #: unknown_scale=True only: the scale's 1-sigma (fused mode; 0 in the others).
+    #: unknown_scale=True only: the scale's 1-sigma (fused mode; 0 in the others; None
+    #: when unknown, as covariance).
     scale_sigma: Optional[float] = None
     #: camera_input="motions" only (None otherwise): the chains of camera motions
     #: broken by a refused or lost sample.
@@ -527,11 +534,11 @@ class Estimate:
             ]))
         if self.scale is not None:  # unknown_scale, in every mode (scale_sigma: fused only)
             lines.append(f"scale={self.scale:.6g}" if self.mode != "fused" else
-                         f"scale={self.scale:.6g}, scale_sigma={self.scale_sigma:.3g}")
+                         f"scale={self.scale:.6g}, scale_sigma={_g3(self.scale_sigma)}")
         if self.mode == "fused":
             if self.ok:
-                lines.append(f"sigma_rot_deg={self.sigma_rot_deg:.3g}, "
-                             f"sigma_trans_m={self.sigma_trans_m:.3g}, "
+                lines.append(f"sigma_rot_deg={_g3(self.sigma_rot_deg)}, "
+                             f"sigma_trans_m={_g3(self.sigma_trans_m)}, "
                              f"consistency_rot_deg={self.consistency_rot_deg:.3g}, "
                              f"consistency_trans_m={self.consistency_trans_m:.3g}")
             lines.append(f"samples_accepted={self.samples_accepted}, "
@@ -1008,7 +1015,7 @@ class Calibrator:
     def _uncertainty(self, e: Any, ok: bool) -> Dict[str, Any]:
         d: Dict[str, Any] = {}
         if self._settings["unknown_scale"]:
-            d.update(scale=float(e.scale), scale_sigma=float(e.sigma_scale))
+            d.update(scale=float(e.scale), scale_sigma=_known(float(e.sigma_scale)))
         if self._settings["camera_input"] == "motions":
             d.update(chain_restarts=int(e.chain_restarts))
         if self.mode != "fused":
@@ -1026,9 +1033,10 @@ class Calibrator:
             d.update(stream_changes=int(e.stream_changes), x_changes=int(e.x_changes),
                      segment_start=int(e.segment_start))
         if ok:
-            d.update(covariance=np.array([[e.cov[i][j] for j in range(6)] for i in range(6)]),
-                     sigma_rot_deg=math.degrees(e.sigma_rot_rad),
-                     sigma_trans_m=float(e.sigma_trans_m))
+            cov = np.array([[e.cov[i][j] for j in range(6)] for i in range(6)])
+            d.update(covariance=cov if np.isfinite(cov).all() else None,
+                     sigma_rot_deg=_known(math.degrees(e.sigma_rot_rad)),
+                     sigma_trans_m=_known(float(e.sigma_trans_m)))
         return d
 
     @property
@@ -1090,6 +1098,12 @@ class Calibrator:
 #: What a Calibrator itself keeps (the C state, unpicklable, and its Python mirror), read
 #: from one: every other attribute is a subclass's, copied and pickled as it is.
 _CALIBRATOR_ATTRIBUTES = frozenset(vars(Calibrator()))
+
+
+def _known(sigma: float) -> Optional[float]:
+    """A sigma, or None where C's is infinite: an X fitted exactly (three samples, the
+    gate off) leaves no residual to measure the noise by, and the CLI's JSON says null."""
+    return sigma if math.isfinite(sigma) else None
 
 
 def _time(t: Any) -> Optional[float]:

@@ -69,6 +69,21 @@ def test_estimate_before_any_calibration_is_a_placeholder():
     assert est.status == "too_few_motions"
 
 
+@pytest.mark.parametrize("unknown_scale", [False, True])
+def test_sigmas_of_an_exact_three_sample_fit_are_unknown(rng, unknown_scale):
+    """Three samples with the gate off fit X exactly: the C library's sigmas and
+    covariance diagonal are infinite, the CLI's JSON null; Python said ok with inf."""
+    X, A, B = make_data(rng, 4)
+    e = axxb.calibrate(A[:3], B[:3], gate_sigmas=0, unknown_scale=unknown_scale)
+    assert e.ok and e.samples_accepted == 3
+    assert e.sigma_rot_deg is None and e.sigma_trans_m is None and e.covariance is None
+    assert e.scale_sigma is None and (e.scale is not None) == unknown_scale
+    assert "sigma_rot_deg=None, sigma_trans_m=None" in repr(e)
+    four = axxb.calibrate(A, B, gate_sigmas=0, unknown_scale=unknown_scale)  # a residual
+    assert np.isfinite(four.covariance).all() and four.sigma_rot_deg >= 0
+    assert four.sigma_trans_m >= 0 and (four.scale_sigma is not None) == unknown_scale
+
+
 def test_estimate_X_is_a_read_only_copy(rng):
     """Estimate is frozen, but its arrays were writable: est.X[0, 0] = 99 changed an
     estimate whose status and sigmas still vouched for it."""

@@ -236,6 +236,22 @@ def test_config_flags_match_keywords(tmp_path, rng):
     check_same(events, made, final, "eye-in-hand")
 
 
+def test_unknown_sigmas_are_null_in_the_cli_and_none_in_python(tmp_path, rng):
+    """An X fitted exactly by three samples (the gate off): no noise to measure."""
+    X, A, B = make_data(rng, 3)
+    p = tmp_path / "three.txt"
+    p.write_text("".join(" ".join("%.17g" % v for v in LAYOUT_LINE["quat"](i, a, b)) + "\n"
+                         for i, (a, b) in enumerate(zip(A, B))))
+    events, _, _ = run_cli("--mount", "eye-in-hand", "--gate-sigmas", "0", p)
+    summary = events[-1]
+    est = axxb.calibrate_file(p, mount="eye-in-hand", gate_sigmas=0)
+    assert summary["status"] == est.status == "ok"
+    assert summary["sigma_rot_rad"] is est.sigma_rot_deg is None
+    assert summary["sigma_trans_m"] is est.sigma_trans_m is None
+    assert est.covariance is None
+    assert np.array_equal(bits(np.array(summary["X"])), bits(est.X))
+
+
 def python_file_run(path, **kw):
     """calibrate_file's estimate and every warning it gave, as CLI stderr lines."""
     with warnings.catch_warnings(record=True) as w:
