@@ -36,6 +36,8 @@ Camera, Target, Detection, Detections, DetectError, InputFileError, ImageError,
 DetectWarning) are attributes of axxb too, loaded at first use: OpenCV is needed only
 by them, and `import axxb` does not load the module.
 """
+import typing as _typing
+
 from ._axxb import ffi as _ffi
 from ._axxb import lib as _lib
 from ._core import (CAMERA_INPUTS, DEFAULTS, MODES, MOUNTS, BatchFit, Calibrator, Estimate, PushResult,
@@ -55,13 +57,21 @@ _DETECT_NAMES = (
 )
 
 
-def __getattr__(name: str) -> object:
-    # PEP 562: axxb.detect (and through it OpenCV, at its first call) only when used
-    if name in _DETECT_NAMES:
-        from . import detect
+if _typing.TYPE_CHECKING:
+    # what a type checker reads of the names loaded lazily below; never run
+    from .detect import (Camera, Detection, Detections, DetectError, DetectWarning,
+                         ImageError, InputFileError, Skipped, Target, TargetPose,
+                         detect_poses, detect_target, iter_detections, load_camera,
+                         load_target, read_robot, write_stream)
+else:
+    def __getattr__(name: str) -> object:
+        # PEP 562: axxb.detect (and through it OpenCV, at its first call) only when used;
+        # hidden from type checkers, to which it would make a misspelt name an object
+        if name in _DETECT_NAMES:
+            from . import detect
 
-        return getattr(detect, name)
-    raise AttributeError(f"module 'axxb' has no attribute {name!r}")
+            return getattr(detect, name)
+        raise AttributeError(f"module 'axxb' has no attribute {name!r}")
 
 
 def __dir__() -> list:

@@ -7,14 +7,22 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any, Optional, Tuple
+from typing import Any, Optional, Tuple, Union
 
 import numpy as np
 
 from ._axxb import lib
 from ._errors import InvalidInputError, from_status
 
-__all__ = ["as_real_array", "as_pose", "as_poses", "check_finite", "real_scalar"]
+__all__ = ["as_real_array", "as_pose", "as_poses", "check_finite", "real_scalar",
+           "RealNumber", "IntNumber", "Flag"]
+
+# The annotations of what real_scalar and the integer and flag keywords take: numpy's
+# scalars too (np.float32(20), np.int64(5), np.True_), which a bare float, int or bool
+# refuses in a type checker.
+RealNumber = Union[float, np.floating, np.integer]
+IntNumber = Union[int, np.integer]
+Flag = Union[bool, np.bool_]
 
 
 def real_scalar(value: Any) -> Optional[float]:

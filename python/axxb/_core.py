@@ -12,8 +12,9 @@ from types import MappingProxyType
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ._arrays import as_pose, as_poses, as_real_array, real_scalar
+from ._arrays import Flag, IntNumber, RealNumber, as_pose, as_poses, as_real_array, real_scalar
 from ._axxb import ffi, lib
 from ._errors import (ChangeWarning, ConfigError, ConfigWarning, InvalidInputError,
                       UnitWarning, from_status, orthonormal_hint, status_name, warn_at_caller)
@@ -668,18 +669,18 @@ class Calibrator:
         *,
         mount: str = _DEFAULTS["mount"],
         mode: str = _DEFAULTS["mode"],
-        alpha_deg: float = _DEFAULTS["alpha_deg"],
-        beta_deg: float = _DEFAULTS["beta_deg"],
-        max_translation: float = _DEFAULTS["max_translation"],
-        search_cap: int = _DEFAULTS["search_cap"],
-        orthonormal_tol: float = _DEFAULTS["orthonormal_tol"],
-        min_conditioning: float = _DEFAULTS["min_conditioning"],
-        keyframe_deg: float = _DEFAULTS["keyframe_deg"],
-        gate_beta_deg: float = _DEFAULTS["gate_beta_deg"],
-        gate_sigmas: float = _DEFAULTS["gate_sigmas"],
-        refine: bool = _DEFAULTS["refine"],
+        alpha_deg: RealNumber = _DEFAULTS["alpha_deg"],
+        beta_deg: RealNumber = _DEFAULTS["beta_deg"],
+        max_translation: RealNumber = _DEFAULTS["max_translation"],
+        search_cap: IntNumber = _DEFAULTS["search_cap"],
+        orthonormal_tol: RealNumber = _DEFAULTS["orthonormal_tol"],
+        min_conditioning: RealNumber = _DEFAULTS["min_conditioning"],
+        keyframe_deg: RealNumber = _DEFAULTS["keyframe_deg"],
+        gate_beta_deg: RealNumber = _DEFAULTS["gate_beta_deg"],
+        gate_sigmas: RealNumber = _DEFAULTS["gate_sigmas"],
+        refine: Flag = _DEFAULTS["refine"],
         camera_input: str = _DEFAULTS["camera_input"],
-        unknown_scale: bool = _DEFAULTS["unknown_scale"],
+        unknown_scale: Flag = _DEFAULTS["unknown_scale"],
     ) -> None:
         settings = dict(
             mount=mount,
@@ -800,7 +801,7 @@ class Calibrator:
 
     # ---- pushing -------------------------------------------------------------------
     def push(self, T_base_gripper: Any, T_camera_target: Any,
-             t: Optional[float] = None) -> Optional[Estimate]:
+             t: Optional[RealNumber] = None) -> Optional[Estimate]:
         """Push one sample: T_base_gripper (flange in robot base) and T_camera_target
         (target in the camera, as solvePnP gives it), 4x4 rigid transforms in metres.
         t is an optional time stamp (a finite real number), carried on the estimate it
@@ -907,7 +908,7 @@ class Calibrator:
         lib.axxb_chain_break(self._c)
 
     def push_many(self, T_base_gripper: Any, T_camera_target: Any,
-                  t: Optional[Sequence[float]] = None) -> Optional[Estimate]:
+                  t: Optional[ArrayLike] = None) -> Optional[Estimate]:
         """Push N samples at once, in order: arrays of shape (N, 4, 4) (and t, if given,
         of N finite time stamps). Exactly the same as N calls of push(), in one C loop.
 
@@ -1219,7 +1220,7 @@ def batch_refine_wanted(batch_refine: Optional[bool], config: Mapping[str, Any])
 
 
 def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
-              t: Optional[Sequence[float]] = None, batch_refine: Optional[bool] = None,
+              t: Optional[ArrayLike] = None, batch_refine: Optional[bool] = None,
               **config: Any) -> Estimate:
     """Calibrate from a whole recording: T_base_gripper and T_camera_target of shape
     (N, 4, 4), t (optional) N finite time stamps; config: the keywords of Calibrator

@@ -8,9 +8,10 @@ Switching is one line:
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
@@ -283,10 +284,10 @@ def _degenerate(est: Estimate, n: int, config: Dict[str, Any], span: float, repe
 
 
 def calibrate_hand_eye(
-    R_gripper2base: Sequence[Any],
-    t_gripper2base: Sequence[Any],
-    R_target2cam: Sequence[Any],
-    t_target2cam: Sequence[Any],
+    R_gripper2base: ArrayLike,
+    t_gripper2base: ArrayLike,
+    R_target2cam: ArrayLike,
+    t_target2cam: ArrayLike,
     *opencv_args: Any,
     method: Optional[int] = None,
     batch_refine: Optional[bool] = None,

@@ -7,7 +7,7 @@ from typing import Any, Tuple
 
 import numpy as np
 
-from ._arrays import as_pose, as_real_array, real_scalar
+from ._arrays import RealNumber, as_pose, as_real_array, real_scalar
 from ._axxb import ffi, lib
 from ._errors import ConfigError, InvalidInputError, from_status, orthonormal_hint
 
@@ -62,7 +62,7 @@ def check_orthonormal_tol(orthonormal_tol: Any) -> float:
     return _tolerance("orthonormal_tol", orthonormal_tol, MAX_ORTHONORMAL_TOL)
 
 
-def from_quat(t: Any, q: Any, quat_tol: float = DEFAULT_QUAT_TOL) -> np.ndarray:
+def from_quat(t: Any, q: Any, quat_tol: RealNumber = DEFAULT_QUAT_TOL) -> np.ndarray:
     """4x4 transform from a translation t (3) and a quaternion q = (qx, qy, qz, qw),
     shape (4,).
     A quaternion within quat_tol of unit norm is normalised; farther off raises
@@ -97,7 +97,7 @@ def from_rvec(t: Any, rvec: Any) -> np.ndarray:
     return T
 
 
-def check_pose(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL,
+def check_pose(T: Any, orthonormal_tol: RealNumber = DEFAULT_ORTHONORMAL_TOL,
                name: str = "T") -> np.ndarray:
     """T as a checked 4x4 rigid transform (axxb_tf_check); InvalidInputError if not.
     orthonormal_tol: the largest entry of R^T R - I accepted, in [0, 0.1] (ConfigError
@@ -112,7 +112,7 @@ def check_pose(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL,
 
 
 def _split_pose(T: Any, c_function: Any, n: int,
-                orthonormal_tol: float) -> Tuple[np.ndarray, np.ndarray]:
+                orthonormal_tol: RealNumber) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), v (n,)) written by a C function f(t, v, T) on a checked rigid T."""
     a = check_pose(T, orthonormal_tol)
     t, v = np.empty(3), np.empty(n)
@@ -122,7 +122,7 @@ def _split_pose(T: Any, c_function: Any, n: int,
     return t, v
 
 
-def to_quat(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL
+def to_quat(T: Any, orthonormal_tol: RealNumber = DEFAULT_ORTHONORMAL_TOL
             ) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), q (4,) = qx qy qz qw with qw >= 0) of a rigid 4x4 transform, checked
     as check_pose checks it (orthonormal_tol as there: a pose printed to 6 decimals
@@ -130,7 +130,7 @@ def to_quat(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL
     return _split_pose(T, lib.axxb_tf_to_quat, 4, orthonormal_tol)
 
 
-def to_rvec(T: Any, orthonormal_tol: float = DEFAULT_ORTHONORMAL_TOL
+def to_rvec(T: Any, orthonormal_tol: RealNumber = DEFAULT_ORTHONORMAL_TOL
             ) -> Tuple[np.ndarray, np.ndarray]:
     """(t (3,), rvec (3,), |rvec| in [0, pi]) of a rigid 4x4 transform, checked as
     to_quat checks it."""
