@@ -498,6 +498,11 @@ class Estimate:
                 view.flags.writeable = False
                 object.__setattr__(self, f.name, view)
 
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        # pickle and deepcopy restore the fields without __init__, and arrays writable
+        self.__dict__.update(state)
+        self.__post_init__()
+
     @property
     def ok(self) -> bool:
         """True exactly when X is determined by the data (status == "ok")."""

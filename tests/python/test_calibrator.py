@@ -87,6 +87,9 @@ def test_sigmas_of_an_exact_three_sample_fit_are_unknown(rng, unknown_scale):
 def test_estimate_X_is_a_read_only_copy(rng):
     """Estimate is frozen, but its arrays were writable: est.X[0, 0] = 99 changed an
     estimate whose status and sigmas still vouched for it."""
+    import copy
+    import pickle
+
     X, A, B = make_data(rng, 12)
     c = axxb.Calibrator()
     c.push_many(A, B)
@@ -95,6 +98,9 @@ def test_estimate_X_is_a_read_only_copy(rng):
         with pytest.raises(ValueError, match="read-only"):
             getattr(e1, name)[0, 0] = 42.0
     assert c.estimate.X[0, 0] != 42.0 and e1.X.base is not c.estimate.X.base
+    for dup in (copy.copy(e1), copy.deepcopy(e1), pickle.loads(pickle.dumps(e1))):
+        assert not dup.X.flags.writeable and not dup.covariance.flags.writeable
+        assert bits(dup.X).tobytes() == bits(e1.X).tobytes()
     rotation, translation = e1.rotation, e1.translation  # copies to work on
     rotation[0, 0] = translation[0] = 42.0
     assert e1.X[0, 0] != 42.0 and e1.X[0, 3] != 42.0
