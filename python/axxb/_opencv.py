@@ -74,7 +74,8 @@ def _rotations(name: str, R: Any) -> Tuple[np.ndarray, bool]:
     except (ValueError, TypeError):
         regular = False
     if regular:
-        arr = as_real_array(name, arr)
+        # R itself: a list's bools are floats in arr, and the check must see them
+        arr = as_real_array(name, R, batch=True)
         if arr.shape == (0,):  # an empty list: no poses (DegenerateError, as for arrays)
             return np.zeros((0, 3, 3)), False
         if arr.ndim == 3 and arr.shape[1:] == (3, 3):

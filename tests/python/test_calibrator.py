@@ -339,8 +339,6 @@ def test_a_bool_among_numbers_in_a_list_is_refused_by_name_and_index(rng):
     assert c.samples == 0
 
 
-@pytest.mark.xfail(strict=True, reason="_opencv._rotations reads a list through "
-                   "np.asarray before as_real_array sees it: its bools are floats by then")
 def test_calibrate_hand_eye_refuses_a_bool_rotation_in_a_list():
     R = [np.eye(3)] * 5
     R[1] = np.eye(3, dtype=bool)
