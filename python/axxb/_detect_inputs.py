@@ -103,6 +103,7 @@ def _flow(text: str, line: int) -> Any:
         while pos < len(text) and text[pos] in " \t":
             pos += 1
         if pos < len(text) and text[pos] in "[{":
+            start = pos
             close = "]" if text[pos] == "[" else "}"
             is_map = text[pos] == "{"
             pos += 1
@@ -112,10 +113,14 @@ def _flow(text: str, line: int) -> Any:
                 while pos < len(text) and text[pos] in " \t,":
                     pos += 1
                 if pos >= len(text):
-                    raise _YamlError(line, f"unclosed '{text[0]}'")
+                    raise _YamlError(line, f"unclosed '{text[start]}'")
                 if text[pos] == close:
                     pos += 1
                     return entries if is_map else items
+                if text[pos] in "]}":  # read as an empty item, it would be read forever
+                    raise _YamlError(line, f"mismatched bracket: the '{text[start]}' of "
+                                           f"{_short(text[start:pos + 1])} is closed by "
+                                           f"'{text[pos]}'")
                 if is_map:
                     k = scalar_token(":")
                     if pos >= len(text) or text[pos] != ":":

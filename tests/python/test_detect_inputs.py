@@ -172,6 +172,32 @@ def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
     assert isinstance(e.value, axxb.Error) and isinstance(e.value, ValueError)
 
 
+@pytest.mark.parametrize("text", [
+    "K: [600, 0, 320, 0, 600, 240, 0, 0, 1}\n",
+    "K: {a: 1, b: 2]\n",
+    "K: [1, [2, 3}, 4]\n",
+    "K: {a: ]}\n",
+    "K: [1, 2,\n   3}\n",
+])
+def test_a_mismatched_bracket_in_yaml_is_refused(tmp_path, text):
+    """A '[' closed by '}' (or the reverse) read an empty item at the closer forever, the
+    list growing without bound. In a child with a time limit, so that the hang fails."""
+    import subprocess
+    import sys
+
+    p = write(tmp_path, "bad.yaml", text)
+    code = ("import sys\nfrom axxb import detect\ntry:\n    detect.load_camera(sys.argv[1])\n"
+            "except detect.InputFileError as e:\n    print(e)\n")
+    def limit():  # without the fix the child's memory grows by gigabytes in seconds
+        import resource
+        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+
+    out = subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True,
+                         text=True, timeout=60, preexec_fn=limit).stdout
+    assert out.startswith(f"{p}:1: cannot read it as YAML: mismatched bracket: the "), out
+    assert "is closed by" in out
+
+
 def test_skew_is_read_and_shown(tmp_path):
     p = write(tmp_path, "camera.json", json.dumps(dict(GOOD_JSON, skew=1.5)))
     cam = detect.load_camera(p)
