@@ -154,9 +154,10 @@ def _flow(text: str, line: int) -> Any:
     return out
 
 
-def _balanced(s: str) -> bool:
-    depth = 0
-    quote = ""
+def _depth(s: str, depth: int = 0, quote: str = "") -> Tuple[int, str]:
+    """The bracket depth and the open quote after s, from those before it: carried from
+    line to line, so that a flow collection over many lines is scanned once (scanned
+    whole at each line it was quadratic: 45 s for 20,000 lines)."""
     for c in s:
         if quote:
             if c == quote:
@@ -167,7 +168,7 @@ def _balanced(s: str) -> bool:
             depth += 1
         elif c in "]}":
             depth -= 1
-    return depth <= 0
+    return depth, quote
 
 
 def parse_yaml(text: str) -> Any:
@@ -195,17 +196,22 @@ def parse_yaml(text: str) -> Any:
     i = 0
     while i < len(lines):
         no, ind, s = lines[i]
-        while not _balanced(s) and i + 1 < len(lines):
+        depth, quote = _depth(s)
+        parts = [s]
+        while depth > 0 and i + 1 < len(lines):
             i += 1
-            s += " " + lines[i][2]
-        joined.append((no, ind, s))
+            parts.append(lines[i][2])
+            depth, quote = _depth(" " + lines[i][2], depth, quote)
+        joined.append((no, ind, " ".join(parts)))
         i += 1
     lines = joined
 
     def split_key(s: str, no: int) -> Tuple[str, str]:
-        m = re.match(r"""^("[^"]*"|'[^']*'|[^:'"]+?)\s*:(?:\s+|$)(.*)$""", s)
+        # the plain key greedy, then stripped: a lazy one followed by \s* backtracked
+        # quadratically over a long line of spaces without a colon
+        m = re.match(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"]+):(?:\s+|$)(.*)$""", s)
         if not m:
-            raise _YamlError(no, f"expected 'key: value', found {s!r}")
+            raise _YamlError(no, f"expected 'key: value', found {_short(s)}")
         return str(_scalar(m.group(1))), m.group(2)
 
     def inline(rest: str, no: int) -> Any:
@@ -233,7 +239,7 @@ def parse_yaml(text: str) -> Any:
                         v, i = block(i, lines[i][1])
                     else:
                         v = None
-                elif re.match(r"""^("[^"]*"|'[^']*'|[^:'"\[{]+?)\s*:(\s|$)""", rest):
+                elif re.match(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"\[{]+):(\s|$)""", rest):
                     raise _YamlError(no, "mappings inside a block sequence are not supported")
                 else:
                     v = inline(rest, no)

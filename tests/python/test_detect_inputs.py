@@ -181,21 +181,41 @@ def test_bad_intrinsics_are_refused_by_name(tmp_path, text, words):
 ])
 def test_a_mismatched_bracket_in_yaml_is_refused(tmp_path, text):
     """A '[' closed by '}' (or the reverse) read an empty item at the closer forever, the
-    list growing without bound. In a child with a time limit, so that the hang fails."""
+    list growing without bound."""
+    p = write(tmp_path, "bad.yaml", text)
+    out = load_camera_in_child(p, 60)
+    assert out.startswith(f"{p}:1: cannot read it as YAML: mismatched bracket: the "), out
+    assert "is closed by" in out
+
+
+def load_camera_in_child(path, timeout):
+    """The InputFileError of load_camera(path), read in a child with a time and memory
+    limit, so that a reader that hangs fails the test rather than the run."""
     import subprocess
     import sys
 
-    p = write(tmp_path, "bad.yaml", text)
     code = ("import sys\nfrom axxb import detect\ntry:\n    detect.load_camera(sys.argv[1])\n"
             "except detect.InputFileError as e:\n    print(e)\n")
-    def limit():  # without the fix the child's memory grows by gigabytes in seconds
+    def limit():  # a reader that loops may also grow by gigabytes in seconds
         import resource
         resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
 
-    out = subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True,
-                         text=True, timeout=60, preexec_fn=limit).stdout
-    assert out.startswith(f"{p}:1: cannot read it as YAML: mismatched bracket: the "), out
-    assert "is closed by" in out
+    return subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                          text=True, timeout=timeout, preexec_fn=limit).stdout
+
+
+@pytest.mark.parametrize("text, words", [
+    # a flow list over 100,000 lines: was scanned whole at each line (45 s for 20,000)
+    ("K: [\n" + "   1,\n" * 100_000 + "  ]\n", "K: 100000 numbers, expected 9"),
+    ("K: [\n" + "   1,\n" * 100_000, "1: cannot read it as YAML: unclosed '['"),
+    # a key's regex backtracked quadratically over a long line without a colon
+    ("a" + " " * 300_000 + "b\n", "1: cannot read it as YAML: expected 'key: value', found "),
+], ids=["long-flow", "unclosed-long-flow", "long-line"])  # not the texts: the child's
+# environment has the test's id (PYTEST_CURRENT_TEST), and exec refuses one that long
+def test_long_yaml_is_read_in_linear_time(tmp_path, text, words):
+    p = write(tmp_path, "long.yaml", text)
+    out = load_camera_in_child(p, 30)
+    assert f"{p}:" in out and words in out, out[:200]
 
 
 def test_skew_is_read_and_shown(tmp_path):
