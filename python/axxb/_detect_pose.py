@@ -115,7 +115,9 @@ def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
     p = os.fspath(path)
     if not os.path.isfile(p):
         raise ImageError(p, "no_image", "no such image file")
-    img = cv2.imread(p, cv2.IMREAD_GRAYSCALE)
+    # the pixels as the sensor laid them out, which the intrinsics describe: imread
+    # would turn a JPEG by its EXIF orientation (a phone's portrait shot, say)
+    img = cv2.imread(p, cv2.IMREAD_GRAYSCALE | cv2.IMREAD_IGNORE_ORIENTATION)
     if img is None:
         raise ImageError(p, "unreadable", "cannot read the image (not a format OpenCV decodes, "
                                           "or a damaged file)")

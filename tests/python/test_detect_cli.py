@@ -199,6 +199,34 @@ def test_unreadable_image(folder, baseline, tmp_path):
     assert "image-3.png: cannot read the image" in err and "skipped" in err
 
 
+def with_exif_orientation(jpeg, orientation):
+    """A JPEG's bytes with an EXIF APP1 segment holding only the Orientation tag."""
+    import struct
+
+    tiff = (b"II*\x00" + struct.pack("<IH", 8, 1)
+            + struct.pack("<HHIHH", 0x0112, 3, 1, orientation, 0) + struct.pack("<I", 0))
+    app1 = b"\xff\xe1" + struct.pack(">H", 8 + len(tiff)) + b"Exif\x00\x00" + tiff
+    assert jpeg[:2] == b"\xff\xd8"
+    return jpeg[:2] + app1 + jpeg[2:]
+
+
+@pytest.mark.parametrize("orientation", [3, 6, 8])
+def test_exif_orientation_is_not_applied(folder, tmp_path, orientation):
+    """The intrinsics are those of the pixels as stored: imread turned a JPEG by its EXIF
+    orientation (a quarter turn: size_mismatch; a half turn: a pose turned 180 deg)."""
+    d, _ = folder
+    ok, jpeg = cv2.imencode(".jpg", cv2.imread(str(d / "image-4.png")),
+                            [cv2.IMWRITE_JPEG_QUALITY, 98])
+    plain, turned = tmp_path / "plain.jpg", tmp_path / "turned.jpg"
+    plain.write_bytes(jpeg.tobytes())
+    turned.write_bytes(with_exif_orientation(jpeg.tobytes(), orientation))
+    # what OpenCV does unasked
+    assert not np.array_equal(cv2.imread(str(turned)), cv2.imread(str(plain)))
+    args = (d / "camera.json", d / "target.json")
+    assert detect.detect_target(turned, *args).pose == detect.detect_target(plain, *args).pose
+    np.testing.assert_array_equal(detect.read_gray(turned), detect.read_gray(plain))
+
+
 def test_target_not_found(folder, baseline, tmp_path):
     d, _ = folder
     work = copy_folder(d, tmp_path)
