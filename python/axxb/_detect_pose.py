@@ -108,16 +108,91 @@ class TargetPose:
         return int(self.image_points.shape[0])
 
 
+def _jpeg_damage(data: bytes) -> Optional[str]:
+    """Why a JPEG's segments do not run from its start to an end-of-image marker, or
+    None when they do. What follows that marker (padding, a camera's trailer) is not
+    looked at; a marker in an embedded thumbnail is inside its APP segment, skipped."""
+    n, pos = len(data), 2
+    while True:
+        if pos >= n:
+            return "it ends before its end-of-image marker"
+        if data[pos] != 0xFF:
+            return f"no marker at byte {pos}"
+        while pos < n and data[pos] == 0xFF:  # fill bytes
+            pos += 1
+        if pos >= n:
+            return "it ends before its end-of-image marker"
+        code = data[pos]
+        pos += 1
+        if code == 0xD9:
+            return None
+        if 0xD0 <= code <= 0xD7 or code == 0x01:  # restarts and TEM: no length
+            continue
+        length = int.from_bytes(data[pos:pos + 2], "big")
+        if pos + 2 > n or length < 2:
+            return "it ends before its end-of-image marker" if pos + 2 > n else \
+                f"a segment of length {length} at byte {pos}"
+        pos += length
+        if code == 0xDA:  # a scan: entropy-coded bytes up to the next marker
+            while True:
+                pos = data.find(b"\xff", pos)
+                if pos < 0 or pos + 1 >= n:
+                    return "it ends before its end-of-image marker"
+                nxt = data[pos + 1]
+                if nxt == 0x00 or 0xD0 <= nxt <= 0xD7:  # a stuffed 0xFF, a restart
+                    pos += 2
+                elif nxt == 0xFF:
+                    pos += 1
+                else:
+                    break
+
+
+def _png_damage(data: bytes) -> Optional[str]:
+    """Why a PNG's chunks do not run to IEND, the critical ones with their CRCs right, or
+    None. (libpng takes an ancillary chunk with a wrong CRC: it drops the chunk.)"""
+    import zlib
+
+    n, pos = len(data), 8
+    while True:
+        if pos + 12 > n:
+            return "it ends before its IEND chunk"
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        end = pos + 12 + length
+        if end > n:
+            return "it ends before its IEND chunk"
+        kind = data[pos + 4:pos + 8]
+        critical = not kind[0] & 0x20  # the case of the first letter
+        if critical and zlib.crc32(data[pos + 4:end - 4]) != int.from_bytes(data[end - 4:end],
+                                                                            "big"):
+            return f"the CRC of its {kind.decode('latin-1')!r} chunk at byte {pos} is wrong"
+        if kind == b"IEND":
+            return None
+        pos = end
+
+
 def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
     """An image file as 8-bit grey (ImageError "unreadable" when OpenCV cannot decode
-    it, "no_image" when it does not exist)."""
+    it, or it is a JPEG or PNG cut short or damaged; "no_image" when it does not
+    exist)."""
     cv2 = _cv2()
     p = os.fspath(path)
     if not os.path.isfile(p):
         raise ImageError(p, "no_image", "no such image file")
+    try:
+        with open(p, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise ImageError(p, "unreadable", f"cannot read the image ({e.strerror})") from None
+    # OpenCV decodes what there is of a JPEG or PNG cut short (a copy interrupted, a
+    # full disk) and fills the rest with grey: a board half seen, a wrong pose
+    damage = (_jpeg_damage(data) if data[:2] == b"\xff\xd8" else
+              _png_damage(data) if data[:8] == b"\x89PNG\r\n\x1a\n" else None)
+    if damage is not None:
+        raise ImageError(p, "unreadable", f"truncated or corrupt: {damage}")
     # the pixels as the sensor laid them out, which the intrinsics describe: imread
     # would turn a JPEG by its EXIF orientation (a phone's portrait shot, say)
-    img = cv2.imread(p, cv2.IMREAD_GRAYSCALE | cv2.IMREAD_IGNORE_ORIENTATION)
+    img = cv2.imdecode(np.frombuffer(data, np.uint8),
+                       cv2.IMREAD_GRAYSCALE | cv2.IMREAD_IGNORE_ORIENTATION) if data else None
     if img is None:
         raise ImageError(p, "unreadable", "cannot read the image (not a format OpenCV decodes, "
                                           "or a damaged file)")

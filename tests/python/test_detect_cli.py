@@ -193,7 +193,7 @@ def test_api_takes_one_path_as_one_file_or_folder(folder, baseline):
 def test_unreadable_image(folder, baseline, tmp_path):
     d, _ = folder
     work = copy_folder(d, tmp_path)
-    (work / "image-3.png").write_bytes(b"\x89PNG\r\n\x1a\n but not really")
+    (work / "image-3.png").write_bytes(b"BM but not really")  # (a PNG's: test_a_truncated_..)
     rc, out, err = run(work, check_rc=0)
     assert out == without(baseline, "image-3.png")
     assert "image-3.png: cannot read the image" in err and "skipped" in err
@@ -225,6 +225,53 @@ def test_exif_orientation_is_not_applied(folder, tmp_path, orientation):
     args = (d / "camera.json", d / "target.json")
     assert detect.detect_target(turned, *args).pose == detect.detect_target(plain, *args).pose
     np.testing.assert_array_equal(detect.read_gray(turned), detect.read_gray(plain))
+
+
+def damaged(data, how):
+    if how == "cut":  # the board's rows are in the first half of the file
+        return data[:len(data) * 3 // 4]
+    i = len(data) // 2  # a bit flipped in the pixels' data
+    return data[:i] + bytes([data[i] ^ 0x10]) + data[i + 1:]
+
+
+@pytest.mark.parametrize("ext, how, words", [
+    ("jpg", "cut", "it ends before its end-of-image marker"),
+    ("png", "cut", "it ends before its IEND chunk"),
+    ("png", "flip", "the CRC of its 'IDAT' chunk at byte "),
+])
+def test_a_truncated_image_is_skipped(folder, baseline, tmp_path, ext, how, words):
+    """OpenCV's imread decodes what there is of a JPEG cut short (a copy interrupted)
+    and fills the rest with grey: the pose of a board half seen, or "target not
+    found" for the wrong reason."""
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    robot = (d / "robot.txt").read_text()
+    (work / "robot.txt").write_text(robot.replace("image-3.png", f"image-3.{ext}"))
+    ok, data = cv2.imencode(f".{ext}", cv2.imread(str(d / "image-3.png")))
+    (work / f"image-3.{ext}").write_bytes(damaged(data.tobytes(), how))
+    rc, out, err = run(work, check_rc=0)
+    assert out == without(baseline, "image-3.png")
+    assert err.startswith(f"axxb-detect: image-3.{ext}: truncated or corrupt: {words}"), err
+    assert err.splitlines()[0].endswith("; skipped") and len(err.splitlines()) == 2
+
+
+def test_what_follows_a_jpegs_end_is_not_read(folder, tmp_path):
+    """Padding or a camera's trailer after the end-of-image marker; a thumbnail's own
+    markers inside its EXIF segment."""
+    d, _ = folder
+    ok, jpeg = cv2.imencode(".jpg", cv2.imread(str(d / "image-3.png")))
+    jpeg = jpeg.tobytes()
+    thumb = cv2.imencode(".jpg", np.zeros((8, 8), np.uint8))[1].tobytes()
+    app1 = b"\xff\xe1" + (2 + len(thumb)).to_bytes(2, "big") + thumb  # not EXIF: skipped
+    args = (d / "camera.json", d / "target.json")
+    ref = detect.detect_target(jpeg_file(tmp_path, "plain.jpg", jpeg), *args).pose
+    for data in (jpeg + b"\x00" * 100, jpeg + b"trailer", jpeg[:2] + app1 + jpeg[2:]):
+        assert detect.detect_target(jpeg_file(tmp_path, "x.jpg", data), *args).pose == ref
+
+
+def jpeg_file(tmp_path, name, data):
+    (tmp_path / name).write_bytes(data)
+    return tmp_path / name
 
 
 def test_target_not_found(folder, baseline, tmp_path):
