@@ -578,18 +578,21 @@ _FREE_KEYS = ("type", "description", "comment", "name")
 TARGET_SCHEMA = """\
 {"type": "chessboard", "inner_corners": [COLS, ROWS], "square_m": S
   [, "detector": "classic" | "sb"]}
-    COLS x ROWS inner corners (OpenCV's patternSize), squares S metres wide.
+    COLS x ROWS inner corners (OpenCV's patternSize, 3 or more each), squares S metres
+    wide.
     Frame: origin at a corner of the inner grid, x along COLS, y along ROWS, z into the
     board. With COLS + ROWS odd the board is not symmetric under a half turn, and the
     origin is put at the corner whose square (diagonally outward) is dark; with COLS +
     ROWS even it is wherever OpenCV's detector starts (ambiguous: avoid such boards).
 {"type": "charuco", "squares": [COLS, ROWS], "square_m": S, "marker_m": M,
   "dictionary": "DICT_5X5_100" [, "legacy": false] [, "min_corners": 6]}
-    COLS x ROWS squares (cv2.aruco.CharucoBoard's size), squares S and markers M metres
-    wide; legacy: true for a board printed with OpenCV's legacy pattern (what OpenCV
-    before 4.6 printed for an even number of rows; setLegacyPattern(true)), false (the
-    default) for one printed by 4.6 or later. Frame: OpenCV's CharucoBoard frame.
-    Partial views are used when at least min_corners (default 6) corners are seen.
+    COLS x ROWS squares (cv2.aruco.CharucoBoard's size, 3 or more each), squares S and
+    markers M metres wide; legacy: true for a board printed with OpenCV's legacy
+    pattern (what OpenCV before 4.6 printed for an even number of rows;
+    setLegacyPattern(true)), false (the default) for one printed by 4.6 or later.
+    Frame: OpenCV's CharucoBoard frame.
+    Partial views are used when at least min_corners corners are seen (4 to the board's
+    (COLS - 1) x (ROWS - 1); default 6, or all of a smaller board's).
 {"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": S [, "id": N]}
 {"type": "apriltag", "family": "36h11", "size_m": S [, "id": N]}
     One square marker, S metres along the black outer edge. Without "id" the image must
@@ -678,11 +681,16 @@ def _positive(p: Mapping[str, Any], key: str, path: Optional[str]) -> float:
     return float(v)
 
 
-def _pair(p: Mapping[str, Any], key: str, least: int, path: Optional[str]) -> Tuple[int, int]:
+def _pair(p: Mapping[str, Any], key: str, least: int, why: str,
+          path: Optional[str]) -> Tuple[int, int]:
+    """[COLS, ROWS], each from least (why: the reason, for the message) to OpenCV's int
+    (beyond it cv2 cannot even parse the pattern size)."""
     v = p[key]
     if (not isinstance(v, (list, tuple)) or len(v) != 2
-            or any(isinstance(x, bool) or not isinstance(x, int) or x < least for x in v)):
-        raise _fail(path, f"{key} {v!r}: expected [COLS, ROWS], whole numbers >= {least}")
+            or any(isinstance(x, bool) or not isinstance(x, int)
+                   or not least <= x <= _MAX_IMAGE_SIDE for x in v)):
+        raise _fail(path, f"{key} {_short(v)}: expected [COLS, ROWS], whole numbers from "
+                          f"{least} to 2**31 - 1 ({why})")
     return int(v[0]), int(v[1])
 
 
@@ -706,7 +714,8 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
             raise _fail(path, f"{k} {_short(d[k])}: expected text (a JSON string)")
     p: Dict[str, Any] = {}
     if kind == "chessboard":
-        c, r = _pair(d, "inner_corners", 2, path)
+        c, r = _pair(d, "inner_corners", 3, "OpenCV's chessboard finders refuse 2 or fewer "
+                     "inner corners a side", path)
         p["inner_corners"] = (c, r)
         p["square_m"] = _positive(d, "square_m", path)
         det = d.get("detector", "classic")
@@ -715,7 +724,8 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
                               "and cornerSubPix) or \"sb\" (findChessboardCornersSB)")
         p["detector"] = det
     elif kind == "charuco":
-        c, r = _pair(d, "squares", 2, path)
+        c, r = _pair(d, "squares", 3, "with 2 squares a side the board's corners are on one "
+                     "line, which fixes no pose", path)
         p["squares"] = (c, r)
         p["square_m"] = _positive(d, "square_m", path)
         p["marker_m"] = _positive(d, "marker_m", path)
@@ -733,9 +743,11 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
         if not isinstance(legacy, bool):
             raise _fail(path, f"legacy {legacy!r}: expected true or false")
         p["legacy"] = legacy
-        mc = d.get("min_corners", 6)
-        if isinstance(mc, bool) or not isinstance(mc, int) or mc < 4:
-            raise _fail(path, f"min_corners {mc!r}: expected a whole number >= 4")
+        corners = (c - 1) * (r - 1)
+        mc = d.get("min_corners", min(6, corners))
+        if isinstance(mc, bool) or not isinstance(mc, int) or not 4 <= mc <= corners:
+            raise _fail(path, f"min_corners {_short(mc)}: expected a whole number from 4 to "
+                              f"{corners}, the corners of a {c}x{r} board")
         p["min_corners"] = mc
     else:
         if kind == "aruco":

@@ -322,10 +322,19 @@ def test_targets(tmp_path, d, described):
         assert t.type == d["type"] and t.describe() == described
 
 
+def test_a_small_charuco_boards_min_corners_is_all_its_corners():
+    t = detect.load_target({"type": "charuco", "squares": [3, 4], "square_m": 0.04,
+                            "marker_m": 0.03, "dictionary": "DICT_4X4_50"})
+    assert t.params["min_corners"] == 6
+    t = detect.load_target({"type": "charuco", "squares": [3, 3], "square_m": 0.04,
+                            "marker_m": 0.03, "dictionary": "DICT_4X4_50"})
+    assert t.params["min_corners"] == 4
+
+
 def test_chessboard_object_points():
-    t = detect.load_target({"type": "chessboard", "inner_corners": [3, 2], "square_m": 0.5})
-    np.testing.assert_array_equal(t.object_points, [[0, 0, 0], [0.5, 0, 0], [1, 0, 0],
-                                                    [0, 0.5, 0], [0.5, 0.5, 0], [1, 0.5, 0]])
+    t = detect.load_target({"type": "chessboard", "inner_corners": [4, 3], "square_m": 0.5})
+    np.testing.assert_array_equal(t.object_points, [[0.5 * c, 0.5 * r, 0] for r in range(3)
+                                                    for c in range(4)])
 
 
 @pytest.mark.parametrize("d,words", [
@@ -356,6 +365,20 @@ def test_chessboard_object_points():
                                     "only 50"),
     ({"type": "charuco", "squares": [11, 10], "square_m": 0.04, "marker_m": 0.03,
       "dictionary": "DICT_4X4_50"}, "has 55 markers"),
+    # cv2.findChessboardCorners(SB) raised cv2.error ("Both width and height of the
+    # pattern should have bigger than 2"), or could not parse the size
+    ({"type": "chessboard", "inner_corners": [2, 6], "square_m": 0.02},
+     "inner_corners [2, 6]: expected [COLS, ROWS], whole numbers from 3 to 2**31 - 1 "
+     "(OpenCV's chessboard finders refuse 2 or fewer inner corners a side)"),
+    ({"type": "chessboard", "inner_corners": [9, 1], "square_m": 0.02}, "inner_corners [9, 1]"),
+    ({"type": "chessboard", "inner_corners": [9, 2 ** 31], "square_m": 0.02}, "from 3 to"),
+    # a board that no image can give a pose of
+    ({"type": "charuco", "squares": [2, 7], "square_m": 0.04, "marker_m": 0.03,
+      "dictionary": "DICT_4X4_50"}, "squares [2, 7]: expected [COLS, ROWS], whole numbers "
+                                    "from 3 to 2**31 - 1 (with 2 squares a side"),
+    ({"type": "charuco", "squares": [3, 3], "square_m": 0.04, "marker_m": 0.03,
+      "dictionary": "DICT_4X4_50", "min_corners": 6},
+     "min_corners 6: expected a whole number from 4 to 4, the corners of a 3x3 board"),
 ])
 def test_bad_targets(tmp_path, d, words):
     p = write(tmp_path, "target.json", json.dumps(d))
