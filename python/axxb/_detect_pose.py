@@ -171,9 +171,9 @@ def _png_damage(data: bytes) -> Optional[str]:
 
 
 def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
-    """An image file as 8-bit grey (ImageError "unreadable" when OpenCV cannot decode
-    it, or it is a JPEG or PNG cut short or damaged; "no_image" when it does not
-    exist)."""
+    """An image file as 8-bit grey, a 16-bit or float one scaled from its own range
+    (ImageError "unreadable" when OpenCV cannot decode it, or it is a JPEG or PNG cut
+    short or damaged; "no_image" when it does not exist)."""
     cv2 = _cv2()
     p = os.fspath(path)
     if not os.path.isfile(p):
@@ -189,14 +189,22 @@ def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
               _png_damage(data) if data[:8] == b"\x89PNG\r\n\x1a\n" else None)
     if damage is not None:
         raise ImageError(p, "unreadable", f"truncated or corrupt: {damage}")
-    # the pixels as the sensor laid them out, which the intrinsics describe: imread
-    # would turn a JPEG by its EXIF orientation (a phone's portrait shot, say)
-    img = cv2.imdecode(np.frombuffer(data, np.uint8),
-                       cv2.IMREAD_GRAYSCALE | cv2.IMREAD_IGNORE_ORIENTATION) if data else None
+    # IGNORE_ORIENTATION: the pixels as the sensor laid them out, which the intrinsics
+    # describe (imread would turn a JPEG by its EXIF orientation: a portrait shot).
+    # ANYDEPTH: a 16-bit image keeps its depth for _as_gray, which scales it by its own
+    # range; GRAYSCALE alone shifts it right by 8 bits, and a 12-bit sensor's image
+    # (0-4095) came out 0-15, its board lost. Grey from the decoder, as before, and not
+    # IMREAD_UNCHANGED and cvtColor: an 8-bit colour JPEG's grey would differ (by up to
+    # 15 levels), and with it every stream of colour images.
+    flags = cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH | cv2.IMREAD_IGNORE_ORIENTATION
+    img = cv2.imdecode(np.frombuffer(data, np.uint8), flags) if data else None
     if img is None:
         raise ImageError(p, "unreadable", "cannot read the image (not a format OpenCV decodes, "
                                           "or a damaged file)")
-    return img
+    try:
+        return _as_gray(img)
+    except InvalidInputError as e:  # a float image holding NaN, say: this image's fault
+        raise ImageError(p, "unreadable", f"cannot read the image ({e})") from None
 
 
 def _as_gray(image: Any) -> np.ndarray:

@@ -325,3 +325,35 @@ def test_not_found_and_over_threshold_raise(rng):
         detect.detect_target(img, small, tgt)
     assert e.value.kind == "size_mismatch"
     assert isinstance(e.value, axxb.Error)
+
+
+def test_a_16_bit_image_of_low_dynamic_range(rng, tmp_path):
+    """A 12-bit sensor's board in a 16-bit PNG, 1000 to 1430 of 65535: imread's
+    IMREAD_GRAYSCALE kept its top 8 bits, 3 to 5, and the board was not found. Read at
+    its depth and scaled from its own range, it is the 8-bit image stretched."""
+    tgt = detect.load_target(CHESS)
+    T = dr.board_pose(rng, CHESS_OUTLINE)
+    img = dr.render(dr.chessboard_texture(9, 6, 0.025), T, rng=rng)
+    deep = (1000 + 2 * img.astype(np.uint16)).astype(np.uint16)
+    assert cv2.imwrite(str(tmp_path / "deep.png"), deep)
+    p = detect.detect_target(tmp_path / "deep.png", CAMERA, tgt)
+    r, t = dr.pose_error(T, p.T_camera_target)
+    assert r < 0.1 and t < 1.0, (r, t)
+    lo, hi = int(img.min()), int(img.max())
+    stretched = np.round((img.astype(float) - lo) * (255.0 / (hi - lo))).astype(np.uint8)
+    np.testing.assert_array_equal(detect.read_gray(tmp_path / "deep.png"), stretched)
+    assert p.pose == detect.detect_target(stretched, CAMERA, tgt).pose
+
+
+def test_an_8_bit_colour_image_is_made_grey_by_its_decoder(rng, tmp_path):
+    """As imread's IMREAD_GRAYSCALE makes it (libjpeg's own luma for a JPEG): decoded in
+    colour and converted by cvtColor it would differ by up to 15 levels, and so would
+    every pose of a colour folder."""
+    img = dr.render(dr.chessboard_texture(9, 6, 0.025), dr.board_pose(rng, CHESS_OUTLINE),
+                    rng=rng)
+    tint = np.dstack([img, (img * 0.8).astype(np.uint8), np.flipud(img)])
+    for ext in ("jpg", "png"):
+        p = tmp_path / f"colour.{ext}"
+        assert cv2.imwrite(str(p), tint)
+        np.testing.assert_array_equal(detect.read_gray(p),
+                                      cv2.imread(str(p), cv2.IMREAD_GRAYSCALE))
