@@ -4,15 +4,19 @@ Intrinsics (load_camera) are read from any of:
 
 - axxb's JSON (../shared/data/images/*/camera.json):
   {"model": "pinhole", "width": 640, "height": 480, "fx": .., "fy": .., "cx": .., "cy": ..,
-   "dist": [k1, k2, p1, p2, k3]}            (model, width, height, dist, skew optional)
+   "dist": [k1, k2, p1, p2, k3]}            (model, width, height, dist, skew optional;
+  "distortion" is another name of "dist"; "description", "comment" and "name" free text;
+  any other key is refused: a misnamed distortion would be a camera without one)
 - OpenCV FileStorage (YAML beginning "%YAML:1.0", XML, or JSON) with camera_matrix and
   distortion_coefficients, and optionally image_width and image_height, as OpenCV's
-  calibration sample writes it;
+  calibration sample writes it (its fisheye_model: 1 is refused);
 - a ROS camera_info YAML: the calibration file of camera_calibration_parsers
   (image_width, image_height, camera_matrix: {rows, cols, data}, distortion_model,
   distortion_coefficients: {..., data}) or the message as `topic echo` prints it
   (width, height, distortion_model, K/k, D/d). Only K and D are used: the images are
   taken as the camera delivered them, not rectified.
+In these two layouts, whose other keys are not checked, a key naming a distortion that
+is not the one read ("distCoeffs", "distortion") is refused.
 
 Distortion is OpenCV's model (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tx ty]]]]: 0, 4, 5,
 8, 12 or 14 numbers); ROS's "plumb_bob" and "rational_polynomial" are that model.
@@ -424,6 +428,51 @@ def _matrix(v: Any, rows: int, cols: int, what: str, path: str) -> np.ndarray:
     return a
 
 
+#: Keys of free text that a camera or target JSON may have beside its own.
+_FREE_TEXT = ("description", "comment", "name")
+
+
+def _check_keys(d: Mapping[str, Any], known: Tuple[str, ...], what: str,
+                path: Optional[str]) -> None:
+    """InputFileError naming every key of d that is neither known nor free text (a key
+    misspelt is a value dropped without a word: a distortion given as "dist_coeffs" was
+    a camera without distortion), and the keys that are; free text must be text."""
+    unknown = [k for k in d if k not in known and k not in _FREE_TEXT]
+    if unknown:
+        raise _fail(path, f"unknown key{'s' if len(unknown) > 1 else ''} "
+                          f"{', '.join(_short(k) for k in unknown)} for {what} (expected "
+                          f"{', '.join(known)}; free text: {', '.join(_FREE_TEXT)})")
+    for k in _FREE_TEXT:
+        if k in d and not isinstance(d[k], str):
+            # free text is text: a number or an object there is a file written wrong
+            raise _fail(path, f"{k} {_short(d[k])}: expected text (a JSON string)")
+
+
+#: The keys of axxb's camera JSON ("distortion" is another name of "dist").
+_CAMERA_JSON_KEYS = ("fx", "fy", "cx", "cy", "model", "width", "height", "dist", "distortion",
+                     "skew")
+
+
+# What a distortion is called (dist, D, distCoeffs, distortion_coefficients, ...), and
+# not "working_distance".
+_DISTORTION_NAME = re.compile(r"d|(camera_?)?dist(ortion)?_?(coef+(icient)?s?|params?|"
+                              r"parameters?|vec(tor)?)?", re.IGNORECASE)
+
+
+def _distortion_key(d: Mapping[str, Any], read: Tuple[str, ...], path: str) -> Optional[str]:
+    """Which of the keys read holds the distortion, or None. Another key naming a
+    distortion would be dropped without a word (OpenCV's and ROS's layouts have other
+    keys beside, which are not checked), and so would one of two keys read: both are
+    refused."""
+    given = [k for k in read if k in d]
+    other = [k for k in d if isinstance(k, str) and k not in read
+             and _DISTORTION_NAME.fullmatch(k)]
+    if len(given) > 1 or other:
+        raise _fail(path, f"distortion given as {', '.join(_short(k) for k in given + other)}: "
+                          f"this layout reads one of {', '.join(read)}")
+    return given[0] if given else None
+
+
 def _check_model(model: Any, path: str) -> None:
     if model is None:
         return
@@ -442,6 +491,7 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
     if not isinstance(d, Mapping):
         raise _fail(path, "not a mapping of intrinsics")
     if "fx" in d:  # axxb's JSON
+        _check_keys(d, _CAMERA_JSON_KEYS, "axxb's camera JSON", path)
         model = d.get("model", "pinhole")
         if str(model).lower() != "pinhole":
             raise _fail(path, f"model {model!r} is not supported (expected \"pinhole\")")
@@ -450,7 +500,7 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
                 raise _fail(path, f"missing key {k!r} (fx, fy, cx, cy are needed)")
         fx, fy, cx, cy = (_number_key(d, k, path) for k in ("fx", "fy", "cx", "cy"))
         skew = _number_key(d, "skew", path) if "skew" in d else 0.0
-        dkey = "dist" if "dist" in d or "distortion" not in d else "distortion"
+        dkey = _distortion_key(d, ("dist", "distortion"), path) or "dist"
         dist = _listed(d.get(dkey))
         if dist is not None and not isinstance(dist, (list, tuple)):
             raise _fail(path, f"{dkey} {_short(dist)}: expected a list of numbers")
@@ -461,17 +511,22 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
                             d.get("height"), path, ("fx, fy, cx, cy", dkey, "width", "height"))
     if "camera_matrix" in d:  # OpenCV's calibration output, ROS's calibration file
         _check_model(d.get("distortion_model"), path)
+        if d.get("fisheye_model"):  # OpenCV's sample, calibrated with -fisheye
+            raise _fail(path, f"fisheye_model {_short(d['fisheye_model'])}: fisheye intrinsics "
+                              "are not supported: undistort the images first, or give "
+                              "pinhole intrinsics")
         K = _matrix(d["camera_matrix"], 3, 3, "camera_matrix", path)
-        dist = d.get("distortion_coefficients", d.get("dist_coeffs", ()))
-        dist = _matrix(dist, 0, 0, "distortion_coefficients", path) if dist is not None else ()
+        dk = _distortion_key(d, ("distortion_coefficients", "dist_coeffs"), path) or \
+            "distortion_coefficients"
+        dist = _matrix(d[dk], 0, 0, dk, path) if d.get(dk) is not None else ()
         return _make_camera(K, dist, d.get("image_width"), d.get("image_height"), path,
-                            ("camera_matrix", "distortion_coefficients", "image_width",
-                             "image_height"))
+                            ("camera_matrix", dk, "image_width", "image_height"))
     for k, dk in (("K", "D"), ("k", "d")):  # sensor_msgs/CameraInfo as echoed
         if k in d:
             _check_model(d.get("distortion_model"), path)
             K = _matrix(d[k], 3, 3, k, path)
-            dist = d.get(dk, d.get("D", d.get("d", ())))
+            dk = _distortion_key(d, ("D", "d"), path) or dk
+            dist = d.get(dk)
             return _make_camera(K, _matrix([] if dist is None else dist, 0, 0, dk, path),
                                 d.get("width"),
                                 d.get("height"), path, (k, dk, "width", "height"))
@@ -572,7 +627,6 @@ TARGET_TYPES: Dict[str, Tuple[Tuple[str, ...], Tuple[str, ...]]] = {
     "aruco": (("dictionary", "size_m"), ("id",)),
     "apriltag": (("family", "size_m"), ("id",)),
 }
-_FREE_KEYS = ("type", "description", "comment", "name")
 
 #: The target JSON, documented (also in docs/detect.md).
 TARGET_SCHEMA = """\
@@ -705,13 +759,7 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
     for k in required:
         if k not in d:
             raise _fail(path, f"a {kind} target needs {', '.join(required)}; {k!r} is missing")
-    for k in d:
-        if k not in required and k not in optional and k not in _FREE_KEYS:
-            raise _fail(path, f"unknown key {k!r} for a {kind} target (expected "
-                              f"{', '.join(required + optional)})")
-        if k in _FREE_KEYS and k != "type" and not isinstance(d[k], str):
-            # free text is text: a number or an object there is a file written wrong
-            raise _fail(path, f"{k} {_short(d[k])}: expected text (a JSON string)")
+    _check_keys(d, ("type",) + required + optional, f"a {kind} target", path)
     p: Dict[str, Any] = {}
     if kind == "chessboard":
         c, r = _pair(d, "inner_corners", 3, "OpenCV's chessboard finders refuse 2 or fewer "

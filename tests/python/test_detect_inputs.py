@@ -218,6 +218,55 @@ def test_long_yaml_is_read_in_linear_time(tmp_path, text, words):
     assert f"{p}:" in out and words in out, out[:200]
 
 
+AXXB_JSON = '{"fx": 605.1, "fy": 604.8, "cx": 325.5, "cy": 244.9, '
+
+
+@pytest.mark.parametrize("text, words", [
+    (AXXB_JSON + '"dist_coeffs": [0.1, -0.2, 0.001, 0.002, 0]}',
+     "unknown key 'dist_coeffs' for axxb's camera JSON (expected fx, fy, cx, cy, model, "
+     "width, height, dist, distortion, skew; free text: description, comment, name)"),
+    (AXXB_JSON + '"D": [0.1, -0.2, 0, 0], "k1": 0.1, "dist": []}', "unknown keys 'D', 'k1' "),
+    (AXXB_JSON + '"dist": [], "distortion": [0.1, -0.2, 0, 0]}',
+     "distortion given as 'dist', 'distortion': this layout reads one of dist, distortion"),
+    (AXXB_JSON + '"name": 3}', "name 3: expected text"),
+    # OpenCV's and ROS's layouts have other keys beside: a distortion misnamed is refused
+    ("%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+     "  data: [605.1, 0, 325.5, 0, 604.8, 244.9, 0, 0, 1]\ndistCoeffs: [0.1, -0.2, 0, 0]\n",
+     "distortion given as 'distCoeffs': this layout reads one of distortion_coefficients, "
+     "dist_coeffs"),
+    (ROS1_ECHO.replace("D: [", "distortion: ["), "distortion given as 'distortion': this "
+                                                 "layout reads one of D, d"),
+    (ROS_CALIBRATION + "dist_coeffs: [0, 0, 0, 0]\n",
+     "distortion given as 'distortion_coefficients', 'dist_coeffs'"),
+    # what OpenCV's calibration sample writes for a fisheye camera: its 4 terms are not
+    # OpenCV's pinhole k1 k2 p1 p2
+    (ROS_CALIBRATION + "fisheye_model: 1\n", "fisheye_model 1: fisheye intrinsics are not "
+                                              "supported"),
+], ids=["misnamed", "two-unknown", "dist-twice", "free-text", "opencv-misnamed",
+        "ros-misnamed", "ros-twice", "fisheye"])
+def test_camera_keys_that_would_be_dropped_are_refused(tmp_path, text, words):
+    """A misnamed distortion was dropped without a word: a camera without distortion."""
+    p = write(tmp_path, "camera.yaml" if text.startswith("%") else "camera.json", text)
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    assert str(e.value).startswith(f"{p}: ") and words in str(e.value), str(e.value)
+
+
+def test_camera_keys_of_free_text_and_other_names():
+    cam = detect.load_camera(dict(json.loads(AXXB_JSON + '"dist": []}'), comment="lab",
+                                  description="left", name="cam0"))
+    assert cam.dist.size == 0
+    cam = detect.load_camera(dict(json.loads(AXXB_JSON + '"distortion": [0.1, -0.2, 0, 0]}')))
+    assert cam.dist.tolist() == [0.1, -0.2, 0, 0]
+    cam = detect.load_camera({"camera_matrix": K, "dist_coeffs": D5, "fisheye_model": 0,
+                              "working_distance": 0.5, "distortion_model": "plumb_bob"})
+    assert cam.dist.tolist() == D5
+    for other in ("D", "distortion", "Distortion_Coefficients", "camera_dist_coefs",
+                  "distortion_params"):
+        with pytest.raises(detect.InputFileError, match=f"distortion given as '{other}'"):
+            detect.load_camera({"camera_matrix": K, other: D5})
+
+
 def test_skew_is_read_and_shown(tmp_path):
     p = write(tmp_path, "camera.json", json.dumps(dict(GOOD_JSON, skew=1.5)))
     cam = detect.load_camera(p)
