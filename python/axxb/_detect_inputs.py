@@ -852,6 +852,18 @@ class RobotLine:
 
 
 _SEP = re.compile(r"[ \t,]+")
+# The decimal numbers of the stream, in ASCII: float() also takes "0_335", Arabic-Indic
+# and full-width digits and surrounding white space of every kind, none of which
+# build/axxb reads (its strtod does not, either, in a robot log turned into a stream).
+# "inf" and "nan" are numbers here, so as to be refused as not finite.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+                      r"|[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+
+
+def decimal(tok: str) -> Optional[float]:
+    """tok as a float when it is a decimal number (digits, sign, '.', exponent) or an
+    infinity or NaN spelt out; None otherwise."""
+    return float(tok) if _DECIMAL.fullmatch(tok) else None
 # Quaternions this close to unit norm are written as the log has them: build/axxb takes
 # them (its default --quat-tol) and normalises them itself.
 _WRITE_AS_IS_TOL = 1e-6
@@ -872,10 +884,9 @@ def parse_robot_line(text: str, quat_tol: float = 1e-3) -> Optional[Tuple[str, T
     name = fields[0]
     vals = []
     for i, tok in enumerate(fields[1:], 2):
-        try:
-            v = float(tok)
-        except ValueError:
-            raise ValueError(f"field {i} is not a number: {tok[:24]!r}") from None
+        v = decimal(tok)
+        if v is None:
+            raise ValueError(f"field {i} is not a number: {tok[:24]!r}")
         if not math.isfinite(v):
             raise ValueError(f"field {i} is not finite: {tok[:24]!r}")
         vals.append(v)

@@ -43,7 +43,7 @@ import numpy as np
 from ._detect_errors import (PROG, SKIP_KINDS, DetectError, DetectWarning, ImageError,
                              InputFileError)
 from ._detect_inputs import (TARGET_SCHEMA, TARGET_TYPES, Camera, RobotLine, Target,
-                             load_camera, load_target, read_robot)
+                             decimal, load_camera, load_target, read_robot)
 from ._detect_pose import (AMBIGUITY_PX, AMBIGUITY_RATIO, TargetPose, check_number,
                            detect_target, find_points, read_gray)
 from ._errors import ConfigError, warn_at_caller
@@ -489,10 +489,9 @@ ROBOT missing or invalid), 130 interrupted.
 def _number(least: float, strict: bool) -> Callable[[str], float]:
     """An argparse type: a float >= least (> least when strict)."""
     def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        v = decimal(text)  # as ROBOT's numbers: float() would take "1_0" or "١"
+        if v is None:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number")
         if not (math.isfinite(v) and (v > least if strict else v >= least)):
             raise argparse.ArgumentTypeError(f"{text} is not a finite number "
                                              f"{'>' if strict else '>='} {least:g}")

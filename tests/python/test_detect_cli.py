@@ -395,6 +395,8 @@ def test_bad_option_value_exits_2(folder):
     assert "argument --max-rms: -1 is not a finite number > 0" in err and out == ""
     rc, out, err = run(d, "--max-rms", "inf", check_rc=2)
     assert "argument --max-rms: inf is not a finite number > 0" in err and out == ""
+    rc, out, err = run(d, "--max-rms", "1_5", check_rc=2)  # float() took it, as 15
+    assert "argument --max-rms: '1_5' is not a number" in err and out == ""
     # the Python API refuses what the command refuses
     args = (d / "robot.txt", d / "camera.json", d / "target.json")
     for kw in ({"max_rms_px": float("inf")}, {"ambiguity_ratio": float("inf")},

@@ -1,6 +1,7 @@
 """axxb.detect's readers: intrinsics (axxb JSON, OpenCV FileStorage, ROS camera_info),
 targets (the JSON schema) and the robot log."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -459,6 +460,27 @@ def test_robot_lines():
                         ("a.png 1 2 3 0 0 0 2", "quaternion norm 2")]:
         with pytest.raises(ValueError, match=words):
             parse_robot_line(line)
+
+
+@pytest.mark.parametrize("tok", ["0_335091", "\u0661.\u0665", "\uff11", "1\x0c", "0x1p-2",
+                                 "1e", "--1", "1.2.3", "e5", "."])
+def test_a_robot_number_is_decimal_ascii(tok):
+    """float() took the first four as numbers (0.335091, 1.5, 1, 1); build/axxb reads none
+    of these."""
+    with pytest.raises(ValueError, match=f"field 4 is not a number: {re.escape(repr(tok))}"):
+        parse_robot_line(f"a.png 0.1 0.2 {tok} 0 0 0 1")
+
+
+@pytest.mark.parametrize("tok, v", [("1", 1.0), ("+.5", 0.5), ("5.", 5.0), ("-2.5E-3", -2.5e-3),
+                                    ("007", 7.0), ("1e+2", 100.0)])
+def test_robot_numbers_in_every_decimal_form(tok, v):
+    assert parse_robot_line(f"a.png 0.1 0.2 {tok} 0 0 0 1")[1][2] == v
+
+
+@pytest.mark.parametrize("tok", ["inf", "-Infinity", "NaN", "1e999"])
+def test_a_robot_number_must_be_finite(tok):
+    with pytest.raises(ValueError, match=f"field 4 is not finite: {re.escape(repr(tok))}"):
+        parse_robot_line(f"a.png 0.1 0.2 {tok} 0 0 0 1")
 
 
 def test_read_robot(tmp_path):
