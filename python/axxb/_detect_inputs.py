@@ -842,7 +842,9 @@ def load_target(source: Union[PathLike, Mapping[str, Any]]) -> Target:
 class RobotLine:
     """One ROBOT line: the image's name as written, T_base_gripper (4x4), the pose as
     written to the stream (x y z qx qy qz qw; see parse_robot_line), the
-    1-based line number and the 1-based index among the robot's pose lines."""
+    1-based line number and the 1-based index among the robot's pose lines (every line
+    but blank and comment lines: a malformed one counts, so that no line's index
+    depends on whether another could be read)."""
 
     name: str
     T_base_gripper: np.ndarray
@@ -916,6 +918,7 @@ def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
     p = os.fspath(path)
     text = _read_text(p, "robot")
     out: List[RobotLine] = []
+    index = 0
     for no, raw in enumerate(text.splitlines(), 1):
         try:
             parsed = parse_robot_line(raw, quat_tol)
@@ -926,9 +929,11 @@ def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
             # reads (its refusals are InvalidInputErrors, ValueErrors: a bad line too)
             T = from_quat(pose[:3], pose[3:])
         except ValueError as e:
+            index += 1  # a pose line all the same: the lines after keep their index
             if on_bad_line is None:
                 raise _fail(p, str(e), no) from None
             on_bad_line(no, str(e))
             continue
-        out.append(RobotLine(name, T, pose, no, len(out) + 1))
+        index += 1
+        out.append(RobotLine(name, T, pose, no, index))
     return out

@@ -11,7 +11,8 @@ image, solve its pose T_camera_target, and write the sample line
 of DESIGN.md section 5 (its default layout), in ROBOT's order. t is the last number in
 the image's file name (image-12.png -> 12), so that no line depends on which other lines
 were skipped; for names without digits, or with time="index", it is the robot line's
-index among ROBOT's pose lines.
+index among ROBOT's pose lines (all but blank and comment lines, a malformed line
+counted, for the same reason).
 
 Notebook use:
 
@@ -535,7 +536,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="skip flagged poses instead of writing them")
     p.add_argument("--time", choices=("name", "index"), default="name",
                    help="t of each line: the last number in the image's file name (default; "
-                        "the robot line's index for names without one) or the index")
+                        "the robot line's index for names without one) or the index: the "
+                        "line's among ROBOT's lines that are not blank or a comment, a "
+                        "malformed line counted (no line's t depends on another's being "
+                        "skipped)")
     p.add_argument("--quat-tol", type=_number(0.0, False), default=1e-3, metavar="TOL",
                    help="largest | |q| - 1 | of ROBOT's quaternions, which are then "
                         "normalised, >= 0 (default 0.001)")

@@ -470,6 +470,30 @@ def test_time_stamps_come_from_the_names(folder, tmp_path):
     assert [x.t for x in dets] == [1.0, 2.0]
 
 
+@pytest.mark.parametrize("damage", ["bad-line", "no-image", "unreadable", "not-found"])
+def test_time_index_does_not_depend_on_other_lines_being_skipped(folder, tmp_path, damage):
+    """t is the robot line's index among ROBOT's pose lines: a malformed line counts, as
+    a line whose image is missing does. Not counted, it moved every later t by one."""
+    d, _ = folder
+    rc, base, err = run(d, "--time", "index", check_rc=0)
+    work = copy_folder(d, tmp_path)
+    robot = (d / "robot.txt").read_text()
+    if damage == "bad-line":
+        line = next(x for x in robot.splitlines() if x.startswith("image-3.png"))
+        robot = robot.replace(line, line.rsplit(" ", 1)[0])  # a number short
+    elif damage == "no-image":
+        (work / "image-3.png").unlink()
+    elif damage == "unreadable":
+        (work / "image-3.png").write_bytes(b"not an image")
+    else:
+        cv2.imwrite(str(work / "image-3.png"), np.full((dr.H, dr.W), 90, np.uint8))
+    (work / "robot.txt").write_text(robot)
+    rc, out, err = run(work, "--time", "index", check_rc=0)
+    assert out == without(base, "image-3.png") and out != base
+    assert [float(x.split()[0]) for x in sample_lines(out)] == [1, 2, 4, 5, 6, 7, 8]
+    assert len(err.splitlines()) == 2, err
+
+
 def test_api_skips_warn_raise_or_call(folder, tmp_path):
     d, _ = folder
     work = copy_folder(d, tmp_path)

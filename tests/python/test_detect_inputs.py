@@ -488,8 +488,9 @@ def test_read_robot(tmp_path):
                                      "bad line\nimage-2.png 1 0 0 1 0 0 0\n")
     bad = []
     lines = detect.read_robot(p, on_bad_line=lambda no, why: bad.append((no, why)))
+    # the bad line is the second pose line: image-2.png's index is as it were read
     assert [(r.name, r.line, r.index) for r in lines] == [("image-1.png", 2, 1),
-                                                           ("image-2.png", 5, 2)]
+                                                           ("image-2.png", 5, 3)]
     np.testing.assert_array_equal(lines[1].T_base_gripper, axxb.from_quat([1, 0, 0],
                                                                            [1, 0, 0, 0]))
     assert bad == [(4, "expected 8 fields (an image name, then x y z qx qy qz qw), found 2")]
