@@ -601,6 +601,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """The axxb-detect command; returns its exit status (see --help)."""
     args = _parser().parse_args(argv)
     out, err = sys.stdout, sys.stderr
+    if err is None:  # started with 2>&-: the messages go nowhere, the stream is written
+        err = open(os.devnull, "w")
     try:
         cam = load_camera(args.camera)
         tgt = load_target(args.target)
@@ -609,6 +611,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except InputFileError as e:
         err.write(f"{PROG}: {e}\n")
         return EXIT_USAGE
+    if out is None:  # started with >&-: Python has no sys.stdout at all
+        err.write(f"{PROG}: cannot write the stream: the standard output is closed\n")
+        return EXIT_NONE
     prog = _Progress(args.progress, total, err)
     written = skipped = 0
     try:

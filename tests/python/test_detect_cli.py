@@ -362,6 +362,39 @@ def test_unwritable_output_is_said_without_a_traceback(folder):
     assert "axxb-detect: cannot write the stream: No space left on device" in p.stderr
 
 
+def launch(folder_path, **kw):
+    """tools/axxb-detect in folder_path, its descriptors as kw says (subprocess.run's)."""
+    argv = [str(LAUNCHER), "--camera", "camera.json", "--target", "target.json",
+            "--robot", "robot.txt"]
+    env = dict(os.environ, AXXB_PYTHON=sys.executable)
+    return subprocess.run(argv, cwd=folder_path, env=env, timeout=120, **kw)
+
+
+def test_a_reader_gone_ends_the_command_quietly(folder):
+    """axxb-detect ... | head -1: exit 1 (the output could not be written), no word."""
+    d, _ = folder
+    r, w = os.pipe()
+    os.close(r)  # the reader is gone before the first line
+    try:
+        p = launch(d, stdout=w, stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(w)
+    assert (p.returncode, p.stderr) == (1, "")
+
+
+def test_closed_descriptors_are_said_without_a_traceback(folder, baseline, tmp_path):
+    """Started with >&- or 2>&- (sys.stdout or sys.stderr is None: an AttributeError at
+    the first write, the stream cut short)."""
+    d, _ = folder
+    p = launch(d, stderr=subprocess.PIPE, text=True, preexec_fn=lambda: os.close(1))
+    assert p.returncode == 1
+    assert p.stderr == "axxb-detect: cannot write the stream: the standard output is closed\n"
+    work = copy_folder(d, tmp_path)
+    (work / "image-2.png").unlink()  # a message to write
+    p = launch(work, stdout=subprocess.PIPE, text=True, preexec_fn=lambda: os.close(2))
+    assert (p.returncode, p.stdout) == (0, without(baseline, "image-2.png"))
+
+
 def test_no_sample_exits_1(folder, tmp_path):
     d, _ = folder
     (tmp_path / "robot.txt").write_text("image-1.png 0 0 0 0 0 0 1\n")
