@@ -259,6 +259,14 @@ class _Matcher:
         hits = self.by_base.get(os.path.basename(name), [])
         return hits[0] if len(hits) == 1 else None
 
+    def namesakes(self, name: str) -> List[str]:
+        """The given images that name, found by no path, could be: two or more of the
+        same file name (none when find finds one)."""
+        if self.find(name) is not None:
+            return []
+        hits = self.by_base.get(os.path.basename(name), [])
+        return [self.images[i] for i in hits] if len(hits) > 1 else []
+
 
 Event = Union[Detection, Skipped]
 
@@ -305,12 +313,21 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
         matcher = _Matcher(_expand(images), robot_dir)
         wanted = {matcher.find(r.name) for r in lines}
         used = {_real(matcher.images[i]) for i in wanted if i is not None}
+        # an image that a line names by a file name that others have too
+        vague: Dict[str, int] = {}
+        for r in lines:
+            for p in matcher.namesakes(r.name):
+                vague.setdefault(p, r.line)
         for i, p in enumerate(matcher.images):
             # another name of a file a robot line uses (a link and its target given):
             # read once, under the name the line gives, and not reported
             if i in wanted or _real(p) in used:
                 continue
-            if os.path.exists(p):
+            if p in vague:
+                yield Skipped(p, "no_robot_line", f"{rpath}:{vague[p]} names it by its file "
+                                                  "name only, which other images given have "
+                                                  "too; skipped")
+            elif os.path.exists(p):
                 yield Skipped(p, "no_robot_line", f"no line of {rpath} names this image; "
                                                   "skipped")
             else:
@@ -321,6 +338,12 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
         where = f"{rpath}:{r.line}"
         if matcher is not None:
             i = matcher.find(r.name)
+            same = matcher.namesakes(r.name)
+            if same:
+                yield Skipped(where, "no_image", f"{r.name}: {len(same)} of the images given "
+                                                 f"have this file name ({', '.join(same)}): "
+                                                 "name it by its path; line skipped", r.line)
+                continue
             if i is None:
                 yield Skipped(where, "no_image", f"{r.name}: not among the images given; "
                                                  "line skipped", r.line)

@@ -302,6 +302,33 @@ def test_robot_line_whose_image_is_not_given(folder, baseline):
     assert "robot.txt:3: image-2.png: not among the images given; line skipped" in err
 
 
+def test_images_of_one_file_name_are_said_by_path(folder, baseline, tmp_path):
+    """Two images given named image-4.png: the line naming it by that name alone matched
+    neither, and said "not among the images given"; the images, "no line names them"."""
+    d, _ = folder
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir(), b.mkdir()
+    shutil.copy(d / "image-4.png", a), shutil.copy(d / "image-4.png", b)
+    others = [f"image-{i}.png" for i in range(1, N_IMAGES + 1) if i != 4]
+    rc, out, err = run(d, *others, a / "image-4.png", b / "image-4.png", check_rc=0)
+    assert out == without(baseline, "image-4.png")
+    pa, pb = a / "image-4.png", b / "image-4.png"
+    assert err.splitlines() == [
+        f"axxb-detect: {p}: robot.txt:5 names it by its file name only, which other images "
+        "given have too; skipped" for p in (pa, pb)] + [
+        f"axxb-detect: robot.txt:5: image-4.png: 2 of the images given have this file name "
+        f"({pa}, {pb}): name it by its path; line skipped",
+        "axxb-detect: 7 samples written, 3 skipped"]
+    # named by a path, one of them is read, and the other is named by no line
+    robot = (d / "robot.txt").read_text().replace("image-4.png", str(pa))
+    (tmp_path / "robot.txt").write_text(robot)
+    rc, out, err = run(d, *others, pa, pb, robot=tmp_path / "robot.txt", check_rc=0)
+    assert out == baseline.replace("image=image-4.png", f"image={pa}")
+    assert err.splitlines() == [f"axxb-detect: {pb}: no line of {tmp_path / 'robot.txt'} "
+                                "names this image; skipped",
+                                "axxb-detect: 8 samples written, 1 skipped"]
+
+
 def test_image_with_no_robot_line(folder, baseline, tmp_path):
     d, _ = folder
     extra = tmp_path / "extra.png"
