@@ -207,6 +207,12 @@ def _is_image_file(p: str) -> bool:
     return os.path.splitext(p)[1].lower() in IMAGE_EXTENSIONS
 
 
+def _images_in(folder: str) -> List[str]:
+    """The image files of a folder ("" the current one), sorted, as joined to it."""
+    return sorted(os.path.join(folder, f) for f in os.listdir(folder or os.curdir)
+                  if _is_image_file(f) and os.path.isfile(os.path.join(folder, f)))
+
+
 def _expand(images: Union[PathLike, Iterable[PathLike]]) -> List[str]:
     """The image files of IMAGE arguments (files or folders), each path once: a folder
     and one of its files, or overlapping globs, name some paths twice, and a second copy
@@ -220,11 +226,7 @@ def _expand(images: Union[PathLike, Iterable[PathLike]]) -> List[str]:
     seen = set()
     for im in images:
         p = os.fspath(im)
-        if os.path.isdir(p):
-            found = sorted(os.path.join(p, f) for f in os.listdir(p)
-                           if _is_image_file(f) and os.path.isfile(os.path.join(p, f)))
-        else:
-            found = [p]
+        found = _images_in(p) if os.path.isdir(p) else [p]
         for f in found:
             key = os.path.normcase(os.path.abspath(f))
             if key not in seen:
@@ -295,7 +297,8 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
                     ambiguity_px: float = AMBIGUITY_PX, reject_ambiguous: bool = False,
                     time: str = "name", quat_tol: float = 1e-3) -> Iterator[Event]:
     """The events of detect_poses as they happen: a Detection for each sample, a Skipped
-    for each image or robot line that gives none. Images that no robot line names come
+    for each image or robot line that gives none. Images that no robot line names (of
+    those given, or without images given, in the folders of those the lines name) come
     first, then ROBOT's bad lines, then ROBOT's lines in order."""
     _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
                    quat_tol)
@@ -328,10 +331,18 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
                                                   "name only, which other images given have "
                                                   "too; skipped")
             elif os.path.exists(p):
-                yield Skipped(p, "no_robot_line", f"no line of {rpath} names this image; "
-                                                  "skipped")
+                yield _unnamed(p, rpath)
             else:
                 yield Skipped(p, "no_image", "no such file or folder; skipped")
+    else:
+        # the folders of the lines' images (ROBOT's, most often): an image there that no
+        # line names, one shot too many or a line lost, is said as a given one would be
+        paths = [_image_path(r, robot_dir) for r in lines]
+        used = {_real(p) for p in paths}
+        for folder in dict.fromkeys(os.path.dirname(p) for p in paths):
+            if os.path.isdir(folder or os.curdir):
+                yield from (_unnamed(p, rpath) for p in _images_in(folder)
+                            if _real(p) not in used)
     yield from bad
     first: Dict[str, int] = {}
     for r in lines:
@@ -350,7 +361,7 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
                 continue
             path = matcher.images[i]
         else:
-            path = r.name if os.path.isabs(r.name) else os.path.join(robot_dir, r.name)
+            path = _image_path(r, robot_dir)
         key = os.path.normcase(os.path.abspath(path))
         if key in first:
             yield Skipped(where, "duplicate", f"{r.name}: named again (first on line "
@@ -373,6 +384,15 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
         yield Detection(r.name, path, _time_of(r, time), r.line, r.T_base_gripper,
                         pose.T_camera_target, r.pose, pose.pose, pose.rms_px,
                         pose.alt_rms_px, pose.ambiguous, pose.n_points)
+
+
+def _image_path(r: RobotLine, robot_dir: str) -> str:
+    """The image a robot line names, when no images are given: in ROBOT's folder."""
+    return r.name if os.path.isabs(r.name) else os.path.join(robot_dir, r.name)
+
+
+def _unnamed(path: str, rpath: str) -> Skipped:
+    return Skipped(path, "no_robot_line", f"no line of {rpath} names this image; skipped")
 
 
 def _ambiguity(p: Any) -> str:
@@ -412,7 +432,8 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, A
     intrinsics file or a mapping (load_camera). target: a Target, a target JSON file, JSON text or a
     mapping (load_target). images: an image file or folder, or a sequence of them (a
     file named twice is read once); None (default) reads each robot line's image from
-    ROBOT's folder.
+    ROBOT's folder (and an image in the folders of those that no line names is skipped,
+    as one given would be).
 
     max_rms_px: images whose reprojection RMS is over it are skipped (None: none).
     ambiguity_ratio, ambiguity_px: a pose whose other planar solution's RMS is under
@@ -489,11 +510,12 @@ distortion_coefficients) or ROS camera_info YAML. TARGET: a JSON file (or text):
 (docs/detect.md has the whole schema and the target frames.)
 
 An image that cannot be read, where the target is not found, whose RMS is over
---max-rms, a ROBOT line that is malformed or names no image, an IMAGE that no ROBOT
-line names: each is reported on stderr as "axxb-detect: NAME: reason" and skipped;
-the other lines are exactly what they are without it. A pose whose two planar
-solutions fit about equally is written with "ambiguous" in its comment and noted
-on stderr (--reject-ambiguous skips it instead).
+--max-rms, a ROBOT line that is malformed or names no image, an IMAGE (or without
+IMAGEs, an image beside those ROBOT names) that no ROBOT line names: each is reported
+on stderr as "axxb-detect: NAME: reason" and skipped; the other lines are exactly
+what they are without it. A pose whose two planar solutions fit about equally is
+written with "ambiguous" in its comment and noted on stderr (--reject-ambiguous
+skips it instead).
 """
 
 _EPILOG = """\

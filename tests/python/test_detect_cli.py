@@ -248,6 +248,7 @@ def test_a_truncated_image_is_skipped(folder, baseline, tmp_path, ext, how, word
     robot = (d / "robot.txt").read_text()
     (work / "robot.txt").write_text(robot.replace("image-3.png", f"image-3.{ext}"))
     ok, data = cv2.imencode(f".{ext}", cv2.imread(str(d / "image-3.png")))
+    (work / "image-3.png").unlink()
     (work / f"image-3.{ext}").write_bytes(damaged(data.tobytes(), how))
     rc, out, err = run(work, check_rc=0)
     assert out == without(baseline, "image-3.png")
@@ -336,6 +337,32 @@ def test_image_with_no_robot_line(folder, baseline, tmp_path):
     rc, out, err = run(d, ".", extra, check_rc=0)
     assert out == baseline
     assert f"{extra}: no line of robot.txt names this image; skipped" in err
+
+
+def test_image_beside_robot_with_no_robot_line(folder, baseline, tmp_path):
+    """With no IMAGEs given, the folder of ROBOT's images (ROBOT's own here) is where
+    an image no line names is: it was not said at all."""
+    d, _ = folder
+    work = copy_folder(d, tmp_path)
+    shutil.copy(d / "image-1.png", work / "image-9.png")  # a line lost, say
+    (work / "notes.txt").write_text("not an image")
+    rc, out, err = run(work, check_rc=0)
+    assert out == baseline
+    assert err == ("axxb-detect: image-9.png: no line of robot.txt names this image; skipped\n"
+                   "axxb-detect: 8 samples written, 1 skipped\n")
+    # in a folder of its own, beside the images the lines name
+    (work / "shots").mkdir()
+    for f in work.glob("image-*.png"):
+        f.rename(work / "shots" / f.name)
+    robot = (d / "robot.txt").read_text().replace("image-", "shots/image-")
+    (work / "robot.txt").write_text(robot)
+    rc, out, err = run(work, check_rc=0)
+    assert out == baseline.replace("image=image-", "image=shots/image-")
+    assert err.startswith("axxb-detect: shots/image-9.png: no line of robot.txt names")
+    dets = detect.detect_poses(work / "robot.txt", work / "camera.json", work / "target.json",
+                               on_skip="skip")
+    assert [(s.name, s.kind) for s in dets.skipped] == [(str(work / "shots" / "image-9.png"),
+                                                         "no_robot_line")]
 
 
 def test_bad_robot_lines(folder, baseline, tmp_path):
@@ -523,10 +550,12 @@ def test_time_stamps_come_from_the_names(folder, tmp_path):
     robot = (d / "robot.txt").read_text().splitlines()
     (work / "r.txt").write_text(robot[1].replace("image-1.png", "left.png") + "\n"
                                 + robot[7] + "\n")
-    dets = detect.detect_poses(work / "r.txt", work / "camera.json", work / "target.json")
+    # (the folder's other images are skipped: no line of r.txt names them)
+    dets = detect.detect_poses(work / "r.txt", work / "camera.json", work / "target.json",
+                               on_skip="skip")
     assert [x.t for x in dets] == [1.0, 7.0]  # no digits: the robot line's index
     dets = detect.detect_poses(work / "r.txt", work / "camera.json", work / "target.json",
-                               time="index")
+                               time="index", on_skip="skip")
     assert [x.t for x in dets] == [1.0, 2.0]
 
 
@@ -551,7 +580,10 @@ def test_time_index_does_not_depend_on_other_lines_being_skipped(folder, tmp_pat
     rc, out, err = run(work, "--time", "index", check_rc=0)
     assert out == without(base, "image-3.png") and out != base
     assert [float(x.split()[0]) for x in sample_lines(out)] == [1, 2, 4, 5, 6, 7, 8]
-    assert len(err.splitlines()) == 2, err
+    # of a malformed line, its image is said too: no line read names it
+    said = err.splitlines()
+    assert said[-1].endswith(" skipped") and len(said) == (3 if damage == "bad-line" else 2)
+    assert all("image-3.png" in x or "robot.txt:4:" in x for x in said[:-1]), err
 
 
 def test_api_skips_warn_raise_or_call(folder, tmp_path):
