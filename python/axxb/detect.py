@@ -400,6 +400,11 @@ def _ambiguity(p: Any) -> str:
             f"against {p.rms_px:.3f} px")
 
 
+def _kept_ambiguous(d: Detection) -> DetectWarning:
+    """The note of an ambiguous pose written; str() is the command's stderr line."""
+    return DetectWarning(d.path, "ambiguous", f"{_ambiguity(d)}; kept (flagged in its comment)")
+
+
 OnSkip = Union[str, Callable[[Skipped], Any]]
 
 
@@ -443,7 +448,8 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, A
     line's index among ROBOT's pose lines) for the stream's t. quat_tol: accepted
     | |q| - 1 | of the robot's quaternions (they are normalised). mount: written as the
     stream's '# mount:' header (Detections.header), for build/axxb's --mount auto.
-    on_skip: for each image or robot line skipped, "warn" (DetectWarning, default),
+    on_skip: for each image or robot line skipped, "warn" (DetectWarning, default; one
+    of kind "ambiguous" too for each ambiguous pose kept, as the command notes it),
     "skip", "raise" (ImageError) or a callable f(Skipped); Detections.skipped lists them
     all in any case.
 
@@ -466,6 +472,8 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, A
             out.skipped.append(ev)
             handle(ev)
         else:
+            if ev.ambiguous and on_skip == "warn":  # as the command notes it on stderr
+                warn_at_caller(_kept_ambiguous(ev))
             out.append(ev)
     return out
 
@@ -680,8 +688,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             else:
                 if ev.ambiguous:
                     prog.brk()
-                    err.write(f"{PROG}: {ev.path}: {_ambiguity(ev)}; kept (flagged in its "
-                              "comment)\n")
+                    err.write(f"{_kept_ambiguous(ev)}\n")
                 out.write(ev.line() + "\n")
                 out.flush()  # axxb-detect | axxb calibrates as the images come
                 written += 1

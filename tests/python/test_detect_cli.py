@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -584,6 +585,25 @@ def test_time_index_does_not_depend_on_other_lines_being_skipped(folder, tmp_pat
     said = err.splitlines()
     assert said[-1].endswith(" skipped") and len(said) == (3 if damage == "bad-line" else 2)
     assert all("image-3.png" in x or "robot.txt:4:" in x for x in said[:-1]), err
+
+
+def test_an_ambiguous_pose_kept_is_warned_of_as_the_command_says_it(folder, baseline):
+    """DetectWarning said it was issued for an ambiguous pose kept; only the command
+    said anything of it. Every pose with a second solution is flagged here."""
+    d, _ = folder
+    rc, out, err = run(d, "--ambiguity-px", "1e9", check_rc=0)
+    said = [x for x in err.splitlines() if "ambiguous pose" in x]
+    assert said and len(said) == out.count(" ambiguous\n")
+    args = (d / "robot.txt", d / "camera.json", d / "target.json")
+    with pytest.warns(detect.DetectWarning) as w:
+        dets = detect.detect_poses(*args, ambiguity_px=1e9)
+    assert [str(x.message).replace(f"{d}{os.sep}", "") for x in w] == said  # cwd d there
+    assert {x.message.kind for x in w} == {"ambiguous"} and w[0].filename == __file__
+    assert not dets.skipped and len(dets) == N_IMAGES
+    for on_skip in ("skip", "raise", lambda s: None):  # nothing skipped: nothing said
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            detect.detect_poses(*args, ambiguity_px=1e9, on_skip=on_skip)
 
 
 def test_api_skips_warn_raise_or_call(folder, tmp_path):
