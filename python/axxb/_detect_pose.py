@@ -209,8 +209,8 @@ def read_gray(path: Union[str, "os.PathLike[str]"]) -> np.ndarray:
 
 def _as_gray(image: Any) -> np.ndarray:
     """image as 8-bit grey; InvalidInputError (argument "image") unless it is a non-empty
-    H x W, H x W x 1, 3 (BGR) or 4 (BGRA) array of real numbers (OpenCV's own assertion
-    otherwise, or a complex image cast with a warning)."""
+    H x W, H x W x 1, 3 (BGR) or 4 (BGRA) array of finite real numbers (OpenCV's own
+    assertion otherwise, or a complex image cast with a warning)."""
     cv2 = _cv2()
     try:
         a = np.asarray(image)
@@ -223,6 +223,13 @@ def _as_gray(image: Any) -> np.ndarray:
     if a.size == 0:
         raise InvalidInputError(f"image: empty ({'x'.join(map(str, a.shape))})",
                                 argument="image")
+    if a.dtype.kind == "f":
+        bad = ~np.isfinite(a)
+        if bad.any():  # the range it is scaled by would be NaN: every pixel garbage
+            where = np.argwhere(bad)[0]
+            raise InvalidInputError(f"image: NaN or infinite values ({int(bad.sum())} of "
+                                    f"them, the first at {tuple(int(i) for i in where)})",
+                                    argument="image")
     if a.dtype.kind == "b":
         a = a.astype(np.uint8) * 255
     if a.ndim == 3 and a.shape[2] == 1:

@@ -295,7 +295,11 @@ def test_an_array_that_is_no_image_is_refused_by_name(rng):
     for bad, words in [(np.zeros((0, 0), np.uint8), "empty"),
                        (np.zeros((dr.H, dr.W), complex), "real numbers"),
                        (np.zeros((dr.H, dr.W, 2), np.uint8), r"not \(480, 640, 2\)"),
-                       ([[1, 2], [3]], "not an array")]:
+                       ([[1, 2], [3]], "not an array"),
+                       # NaN made the range NaN: every pixel garbage (with a warning)
+                       (np.where(np.arange(dr.W) == 7, np.nan, np.ones((dr.H, dr.W))),
+                        r"NaN or infinite values \(480 of them, the first at \(0, 7\)\)"),
+                       (np.full((dr.H, dr.W, 3), np.inf, np.float32), "NaN or infinite")]:
         with pytest.raises(axxb.InvalidInputError, match=f"image: .*{words}") as e:
             detect.detect_target(bad, nowh, tgt)
         assert isinstance(e.value, ValueError) and e.value.argument == "image"
@@ -357,3 +361,16 @@ def test_an_8_bit_colour_image_is_made_grey_by_its_decoder(rng, tmp_path):
         assert cv2.imwrite(str(p), tint)
         np.testing.assert_array_equal(detect.read_gray(p),
                                       cv2.imread(str(p), cv2.IMREAD_GRAYSCALE))
+
+
+def test_a_float_image_file_holding_nan_is_unreadable(tmp_path):
+    """Read at its depth (a 32-bit float TIFF), its NaN is the image's fault, an
+    ImageError that detect_poses skips, not an InvalidInputError of the caller's."""
+    img = np.ones((dr.H, dr.W), np.float32)
+    img[5, 9] = np.nan
+    assert cv2.imwrite(str(tmp_path / "f.tiff"), img)
+    with pytest.raises(detect.ImageError) as e:
+        detect.detect_target(tmp_path / "f.tiff", CAMERA, detect.load_target(CHESS))
+    assert e.value.kind == "unreadable"
+    assert str(e.value) == (f"{tmp_path / 'f.tiff'}: cannot read the image (image: NaN or "
+                            "infinite values (1 of them, the first at (5, 9)))")
