@@ -13,10 +13,11 @@ AXXB_BACKEND ?= lapack
 VENV        := .venv
 VENV_PY     := $(VENV)/bin/python
 VENV_PIP    := $(VENV_PY) -m pip --disable-pip-version-check -q
-# Exact versions, all on PyPI for CPython 3.9-3.12 on x86-64 Linux. setuptools and cffi are
-# also the package's build requirements (the build below runs without isolation, in .venv).
+# Exact versions, all on PyPI for CPython 3.10-3.12 on x86-64 Linux (numpy 2.2, cffi 2.1 and
+# mypy 2.4 need 3.10). setuptools and cffi are also the package's build requirements (the
+# build below runs without isolation, in .venv); mypy is tests/python/test_typing_mypy.py's.
 PY_PINS     := setuptools==80.9.0 cffi==2.1.1 numpy==2.2.6 pytest==8.4.2 \
-               opencv-python-headless==4.12.0.88
+               opencv-python-headless==4.12.0.88 mypy==2.4.1
 PY_PKG_SRC  := python/pyproject.toml python/setup.py python/axxb_build.py \
                $(wildcard python/axxb/*.py python/axxb/*.pyi) python/axxb/py.typed \
                $(wildcard src/*.c src/*.h) include/axxb.h
