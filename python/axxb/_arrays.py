@@ -35,7 +35,8 @@ def real_scalar(value: Any) -> Optional[float]:
     try:
         return float(value)
     except OverflowError:
-        return math.inf if value > 0 else -math.inf
+        # value < 0 rather than 0 < value: numbers.Real declares __lt__, not __gt__
+        return -math.inf if value < 0 else math.inf
 
 
 def _bool_at(a: Any) -> Optional[Tuple[int, ...]]:

@@ -9,7 +9,7 @@ import struct
 import sys
 from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
-from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -869,7 +869,7 @@ class Calibrator:
         # calibrate_file says it at the line instead, as the CLI (an instance attribute)
         warn_at_caller(ChangeWarning(text, segment_start, x_changed))
 
-    def _pushed(self, first: int, n: int, ts: Optional[Sequence[float]],
+    def _pushed(self, first: int, n: int, ts: Union[Sequence[float], np.ndarray, None],
                 est_sample: int) -> None:
         """Samples first .. first + n - 1 went in, with time stamps ts[:n] (or none), and
         the estimate is now est_sample's: keep the last one's t, and the estimate's."""

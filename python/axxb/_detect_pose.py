@@ -276,7 +276,7 @@ def _orient_chessboard(gray: np.ndarray, pts: np.ndarray, cols: int, rows: int) 
     column, z into the board (so the grid turns clockwise in the image, whose y is down),
     and, when cols + rows is odd, the square between the first four corners dark."""
     cv2 = _cv2()
-    g = pts.reshape(rows, cols, 2).copy()
+    g: np.ndarray = pts.reshape(rows, cols, 2).copy()  # (rows, cols, 2); [::-1] keeps it
     # handedness: the signed area of every cell, so one bad corner cannot flip it
     ex = g[:-1, 1:] - g[:-1, :-1]
     ey = g[1:, :-1] - g[:-1, :-1]
@@ -513,7 +513,8 @@ def detect_target(image: Any, camera: Union[Camera, PathOrMapping],
     (empty, complex, of another shape)."""
     cv2 = _cv2()
     camera = load_camera(camera)  # a Camera or a Target comes back as it is
-    target = load_target(target)
+    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
+    target = load_target(target)  # type: ignore[arg-type]
     ambiguity_ratio = check_number("ambiguity_ratio", ambiguity_ratio, 1.0)
     ambiguity_px = check_number("ambiguity_px", ambiguity_px, 0.0)
     if max_rms_px is not None:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import os
 import sys
 import warnings
+from types import FrameType
 from typing import Any, Dict, Optional, Type
 
 import numpy as np
@@ -223,7 +224,8 @@ def warn_at_caller(warning: Warning) -> None:
     first frame outside this package. A fixed stacklevel would be wrong, since the same
     report is made from different call depths (read_stream's generator, calibrate_file,
     its mount headers)."""
-    level, frame = 1, sys._getframe(0)
+    level = 1
+    frame: Optional[FrameType] = sys._getframe(0)  # f_back is None at the bottom
     while frame is not None and \
             os.path.dirname(os.path.abspath(frame.f_code.co_filename)) == _PACKAGE_DIR:
         frame, level = frame.f_back, level + 1

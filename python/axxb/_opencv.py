@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
 from ._core import DEFAULTS, MODES, Estimate, calibrate, check_keywords, unit_hint
-from ._errors import (DegenerateError, InvalidInputError, from_status, orthonormal_hint,
+from ._errors import (DegenerateError, Error, InvalidInputError, from_status, orthonormal_hint,
                       status_code, strerror)
 
 __all__ = ["calibrate_hand_eye"]
@@ -215,7 +215,7 @@ _FUSED_FEW_HINT = ("the outlier gate accepted {accepted} of the poses, too few t
 
 
 def _user_names(e: InvalidInputError, poses: Dict[str, np.ndarray],
-                orthonormal_tol: float) -> InvalidInputError:
+                orthonormal_tol: float) -> Error:
     """e (raised by calibrate on the poses made here, by name) in the names of the cv2
     arguments: a translation too large blames the t_ argument (so does a non-finite
     entry: after the check of the inputs, only the inverted translation of eye-to-hand
@@ -274,6 +274,10 @@ def _degenerate(est: Estimate, n: int, config: Dict[str, Any], span: float, repe
     elif est.status == "too_few_motions" and est.mode == "fused":
         hint = _FUSED_FEW_HINT.format(accepted=est.samples_accepted, beta=config["gate_beta_deg"])
     elif est.status == "inconsistent":
+        # only a fused solve is inconsistent (axxb.h, axxb_contradiction), and a fused
+        # Estimate has the gate's counts and, inconsistent, the contradiction
+        assert est.contradiction is not None and est.rejected_screw is not None \
+            and est.rejected_residual is not None
         hint = _CONTRADICTION_HINTS[est.contradiction].format(
             rejected=est.rejected_screw + est.rejected_residual, accepted=est.samples_accepted)
     else:

@@ -234,11 +234,12 @@ def _lines_of(items: Iterable[Any]) -> Iterator[Tuple[bytes, bool]]:
 def _with_last(pairs: Iterator[Tuple[bytes, bool]]) -> Iterator[Tuple[bytes, bool, bool]]:
     """(line, ended, is the last line) of each pair: one line of lookahead."""
     prev = next(pairs, None)
+    if prev is None:
+        return
     for pair in pairs:
         yield (*prev, False)
         prev = pair
-    if prev is not None:
-        yield (*prev, True)
+    yield (*prev, True)
 
 
 def _blank(line: bytes) -> bool:
@@ -470,8 +471,9 @@ class _Recording:
     as build/axxb --batch keeps them (a list of 4x4 arrays costs about 4x that)."""
 
     def __init__(self) -> None:
-        self._a = np.empty((1024, 4, 4))
-        self._b = np.empty((1024, 4, 4))
+        # of any shape to a type checker: np.concatenate's result is (N, 4, 4) here too
+        self._a: np.ndarray = np.empty((1024, 4, 4))
+        self._b: np.ndarray = np.empty((1024, 4, 4))
         self._n = 0
 
     def add(self, a: np.ndarray, b: np.ndarray) -> None:
@@ -540,7 +542,8 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         report(file, line, reason, code)
 
     reader.report = lost
-    lo = hi = None  # the box of the robot's positions used, for the unit check
+    # the box (lo, hi) of the robot's positions used, for the unit check
+    box: Optional[Tuple[np.ndarray, np.ndarray]] = None
     used = _Recording() if batch_refine else None  # the samples used, for batch_refine
     for lineno, (t, a, b) in reader:
         try:
@@ -555,7 +558,7 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             report(reader.name, lineno, _refusal(e, a, b), e.code)  # the chain broke
             continue
         p = a[:3, 3]
-        lo, hi = (p, p) if lo is None else (np.minimum(lo, p), np.maximum(hi, p))
+        box = (p, p) if box is None else (np.minimum(box[0], p), np.maximum(box[1], p))
         if used is not None:
             used.add(a, b)
     if cal is None:
@@ -567,6 +570,6 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
         a, b = used.arrays()
         since = (est.segment_start or 1) - 1  # one X and one Y: since the last change
         est = cal._refine_batch(a[since:], b[since:])
-    if lo is not None:
-        warn_if_units_look_wrong(est, cal.config, float((hi - lo).max()))
+    if box is not None:
+        warn_if_units_look_wrong(est, cal.config, float((box[1] - box[0]).max()))
     return est

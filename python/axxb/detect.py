@@ -303,7 +303,8 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
     _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
                    quat_tol)
     cam = load_camera(camera)
-    tgt = load_target(target)
+    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
+    tgt = load_target(target)  # type: ignore[arg-type]
     rpath = os.fspath(robot)
     bad: List[Skipped] = []
     lines = read_robot(rpath, quat_tol=quat_tol,
@@ -348,18 +349,18 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
     for r in lines:
         where = f"{rpath}:{r.line}"
         if matcher is not None:
-            i = matcher.find(r.name)
+            found = matcher.find(r.name)
             same = matcher.namesakes(r.name)
             if same:
                 yield Skipped(where, "no_image", f"{r.name}: {len(same)} of the images given "
                                                  f"have this file name ({', '.join(same)}): "
                                                  "name it by its path; line skipped", r.line)
                 continue
-            if i is None:
+            if found is None:
                 yield Skipped(where, "no_image", f"{r.name}: not among the images given; "
                                                  "line skipped", r.line)
                 continue
-            path = matcher.images[i]
+            path = matcher.images[found]
         else:
             path = _image_path(r, robot_dir)
         key = os.path.normcase(os.path.abspath(path))
@@ -463,7 +464,8 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, A
                           argument="mount")
     handle = _skip_handler(on_skip)
     cam = load_camera(camera)
-    tgt = load_target(target)
+    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
+    tgt = load_target(target)  # type: ignore[arg-type]
     out = Detections(header=stream_header(cam, tgt, mount), mount=mount)
     for ev in iter_detections(robot, cam, tgt, images, max_rms_px=max_rms_px,
                               ambiguity_ratio=ambiguity_ratio, ambiguity_px=ambiguity_px,
