@@ -41,6 +41,7 @@ from typing import (IO, Any, Callable, Dict, Iterable, Iterator, List, Mapping, 
 
 import numpy as np
 
+from ._core import Estimate
 from ._detect_errors import (PROG, SKIP_KINDS, DetectError, DetectWarning, ImageError,
                              InputFileError)
 from ._detect_inputs import (TARGET_SCHEMA, TARGET_TYPES, Camera, RobotLine, Target,
@@ -151,7 +152,7 @@ class Detections(List[Detection]):
         """Write the stream (the command's standard output) to a path or a text file."""
         write_stream(self, file)
 
-    def calibrate(self, **config: Any) -> Any:
+    def calibrate(self, **config: Any) -> Estimate:
         """axxb.calibrate on these samples (config: mount, mode, ...): the estimate that
         build/axxb makes of the written stream. The mount defaults to the one given to
         detect_poses, as build/axxb takes it from the stream's header; batch_refine
