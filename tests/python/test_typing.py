@@ -1,7 +1,7 @@
 """The annotations shipped with py.typed admit what the functions take at run time.
 
-Read by introspection (typing.get_type_hints, and the source of axxb/__init__.py): mypy is
-no pinned dependency of the test environment. Before these, a type checker refused the
+Read by introspection (typing.get_type_hints, and the source of axxb/__init__.py), with no
+type checker (test_typing_mypy.py runs mypy). Before these, a type checker refused the
 documented usage: numpy arrays for calibrate_hand_eye, np.arange for t=, np.float32 for
 a float keyword, and every lazily loaded axxb.detect name was an `object`.
 """
