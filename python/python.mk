@@ -4,6 +4,8 @@
 #   make venv          .venv with the pinned test dependencies and the axxb package built
 #                      from python/ (which compiles src/*.c itself, -ffp-contract=off -O2)
 #   make test-python   pytest tests/python in .venv (fails on any failure, and on no tests)
+#   make typecheck     mypy on the package in .venv and on its documented usage (pytest
+#                      runs the same: tests/python/test_typing_mypy.py)
 #
 # Needs only python3 (with venv/ensurepip, as pyenv's has) and, for the C sources, what
 # `make deps` installs (liblapacke-dev). Debian's python3-* packages are not used.
@@ -23,7 +25,7 @@ PY_PKG_SRC  := python/pyproject.toml python/setup.py python/axxb_build.py \
                $(wildcard src/*.c src/*.h) include/axxb.h
 PYTEST_ARGS ?=
 
-.PHONY: venv test-python
+.PHONY: venv test-python typecheck
 
 # The package is built with the Makefile's least-squares back end (AXXB_BACKEND), so that
 # it computes what build/axxb computes; the stamp names the back end it was built with.
@@ -50,3 +52,10 @@ $(PY_STAMP): $(VENV)/.axxb-deps $(PY_PKG_SRC) | deps
 test-python: venv lib tools
 	AXXB_BACKEND=$(AXXB_BACKEND) $(VENV_PY) -m pytest tests/python -q -p no:cacheprovider \
 	  -rxXs $(PYTEST_ARGS)
+
+# As a user's type checker sees the package (installed, py.typed), with the test's settings;
+# the cache is kept in build/.
+MYPY        := $(VENV_PY) -m mypy --config-file tests/python/mypy.ini --cache-dir $(BUILD)/mypy
+typecheck: venv
+	$(MYPY) -p axxb
+	$(MYPY) tests/python/typing_usage.py
