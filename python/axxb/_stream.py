@@ -550,8 +550,9 @@ def calibrate_file(source: Source, layout: str = "quat", *, mount: str = "auto",
             if cal is None:  # the mount is final at the first sample accepted
                 probe._check_sample(a, b, t)
                 cal = Calibrator(mount=chooser.final(), **config)
-                # a change is said at its line, as the CLI says it
-                cal._change_said = lambda text, *_: _header_warning(  # type: ignore
+                # a change is said at its line, as the CLI says it (an instance attribute
+                # over the method, on purpose)
+                cal._change_said = lambda text, *_: _header_warning(  # type: ignore[method-assign]
                     reader.name, lineno, text)
             cal.push(a, b, t=t)
         except InvalidInputError as e:  # reported as the CLI words it
