@@ -820,8 +820,9 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
     return Target(kind, p)
 
 
-def load_target(source: Union[PathLike, Mapping[str, Any]]) -> Target:
-    """A Target from a JSON file, a JSON text (a string beginning with '{'), or a mapping.
+def load_target(source: Union[Target, PathLike, Mapping[str, Any]]) -> Target:
+    """A Target from a JSON file, a JSON text (a string beginning with '{'), or a mapping
+    (a Target comes back as it is).
     See TARGET_SCHEMA. Raises InputFileError naming the file when it cannot be used."""
     if isinstance(source, Target):
         return source

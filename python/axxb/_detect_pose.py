@@ -513,8 +513,7 @@ def detect_target(image: Any, camera: Union[Camera, PathOrMapping],
     (empty, complex, of another shape)."""
     cv2 = _cv2()
     camera = load_camera(camera)  # a Camera or a Target comes back as it is
-    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
-    target = load_target(target)  # type: ignore[arg-type]
+    target = load_target(target)
     ambiguity_ratio = check_number("ambiguity_ratio", ambiguity_ratio, 1.0)
     ambiguity_px = check_number("ambiguity_px", ambiguity_px, 0.0)
     if max_rms_px is not None:

@@ -304,8 +304,7 @@ def iter_detections(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str
     _check_options(max_rms_px, ambiguity_ratio, ambiguity_px, reject_ambiguous, time,
                    quat_tol)
     cam = load_camera(camera)
-    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
-    tgt = load_target(target)  # type: ignore[arg-type]
+    tgt = load_target(target)
     rpath = os.fspath(robot)
     bad: List[Skipped] = []
     lines = read_robot(rpath, quat_tol=quat_tol,
@@ -465,8 +464,7 @@ def detect_poses(robot: PathLike, camera: Union[Camera, PathLike, Mapping[str, A
                           argument="mount")
     handle = _skip_handler(on_skip)
     cam = load_camera(camera)
-    # load_target returns a Target as it is: its annotation (_detect_inputs.py) omits it
-    tgt = load_target(target)  # type: ignore[arg-type]
+    tgt = load_target(target)
     out = Detections(header=stream_header(cam, tgt, mount), mount=mount)
     for ev in iter_detections(robot, cam, tgt, images, max_rms_px=max_rms_px,
                               ambiguity_ratio=ambiguity_ratio, ambiguity_px=ambiguity_px,
