@@ -534,10 +534,87 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
                       "(OpenCV or ROS calibration file) or K (ROS camera_info)")
 
 
-def _filestorage(path: str) -> Any:
-    """An OpenCV FileStorage file (YAML 1.0, XML, JSON) as dicts and lists."""
+#: How deep an OpenCV FileStorage file may nest its collections (a camera file nests 3):
+#: cv2.FileStorage's parser recurses without a limit, and crashes the process (SIGSEGV)
+#: on a YAML flow or an XML element nested some 50,000 deep.
+_MAX_NESTING = 64
+_FLOW_MARK = re.compile(r"""[\[\]{}"'#\n]""")
+
+
+def _flow_nesting(text: str) -> int:
+    """The deepest nesting of [ and { in a YAML text, brackets in quoted scalars and
+    comments not counted (a quote starts a scalar after a space, a line's start or one of
+    :[{,- only: "don't" is no quote). Linear: one pass over the marks alone."""
+    depth = deepest = 0
+    quote = ""
+    comment = False
+    for m in _FLOW_MARK.finditer(text):
+        c, i = m.group(), m.start()
+        if comment:
+            comment = c != "\n"
+        elif quote:
+            if c == quote and not (c == '"' and _escaped(text, i)):
+                quote = ""
+        elif c in "'\"":
+            if i == 0 or text[i - 1] in " \t\n:[{,-":
+                quote = c
+        elif c == "#":
+            comment = i == 0 or text[i - 1] in " \t\n"
+        elif c in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in "]}":
+            depth -= 1
+    return deepest
+
+
+def _escaped(text: str, i: int) -> bool:
+    """Whether text[i] follows an odd run of backslashes."""
+    j = i
+    while j > 0 and text[j - 1] == "\\":
+        j -= 1
+    return (i - j) % 2 == 1
+
+
+def _xml_nesting(text: str) -> int:
+    """The deepest nesting of XML elements; comments, CDATA, <?...?> and <!...> not
+    counted. Linear: each find starts where the last ended."""
+    depth = deepest = 0
+    pos = 0
+    while True:
+        pos = text.find("<", pos)
+        if pos < 0:
+            return deepest
+        for start, end in (("<!--", "-->"), ("<![CDATA[", "]]>")):
+            if text.startswith(start, pos):
+                close = text.find(end, pos + len(start))
+                break
+        else:
+            end = ">"
+            close = text.find(">", pos + 1)
+            if close >= 0 and text[pos + 1] not in "?!":
+                if text[pos + 1] == "/":
+                    depth -= 1
+                elif text[close - 1] != "/":
+                    depth += 1
+                    deepest = max(deepest, depth)
+        if close < 0:
+            return deepest
+        pos = close + len(end)
+
+
+def _filestorage(path: str, text: str) -> Any:
+    """An OpenCV FileStorage file (YAML 1.0, XML, JSON) as dicts and lists; text is the
+    file's text, checked before OpenCV reads it."""
     import cv2
 
+    xml = text.lstrip().startswith("<")
+    deepest = _xml_nesting(text) if xml else _flow_nesting(text)
+    if deepest > _MAX_NESTING:
+        what = "XML elements" if xml else "[ and {"
+        raise _fail(path, f"nested too deeply ({what} {deepest} deep; a camera file needs "
+                          f"a few levels, OpenCV's reader crashes on thousands; at most "
+                          f"{_MAX_NESTING})")
     try:
         fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
     except (cv2.error, SystemError) as e:  # a parse error comes as SystemError too
@@ -562,6 +639,8 @@ def _filestorage(path: str) -> Any:
 
     try:
         return conv(fs.root())
+    except RecursionError:  # beyond Python's stack, within the limit above: not a camera
+        raise _fail(path, "nested too deeply") from None
     finally:
         fs.release()
 
@@ -592,7 +671,7 @@ def _read_mapping(path: str, what: str) -> Any:
     text = _read_text(path, what)
     head = text.lstrip()
     if head.startswith("%YAML:") or head.startswith("<?xml") or head.startswith("<opencv"):
-        return _filestorage(path)  # OpenCV's own writer: read by OpenCV's own reader
+        return _filestorage(path, text)  # OpenCV's own writer: read by OpenCV's own reader
     if head.startswith("{") or head.startswith("["):
         return _json(text, path)
     try:

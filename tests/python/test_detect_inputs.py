@@ -556,3 +556,78 @@ def test_a_matrix_mapping_must_have_the_rows_and_cols_it_says():
         detect.load_camera({"camera_matrix": {"rows": 3, "cols": 3, "data": data},
                             "distortion_coefficients": {"rows": 1, "cols": 4,
                                                         "data": [0, 0, 0, 0, 0]}})
+
+
+OPENCV_YAML = """\
+%YAML:1.0
+---
+image_width: 640
+image_height: 480
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 5
+   cols: 1
+   dt: d
+   data: [ 0.1, -0.2, 0.001, 0.002, 0. ]
+"""
+
+OPENCV_XML = """\
+<?xml version="1.0"?>
+<opencv_storage>
+<image_width>640</image_width>
+<image_height>480</image_height>
+<camera_matrix type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>3</cols>
+  <dt>d</dt>
+  <data>605.1 0. 325.5 0. 604.8 244.9 0. 0. 1.</data></camera_matrix>
+<distortion_coefficients type_id="opencv-matrix">
+  <rows>5</rows>
+  <cols>1</cols>
+  <dt>d</dt>
+  <data>0.1 -0.2 0.001 0.002 0.</data></distortion_coefficients>
+</opencv_storage>
+"""
+
+
+def load_camera_in_a_child(path):
+    """load_camera(path) in another Python: (returncode, what it printed), so that a
+    crash of OpenCV's reader is a failed test, not a killed test run."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom axxb import detect\ntry:\n    detect.load_camera(sys.argv[1])\n"
+            "    print('OK')\nexcept detect.InputFileError as e:\n    print('IFE', e)\n")
+    r = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                       text=True, timeout=120)
+    return r.returncode, r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("name, text", [
+    ("flow.yaml", "%YAML:1.0\nK: " + "[" * 50000 + "]" * 50000 + "\n"),  # crashed OpenCV
+    ("mapflow.yaml", "%YAML:1.0\nK: " + '{"a":' * 50000 + "1" + "}" * 50000 + "\n"),
+    ("deep.xml", '<?xml version="1.0"?>\n<opencv_storage>' + "<a>" * 100000 + "1"
+     + "</a>" * 100000 + "</opencv_storage>\n"),
+    ("mid.yaml", "%YAML:1.0\nK: " + "[" * 1500 + "]" * 1500 + "\n"),  # a RecursionError
+    ("mid.xml", '<?xml version="1.0"?>\n<opencv_storage>' + "<a>" * 1500 + "1"
+     + "</a>" * 1500 + "</opencv_storage>\n"),
+], ids=["flow", "mapflow", "xml", "mid-flow", "mid-xml"])
+def test_an_opencv_file_nested_too_deeply_is_refused_before_opencv_reads_it(
+        tmp_path, name, text):
+    p = write(tmp_path, name, text)
+    rc, out = load_camera_in_a_child(p)
+    assert rc == 0 and out.startswith("IFE") and f"{name}: nested too deeply" in out, out
+
+
+def test_brackets_in_quotes_and_comments_are_no_nesting(tmp_path):
+    deep = "[" * 100 + "{" * 100
+    p = write(tmp_path, "calib.yaml", OPENCV_YAML + f'note: "{deep}"\n# {deep}\n'
+              f"other: '{deep}'\n")
+    check(detect.load_camera(p))
+    q = write(tmp_path, "calib.xml", OPENCV_XML.replace(
+        "<image_width>", "<!-- " + "<a>" * 100 + " -->\n<image_width>"))
+    check(detect.load_camera(q))
