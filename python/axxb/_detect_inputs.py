@@ -618,17 +618,30 @@ def _filestorage(path: str, text: str) -> Any:
     try:
         fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
     except (cv2.error, SystemError) as e:  # a parse error comes as SystemError too
-        msg = str(e).strip().splitlines()[0] if str(e).strip() else "cannot parse"
-        raise _fail(path, f"OpenCV FileStorage cannot read it ({msg})") from None
+        raise _fail(path, f"OpenCV FileStorage cannot read it ({_cv_message(e)})") from None
 
-    def conv(n: Any) -> Any:
+    def matrix(n: Any, where: str) -> Dict[str, Any]:
+        rows, cols, data = n.getNode("rows"), n.getNode("cols"), n.getNode("data")
+        if rows.isInt() and cols.isInt() and data.isSeq():
+            r, c = int(rows.real()), int(cols.real())
+            if r * c > data.size():  # else OpenCV allocates r * c first: 10^10 for one
+                raise _fail(path, f"{where}: an opencv-matrix of rows {r}, cols {c} for "
+                                  f"{data.size()} numbers")
+        try:
+            m = n.mat()
+        except (cv2.error, SystemError) as e:
+            raise _fail(path, f"{where}: OpenCV cannot read the opencv-matrix "
+                              f"({_cv_message(e)})") from None
+        return {"data": np.asarray(m, dtype=np.float64).ravel().tolist()}
+
+    def conv(n: Any, where: str = "") -> Any:
         if n.isMap():
             keys = n.keys()
             if "dt" in keys and "data" in keys:
-                return {"data": np.asarray(n.mat(), dtype=np.float64).ravel().tolist()}
-            return {k: conv(n.getNode(k)) for k in keys}
+                return matrix(n, where or "the file")
+            return {k: conv(n.getNode(k), f"{where}.{k}" if where else k) for k in keys}
         if n.isSeq():
-            return [conv(n.at(i)) for i in range(n.size())]
+            return [conv(n.at(i), f"{where}[{i}]") for i in range(n.size())]
         if n.isInt():
             return int(n.real())
         if n.isReal():
@@ -643,6 +656,21 @@ def _filestorage(path: str, text: str) -> Any:
         raise _fail(path, "nested too deeply") from None
     finally:
         fs.release()
+
+
+def _cv_message(e: BaseException) -> str:
+    """OpenCV's own message of a cv2.error (or of the SystemError cv2.FileStorage raises,
+    whose cause it is): "calib.yaml(6): Incorrect indentation", not "returned a result
+    with an exception set"."""
+    if isinstance(e, SystemError) and e.__cause__ is not None:
+        e = e.__cause__
+    text = " ".join(str(e).split())
+    m = re.search(r"error: \(-?\d+:([^)]*)\) (.*?)(?: in function '(.*)')?$", text)
+    if not m:
+        return text or "cannot parse"
+    if m.group(1) == "Parsing error" and m.group(3):  # the message is the "function"
+        return m.group(3)
+    return m.group(2)
 
 
 def _read_text(path: str, what: str) -> str:
@@ -663,6 +691,8 @@ def _json(text: str, path: Optional[str]) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as e:
         raise _fail(path, f"invalid JSON: {e.msg}", e.lineno if path else None) from None
+    except ValueError as e:  # an integer of more than 4300 digits (Python's own limit)
+        raise _fail(path, f"invalid JSON: {str(e).split(':')[0]}") from None
     except RecursionError:  # nested deeper than Python's stack: no camera or target is
         raise _fail(path, "invalid JSON: nested too deeply") from None
 
@@ -809,9 +839,11 @@ def _dictionary_size(name: str) -> int:
 
 def _positive(p: Mapping[str, Any], key: str, path: Optional[str]) -> float:
     v = p[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise _fail(path, f"{key} {v!r}: expected a length in metres > 0")
-    return float(v)
+    # _real: an int beyond the doubles (1 and 400 zeros) is no length, not an OverflowError
+    f = None if isinstance(v, bool) or not isinstance(v, (int, float)) else _real(v)
+    if f is None or f <= 0:
+        raise _fail(path, f"{key} {_short(v)}: expected a length in metres > 0")
+    return f
 
 
 def _pair(p: Mapping[str, Any], key: str, least: int, why: str,
@@ -832,8 +864,8 @@ def target_from_mapping(d: Any, path: Optional[str] = None) -> Target:
     if not isinstance(d, Mapping):
         raise _fail(path, "a target is a JSON object with a \"type\"")
     kind = d.get("type")
-    if kind not in TARGET_TYPES:
-        raise _fail(path, f"type {kind!r}: expected one of {', '.join(TARGET_TYPES)}")
+    if not isinstance(kind, str) or kind not in TARGET_TYPES:  # a list: unhashable
+        raise _fail(path, f"type {_short(kind)}: expected one of {', '.join(TARGET_TYPES)}")
     required, optional = TARGET_TYPES[kind]
     for k in required:
         if k not in d:

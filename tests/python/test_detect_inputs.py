@@ -631,3 +631,77 @@ def test_brackets_in_quotes_and_comments_are_no_nesting(tmp_path):
     q = write(tmp_path, "calib.xml", OPENCV_XML.replace(
         "<image_width>", "<!-- " + "<a>" * 100 + " -->\n<image_width>"))
     check(detect.load_camera(q))
+
+
+@pytest.mark.parametrize("text, words", [
+    ('{"type": ["chessboard"], "inner_corners": [9, 6], "square_m": 0.02}',
+     "type ['chessboard']: expected one of"),  # was TypeError: unhashable
+    ('{"type": {}}', "type {}: expected one of"),
+    ('{"type": "chessboard", "inner_corners": [9, 6], "square_m": 1' + "0" * 400 + "}",
+     "square_m 1000"),  # was OverflowError
+    ('{"type": "aruco", "dictionary": "DICT_4X4_50", "size_m": 1' + "0" * 400 + "}",
+     "size_m 1000"),
+    ('{"type": "chessboard", "inner_corners": [9, 6], "square_m": 0.02, "name": 1'
+     + "0" * 5000 + "}", "invalid JSON: Exceeds the limit (4300 digits)"),  # was ValueError
+])
+def test_a_target_out_of_pythons_reach_is_an_input_file_error(tmp_path, text, words):
+    p = write(tmp_path, "target.json", text)
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_target(p)
+    assert str(e.value).startswith(f"{p}: ") and words in str(e.value), str(e.value)
+
+
+def test_a_camera_json_with_an_integer_of_5000_digits_is_an_input_file_error(tmp_path):
+    p = write(tmp_path, "camera.json", '{"fx": 1' + "0" * 5000 + ', "fy": 1, "cx": 1, "cy": 1}')
+    with pytest.raises(detect.InputFileError, match=r"camera.json: invalid JSON: Exceeds"):
+        detect.load_camera(p)
+
+
+MATRIX = ("camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+          "   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., 0., 1. ]\n")
+
+
+@pytest.mark.parametrize("new, words", [
+    ("   rows: 3\n   cols: 3\n   dt: d\n   data: [1, 2, 3]\n",
+     "camera_matrix: an opencv-matrix of rows 3, cols 3 for 3 numbers"),
+    ("   dt: d\n   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., 0., 1. ]\n",
+     "camera_matrix: OpenCV cannot read the opencv-matrix ("),  # no rows, cols
+    ("   rows: -3\n   cols: 3\n   dt: d\n   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., "
+     "0., 1. ]\n", "camera_matrix: OpenCV cannot read the opencv-matrix ("),
+    ("   rows: 3\n   cols: 3\n   dt: xyz\n   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., "
+     "0., 1. ]\n", "camera_matrix: OpenCV cannot read the opencv-matrix (Invalid data type"),
+    ("   rows: 100000\n   cols: 100000\n   dt: d\n   data: [1]\n",
+     "camera_matrix: an opencv-matrix of rows 100000, cols 100000 for 1 numbers"),
+    ("   rows: 3\n   cols: 3\n   dt: d\n   data: abc\n",
+     "camera_matrix: OpenCV cannot read the opencv-matrix ("),
+])
+def test_a_malformed_opencv_matrix_is_an_input_file_error(tmp_path, new, words):
+    text = OPENCV_YAML.replace(MATRIX, "camera_matrix: !!opencv-matrix\n" + new)
+    assert text != OPENCV_YAML
+    p = write(tmp_path, "calib.yaml", text)
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    msg = str(e.value)
+    assert msg.startswith(f"{p}: ") and words in msg and "exception set" not in msg, msg
+
+
+def test_a_malformed_opencv_matrix_under_another_key_or_in_xml_is_an_input_file_error(
+        tmp_path):
+    p = write(tmp_path, "calib.yaml", OPENCV_YAML + "extra:\n   m: !!opencv-matrix\n"
+              "      rows: 2\n      cols: 2\n      dt: xyz\n      data: [1, 2, 3, 4]\n")
+    with pytest.raises(detect.InputFileError, match=r"calib.yaml: extra.m: OpenCV cannot "
+                                                    r"read the opencv-matrix \(Invalid"):
+        detect.load_camera(p)
+    q = write(tmp_path, "calib.xml", OPENCV_XML.replace("<rows>5</rows>", "<rows>-5</rows>"))
+    with pytest.raises(detect.InputFileError, match=r"calib.xml: distortion_coefficients: "
+                                                    r"OpenCV cannot read the opencv-matrix \("):
+        detect.load_camera(q)
+
+
+def test_opencvs_parse_error_is_shown_with_its_line(tmp_path):
+    p = write(tmp_path, "j1.yaml", "%YAML:1.0\nimage_width: 640\nimage_height: 480\n"
+              "camera_matrix: !!opencv-matrix\n   rows: 3\n  cols: [3\n")
+    with pytest.raises(detect.InputFileError) as e:
+        detect.load_camera(p)
+    assert f"{p}: OpenCV FileStorage cannot read it ({p}(6): Incorrect indentation)" \
+        == str(e.value), str(e.value)
