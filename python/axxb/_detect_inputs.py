@@ -608,6 +608,9 @@ def _filestorage(path: str, text: str) -> Any:
     file's text, checked before OpenCV reads it."""
     import cv2
 
+    nul = text.find("\0")
+    if nul >= 0:  # OpenCV's reader stops there: what follows (a distortion) was dropped
+        raise _fail(path, "a NUL character: not a text file", text.count("\n", 0, nul) + 1)
     xml = text.lstrip().startswith("<")
     deepest = _xml_nesting(text) if xml else _flow_nesting(text)
     if deepest > _MAX_NESTING:
@@ -616,9 +619,14 @@ def _filestorage(path: str, text: str) -> Any:
                           f"a few levels, OpenCV's reader crashes on thousands; at most "
                           f"{_MAX_NESTING})")
     try:
-        fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
+        # the text checked, from memory: without the UTF-8 BOM that OpenCV would refuse
+        # as "Invalid or unsupported syntax" at line 1
+        fs = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)
     except (cv2.error, SystemError) as e:  # a parse error comes as SystemError too
-        raise _fail(path, f"OpenCV FileStorage cannot read it ({_cv_message(e)})") from None
+        msg = _cv_message(e)
+        if re.match(r"\(\d+\)", msg):  # "(6): Incorrect indentation", read from memory
+            msg = path + msg
+        raise _fail(path, f"OpenCV FileStorage cannot read it ({msg})") from None
 
     def matrix(n: Any, where: str) -> Dict[str, Any]:
         rows, cols, data = n.getNode("rows"), n.getNode("cols"), n.getNode("data")

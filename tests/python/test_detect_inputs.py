@@ -705,3 +705,20 @@ def test_opencvs_parse_error_is_shown_with_its_line(tmp_path):
         detect.load_camera(p)
     assert f"{p}: OpenCV FileStorage cannot read it ({p}(6): Incorrect indentation)" \
         == str(e.value), str(e.value)
+
+
+@pytest.mark.parametrize("text", [OPENCV_YAML, OPENCV_XML], ids=["yaml", "xml"])
+def test_a_nul_in_an_opencv_file_is_refused_not_a_truncated_file(tmp_path, text):
+    # OpenCV's reader stopped at the NUL: the distortion after it was dropped
+    cut = text.index("distortion_coefficients") - 1
+    p = tmp_path / "calib.txt"
+    p.write_bytes((text[:cut] + "\0" + text[cut:]).encode())
+    with pytest.raises(detect.InputFileError, match=r"calib.txt:\d+: a NUL character"):
+        detect.load_camera(p)
+
+
+@pytest.mark.parametrize("text", [OPENCV_YAML, OPENCV_XML], ids=["yaml", "xml"])
+def test_an_opencv_file_with_a_utf8_bom_is_read(tmp_path, text):
+    p = tmp_path / "calib.txt"
+    p.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    check(detect.load_camera(p))
