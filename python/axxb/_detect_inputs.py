@@ -175,6 +175,24 @@ def _depth(s: str, depth: int = 0, quote: str = "") -> Tuple[int, str]:
     return depth, quote
 
 
+def _flow_value(s: str) -> str:
+    """The flow collection that a line's value (after "key:" or "- ", and tags) begins,
+    or "" when the value is no flow: the brackets of a plain scalar are text (a
+    "camera_name: cam[0" that opened a flow swallowed every line after it)."""
+    v = s
+    if not s.startswith(("[", "{")):
+        if s == "-" or s.startswith("- "):
+            v = s[1:]
+        else:
+            m = re.match(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"]+):(?:\s+|$)(.*)$""", s)
+            v = m.group(2) if m else ""
+    v = v.strip()
+    while v.startswith("!"):
+        parts = v.split(None, 1)
+        v = parts[1] if len(parts) > 1 else ""
+    return v if v.startswith(("[", "{")) else ""
+
+
 def parse_yaml(text: str) -> Any:
     """The first document of a YAML text in the subset above, as dicts, lists and
     scalars. Raises _YamlError(line, message) on what it does not read."""
@@ -200,7 +218,7 @@ def parse_yaml(text: str) -> Any:
     i = 0
     while i < len(lines):
         no, ind, s = lines[i]
-        depth, quote = _depth(s)
+        depth, quote = _depth(_flow_value(s))
         parts = [s]
         while depth > 0 and i + 1 < len(lines):
             i += 1

@@ -722,3 +722,17 @@ def test_an_opencv_file_with_a_utf8_bom_is_read(tmp_path, text):
     p = tmp_path / "calib.txt"
     p.write_bytes(b"\xef\xbb\xbf" + text.encode())
     check(detect.load_camera(p))
+
+
+def test_a_bracket_inside_a_plain_scalar_opens_no_flow(tmp_path):
+    # the flow joiner took "cam[0" for an unclosed flow and swallowed every line after
+    # it into that scalar: the distortion was dropped without a word (dist=[])
+    text = ROS_CALIBRATION.replace("camera_name: narrow_stereo", "camera_name: cam[0")
+    assert text != ROS_CALIBRATION
+    check(detect.load_camera(write(tmp_path, "ost.yaml", text)))
+    assert parse_yaml(text)["camera_name"] == "cam[0"
+    echo = ROS1_ECHO.replace('frame_id: "camera_color_optical_frame"', "frame_id: cam{left")
+    assert echo != ROS1_ECHO
+    check(detect.load_camera(write(tmp_path, "info.yaml", echo)))
+    assert parse_yaml("a: [1,\n  2]\nb: x]\n") == {"a": [1, 2], "b": "x]"}
+    assert parse_yaml("- !!tag [1,\n  2]\n- b[0\n- 3\n") == [[1, 2], "b[0", 3]
