@@ -130,6 +130,8 @@ def _flow(text: str, line: int) -> Any:
                     if pos >= len(text) or text[pos] != ":":
                         raise _YamlError(line, "expected ':' in a flow mapping")
                     pos += 1
+                    if str(k) in entries:
+                        raise _YamlError(line, f"duplicate key {_short(str(k))}")
                     entries[str(k)] = value()
                 else:
                     items.append(value())
@@ -273,6 +275,8 @@ def parse_yaml(text: str) -> Any:
             if s == "-" or s.startswith("- "):
                 raise _YamlError(no, "a sequence item where a key was expected")
             key, rest = split_key(s, no)
+            if key in out:  # the last would win, silently; OpenCV's reader takes the first
+                raise _YamlError(no, f"duplicate key {_short(key)}")
             i += 1
             if rest.strip() and not (rest.strip().startswith("!") and len(rest.split()) == 1):
                 out[key] = inline(rest, no)
@@ -508,6 +512,10 @@ def camera_from_mapping(d: Any, path: str = "<camera>") -> Camera:
     """Intrinsics from a mapping in any of the layouts that load_camera reads."""
     if not isinstance(d, Mapping):
         raise _fail(path, "not a mapping of intrinsics")
+    layouts = [k for k in ("fx", "camera_matrix", "K", "k") if k in d]
+    if len(layouts) > 1:  # one would be read, the other dropped without a word
+        raise _fail(path, f"intrinsics given twice, as {' and '.join(layouts)}: a file "
+                          "holds one layout")
     if "fx" in d:  # axxb's JSON
         _check_keys(d, _CAMERA_JSON_KEYS, "axxb's camera JSON", path)
         model = d.get("model", "pinhole")
@@ -663,6 +671,10 @@ def _filestorage(path: str, text: str) -> Any:
     def conv(n: Any, where: str = "") -> Any:
         if n.isMap():
             keys = n.keys()
+            if len(set(keys)) < len(keys):  # OpenCV's getNode takes the first of them
+                twice = next(k for i, k in enumerate(keys) if k in keys[:i])
+                raise _fail(path, f"duplicate key {_short(twice)}"
+                                  + (f" in {where}" if where else ""))
             if "dt" in keys and "data" in keys:
                 return matrix(n, where or "the file")
             return {k: conv(n.getNode(k), f"{where}.{k}" if where else k) for k in keys}
@@ -711,10 +723,25 @@ def _read_text(path: str, what: str) -> str:
         raise _fail(path, f"the {what} file is not UTF-8 text") from None
 
 
+class _DuplicateKey(Exception):
+    pass
+
+
+def _unique_keys(pairs: List[Tuple[str, Any]]) -> Dict[str, Any]:
+    out: Dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise _DuplicateKey(k)
+        out[k] = v
+    return out
+
+
 def _json(text: str, path: Optional[str]) -> Any:
     """json.loads, or InputFileError naming the file (path None: a JSON text given)."""
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except _DuplicateKey as e:  # json.loads keeps the last, OpenCV's reader the first
+        raise _fail(path, f"invalid JSON: duplicate key {_short(e.args[0])}") from None
     except json.JSONDecodeError as e:
         raise _fail(path, f"invalid JSON: {e.msg}", e.lineno if path else None) from None
     except ValueError as e:  # an integer of more than 4300 digits (Python's own limit)

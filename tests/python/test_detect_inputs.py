@@ -736,3 +736,61 @@ def test_a_bracket_inside_a_plain_scalar_opens_no_flow(tmp_path):
     check(detect.load_camera(write(tmp_path, "info.yaml", echo)))
     assert parse_yaml("a: [1,\n  2]\nb: x]\n") == {"a": [1, 2], "b": "x]"}
     assert parse_yaml("- !!tag [1,\n  2]\n- b[0\n- 3\n") == [[1, 2], "b[0", 3]
+
+
+CAMERA_JSON = ('{"fx": 605.1, "fy": 604.8, "cx": 325.5, "cy": 244.9, "width": 640, '
+               '"height": 480, "dist": [0.1, -0.2, 0.001, 0.002, 0.0]}')
+
+
+def test_a_duplicate_key_in_a_json_camera_or_target_is_refused(tmp_path):
+    p = write(tmp_path, "camera.json", CAMERA_JSON[:-1] + ', "dist": []}')
+    with pytest.raises(detect.InputFileError, match="camera.json: invalid JSON: duplicate "
+                                                    "key 'dist'"):
+        detect.load_camera(p)
+    t = write(tmp_path, "target.json", '{"type": "chessboard", "inner_corners": [9, 6], '
+              '"square_m": 0.02, "square_m": 0.03}')
+    with pytest.raises(detect.InputFileError, match="target.json: invalid JSON: duplicate "
+                                                    "key 'square_m'"):
+        detect.load_target(t)
+
+
+def test_a_duplicate_key_in_a_yaml_mapping_is_refused(tmp_path):
+    text = ROS1_ECHO.replace("D: [", "D: []\nD: [")
+    p = write(tmp_path, "info.yaml", text)
+    with pytest.raises(detect.InputFileError, match=r"info.yaml:\d+: cannot read it as YAML: "
+                                                    "duplicate key 'D'"):
+        detect.load_camera(p)
+    with pytest.raises(Exception, match="duplicate key 'a'"):
+        parse_yaml("x: {a: 1, a: 2}\n")
+    assert parse_yaml("x:\n  a: 1\ny:\n  a: 2\n") == {"x": {"a": 1}, "y": {"a": 2}}
+
+
+@pytest.mark.parametrize("key", ["camera_matrix", "distortion_coefficients", "image_width"])
+def test_a_duplicate_key_in_an_opencv_file_is_refused(tmp_path, key):
+    # OpenCV's reader takes the first of two, json.loads and the YAML reader the last
+    if key == "image_width":
+        extra = "image_width: 320\n"
+    else:
+        block = OPENCV_YAML[OPENCV_YAML.index(key):]
+        extra = block[:block.index("]") + 2]
+    p = write(tmp_path, "calib.yaml", OPENCV_YAML + extra)
+    with pytest.raises(detect.InputFileError, match=f"calib.yaml: duplicate key '{key}'"):
+        detect.load_camera(p)
+
+
+@pytest.mark.parametrize("add, both", [
+    ("K: [605.1, 0, 325.5, 0, 604.8, 244.9, 0, 0, 1]\n", "camera_matrix and K"),
+])
+def test_a_calibration_file_with_two_layouts_is_refused(tmp_path, add, both):
+    p = write(tmp_path, "ost.yaml", ROS_CALIBRATION + add)
+    with pytest.raises(detect.InputFileError, match=f"ost.yaml: intrinsics given twice, as "
+                                                    f"{both}"):
+        detect.load_camera(p)
+
+
+def test_a_camera_info_with_k_and_K_is_refused(tmp_path):
+    p = write(tmp_path, "info.yaml", ROS1_ECHO.replace(
+        "R: [", "k: [605.1, 0.0, 325.5, 0.0, 604.8, 244.9, 0.0, 0.0, 1.0]\nR: ["))
+    with pytest.raises(detect.InputFileError, match="info.yaml: intrinsics given twice, as K "
+                                                    "and k"):
+        detect.load_camera(p)
