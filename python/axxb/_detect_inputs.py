@@ -629,6 +629,11 @@ def _xml_nesting(text: str) -> int:
         pos = close + len(end)
 
 
+#: The keys of the layouts that hold intrinsics or a distortion, as matrices.
+_INTRINSICS_KEYS = ("camera_matrix", "distortion_coefficients", "dist_coeffs", "K", "k",
+                    "D", "d")
+
+
 def _filestorage(path: str, text: str) -> Any:
     """An OpenCV FileStorage file (YAML 1.0, XML, JSON) as dicts and lists; text is the
     file's text, checked before OpenCV reads it."""
@@ -656,6 +661,12 @@ def _filestorage(path: str, text: str) -> Any:
 
     def matrix(n: Any, where: str) -> Dict[str, Any]:
         rows, cols, data = n.getNode("rows"), n.getNode("cols"), n.getNode("data")
+        dt = n.getNode("dt")
+        dt = dt.string() if dt.isString() else None
+        if where in _INTRINSICS_KEYS and dt not in ("f", "d"):
+            # OpenCV reads the numbers as that type: 605.1 as u is 255, as i 605
+            raise _fail(path, f"{where}: an opencv-matrix of dt {_short(dt)}: its numbers "
+                              "would be rounded or saturated (expected dt f or d)")
         if rows.isInt() and cols.isInt() and data.isSeq():
             r, c = int(rows.real()), int(cols.real())
             if r * c > data.size():  # else OpenCV allocates r * c first: 10^10 for one

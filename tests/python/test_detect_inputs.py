@@ -669,7 +669,7 @@ MATRIX = ("camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
     ("   rows: -3\n   cols: 3\n   dt: d\n   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., "
      "0., 1. ]\n", "camera_matrix: OpenCV cannot read the opencv-matrix ("),
     ("   rows: 3\n   cols: 3\n   dt: xyz\n   data: [ 605.1, 0., 325.5, 0., 604.8, 244.9, 0., "
-     "0., 1. ]\n", "camera_matrix: OpenCV cannot read the opencv-matrix (Invalid data type"),
+     "0., 1. ]\n", "camera_matrix: an opencv-matrix of dt 'xyz'"),
     ("   rows: 100000\n   cols: 100000\n   dt: d\n   data: [1]\n",
      "camera_matrix: an opencv-matrix of rows 100000, cols 100000 for 1 numbers"),
     ("   rows: 3\n   cols: 3\n   dt: d\n   data: abc\n",
@@ -794,3 +794,22 @@ def test_a_camera_info_with_k_and_K_is_refused(tmp_path):
     with pytest.raises(detect.InputFileError, match="info.yaml: intrinsics given twice, as K "
                                                     "and k"):
         detect.load_camera(p)
+
+
+@pytest.mark.parametrize("key", ["camera_matrix", "distortion_coefficients"])
+@pytest.mark.parametrize("dt", ["u", "i", "s", "w", "c"])
+def test_an_opencv_matrix_of_integers_is_refused(tmp_path, key, dt):
+    # OpenCV converts the numbers to the type: camera_matrix dt u read 605.1 as 255
+    block = OPENCV_YAML[OPENCV_YAML.index(key):]
+    new = block.replace("dt: d", f"dt: {dt}", 1)
+    p = write(tmp_path, "calib.yaml", OPENCV_YAML.replace(block, new))
+    with pytest.raises(detect.InputFileError, match=f"calib.yaml: {key}: an opencv-matrix of "
+                                                    f"dt '{dt}': its numbers would be rounded"):
+        detect.load_camera(p)
+
+
+def test_an_opencv_matrix_of_floats_and_one_of_integers_elsewhere_are_read(tmp_path):
+    text = OPENCV_YAML.replace("dt: d", "dt: f") + ("extra: !!opencv-matrix\n   rows: 1\n"
+                                                    "   cols: 2\n   dt: u\n   data: [1, 2]\n")
+    cam = detect.load_camera(write(tmp_path, "calib.yaml", text))
+    np.testing.assert_allclose(cam.K, K, rtol=1e-7)
