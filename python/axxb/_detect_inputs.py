@@ -61,6 +61,19 @@ class _YamlError(Exception):
         self.message = message
 
 
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
+def _lines(text: str) -> List[str]:
+    """The lines of a text, split at \\n, \\r\\n and \\r only, as YAML 1.2 splits
+    them: str.splitlines also splits at \\x0b, \\x0c, \\x1c-\\x1e, \\x85, \\u2028 and
+    \\u2029, which made two lines of one (and shifted every later line number)."""
+    out = _LINE_BREAK.split(text)
+    if out and out[-1] == "":  # the text's last line break ends a line, opens none
+        out.pop()
+    return out
+
+
 def _strip_comment(s: str) -> str:
     quote = ""
     for i, c in enumerate(s):
@@ -200,7 +213,7 @@ def parse_yaml(text: str) -> Any:
     scalars. Raises _YamlError(line, message) on what it does not read."""
     lines: List[Tuple[int, int, str]] = []  # (line number, indent, content)
     seen = False
-    for no, raw in enumerate(text.splitlines(), 1):
+    for no, raw in enumerate(_lines(text), 1):
         if "\t" in raw[:len(raw) - len(raw.lstrip())]:
             raise _YamlError(no, "tab in indentation")
         s = _strip_comment(raw)
@@ -1095,7 +1108,7 @@ def read_robot(path: PathLike, *, quat_tol: float = 1e-3,
     text = _read_text(p, "robot")
     out: List[RobotLine] = []
     index = 0
-    for no, raw in enumerate(text.splitlines(), 1):
+    for no, raw in enumerate(_lines(text), 1):
         try:
             parsed = parse_robot_line(raw, quat_tol)
             if parsed is None:

@@ -813,3 +813,23 @@ def test_an_opencv_matrix_of_floats_and_one_of_integers_elsewhere_are_read(tmp_p
                                                     "   cols: 2\n   dt: u\n   data: [1, 2]\n")
     cam = detect.load_camera(write(tmp_path, "calib.yaml", text))
     np.testing.assert_allclose(cam.K, K, rtol=1e-7)
+
+
+@pytest.mark.parametrize("sep", ["\u2028", "\u2029", "\x0c", "\x1c", "\x85", "\x0b"])
+def test_robot_and_yaml_lines_break_at_newlines_only(tmp_path, sep):
+    # str.splitlines made two lines of one, and shifted the line numbers after it
+    p = write(tmp_path, "robot.txt", f"a.png 0 0 0 0 0 0 1{sep}b.png 0 0 0 0 0 0 1\n"
+                                     "c.png 0 0 0 0 0 0 1\n")
+    bad = []
+    lines = detect.read_robot(p, on_bad_line=lambda no, why: bad.append(no))
+    assert [(r.name, r.line) for r in lines] == [("c.png", 2)] and bad == [1]
+    assert parse_yaml(f"a: x{sep}b: 2\nc: 3\n") == {"a": f"x{sep}b: 2", "c": 3}
+
+
+def test_robot_and_yaml_lines_break_at_crlf_and_cr(tmp_path):
+    p = tmp_path / "robot.txt"
+    p.write_bytes(b"# h\r\na.png 0 0 0 0 0 0 1\rb.png 0 0 0 0 0 0 1\r\nbad\n")
+    bad = []
+    lines = detect.read_robot(p, on_bad_line=lambda no, why: bad.append(no))
+    assert [(r.name, r.line) for r in lines] == [("a.png", 2), ("b.png", 3)] and bad == [4]
+    assert parse_yaml("a: 1\r\nb: 2\rc: 3\n") == {"a": 1, "b": 2, "c": 3}
