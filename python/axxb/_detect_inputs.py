@@ -101,14 +101,18 @@ def _scalar(tok: str) -> Any:
         return True
     if low == "false":
         return False
-    try:
-        return int(tok)
-    except ValueError:
-        pass
-    try:
-        return float(tok)
-    except ValueError:
-        return tok
+    # ASCII decimals only, as in the robot log: int() and float() also took "3_25.5" and
+    # Arabic-Indic or full-width digits
+    if _INTEGER.fullmatch(tok):
+        try:
+            return int(tok)
+        except ValueError:  # beyond Python's 4300 digits: read as a float, infinite
+            pass
+    f = decimal(tok)
+    return tok if f is None else f
+
+
+_INTEGER = re.compile(r"[+-]?[0-9]+")
 
 
 def _flow(text: str, line: int) -> Any:

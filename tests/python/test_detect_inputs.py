@@ -833,3 +833,19 @@ def test_robot_and_yaml_lines_break_at_crlf_and_cr(tmp_path):
     lines = detect.read_robot(p, on_bad_line=lambda no, why: bad.append(no))
     assert [(r.name, r.line) for r in lines] == [("a.png", 2), ("b.png", 3)] and bad == [4]
     assert parse_yaml("a: 1\r\nb: 2\rc: 3\n") == {"a": 1, "b": 2, "c": 3}
+
+
+@pytest.mark.parametrize("tok", ["3_25.5", "\u0663\u0662\u0665.\u0665", "\uff13\uff12\uff15",
+                                 "1_0", "\u0663"])
+def test_a_yaml_number_is_decimal_ascii(tmp_path, tok):
+    assert parse_yaml(f"a: {tok}\n") == {"a": tok}  # text, not a number
+    p = write(tmp_path, "info.yaml", ROS1_ECHO.replace("325.5", tok))
+    with pytest.raises(detect.InputFileError, match=r"info.yaml: K holds"):
+        detect.load_camera(p)
+
+
+def test_yaml_numbers_in_every_decimal_form():
+    assert parse_yaml("a: [1, -2, +3, 1.5, -.5, 5., 2.5e-3, 1E2]") == {
+        "a": [1, -2, 3, 1.5, -0.5, 5.0, 2.5e-3, 100.0]}
+    big = parse_yaml("a: 1" + "0" * 5000 + "\n")["a"]
+    assert big == float("inf")  # beyond Python's int digits: refused later as not finite
