@@ -16,7 +16,10 @@ Intrinsics (load_camera) are read from any of:
   (width, height, distortion_model, K/k, D/d). Only K and D are used: the images are
   taken as the camera delivered them, not rectified.
 In these two layouts, whose other keys are not checked, a key naming a distortion that
-is not the one read ("distCoeffs", "distortion") is refused.
+is not the one read ("distCoeffs", "distortion") is refused. In every layout, so are a
+key twice in one mapping, two layouts in one file (camera_matrix and K, K and k), an
+OpenCV matrix of intrinsics or distortion whose dt is not f or d, a NUL in an OpenCV
+file and nesting deeper than 64 (docs/detect.md).
 
 Distortion is OpenCV's model (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tx ty]]]]: 0, 4, 5,
 8, 12 or 14 numbers); ROS's "plumb_bob" and "rational_polynomial" are that model.
