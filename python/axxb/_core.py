@@ -945,8 +945,9 @@ class Calibrator:
         if done > 0:
             self._last = _push_result(self._result)
         # before a raise too: the samples before a bad one went in, with their t
-        self._pushed(first, int(done), ts, int(self._current().sample))
-        self._say_changes(before, self._est[0])
+        now = self._current()
+        self._pushed(first, int(done), ts, int(now.sample))
+        self._say_changes(before, now)
         if err[0] != lib.AXXB_OK:
             self._last = None
             self._invalid += 1
