@@ -45,24 +45,23 @@ def python_run(path, **kw):
     c = axxb.Calibrator(mount=mount, **kw)
     from axxb._stream import _Reader
 
-    # as calibrate_file reads: a matrix with NaN is the calibrator's to refuse, in the
-    # CLI's order (read_stream refuses it itself, whatever the line's other matrix holds)
-    said = []  # the reader's own warnings (recorded below), in their place among reports
-
-    def report(line):
-        reports.extend(str(w.message) for w in said)
-        said.clear()
-        reports.append(line)
-
-    r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
-                lambda f, n, why: report(f"axxb: {f}:{n}: {why}"), finite_matrix=False)
     last = None
-    with warnings.catch_warnings(record=True) as record:
+    with warnings.catch_warnings(record=True) as said:  # the reader's own warnings
         warnings.simplefilter("always")
-        said = record  # report() sees it too
-        for lineno, (t, a, b) in r:
+
+        def report(line=None):
+            """The warnings so far, in their place among the reports, then line."""
             reports.extend(str(w.message) for w in said)
             said.clear()
+            if line is not None:
+                reports.append(line)
+
+        # as calibrate_file reads: a matrix with NaN is the calibrator's to refuse, in the
+        # CLI's order (read_stream refuses it itself, whatever the line's other matrix holds)
+        r = _Reader(path, reader_kw.get("layout", "quat"), reader_kw.get("quat_tol", 1e-6),
+                    lambda f, n, why: report(f"axxb: {f}:{n}: {why}"), finite_matrix=False)
+        for lineno, (t, a, b) in r:
+            report()
             try:
                 e = c.push(a, b, t=t)
             except axxb.InvalidInputError as err:
@@ -71,7 +70,7 @@ def python_run(path, **kw):
             last = lineno
             if e is not None:
                 made.append((e, lineno))
-    reports.extend(str(w.message) for w in said)
+        report()
     # the end of the input: the CLI solves what fused mode deferred (axxb_refresh), and a
     # solve made then is an estimate event at the last sample
     before = c.estimate.calibrations
