@@ -57,14 +57,12 @@ static void read_failed(const char *path, const stream_reader *rd) {
 /* "FILE:LINE: malformed reference: ..." and exit 2: a header read in part would score
  * against another X (a missing 7th number read as 0). */
 static void malformed(const char *path, uint64_t line_no, const char *fmt, ...) {
+    char why[STREAM_MESSAGE_MAX + 64]; /* the longest: a parse message */
     va_list ap;
-    fprintf(stderr, "axxb-score: %s:%" PRIu64 ": malformed reference: ", args_input_name(path),
-            line_no);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(why, sizeof why, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
-    exit(2);
+    die(2, "%s:%" PRIu64 ": malformed reference: %s", args_input_name(path), line_no, why);
 }
 
 /* X <- the 7 numbers of a reference header, s[0, n) (NUL-terminated at n), by the
