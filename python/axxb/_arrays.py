@@ -25,6 +25,11 @@ IntNumber = Union[int, np.integer]
 Flag = Union[bool, np.bool_]
 
 
+#: A decimal number as strtod reads it, ASCII digits only (the stream's, and every number
+#: of axxb-detect's inputs): sign, digits with a point, exponent.
+DECIMAL_SYNTAX = r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+
+
 def real_scalar(value: Any) -> Optional[float]:
     """value as a float when it is a real number (an int, a float, a numpy real scalar),
     else None: a bool or a string is refused rather than taken as a number, as everywhere

@@ -41,7 +41,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from ._detect_errors import InputFileError
-from ._arrays import real_scalar
+from ._arrays import DECIMAL_SYNTAX, real_scalar
 from ._tf import check_quat_tol, from_quat
 from ._fielddoc import documented
 
@@ -1054,8 +1054,7 @@ _SEP = re.compile(r"[ \t,]+")
 # and full-width digits and surrounding white space of every kind, none of which
 # build/axxb reads (its strtod does not, either, in a robot log turned into a stream).
 # "inf" and "nan" are numbers here, so as to be refused as not finite.
-_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
-                      r"|[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+_DECIMAL = re.compile(DECIMAL_SYNTAX + r"|[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
 
 
 def decimal(tok: str) -> Optional[float]:

@@ -48,6 +48,7 @@ from typing import Any, Callable, Iterable, Iterator, List, NamedTuple, Optional
 
 import numpy as np
 
+from ._arrays import DECIMAL_SYNTAX
 from ._axxb import ffi, lib
 from ._core import (Calibrator, Estimate, batch_refine_wanted, check_keywords,
                     warn_if_units_look_wrong)
@@ -68,7 +69,7 @@ OnBadLine = Union[str, Callable[[str, int, str], Any]]
 
 _SEP = re.compile(rb"[ \t,]+")
 # What strtod reads in full, once a field starts like a number ([0-9+-.iInN]).
-_DECIMAL = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_DECIMAL = re.compile(DECIMAL_SYNTAX.encode("ascii") + rb"\Z")
 _HEX = re.compile(rb"[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?\Z")
 _INF = re.compile(rb"[+-]?(?:inf|infinity)\Z", re.IGNORECASE)
 _NAN = re.compile(rb"[+-]?nan(?:\([0-9A-Za-z_]*\))?\Z", re.IGNORECASE)
