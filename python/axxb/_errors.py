@@ -164,13 +164,18 @@ def quote_name(name: str) -> str:
     return "".join(out)
 
 
+def stream_report(file: str, line: int, reason: str) -> str:
+    """The CLI's report of a line, "axxb: <file>:<line>: <reason>", file escaped."""
+    return f"axxb: {quote_name(file)}:{line}: {reason}"
+
+
 class StreamWarning(UserWarning):
     """A bad line of a pose stream that was skipped. str() is the CLI's report,
     "axxb: <file>:<line>: <reason>", the file's name escaped as the CLI escapes it
     (quote_name); attributes file, line and reason hold the parts, file as it is."""
 
     def __init__(self, file: str, line: int, reason: str) -> None:
-        super().__init__(f"axxb: {quote_name(file)}:{line}: {reason}")
+        super().__init__(stream_report(file, line, reason))
         self.file = file
         self.line = line
         self.reason = reason

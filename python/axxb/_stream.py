@@ -53,7 +53,7 @@ from ._axxb import ffi, lib
 from ._core import (Calibrator, Estimate, batch_refine_wanted, check_keywords,
                     warn_if_units_look_wrong)
 from ._errors import (ConfigError, ConfigWarning, InvalidInputError, StreamError,
-                      StreamWarning, quote_name, strerror, warn_at_caller)
+                      StreamWarning, stream_report, strerror, warn_at_caller)
 from ._tf import DEFAULT_QUAT_TOL, check_quat_tol
 
 __all__ = ["LAYOUTS", "MAX_LINE", "Sample", "read_stream", "calibrate_file"]
@@ -272,7 +272,7 @@ def _reporter(on_bad_line: OnBadLine) -> Callable[[str, int, str, Optional[int]]
         return lambda file, line, reason, code: None
     if on_bad_line == "raise":
         def fail(file: str, line: int, reason: str, code: Optional[int]) -> None:
-            raise StreamError(f"axxb: {quote_name(file)}:{line}: {reason}", file=file, line=line,
+            raise StreamError(stream_report(file, line, reason), file=file, line=line,
                               reason=reason, code=code)
         return fail
     raise ConfigError(f"on_bad_line={on_bad_line!r}: expected 'warn', 'skip', 'raise' or a "
