@@ -44,6 +44,10 @@ def real_scalar(value: Any) -> Optional[float]:
         return -math.inf if value < 0 else math.inf
 
 
+# Exactly these types (type(True) is bool, not int): no bool is inside them.
+_PLAIN_NUMBERS = frozenset([float, int, np.float64])
+
+
 def _bool_at(a: Any) -> Optional[Tuple[int, ...]]:
     """Where the first bool (or array of bools) is inside the lists and tuples of a, or
     None: numpy converts it silently when floats stand beside it."""
@@ -51,6 +55,8 @@ def _bool_at(a: Any) -> Optional[Tuple[int, ...]]:
         return ()
     if isinstance(a, (list, tuple)):
         for i, item in enumerate(a):
+            if type(item) in _PLAIN_NUMBERS:  # the common leaves, skipped without a
+                continue  # call (a 4x4 list of floats was 21 calls, 8 us a pose pushed)
             inner = _bool_at(item)
             if inner is not None:
                 return (i, *inner)
