@@ -842,15 +842,21 @@ class Calibrator:
             return self._estimate_from(r.estimate)
         return None
 
-    def _changes(self) -> Tuple[int, int]:
-        """(stream_changes, x_changes) of the current estimate."""
+    def _changes(self) -> Optional[Tuple[int, int]]:
+        """(stream_changes, x_changes) of the current estimate; None without a change
+        watch (the modes and inputs whose estimates have no stream_changes), which then
+        costs a push no read of the estimate."""
+        if self.mode != "fused" or self._settings["camera_input"] != "poses":
+            return None
         e = self._current()
         return int(e.stream_changes), int(e.x_changes)
 
-    def _say_changes(self, before: Tuple[int, int], e: Any) -> None:
+    def _say_changes(self, before: Optional[Tuple[int, int]], e: Any) -> None:
         """A ChangeWarning when the change watch called changes since before (_changes):
         the estimate starts again from them, and the samples before are in none later
         (calibrate_hand_eye's X, say, is of the new segment's samples only)."""
+        if before is None:
+            return
         n = int(e.stream_changes) - before[0]
         if n <= 0:
             return
@@ -1257,10 +1263,15 @@ def calibrate(T_base_gripper: Any, T_camera_target: Any, *,
     if refine and est.ok:
         since = (est.segment_start or 1) - 1  # one X and one Y: since the last change
         est = c._refine_batch(a[since:], b[since:])
-    positions = a[:, :3, 3]
-    if len(positions):
-        warn_if_units_look_wrong(est, c.config, float(np.ptp(positions, axis=0).max()))
+    if len(a):
+        warn_if_units_look_wrong(est, c.config, position_span(a))
     return est
+
+
+def position_span(T: np.ndarray) -> float:
+    """The largest extent along x, y or z of the positions of the poses T (N, 4, 4), the
+    length unit_hint weighs against max_translation; 0 for no poses."""
+    return float(np.ptp(T[:, :3, 3], axis=0).max()) if len(T) else 0.0
 
 
 def unit_hint(est: Estimate, config: Mapping[str, Any], span: float) -> Optional[str]:

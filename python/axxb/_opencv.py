@@ -15,7 +15,8 @@ from numpy.typing import ArrayLike
 
 from ._arrays import as_real_array, check_finite
 from ._axxb import ffi, lib
-from ._core import DEFAULTS, MODES, Estimate, calibrate, check_keywords, unit_hint
+from ._core import (DEFAULTS, MODES, Estimate, calibrate, check_keywords, position_span,
+                    unit_hint)
 from ._errors import (DegenerateError, Error, InvalidInputError, from_status, orthonormal_hint,
                       status_code, strerror)
 
@@ -383,7 +384,7 @@ def calibrate_hand_eye(
         settings = {**DEFAULTS, **config}
         no_turn = (est.status == "too_few_motions" and not est.samples_accepted and
                    _largest_turn_deg(T_bg) < float(settings["gate_beta_deg"]))
-        span = float(np.ptp(T_bg[:, :3, 3], axis=0).max()) if len(T_bg) else 0.0
-        raise _degenerate(est, T_bg.shape[0], settings, span, _repeats(T_bg, T_ct), no_turn)
+        raise _degenerate(est, T_bg.shape[0], settings, position_span(T_bg),
+                          _repeats(T_bg, T_ct), no_turn)
     X = est.X
     return X[:3, :3].copy(), X[:3, 3:4].copy()
