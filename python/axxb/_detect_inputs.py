@@ -197,6 +197,12 @@ def _depth(s: str, depth: int = 0, quote: str = "") -> Tuple[int, str]:
     return depth, quote
 
 
+# A block mapping's "key: value": the key quoted, or plain and greedy (then stripped: a
+# lazy one followed by \s* backtracked quadratically over a long line of spaces without a
+# colon).
+_KEY_VALUE = re.compile(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"]+):(?:\s+|$)(.*)$""")
+
+
 def _flow_value(s: str) -> str:
     """The flow collection that a line's value (after "key:" or "- ", and tags) begins,
     or "" when the value is no flow: the brackets of a plain scalar are text (a
@@ -206,7 +212,7 @@ def _flow_value(s: str) -> str:
         if s == "-" or s.startswith("- "):
             v = s[1:]
         else:
-            m = re.match(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"]+):(?:\s+|$)(.*)$""", s)
+            m = _KEY_VALUE.match(s)
             v = m.group(2) if m else ""
     v = v.strip()
     while v.startswith("!"):
@@ -251,9 +257,7 @@ def parse_yaml(text: str) -> Any:
     lines = joined
 
     def split_key(s: str, no: int) -> Tuple[str, str]:
-        # the plain key greedy, then stripped: a lazy one followed by \s* backtracked
-        # quadratically over a long line of spaces without a colon
-        m = re.match(r"""^("[^"]*"\s*|'[^']*'\s*|[^:'"]+):(?:\s+|$)(.*)$""", s)
+        m = _KEY_VALUE.match(s)
         if not m:
             raise _YamlError(no, f"expected 'key: value', found {_short(s)}")
         return str(_scalar(m.group(1))), m.group(2)
